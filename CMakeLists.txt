@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.20)
+project(skymbd VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(SKYMBD_BUILD_TESTS "Build the tests" ON)
+option(SKYMBD_BUILD_BENCH "Build the benchmarks" ON)
+option(SKYMBD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(SKYMBD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# one library per stage; dependencies flow one way (docs/architecture.md)
+add_library(skymbd_linalg src/linalg/skyline.cpp src/linalg/ordering.cpp)
+target_include_directories(skymbd_linalg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+
+add_library(skymbd_model src/model/model.cpp)
+target_include_directories(skymbd_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(skymbd_model PUBLIC Eigen3::Eigen)
+
+add_library(skymbd_assembly src/assembly/system.cpp)
+target_link_libraries(skymbd_assembly PUBLIC skymbd_model)
+
+add_library(skymbd_solvers src/solvers/proposed.cpp src/solvers/conventional.cpp)
+target_link_libraries(skymbd_solvers PUBLIC skymbd_assembly skymbd_linalg)
+
+add_library(skymbd_integrate src/integrate/rkf45.cpp)
+target_include_directories(skymbd_integrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+
+add_library(skymbd_analysis src/analysis/analysis.cpp src/analysis/simulation.cpp)
+target_link_libraries(skymbd_analysis PUBLIC skymbd_solvers skymbd_integrate)
+
+add_library(skymbd_io src/io/model_io.cpp)
+target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE yaml-cpp)
+
+add_library(skymbd_output src/output/csv_writer.cpp src/output/matrix_market.cpp)
+target_link_libraries(skymbd_output PUBLIC skymbd_model skymbd_linalg)
+
+add_library(skymbd_core INTERFACE)
+target_link_libraries(skymbd_core INTERFACE skymbd_analysis skymbd_io skymbd_output)
+add_library(skymbd::core ALIAS skymbd_core)
+
+add_executable(skymbd src/cli/main.cpp)
+target_link_libraries(skymbd PRIVATE skymbd::core CLI11::CLI11)
+
+if(SKYMBD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SKYMBD_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+    add_subdirectory(bench)
+  endif()
+endif()

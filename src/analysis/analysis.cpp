@@ -1,0 +1,123 @@
+#include "analysis/analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace skymbd {
+
+Analyzer::Analyzer(const System& sys, LinearSolver& solver) : sys_(sys), solver_(solver), ev_(sys.makeEvaluation()) {
+  const auto nq = static_cast<std::size_t>(sys.nq()), nc = static_cast<std::size_t>(sys.nc());
+  r1_.assign(nq, 0.0);
+  dz_.assign(nq, 0.0);
+  zinit_.assign(nq, 0.0);
+  x_.assign(nq, 0.0);
+  r2_.assign(nc, 0.0);
+  dmu_.assign(nc, 0.0);
+  mu_.assign(nc, 0.0);
+  y_.assign(nc, 0.0);
+}
+
+NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
+  const int nq = sys_.nq(), nc = sys_.nc();
+  const double* m = sys_.massDiag().data();
+  NewtonResult res;
+  std::copy(q, q + nq, zinit_.begin());
+  std::fill(mu_.begin(), mu_.end(), 0.0);
+  double last_step = HUGE_VAL;
+  // below this residual no correction is made at all
+  const double floor = 1e-6 * tol;
+  for (int it = 0;; ++it) {
+    sys_.evaluate(t, q, nullptr, System::kPhi | System::kJacobian, ev_);
+    res.residual = sys_.maxViolation(ev_, &res.worst_joint);
+    res.iterations = it;
+    if (!std::isfinite(res.residual)) {
+      res.flag = NewtonResult::Flag::not_converged;
+      return res;
+    }
+    if (res.residual <= floor || (it > 0 && res.residual <= tol && last_step <= tol)) {
+      res.flag = NewtonResult::Flag::converged;
+      return res;
+    }
+    if (it >= max_iter) {
+      res.flag = NewtonResult::Flag::not_converged;
+      return res;
+    }
+    res.factor = solver_.factorize(sys_, ev_);
+    if (!res.factor.ok()) {
+      res.flag = NewtonResult::Flag::singular;
+      return res;
+    }
+    // Eq. 10: R1 = -(M (Z - Z_init) + Phi_q^T mu), R2 = -Phi
+    for (int i = 0; i < nq; ++i) r1_[i] = m[i] * (q[i] - zinit_[i]);
+    sys_.addJacobianTranspose(ev_, mu_.data(), r1_.data());
+    for (int i = 0; i < nq; ++i) r1_[i] = -r1_[i];
+    for (int i = 0; i < nc; ++i) r2_[i] = -ev_.Phi[i];
+    solver_.solve(sys_, ev_, r1_.data(), r2_.data(), dz_.data(), dmu_.data());
+    // Eq. 11
+    last_step = 0.0;
+    for (int i = 0; i < nq; ++i) {
+      q[i] += dz_[i];
+      last_step = std::max(last_step, std::abs(dz_[i]));
+    }
+    for (int i = 0; i < nc; ++i) mu_[i] += dmu_[i];
+  }
+}
+
+linalg::FactorStatus Analyzer::velocity(double t, const double* q, double* qd) {
+  const int nq = sys_.nq(), nc = sys_.nc();
+  sys_.evaluate(t, q, nullptr, System::kJacobian | System::kPhiT, ev_);
+  const linalg::FactorStatus st = solver_.factorize(sys_, ev_);
+  if (!st.ok()) return st;
+  // Eq. 13: R1' = M Y_init, R2' = -Phi_t
+  const double* m = sys_.massDiag().data();
+  for (int i = 0; i < nq; ++i) r1_[i] = m[i] * qd[i];
+  for (int i = 0; i < nc; ++i) r2_[i] = -ev_.Phi_t[i];
+  solver_.solve(sys_, ev_, r1_.data(), r2_.data(), qd, y_.data());
+  return st;
+}
+
+linalg::FactorStatus Analyzer::acceleration(double t, const double* q, const double* qd, double* qdd, double* lambda) {
+  // STEP 1: Q and gamma; Jacobian
+  sys_.evaluate(t, q, qd, System::kJacobian | System::kGamma | System::kForces, ev_);
+  const linalg::FactorStatus st = solver_.factorize(sys_, ev_);
+  if (!st.ok()) return st;
+  solver_.solve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), qdd ? qdd : x_.data(), lambda ? lambda : y_.data());
+  return st;
+}
+
+void Analyzer::residuals(double t, const double* q, const double* qd, double& pos, double& vel, int* worst_joint) {
+  sys_.evaluate(t, q, qd, System::kPhi | System::kJacobian | System::kPhiT, ev_);
+  pos = sys_.maxViolation(ev_, worst_joint);
+  sys_.multiplyJacobian(ev_, qd, y_.data());
+  vel = 0.0;
+  for (int i = 0; i < sys_.nc(); ++i) vel = std::max(vel, std::abs(y_[i] + ev_.Phi_t[i]));
+}
+
+std::string Analyzer::describeFailure(const NewtonResult& r) const {
+  std::ostringstream os;
+  const Model& m = sys_.model();
+  switch (r.flag) {
+    case NewtonResult::Flag::converged: return "converged";
+    case NewtonResult::Flag::not_converged:
+      os << "position analysis did not converge: |Phi| = " << r.residual << " after " << r.iterations
+         << " iterations";
+      break;
+    case NewtonResult::Flag::singular:
+      os << "position analysis hit a singular constraint matrix (" << r.factor.message()
+         << "): redundant or locked joints";
+      break;
+  }
+  if (r.worst_joint >= 0) os << ", worst joint '" << m.joints[r.worst_joint].name << "'";
+  if (r.flag == NewtonResult::Flag::singular && r.factor.pivot >= 0 && r.factor.pivot < sys_.nc()) {
+    // the joint owning the failed row
+    for (int j = 0; j < sys_.numJoints(); ++j)
+      if (r.factor.pivot >= sys_.rowStart(j) && r.factor.pivot < sys_.rowStart(j + 1)) {
+        os << ", at joint '" << m.joints[j].name << "'";
+        break;
+      }
+  }
+  return os.str();
+}
+
+}  // namespace skymbd

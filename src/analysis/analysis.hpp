@@ -1,0 +1,53 @@
+// Position, velocity and acceleration analyses by local parametrization (section 2 of the
+// method), all through one LinearSolver. Buffers are sized once in the constructor.
+#pragma once
+
+#include "assembly/system.hpp"
+#include "solvers/linear_solver.hpp"
+
+#include <string>
+#include <vector>
+
+namespace skymbd {
+
+/// Outcome of the Newton–Raphson position analysis.
+struct NewtonResult {
+  enum class Flag { converged, not_converged, singular };
+  Flag flag = Flag::converged;
+  int iterations = 0;
+  double residual = 0.0;     ///< max |Phi| at the returned q
+  int worst_joint = -1;      ///< joint of that residual
+  linalg::FactorStatus factor;
+  bool ok() const { return flag == Flag::converged; }
+};
+
+class Analyzer {
+ public:
+  Analyzer(const System& sys, LinearSolver& solver);
+
+  /// Position analysis, Eqs. 5-11: q (in: Z_init, out: Z) moved to Phi(Z) = 0 by the smallest
+  /// mass-weighted distance. Converged when |Phi|_inf <= tol and the last |dZ|_inf <= tol.
+  NewtonResult position(double t, double* q, double tol, int max_iter);
+  /// Velocity analysis, Eqs. 12-13: qd (in: Y_init, out: Y) projected onto Phi_q Y = -Phi_t.
+  linalg::FactorStatus velocity(double t, const double* q, double* qd);
+  /// Acceleration analysis, Eq. 16 and Eq. 20: qdd and lambda (either may be nullptr).
+  linalg::FactorStatus acceleration(double t, const double* q, const double* qd, double* qdd, double* lambda);
+
+  /// max |Phi| and max |Phi_q qd + Phi_t| at a state.
+  void residuals(double t, const double* q, const double* qd, double& pos, double& vel, int* worst_joint = nullptr);
+
+  const System& system() const { return sys_; }
+  LinearSolver& solver() { return solver_; }
+  /// Evaluation of the last analysis (Jacobian, gamma, Q there).
+  const Evaluation& evaluation() const { return ev_; }
+  /// Human-readable list of the joints involved in a failure.
+  std::string describeFailure(const NewtonResult& r) const;
+
+ private:
+  const System& sys_;
+  LinearSolver& solver_;
+  Evaluation ev_;
+  std::vector<double> r1_, r2_, dz_, dmu_, mu_, zinit_, x_, y_;  // (nq or nc) workspace
+};
+
+}  // namespace skymbd

@@ -1,0 +1,86 @@
+// The assembled system: Phi, Phi_q (a dense 3-column block per joint–body pair), Phi_t,
+// gamma and Q at a state (t, q, qd). Layout (rows, block offsets, incidence) is computed once
+// when the System is built; evaluate() writes into an Evaluation sized once, allocating nothing.
+//
+// Coordinates: q = (x_b, y_b, phi_b) for every body b in model order (ground excluded).
+// Rows: the constraint equations of every joint in model order.
+#pragma once
+
+#include "model/model.hpp"
+
+#include <cstddef>
+#include <vector>
+
+namespace skymbd {
+
+/// One end of a joint that is not the ground: its Jacobian block Phi_q^{joint, body}.
+struct JointEnd {
+  int joint = 0;
+  int end = 0;              ///< 0 for body_i, 1 for body_j
+  int body = 0;
+  int rows = 0;
+  std::size_t offset = 0;   ///< rows x 3 block, row-major, in Evaluation::jac
+};
+
+/// Values at one state; buffers sized by System::makeEvaluation().
+struct Evaluation {
+  std::vector<double> Phi;    ///< (nc) constraint violation
+  std::vector<double> Phi_t;  ///< (nc) partial time derivative (drivers; zero for passive joints)
+  std::vector<double> gamma;  ///< (nc) acceleration right-hand side, Phi_q qdd = gamma
+  std::vector<double> Q;      ///< (nq) generalised applied forces
+  std::vector<double> jac;    ///< all Phi_q blocks, see JointEnd::offset
+};
+
+class System {
+ public:
+  explicit System(Model model);
+
+  const Model& model() const { return model_; }
+  int numBodies() const { return nb_; }
+  int nq() const { return 3 * nb_; }
+  int nc() const { return nc_; }
+  int numJoints() const { return static_cast<int>(model_.joints.size()); }
+  /// First row of joint j; rowStart(numJoints()) == nc.
+  int rowStart(int j) const { return row0_[j]; }
+  int jointRows(int j) const { return row0_[j + 1] - row0_[j]; }
+  /// Non-ground ends of joint j (0, 1 or 2 entries, in order i then j).
+  const JointEnd* endsBegin(int j) const { return ends_.data() + end0_[j]; }
+  const JointEnd* endsEnd(int j) const { return ends_.data() + end0_[j + 1]; }
+  const std::vector<JointEnd>& ends() const { return ends_; }
+  /// Indices into ends() of every block that touches body b.
+  const std::vector<int>& bodyEnds(int b) const { return body_ends_[b]; }
+  std::size_t jacSize() const { return jac_size_; }
+  /// Diagonal of M and of M^-1 (STEP 0), (nq) each.
+  const std::vector<double>& massDiag() const { return m_; }
+  const std::vector<double>& massInvDiag() const { return m_inv_; }
+
+  Evaluation makeEvaluation() const;
+  /// Initial q and qd from the model.
+  void initialState(std::vector<double>& q, std::vector<double>& qd) const;
+
+  enum What : unsigned { kPhi = 1, kJacobian = 2, kPhiT = 4, kGamma = 8, kForces = 16, kAll = 31 };
+  /// Evaluates the requested quantities at (t, q, qd). Allocates nothing.
+  void evaluate(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
+
+  /// y = Phi_q x   (x: nq, y: nc).
+  void multiplyJacobian(const Evaluation& ev, const double* x, double* y) const;
+  /// y += Phi_q^T lambda   (lambda: nc, y: nq).
+  void addJacobianTranspose(const Evaluation& ev, const double* lambda, double* y) const;
+  /// Largest |Phi| and the joint where it is.
+  double maxViolation(const Evaluation& ev, int* worst_joint = nullptr) const;
+  /// Kinetic plus potential energy of gravity (constant loads excluded).
+  double energy(const double* q, const double* qd) const;
+
+ private:
+  Model model_;
+  int nb_ = 0;
+  int nc_ = 0;
+  std::vector<int> row0_;                    // (nj+1) first row of each joint
+  std::vector<int> end0_;                    // (nj+1) first entry of each joint in ends_
+  std::vector<JointEnd> ends_;               // non-ground joint ends
+  std::vector<std::vector<int>> body_ends_;  // (nb) blocks touching each body
+  std::size_t jac_size_ = 0;
+  std::vector<double> m_, m_inv_;            // (nq)
+};
+
+}  // namespace skymbd

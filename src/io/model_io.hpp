@@ -1,0 +1,22 @@
+// Model files (YAML; JSON is YAML too) and the canonical mechanisms of shared/mechanisms.md.
+#pragma once
+
+#include "model/model.hpp"
+
+#include <string>
+
+namespace skymbd::io {
+
+/// Reads and validates a model file. Throws ModelError (file:line:col: message).
+Model readModelFile(const std::string& path);
+/// Same, from text; name stands for the file in messages.
+Model readModelString(const std::string& text, const std::string& name = "<string>");
+/// Writes a model as YAML in the documented schema (round-trips through readModelString).
+std::string writeModelYaml(const Model& model);
+
+/// chainN of shared/mechanisms.md: N rods L = 1, m = 1, pinned end to end, horizontal at rest.
+Model makeChain(int n);
+/// fourbar of shared/mechanisms.md.
+Model makeFourbar();
+
+}  // namespace skymbd::io

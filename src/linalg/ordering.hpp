@@ -1,0 +1,45 @@
+// Orderings of the nodes of a sparse symmetric pattern, for profile (envelope) reduction.
+// A node stands for a block of rows (a joint's constraint equations); the envelope of the
+// scalar matrix follows from the node order, the graph and the block sizes.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace skymbd::linalg {
+
+/// Undirected graph in compressed adjacency form (no self loops, each edge both ways).
+struct Graph {
+  std::vector<int> start;  ///< (n+1) offsets into adj
+  std::vector<int> adj;    ///< (2 * edges) neighbours
+  int size() const { return static_cast<int>(start.size()) - 1; }
+  int degree(int v) const { return start[v + 1] - start[v]; }
+  /// Builds from an edge list; duplicates and self loops are dropped.
+  static Graph fromEdges(int n, const std::vector<std::pair<int, int>>& edges);
+};
+
+/// order[k] = node placed at position k.
+using Ordering = std::vector<int>;
+
+Ordering naturalOrdering(const Graph& g);
+/// A seeded random permutation: the "poor ordering" of the paper's Fig. 2.
+Ordering shuffledOrdering(const Graph& g, std::uint64_t seed);
+/// Sloan's profile and wavefront reduction (Sloan 1986), weights W1 = 1, W2 = 2, applied to
+/// one connected component at a time, components in order of their lowest node.
+Ordering sloanOrdering(const Graph& g);
+/// Reverse Cuthill–McKee, for comparison.
+Ordering rcmOrdering(const Graph& g);
+
+/// Ordering by name: "natural", "sloan", "rcm", "shuffled".
+/// Throws std::invalid_argument for an unknown name.
+Ordering orderingByName(std::string_view name, const Graph& g);
+
+/// First column of every scalar row of the envelope for the given node order and block sizes
+/// (block_size[v] rows for node v, placed consecutively in order).
+std::vector<int> envelopeFirstColumns(const Graph& g, const Ordering& order, const std::vector<int>& block_size);
+/// Profile (stored entries, diagonal included) for that envelope.
+std::size_t envelopeProfile(const std::vector<int>& first_col);
+
+}  // namespace skymbd::linalg

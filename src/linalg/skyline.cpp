@@ -1,0 +1,115 @@
+#include "linalg/skyline.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace skymbd::linalg {
+
+std::string FactorStatus::message() const {
+  std::ostringstream os;
+  switch (code) {
+    case Code::ok: return "ok";
+    case Code::zero_pivot: os << "zero pivot"; break;
+    case Code::not_positive: os << "negative pivot (matrix not positive definite)"; break;
+    case Code::not_finite: os << "non-finite pivot"; break;
+  }
+  os << " at row " << pivot << " (d = " << value << ")";
+  return os.str();
+}
+
+SkylineMatrix::SkylineMatrix(const std::vector<int>& first_col)
+    : n_(static_cast<int>(first_col.size())), first_(first_col), diag_(first_col.size()) {
+  std::size_t p = 0;
+  for (int i = 0; i < n_; ++i) {
+    if (first_[i] < 0 || first_[i] > i) throw std::invalid_argument("SkylineMatrix: first column out of range");
+    p += static_cast<std::size_t>(i - first_[i]);
+    diag_[i] = p;
+    ++p;
+  }
+  values_.assign(p, 0.0);
+}
+
+int SkylineMatrix::bandwidth() const {
+  int b = 0;
+  for (int i = 0; i < n_; ++i) b = std::max(b, i - first_[i]);
+  return b;
+}
+
+void SkylineMatrix::setZero() {
+  std::fill(values_.begin(), values_.end(), 0.0);
+  factorized_ = false;
+}
+
+FactorStatus SkylineMatrix::factorize(double pivot_tol) {
+  double* a = values_.data();
+  double dmax = 0.0;
+  for (int i = 0; i < n_; ++i) dmax = std::max(dmax, std::abs(a[diag_[i]]));
+  const double zero = pivot_tol * (dmax > 0.0 ? dmax : 1.0);
+  for (int i = 0; i < n_; ++i) {
+    const int fi = first_[i];
+    double* row_i = a + diag_[i] - (i - fi);  // row_i[k - fi] = A(i, k)
+    // g(i,j) = A(i,j) - sum_{k<j} g(i,k) L(j,k), where g(i,k) = L(i,k) D(k) (rows j < i are final)
+    for (int j = fi + 1; j < i; ++j) {
+      const int fj = first_[j];
+      const int k0 = std::max(fi, fj);
+      const double* row_j = a + diag_[j] - (j - fj);
+      double s = 0.0;
+      for (int k = k0; k < j; ++k) s += row_i[k - fi] * row_j[k - fj];
+      row_i[j - fi] -= s;
+    }
+    // L(i,j) = g(i,j) / D(j); D(i) = A(i,i) - sum_j g(i,j) L(i,j)
+    double d = row_i[i - fi];
+    for (int j = fi; j < i; ++j) {
+      const double g = row_i[j - fi];
+      const double l = g / a[diag_[j]];
+      row_i[j - fi] = l;
+      d -= g * l;
+    }
+    if (!std::isfinite(d)) return {FactorStatus::Code::not_finite, i, d};
+    if (std::abs(d) <= zero) return {FactorStatus::Code::zero_pivot, i, d};
+    if (d < 0.0) return {FactorStatus::Code::not_positive, i, d};
+    row_i[i - fi] = d;
+  }
+  factorized_ = true;
+  return {};
+}
+
+void SkylineMatrix::solveInPlace(double* b) const {
+  const double* a = values_.data();
+  // forward: L z = b, row by row (dot product with the stored row)
+  for (int i = 0; i < n_; ++i) {
+    const int fi = first_[i];
+    const double* row_i = a + diag_[i] - (i - fi);
+    double s = 0.0;
+    for (int k = fi; k < i; ++k) s += row_i[k - fi] * b[k];
+    b[i] -= s;
+  }
+  // diagonal: z /= D
+  for (int i = 0; i < n_; ++i) b[i] /= a[diag_[i]];
+  // backward: L^T x = z, column sweep over the stored rows
+  for (int i = n_ - 1; i > 0; --i) {
+    const int fi = first_[i];
+    const double* row_i = a + diag_[i] - (i - fi);
+    const double xi = b[i];
+    for (int k = fi; k < i; ++k) b[k] -= row_i[k - fi] * xi;
+  }
+}
+
+void SkylineMatrix::multiply(const double* x, double* y) const {
+  const double* a = values_.data();
+  for (int i = 0; i < n_; ++i) y[i] = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    const int fi = first_[i];
+    const double* row_i = a + diag_[i] - (i - fi);
+    double s = 0.0;
+    for (int k = fi; k < i; ++k) {
+      s += row_i[k - fi] * x[k];
+      y[k] += row_i[k - fi] * x[i];
+    }
+    y[i] += s + row_i[i - fi] * x[i];
+  }
+}
+
+}  // namespace skymbd::linalg

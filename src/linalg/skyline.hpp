@@ -1,0 +1,69 @@
+// Skyline (profile, envelope) storage of a symmetric matrix and its LDL^T factorisation.
+//
+// The lower triangle of row i is stored from its first nonzero column first(i) to the diagonal,
+// contiguously, in one 1-D profile array; diag_[i] is the position of A(i,i) in that array
+// (Fig. 3 of the method: "1-dimension profile array" plus "diagonal term location array").
+// The envelope is fixed at construction; factorize() overwrites the values in place with L and D.
+// This module depends on nothing but the standard library.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace skymbd::linalg {
+
+/// Outcome of a factorisation: ok, or the first pivot (0-based row) that failed.
+struct FactorStatus {
+  enum class Code { ok, zero_pivot, not_positive, not_finite };
+  Code code = Code::ok;
+  int pivot = -1;        ///< row of the failed pivot, -1 when ok
+  double value = 0.0;    ///< the failed pivot's value
+  bool ok() const { return code == Code::ok; }
+  std::string message() const;
+};
+
+/// Symmetric matrix in skyline storage; after factorize() it holds L (unit lower) and D.
+class SkylineMatrix {
+ public:
+  SkylineMatrix() = default;
+  /// first_col[i] <= i is the first stored column of row i.
+  explicit SkylineMatrix(const std::vector<int>& first_col);
+
+  int size() const { return n_; }
+  /// Number of stored entries (the profile, diagonal included).
+  std::size_t profile() const { return values_.size(); }
+  /// Largest i - first(i) over the rows.
+  int bandwidth() const;
+  int firstCol(int i) const { return first_[i]; }
+  const std::vector<int>& firstCols() const { return first_; }
+  const std::vector<std::size_t>& diagPositions() const { return diag_; }
+
+  /// True when (i, j), i >= j, lies inside the envelope.
+  bool inEnvelope(int i, int j) const { return j >= first_[i] && j <= i; }
+  /// Position of A(i, j), i >= j, inside the profile array (must be in the envelope).
+  std::size_t pos(int i, int j) const { return diag_[i] - static_cast<std::size_t>(i - j); }
+  double& at(int i, int j) { return values_[pos(i, j)]; }
+  double at(int i, int j) const { return values_[pos(i, j)]; }
+  double* data() { return values_.data(); }
+  const double* data() const { return values_.data(); }
+  void setZero();
+
+  /// In-place LDL^T. pivot_tol: a pivot with |d| <= pivot_tol * max|A(i,i)| is zero.
+  /// Allocates nothing.
+  FactorStatus factorize(double pivot_tol = 1e-13);
+  /// Solves A x = b in place (b becomes x) using the factors. Allocates nothing.
+  void solveInPlace(double* b) const;
+  /// y = A x using the stored (unfactorised) symmetric values.
+  void multiply(const double* x, double* y) const;
+  bool factorized() const { return factorized_; }
+
+ private:
+  int n_ = 0;
+  std::vector<int> first_;          // (n) first stored column of each row
+  std::vector<std::size_t> diag_;   // (n) position of the diagonal of each row in values_
+  std::vector<double> values_;      // (profile) the rows' envelope, row after row
+  bool factorized_ = false;
+};
+
+}  // namespace skymbd::linalg

@@ -1,0 +1,104 @@
+#include "model/model.hpp"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace skymbd {
+
+namespace {
+std::string where(const SourceMark& m) {
+  std::ostringstream os;
+  os << (m.file.empty() ? "<model>" : m.file);
+  if (m.line > 0) os << ':' << m.line << ':' << m.column;
+  return os.str();
+}
+bool finite2(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
+}  // namespace
+
+ModelError::ModelError(const SourceMark& mark, const std::string& message)
+    : std::runtime_error(where(mark) + ": " + message), mark_(mark), detail_(message) {}
+
+int jointRows(JointType type) {
+  switch (type) {
+    case JointType::revolute: return 2;
+    case JointType::translational: return 2;
+    case JointType::fixed: return 3;
+  }
+  return 0;
+}
+
+const char* jointTypeName(JointType type) {
+  switch (type) {
+    case JointType::revolute: return "revolute";
+    case JointType::translational: return "translational";
+    case JointType::fixed: return "fixed";
+  }
+  return "?";
+}
+
+int Model::findBody(const std::string& n) const {
+  if (n == "ground") return kGround;
+  for (std::size_t i = 0; i < bodies.size(); ++i)
+    if (bodies[i].name == n) return static_cast<int>(i);
+  return -2;
+}
+
+std::string Model::bodyName(int index) const {
+  return index == kGround ? std::string("ground") : bodies.at(static_cast<std::size_t>(index)).name;
+}
+
+int Model::numConstraints() const {
+  int n = 0;
+  for (const auto& j : joints) n += jointRows(j.type);
+  return n;
+}
+
+void Model::validate() const {
+  if (bodies.empty()) throw ModelError(mark, "the model has no bodies");
+  std::set<std::string> names;
+  for (const auto& b : bodies) {
+    if (b.name.empty()) throw ModelError(b.mark, "body without a name");
+    if (b.name == "ground") throw ModelError(b.mark, "body name 'ground' is reserved for the ground");
+    if (!names.insert(b.name).second) throw ModelError(b.mark, "duplicate body name '" + b.name + "'");
+    if (!(b.mass > 0.0) || !std::isfinite(b.mass))
+      throw ModelError(b.mark, "body '" + b.name + "': mass must be positive and finite");
+    if (!(b.inertia > 0.0) || !std::isfinite(b.inertia))
+      throw ModelError(b.mark, "body '" + b.name + "': inertia must be positive and finite");
+    if (!finite2(b.position) || !std::isfinite(b.angle) || !finite2(b.velocity) || !std::isfinite(b.angular_velocity))
+      throw ModelError(b.mark, "body '" + b.name + "': initial state must be finite");
+  }
+  std::set<std::string> jnames;
+  for (const auto& j : joints) {
+    if (j.name.empty()) throw ModelError(j.mark, "joint without a name");
+    if (!jnames.insert(j.name).second) throw ModelError(j.mark, "duplicate joint name '" + j.name + "'");
+    const int nb = static_cast<int>(bodies.size());
+    if (j.body_i < kGround || j.body_i >= nb || j.body_j < kGround || j.body_j >= nb)
+      throw ModelError(j.mark, "joint '" + j.name + "': body index out of range");
+    if (j.body_i == j.body_j)
+      throw ModelError(j.mark, "joint '" + j.name + "' joins body '" + bodyName(j.body_i) + "' to itself");
+    if (!finite2(j.point_i) || !finite2(j.point_j) || !std::isfinite(j.angle))
+      throw ModelError(j.mark, "joint '" + j.name + "': points and angle must be finite");
+    if (j.type == JointType::translational) {
+      const double n = j.axis_i.norm();
+      if (!(n > 1e-12) || !std::isfinite(n)) throw ModelError(j.mark, "joint '" + j.name + "': axis must be a nonzero vector");
+      if (std::abs(n - 1.0) > 1e-12) throw ModelError(j.mark, "joint '" + j.name + "': axis must be a unit vector");
+    }
+  }
+  for (const auto& l : loads) {
+    if (l.body < 0 || l.body >= static_cast<int>(bodies.size()))
+      throw ModelError(l.mark, "load '" + l.name + "': body out of range");
+    if (!finite2(l.point) || !finite2(l.force) || !std::isfinite(l.torque))
+      throw ModelError(l.mark, "load '" + l.name + "': values must be finite");
+  }
+  if (!finite2(gravity)) throw ModelError(mark, "gravity must be finite");
+  const Settings& s = settings;
+  if (!(s.t_end > 0.0) || !std::isfinite(s.t_end)) throw ModelError(mark, "t_end must be positive");
+  if (!(s.report_step > 0.0) || !std::isfinite(s.report_step)) throw ModelError(mark, "report_step must be positive");
+  if (!(s.tol > 0.0) || !(s.tol < 1.0)) throw ModelError(mark, "tol must lie in (0, 1)");
+  if (!(s.nr_tol > 0.0) || !(s.nr_tol < 1.0)) throw ModelError(mark, "nr_tol must lie in (0, 1)");
+  if (s.nr_max_iter < 1) throw ModelError(mark, "nr_max_iter must be at least 1");
+  if (s.max_steps < 1) throw ModelError(mark, "max_steps must be at least 1");
+}
+
+}  // namespace skymbd

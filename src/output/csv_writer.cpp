@@ -1,0 +1,40 @@
+#include "output/csv_writer.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace skymbd::output {
+
+std::string csvHeader(const Model& model) {
+  std::string h = "t";
+  for (const Body& b : model.bodies)
+    for (const char* q : {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"}) h += "," + b.name + "." + q;
+  return h;
+}
+
+CsvWriter::CsvWriter(const std::string& path, const Model& model)
+    : nb_(static_cast<int>(model.bodies.size())), path_(path) {
+  f_ = std::fopen(path.c_str(), "w");
+  if (!f_) throw std::runtime_error(path + ": cannot write the result file: " + std::strerror(errno));
+  std::fprintf(f_, "%s\n", csvHeader(model).c_str());
+  std::fflush(f_);
+}
+
+CsvWriter::~CsvWriter() {
+  if (f_) std::fclose(f_);
+}
+
+void CsvWriter::row(double t, const double* q, const double* qd, const double* qdd) {
+  std::fprintf(f_, "%.17g", t);
+  for (int b = 0; b < nb_; ++b) {
+    const int i = 3 * b;
+    std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", q[i], q[i + 1], q[i + 2], qd[i],
+                 qd[i + 1], qd[i + 2], qdd[i], qdd[i + 1], qdd[i + 2]);
+  }
+  std::fputc('\n', f_);
+  std::fflush(f_);
+  ++rows_;
+}
+
+}  // namespace skymbd::output

@@ -1,0 +1,65 @@
+// The conventional baseline: the augmented matrix [M Phi_q^T; Phi_q 0] of size 3 nbd + nc,
+// assembled densely and factorised by Eigen's partial-pivoting LU.
+#include "solvers/linear_solver.hpp"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+
+namespace skymbd {
+
+struct ConventionalSolver::Impl {
+  Eigen::MatrixXd K;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::VectorXd rhs, sol;
+};
+
+ConventionalSolver::ConventionalSolver() : impl_(std::make_unique<Impl>()) {}
+ConventionalSolver::~ConventionalSolver() = default;
+
+void ConventionalSolver::analyze(const System& sys) {
+  n_ = sys.nq() + sys.nc();
+  impl_->K.setZero(n_, n_);
+  impl_->lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n_);
+  impl_->rhs.setZero(n_);
+  impl_->sol.setZero(n_);
+}
+
+linalg::FactorStatus ConventionalSolver::factorize(const System& sys, const Evaluation& ev) {
+  Eigen::MatrixXd& K = impl_->K;
+  const int nq = sys.nq();
+  K.setZero();
+  for (int i = 0; i < nq; ++i) K(i, i) = sys.massDiag()[i];
+  for (const JointEnd& e : sys.ends()) {
+    const double* J = ev.jac.data() + e.offset;
+    const int r0 = nq + sys.rowStart(e.joint);
+    for (int r = 0; r < e.rows; ++r)
+      for (int c = 0; c < 3; ++c) {
+        K(r0 + r, 3 * e.body + c) = J[3 * r + c];
+        K(3 * e.body + c, r0 + r) = J[3 * r + c];
+      }
+  }
+  impl_->lu.compute(K);
+  // a zero (or non-finite) pivot of U means the augmented matrix is singular
+  const auto& LU = impl_->lu.matrixLU();
+  double umax = 0.0;
+  for (int i = 0; i < n_; ++i) umax = std::max(umax, std::abs(LU(i, i)));
+  for (int i = 0; i < n_; ++i) {
+    const double d = LU(i, i);
+    if (!std::isfinite(d)) return {linalg::FactorStatus::Code::not_finite, i, d};
+    if (std::abs(d) <= 1e-13 * umax) return {linalg::FactorStatus::Code::zero_pivot, i, d};
+  }
+  return {};
+}
+
+void ConventionalSolver::solve(const System& sys, const Evaluation&, const double* r1, const double* r2, double* x,
+                               double* y) {
+  const int nq = sys.nq(), nc = sys.nc();
+  for (int i = 0; i < nq; ++i) impl_->rhs[i] = r1[i];
+  for (int i = 0; i < nc; ++i) impl_->rhs[nq + i] = r2[i];
+  impl_->sol.noalias() = impl_->lu.solve(impl_->rhs);
+  for (int i = 0; i < nq; ++i) x[i] = impl_->sol[i];
+  for (int i = 0; i < nc; ++i) y[i] = impl_->sol[nq + i];
+}
+
+}  // namespace skymbd

@@ -1,0 +1,101 @@
+// Linear solvers of the augmented (KKT) system shared by the position, velocity and
+// acceleration analyses (Eqs. 1, 9, 12 of the method: one coefficient-matrix pattern):
+//
+//     [ M     Phi_q^T ] [ x ]   [ r1 ]
+//     [ Phi_q    0    ] [ y ] = [ r2 ]
+//
+// acceleration: r1 = Q, r2 = gamma        -> x = qdd, y = lambda
+// position NR:  r1 = R1, r2 = R2 (Eq. 10) -> x = dZ,  y = dmu
+// velocity:     r1 = M Y_init, r2 = -Phi_t -> x = Y,  y = mu'
+//
+// Implementations are chosen by name (makeLinearSolver). analyze() lays out all structure once;
+// factorize() and solve() allocate nothing.
+#pragma once
+
+#include "assembly/system.hpp"
+#include "linalg/skyline.hpp"
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace skymbd {
+
+class LinearSolver {
+ public:
+  virtual ~LinearSolver() = default;
+  virtual std::string name() const = 0;
+  /// Orderings, envelopes, index maps: once per system. May allocate.
+  virtual void analyze(const System& sys) = 0;
+  /// Factorises the coefficient matrix at the Jacobian held in ev.
+  virtual linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) = 0;
+  /// Solves the augmented system with the last factorisation. x: nq, y: nc (model row order).
+  virtual void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
+                     double* y) = 0;
+  /// Dimension of the matrix this solver factorises (nc for proposed, 3 nbd + nc for conventional).
+  virtual int matrixSize() const = 0;
+};
+
+/// Names accepted by makeLinearSolver.
+std::vector<std::string> linearSolverNames();
+/// "proposed" (Schur complement C, Sloan ordering, skyline LDL^T) or "conventional" (dense LU of
+/// the augmented matrix). ordering applies to proposed: natural, sloan, rcm or shuffled.
+/// Throws std::invalid_argument for an unknown name.
+std::unique_ptr<LinearSolver> makeLinearSolver(std::string_view name, std::string_view ordering = "sloan");
+
+/// The proposed solver: C = Phi_q M^-1 Phi_q^T in skyline storage (STEPs 0-9, section 3).
+class ProposedSolver final : public LinearSolver {
+ public:
+  explicit ProposedSolver(std::string ordering = "sloan") : ordering_(std::move(ordering)) {}
+  std::string name() const override { return "proposed"; }
+  void analyze(const System& sys) override;
+  linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) override;
+  void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
+             double* y) override;
+  int matrixSize() const override { return C_.size(); }
+
+  /// Assembles C at ev without factorising it (for inspection: matrix, pattern).
+  void assemble(const System& sys, const Evaluation& ev);
+  const linalg::SkylineMatrix& matrix() const { return C_; }
+  /// C row of each model row.
+  const std::vector<int>& rowOfModelRow() const { return crow_; }
+  /// Joint order used: jointOrder()[k] is the joint placed k-th.
+  const std::vector<int>& jointOrder() const { return joint_order_; }
+
+ private:
+  // one product W^{a,k} (Phi_q^{b,k})^T added into the block (a, b) of C, body k shared by joints a, b
+  struct Product {
+    std::size_t w_offset, j_offset;  // block of joint a (in W) and of joint b (in the Jacobian)
+    int rows_a, rows_b;
+    int crow_a, ccol_b;              // first C row of a, first C column of b
+    bool diagonal;                   // a == b: lower triangle only
+  };
+  std::string ordering_;
+  std::vector<int> joint_order_;
+  std::vector<int> crow_;            // (nc) model row -> C row
+  std::vector<Product> products_;
+  std::vector<double> W_;            // Phi_q M^-1, same layout as Evaluation::jac (STEP 2)
+  std::vector<double> u_, rhs_;      // (nq), (nc) workspace
+  linalg::SkylineMatrix C_;
+};
+
+/// The conventional baseline: the augmented matrix of size 3 nbd + nc by dense LU (Eigen).
+class ConventionalSolver final : public LinearSolver {
+ public:
+  ConventionalSolver();
+  ~ConventionalSolver() override;
+  std::string name() const override { return "conventional"; }
+  void analyze(const System& sys) override;
+  linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) override;
+  void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
+             double* y) override;
+  int matrixSize() const override { return n_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int n_ = 0;
+};
+
+}  // namespace skymbd

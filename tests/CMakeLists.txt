@@ -1,0 +1,16 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# skymbd_add_test(name source...): one GoogleTest binary, its tests registered with ctest
+function(skymbd_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE skymbd::core GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    SKYMBD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    SKYMBD_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+    SKYMBD_CLI="$<TARGET_FILE:skymbd>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+skymbd_add_test(linalg_test linalg/skyline_test.cpp linalg/ordering_test.cpp)

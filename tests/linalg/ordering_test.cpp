@@ -1,0 +1,86 @@
+#include "linalg/ordering.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+namespace {
+
+using namespace skymbd::linalg;
+
+// joint graph of chainN: joint k shares link k with joint k+1
+Graph chainJointGraph(int n) {
+  std::vector<std::pair<int, int>> e;
+  for (int k = 0; k + 1 < n; ++k) e.emplace_back(k, k + 1);
+  return Graph::fromEdges(n, e);
+}
+
+// joint graph of a chain whose joints are numbered in a shuffled order
+Graph relabel(const Graph& g, const std::vector<int>& label) {
+  std::vector<std::pair<int, int>> e;
+  for (int v = 0; v < g.size(); ++v)
+    for (int k = g.start[v]; k < g.start[v + 1]; ++k)
+      if (v < g.adj[k]) e.emplace_back(label[v], label[g.adj[k]]);
+  return Graph::fromEdges(g.size(), e);
+}
+
+bool isPermutation(const Ordering& o, int n) {
+  std::set<int> s(o.begin(), o.end());
+  return static_cast<int>(o.size()) == n && static_cast<int>(s.size()) == n && *s.begin() == 0 && *s.rbegin() == n - 1;
+}
+
+std::size_t profileOf(const Graph& g, const Ordering& o, int rows) {
+  return envelopeProfile(envelopeFirstColumns(g, o, std::vector<int>(static_cast<std::size_t>(g.size()), rows)));
+}
+
+TEST(Ordering, SloanOnShuffledChainIsNoWorseThanNaturalAndFarBetterThanShuffled) {
+  for (int n : {7, 16, 64, 512}) {
+    const Graph natural = chainJointGraph(n);
+    std::vector<int> label(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) label[i] = i;
+    std::mt19937_64 rng(99 + n);
+    std::shuffle(label.begin(), label.end(), rng);
+    const Graph shuffled = relabel(natural, label);
+    const std::size_t p_natural = profileOf(natural, naturalOrdering(natural), 2);
+    const std::size_t p_shuffled = profileOf(shuffled, naturalOrdering(shuffled), 2);
+    const Ordering s = sloanOrdering(shuffled);
+    ASSERT_TRUE(isPermutation(s, n));
+    const std::size_t p_sloan = profileOf(shuffled, s, 2);
+    EXPECT_LE(p_sloan, p_natural) << "N=" << n;
+    // a chain in natural order is tridiagonal by blocks: profile 7 per joint minus the first's 4
+    EXPECT_EQ(p_natural, static_cast<std::size_t>(3 + 7 * (n - 1)));
+    if (n >= 16) {
+      EXPECT_LT(5 * p_sloan, p_shuffled) << "N=" << n;
+    }
+  }
+}
+
+TEST(Ordering, EveryOrderingIsAPermutationOnDisconnectedGraphs) {
+  // two chains and an isolated node
+  std::vector<std::pair<int, int>> e = {{0, 1}, {1, 2}, {4, 5}, {5, 6}, {6, 7}};
+  const Graph g = Graph::fromEdges(9, e);
+  for (const char* name : {"natural", "sloan", "rcm", "shuffled"}) EXPECT_TRUE(isPermutation(orderingByName(name, g), 9)) << name;
+}
+
+TEST(Ordering, SloanReducesTheProfileOfALadder) {
+  // two rails of n nodes with rungs every 3 nodes, numbered rail after rail (a poor order)
+  const int n = 60;
+  std::vector<std::pair<int, int>> e;
+  for (int k = 0; k + 1 < n; ++k) {
+    e.emplace_back(k, k + 1);
+    e.emplace_back(n + k, n + k + 1);
+  }
+  for (int k = 0; k < n; k += 3) e.emplace_back(k, n + k);
+  const Graph g = Graph::fromEdges(2 * n, e);
+  const std::size_t p_nat = profileOf(g, naturalOrdering(g), 2);
+  const std::size_t p_sloan = profileOf(g, sloanOrdering(g), 2);
+  EXPECT_LT(3 * p_sloan, p_nat);
+}
+
+TEST(Ordering, UnknownNameIsRejected) {
+  EXPECT_THROW(orderingByName("amd", chainJointGraph(3)), std::invalid_argument);
+}
+
+}  // namespace
