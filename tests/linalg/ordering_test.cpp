@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <random>
 #include <set>
 
@@ -51,9 +52,11 @@ TEST(Ordering, SloanOnShuffledChainIsNoWorseThanNaturalAndFarBetterThanShuffled)
     EXPECT_LE(p_sloan, p_natural) << "N=" << n;
     // a chain in natural order is tridiagonal by blocks: profile 7 per joint minus the first's 4
     EXPECT_EQ(p_natural, static_cast<std::size_t>(3 + 7 * (n - 1)));
+    // a random order spreads the envelope over about a third of the matrix; Sloan's stays banded
     if (n >= 16) {
-      EXPECT_LT(5 * p_sloan, p_shuffled) << "N=" << n;
+      EXPECT_LT(static_cast<double>(p_sloan) * (n / 8.0), static_cast<double>(p_shuffled)) << "N=" << n;
     }
+    std::printf("N=%d profile natural %zu, shuffled %zu, sloan %zu\n", n, p_natural, p_shuffled, p_sloan);
   }
 }
 
