@@ -14,3 +14,7 @@ function(skymbd_add_test name)
 endfunction()
 
 skymbd_add_test(linalg_test linalg/skyline_test.cpp linalg/ordering_test.cpp)
+skymbd_add_test(assembly_test assembly/system_test.cpp)
+skymbd_add_test(solvers_test solvers/solver_test.cpp)
+skymbd_add_test(analysis_test analysis/analysis_test.cpp)
+skymbd_add_test(dynamics_test analysis/dynamics_test.cpp)

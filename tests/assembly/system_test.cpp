@@ -1,0 +1,151 @@
+// Every joint type and load through one set of checks: Jacobian against central differences of
+// Phi, gamma against a difference of Phi_q(q) qd along qd, Q against the virtual work of the
+// loads, Phi_q x and Phi_q^T y using the same blocks.
+#include "assembly/system.hpp"
+#include "test_models.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace {
+
+using namespace skymbd;
+using skymbd::fixtures::randomVector;
+
+// dense Phi_q (nc x nq) from the blocks
+std::vector<double> denseJacobian(const System& sys, const Evaluation& ev) {
+  std::vector<double> J(static_cast<std::size_t>(sys.nc() * sys.nq()), 0.0);
+  for (const JointEnd& e : sys.ends())
+    for (int r = 0; r < e.rows; ++r)
+      for (int c = 0; c < 3; ++c) J[(sys.rowStart(e.joint) + r) * sys.nq() + 3 * e.body + c] += ev.jac[e.offset + 3 * r + c];
+  return J;
+}
+
+class AllJointTypes : public ::testing::Test {
+ protected:
+  System sys{fixtures::allJointTypes()};
+  std::mt19937_64 rng{2026};
+};
+
+TEST_F(AllJointTypes, JacobianMatchesCentralDifferencesOfPhi) {
+  Evaluation ev = sys.makeEvaluation(), ep = sys.makeEvaluation(), em = sys.makeEvaluation();
+  const int nq = sys.nq(), nc = sys.nc();
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<double> q = randomVector(rng, nq, 2.0);
+    sys.evaluate(0.0, q.data(), nullptr, System::kJacobian, ev);
+    const std::vector<double> J = denseJacobian(sys, ev);
+    const double h = 1e-6;
+    for (int c = 0; c < nq; ++c) {
+      std::vector<double> qp = q, qm = q;
+      qp[c] += h;
+      qm[c] -= h;
+      sys.evaluate(0.0, qp.data(), nullptr, System::kPhi, ep);
+      sys.evaluate(0.0, qm.data(), nullptr, System::kPhi, em);
+      for (int r = 0; r < nc; ++r) EXPECT_NEAR(J[r * nq + c], (ep.Phi[r] - em.Phi[r]) / (2 * h), 1e-8) << "row " << r << " col " << c;
+    }
+  }
+}
+
+TEST_F(AllJointTypes, GammaIsMinusTheVelocityDerivativeOfPhiqQd) {
+  // gamma = -(Phi_q qd)_q qd for scleronomic joints: difference Phi_q qd along q + s qd
+  Evaluation ev = sys.makeEvaluation(), ep = sys.makeEvaluation(), em = sys.makeEvaluation();
+  const int nq = sys.nq(), nc = sys.nc();
+  std::vector<double> vp(static_cast<std::size_t>(nc)), vm(static_cast<std::size_t>(nc));
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<double> q = randomVector(rng, nq, 2.0), qd = randomVector(rng, nq, 3.0);
+    sys.evaluate(0.0, q.data(), qd.data(), System::kGamma, ev);
+    const double h = 1e-6;
+    std::vector<double> qp = q, qm = q;
+    for (int i = 0; i < nq; ++i) qp[i] += h * qd[i], qm[i] -= h * qd[i];
+    sys.evaluate(0.0, qp.data(), nullptr, System::kJacobian, ep);
+    sys.evaluate(0.0, qm.data(), nullptr, System::kJacobian, em);
+    sys.multiplyJacobian(ep, qd.data(), vp.data());
+    sys.multiplyJacobian(em, qd.data(), vm.data());
+    for (int r = 0; r < nc; ++r) EXPECT_NEAR(ev.gamma[r], -(vp[r] - vm[r]) / (2 * h), 1e-6 * (1 + std::abs(ev.gamma[r]))) << "row " << r;
+  }
+}
+
+TEST_F(AllJointTypes, JacobianAndTransposeUseTheSameBlocks) {
+  Evaluation ev = sys.makeEvaluation();
+  const int nq = sys.nq(), nc = sys.nc();
+  std::vector<double> q = randomVector(rng, nq, 2.0), x = randomVector(rng, nq, 1.0), y = randomVector(rng, nc, 1.0);
+  sys.evaluate(0.0, q.data(), nullptr, System::kJacobian, ev);
+  std::vector<double> Jx(static_cast<std::size_t>(nc)), JTy(static_cast<std::size_t>(nq), 0.0);
+  sys.multiplyJacobian(ev, x.data(), Jx.data());
+  sys.addJacobianTranspose(ev, y.data(), JTy.data());
+  // y . (J x) == (J^T y) . x
+  double a = 0.0, b = 0.0;
+  for (int i = 0; i < nc; ++i) a += y[i] * Jx[i];
+  for (int i = 0; i < nq; ++i) b += JTy[i] * x[i];
+  EXPECT_NEAR(a, b, 1e-12 * (1 + std::abs(a)));
+}
+
+TEST_F(AllJointTypes, GeneralisedForcesEqualTheVirtualWorkOfTheLoads) {
+  // Q . dq = sum over loads of F . d r_P + T dphi + m g . d r, by differences of the point positions
+  const Model& m = sys.model();
+  Evaluation ev = sys.makeEvaluation();
+  const int nq = sys.nq();
+  std::vector<double> q = randomVector(rng, nq, 2.0);
+  sys.evaluate(0.0, q.data(), nullptr, System::kForces, ev);
+  auto pointOf = [&](const std::vector<double>& qq, const Load& l) {
+    const double* qb = qq.data() + 3 * l.body;
+    const double c = std::cos(qb[2]), s = std::sin(qb[2]);
+    return Vec2(qb[0] + c * l.point.x() - s * l.point.y(), qb[1] + s * l.point.x() + c * l.point.y());
+  };
+  for (int c = 0; c < nq; ++c) {
+    const double h = 1e-6;
+    std::vector<double> qp = q, qm = q;
+    qp[c] += h;
+    qm[c] -= h;
+    double work = 0.0;
+    const int b = c / 3;
+    if (c % 3 < 2) work += m.bodies[b].mass * m.gravity[c % 3] * 2 * h;
+    for (const Load& l : m.loads) {
+      if (l.type == LoadType::torque) {
+        if (c == 3 * l.body + 2) work += l.torque * 2 * h;
+        continue;
+      }
+      const double phi = q[3 * l.body + 2];
+      const Vec2 F = l.body_frame ? Vec2(std::cos(phi) * l.force.x() - std::sin(phi) * l.force.y(),
+                                         std::sin(phi) * l.force.x() + std::cos(phi) * l.force.y())
+                                  : l.force;
+      work += F.dot(pointOf(qp, l) - pointOf(qm, l));
+    }
+    EXPECT_NEAR(ev.Q[c], work / (2 * h), 1e-8) << "coordinate " << c;
+  }
+}
+
+TEST(SystemLayout, RowsBlocksAndMassOfTheFourbar) {
+  Model m;
+  m.bodies = {fixtures::rod("a", 1, {0, 0.5}, 1.5), fixtures::rod("b", 2, {1, 1}, 0.0)};
+  m.joints = {fixtures::joint("A", JointType::revolute, kGround, {0, 0}, 0, {-0.5, 0}),
+              fixtures::joint("W", JointType::fixed, 0, {0.5, 0}, 1, {-1, 0})};
+  const System sys(m);
+  EXPECT_EQ(sys.nq(), 6);
+  EXPECT_EQ(sys.nc(), 5);
+  EXPECT_EQ(sys.rowStart(1), 2);
+  EXPECT_EQ(sys.ends().size(), 3u);  // the ground end of A has no block
+  EXPECT_EQ(sys.jacSize(), static_cast<std::size_t>(2 * 3 + 3 * 3 + 3 * 3));
+  EXPECT_DOUBLE_EQ(sys.massInvDiag()[2], 12.0);
+  EXPECT_DOUBLE_EQ(sys.massInvDiag()[5], 12.0 / 8.0);
+}
+
+TEST(SystemLayout, ConsistentStatesHaveZeroViolation) {
+  const System sys(fixtures::sliderCrank());
+  std::vector<double> q, qd;
+  sys.initialState(q, qd);
+  Evaluation ev = sys.makeEvaluation();
+  sys.evaluate(0.0, q.data(), qd.data(), System::kPhi, ev);
+  EXPECT_LT(sys.maxViolation(ev), 1e-15);
+  // a known perturbation: moving the slider by 0.01 along y opens joint S by exactly 0.01
+  // (and joint C by the same amount)
+  q[3 * 2 + 1] += 0.01;
+  int worst = -1;
+  sys.evaluate(0.0, q.data(), qd.data(), System::kPhi, ev);
+  EXPECT_NEAR(sys.maxViolation(ev, &worst), 0.01, 1e-15);
+  EXPECT_NEAR(std::abs(ev.Phi[sys.rowStart(3) + 1]), 0.01, 1e-15);
+}
+
+}  // namespace
