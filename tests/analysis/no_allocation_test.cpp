@@ -1,0 +1,84 @@
+// Hot paths allocate nothing: every analysis and every integrator right-hand side and
+// projection, after the structure is built, runs without a call to operator new.
+#include "analysis/simulation.hpp"
+#include "io/model_io.hpp"
+#include "test_models.hpp"
+
+#include <gtest/gtest.h>
+
+// the replaced operators pair malloc with free; GCC cannot see that through inlining
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+using namespace skymbd;
+
+struct Counting {
+  Counting() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~Counting() { g_counting = false; }
+  long count() const { return g_allocations.load(); }
+};
+
+TEST(Counting, SeesAnAllocation) {
+  Counting c;
+  auto* v = new std::vector<double>(100);
+  const long n = c.count();
+  delete v;
+  EXPECT_GE(n, 2);
+}
+
+class BothSolvers : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(BothSolvers, AnalysesAndIntegratorCallbacksDoNotAllocate) {
+  for (const Model& m : {io::makeChain(16), io::makeFourbar(), fixtures::sliderCrank()}) {
+    const System sys(m);
+    auto solver = makeLinearSolver(GetParam());
+    solver->analyze(sys);
+    Simulation sim(sys, *solver, {});
+    std::vector<double> q, qd;
+    sys.initialState(q, qd);
+    sim.assemble(0.0, q, qd);
+    std::vector<double> y(q), ydot(2 * q.size()), qdd(q.size()), lambda(static_cast<std::size_t>(sys.nc()));
+    y.insert(y.end(), qd.begin(), qd.end());
+    // a state off the manifold, so the projection iterates
+    std::vector<double> yoff = y;
+    for (std::size_t i = 0; i < yoff.size(); ++i) yoff[i] += 1e-5 * std::sin(1.0 + static_cast<double>(i));
+    // warm-up call of each (first use may size lazily)
+    sim.rhs(0.0, y.data(), ydot.data());
+    {
+      Counting c;
+      ASSERT_EQ(sim.rhs(0.0, y.data(), ydot.data()), StepStatus::ok);
+      ASSERT_EQ(sim.project(0.0, yoff.data()), StepStatus::ok);
+      ASSERT_TRUE(sim.analyzer().acceleration(0.0, q.data(), qd.data(), qdd.data(), lambda.data()).ok());
+      ASSERT_TRUE(sim.analyzer().velocity(0.0, q.data(), qd.data()).ok());
+      EXPECT_EQ(c.count(), 0) << m.name << " " << GetParam();
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Both, BothSolvers, ::testing::Values("proposed", "conventional"));
+
+}  // namespace
