@@ -34,7 +34,7 @@ target_link_libraries(skymbd_model PUBLIC Eigen3::Eigen)
 add_library(skymbd_assembly src/assembly/system.cpp)
 target_link_libraries(skymbd_assembly PUBLIC skymbd_model)
 
-add_library(skymbd_solvers src/solvers/proposed.cpp src/solvers/conventional.cpp)
+add_library(skymbd_solvers src/solvers/schur.cpp src/solvers/proposed.cpp src/solvers/conventional.cpp)
 target_link_libraries(skymbd_solvers PUBLIC skymbd_assembly skymbd_linalg)
 
 add_library(skymbd_integrate src/integrate/rkf45.cpp)

@@ -14,6 +14,7 @@
 
 #include "assembly/system.hpp"
 #include "linalg/skyline.hpp"
+#include "solvers/schur.hpp"
 
 #include <memory>
 #include <string>
@@ -53,31 +54,20 @@ class ProposedSolver final : public LinearSolver {
   linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) override;
   void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
              double* y) override;
-  int matrixSize() const override { return C_.size(); }
+  int matrixSize() const override { return schur_.rows(); }
 
   /// Assembles C at ev without factorising it (for inspection: matrix, pattern).
   void assemble(const System& sys, const Evaluation& ev);
-  const linalg::SkylineMatrix& matrix() const { return C_; }
+  const linalg::SkylineMatrix& matrix() const { return schur_.matrix(); }
   /// C row of each model row.
   const std::vector<int>& rowOfModelRow() const { return crow_; }
   /// Joint order used: jointOrder()[k] is the joint placed k-th.
-  const std::vector<int>& jointOrder() const { return joint_order_; }
+  const std::vector<int>& jointOrder() const { return schur_.jointOrder(); }
 
  private:
-  // one product W^{a,k} (Phi_q^{b,k})^T added into the block (a, b) of C, body k shared by joints a, b
-  struct Product {
-    std::size_t w_offset, j_offset;  // block of joint a (in W) and of joint b (in the Jacobian)
-    int rows_a, rows_b;
-    int crow_a, ccol_b;              // first C row of a, first C column of b
-    bool diagonal;                   // a == b: lower triangle only
-  };
   std::string ordering_;
-  std::vector<int> joint_order_;
-  std::vector<int> crow_;            // (nc) model row -> C row
-  std::vector<Product> products_;
-  std::vector<double> W_;            // Phi_q M^-1, same layout as Evaluation::jac (STEP 2)
-  std::vector<double> u_, rhs_;      // (nq), (nc) workspace
-  linalg::SkylineMatrix C_;
+  SchurComplement schur_;
+  std::vector<int> crow_;  // (nc) model row -> C row
 };
 
 /// The conventional baseline: the augmented matrix of size 3 nbd + nc by dense LU (Eigen).

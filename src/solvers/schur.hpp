@@ -1,0 +1,60 @@
+// The Schur complement C = Phi_q M^-1 Phi_q^T of a set of joints over a set of bodies, in
+// skyline storage, and the solution of their augmented system through it:
+//     C y = Phi_q M^-1 r1 - r2,   x = M^-1 (r1 - Phi_q^T y)
+// (STEPs 2-9 of section 3). The proposed solver uses one over the whole system; the
+// partitioned solver one per subsystem over its inboard joints. It reads and writes the
+// global arrays (coordinates of its bodies, rows of its joints) only, so instances over
+// disjoint sets can run concurrently.
+#pragma once
+
+#include "assembly/system.hpp"
+#include "linalg/skyline.hpp"
+
+#include <string_view>
+#include <vector>
+
+namespace skymbd {
+
+class SchurComplement {
+ public:
+  /// joints: model joints (all their non-ground ends must be on `bodies`); bodies: the
+  /// bodies solved for. ordering: natural, sloan, rcm or shuffled. Lays out everything.
+  void analyze(const System& sys, const std::vector<int>& joints, const std::vector<int>& bodies,
+               std::string_view ordering);
+  /// C at the Jacobian in ev (STEPs 2-3).
+  void assemble(const Evaluation& ev, const double* m_inv);
+  /// assemble + skyline LDL^T; a failed pivot is reported as a model row.
+  linalg::FactorStatus factorize(const Evaluation& ev, const double* m_inv);
+  /// Reads r1 at its bodies and r2 at its rows; writes x at its bodies and y at its rows.
+  void solve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x, double* y);
+
+  const linalg::SkylineMatrix& matrix() const { return C_; }
+  /// Model row of each C row.
+  const std::vector<int>& modelRowOfRow() const { return c2m_; }
+  /// Model joints in C order.
+  const std::vector<int>& jointOrder() const { return joint_order_; }
+  const std::vector<int>& bodies() const { return bodies_; }
+  int rows() const { return C_.size(); }
+
+ private:
+  struct End {
+    std::size_t jac_offset, w_offset;  // block in Evaluation::jac, in W_
+    int body, rows, crow0;             // body, block rows, first C row of the joint
+  };
+  // W^{a,k} (Phi_q^{b,k})^T into the block (a, b) of C, body k shared by joints a and b
+  struct Product {
+    std::size_t w_offset, j_offset;
+    int rows_a, rows_b, crow_a, ccol_b;
+    bool diagonal;  // a == b: lower triangle only
+  };
+  std::vector<int> bodies_;
+  std::vector<int> joint_order_;
+  std::vector<int> c2m_;        // (rows) model row of each C row
+  std::vector<End> ends_;
+  std::vector<Product> products_;
+  std::vector<double> W_;       // Phi_q M^-1 per end (STEP 2)
+  std::vector<double> rhs_;     // (rows)
+  linalg::SkylineMatrix C_;
+};
+
+}  // namespace skymbd
