@@ -22,6 +22,9 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_library(METIS_LIBRARY metis REQUIRED)
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 
 # one library per stage; dependencies flow one way (docs/architecture.md)
 add_library(skymbd_linalg src/linalg/skyline.cpp src/linalg/ordering.cpp)
@@ -32,10 +35,15 @@ target_include_directories(skymbd_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(skymbd_model PUBLIC Eigen3::Eigen)
 
 add_library(skymbd_assembly src/assembly/system.cpp)
-target_link_libraries(skymbd_assembly PUBLIC skymbd_model)
+target_link_libraries(skymbd_assembly PUBLIC skymbd_model PRIVATE OpenMP::OpenMP_CXX)
 
-add_library(skymbd_solvers src/solvers/schur.cpp src/solvers/proposed.cpp src/solvers/conventional.cpp)
-target_link_libraries(skymbd_solvers PUBLIC skymbd_assembly skymbd_linalg)
+add_library(skymbd_partition src/partition/partition.cpp)
+target_link_libraries(skymbd_partition PUBLIC skymbd_model PRIVATE ${METIS_LIBRARY})
+target_include_directories(skymbd_partition PRIVATE ${METIS_INCLUDE_DIR})
+
+add_library(skymbd_solvers src/solvers/schur.cpp src/solvers/proposed.cpp src/solvers/conventional.cpp
+            src/solvers/partitioned.cpp src/solvers/registry.cpp)
+target_link_libraries(skymbd_solvers PUBLIC skymbd_assembly skymbd_linalg skymbd_partition PRIVATE OpenMP::OpenMP_CXX)
 
 add_library(skymbd_integrate src/integrate/rkf45.cpp)
 target_include_directories(skymbd_integrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -43,7 +51,7 @@ target_include_directories(skymbd_integrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/s
 add_library(skymbd_analysis src/analysis/analysis.cpp src/analysis/simulation.cpp)
 target_link_libraries(skymbd_analysis PUBLIC skymbd_solvers skymbd_integrate)
 
-add_library(skymbd_io src/io/model_io.cpp)
+add_library(skymbd_io src/io/model_io.cpp src/io/ladder.cpp)
 target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE yaml-cpp)
 
 add_library(skymbd_output src/output/csv_writer.cpp src/output/matrix_market.cpp)

@@ -24,7 +24,7 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
   NewtonResult res;
   std::copy(q, q + nq, zinit_.begin());
   std::fill(mu_.begin(), mu_.end(), 0.0);
-  double last_step = HUGE_VAL;
+  double last_step = HUGE_VAL, last_residual = HUGE_VAL;
   // below this residual no correction is made at all
   const double floor = 1e-6 * tol;
   for (int it = 0;; ++it) {
@@ -43,6 +43,16 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
       res.flag = NewtonResult::Flag::not_converged;
       return res;
     }
+    // Eq. 9 drops the curvature term (Phi_q^T mu)_q of the exact Newton matrix, so far from the
+    // manifold the iteration can stall; when |Phi| has not halved, restart the projection from
+    // the current point (Z_init = Z, mu = 0: the next step is the mass-weighted minimum-norm
+    // Newton step, which converges quadratically near the manifold)
+    if (res.residual > 0.5 * last_residual) {
+      std::copy(q, q + nq, zinit_.begin());
+      std::fill(mu_.begin(), mu_.end(), 0.0);
+      ++res.restarts;
+    }
+    last_residual = res.residual;
     res.factor = solver_.factorize(sys_, ev_);
     if (!res.factor.ok()) {
       res.flag = NewtonResult::Flag::singular;

@@ -15,6 +15,7 @@ struct NewtonResult {
   enum class Flag { converged, not_converged, singular };
   Flag flag = Flag::converged;
   int iterations = 0;
+  int restarts = 0;          ///< times the projection restarted from the current point (stall)
   double residual = 0.0;     ///< max |Phi| at the returned q
   int worst_joint = -1;      ///< joint of that residual
   linalg::FactorStatus factor;
@@ -27,6 +28,7 @@ class Analyzer {
 
   /// Position analysis, Eqs. 5-11: q (in: Z_init, out: Z) moved to Phi(Z) = 0 by the smallest
   /// mass-weighted distance. Converged when |Phi|_inf <= tol and the last |dZ|_inf <= tol.
+  /// Where |Phi| fails to halve in an iteration, the projection restarts from the current point.
   NewtonResult position(double t, double* q, double tol, int max_iter);
   /// Velocity analysis, Eqs. 12-13: qd (in: Y_init, out: Y) projected onto Phi_q Y = -Phi_t.
   linalg::FactorStatus velocity(double t, const double* q, double* qd);

@@ -102,6 +102,8 @@ void System::initialState(std::vector<double>& q, std::vector<double>& qd) const
 
 void System::evaluate(double /*t*/, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
   const int nj = numJoints();
+  // each joint writes its own rows and blocks only: threads split the joints statically
+#pragma omp parallel for num_threads(threads_) schedule(static) if (threads_ > 1 && nj >= kParallelMin)
   for (int j = 0; j < nj; ++j) {
     const Joint& jt = model_.joints[j];
     const int r0 = row0_[j];
@@ -169,6 +171,7 @@ void System::evaluate(double /*t*/, const double* q, const double* qd, unsigned 
       for (int r = r0; r < row0_[j + 1]; ++r) ev.Phi_t[r] = 0.0;
   }
   if (what & kForces) {
+#pragma omp parallel for num_threads(threads_) schedule(static) if (threads_ > 1 && nb_ >= kParallelMin)
     for (int b = 0; b < nb_; ++b) {
       const double m = model_.bodies[b].mass;
       ev.Q[3 * b] = m * model_.gravity.x();

@@ -54,6 +54,11 @@ class System {
   const std::vector<double>& massDiag() const { return m_; }
   const std::vector<double>& massInvDiag() const { return m_inv_; }
 
+  /// Threads evaluate() may use (OpenMP, over joints and bodies; 1 = serial, the default).
+  /// Results do not depend on it.
+  void setThreads(int n) { threads_ = n < 1 ? 1 : n; }
+  int threads() const { return threads_; }
+
   Evaluation makeEvaluation() const;
   /// Initial q and qd from the model.
   void initialState(std::vector<double>& q, std::vector<double>& qd) const;
@@ -81,6 +86,8 @@ class System {
   std::vector<std::vector<int>> body_ends_;  // (nb) blocks touching each body
   std::size_t jac_size_ = 0;
   std::vector<double> m_, m_inv_;            // (nq)
+  int threads_ = 1;
+  static constexpr int kParallelMin = 512;   // fewer joints or bodies: serial
 };
 
 }  // namespace skymbd

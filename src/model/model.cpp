@@ -91,6 +91,25 @@ void Model::validate() const {
     if (!finite2(l.point) || !finite2(l.force) || !std::isfinite(l.torque))
       throw ModelError(l.mark, "load '" + l.name + "': values must be finite");
   }
+  if (!subsystems.empty()) {
+    std::vector<int> owner(bodies.size(), -1);
+    std::set<std::string> snames;
+    for (std::size_t k = 0; k < subsystems.size(); ++k) {
+      const Subsystem& sub = subsystems[k];
+      if (sub.name.empty()) throw ModelError(sub.mark, "subsystem without a name");
+      if (!snames.insert(sub.name).second) throw ModelError(sub.mark, "duplicate subsystem name '" + sub.name + "'");
+      if (sub.bodies.empty()) throw ModelError(sub.mark, "subsystem '" + sub.name + "' has no bodies");
+      for (int b : sub.bodies) {
+        if (b < 0 || b >= static_cast<int>(bodies.size())) throw ModelError(sub.mark, "subsystem '" + sub.name + "': body out of range");
+        if (owner[b] >= 0)
+          throw ModelError(sub.mark, "body '" + bodies[b].name + "' is in subsystems '" + subsystems[owner[b]].name +
+                                         "' and '" + sub.name + "'");
+        owner[b] = static_cast<int>(k);
+      }
+    }
+    for (std::size_t b = 0; b < bodies.size(); ++b)
+      if (owner[b] < 0) throw ModelError(subsystems.front().mark, "body '" + bodies[b].name + "' is in no subsystem");
+  }
   if (!finite2(gravity)) throw ModelError(mark, "gravity must be finite");
   const Settings& s = settings;
   if (!(s.t_end > 0.0) || !std::isfinite(s.t_end)) throw ModelError(mark, "t_end must be positive");

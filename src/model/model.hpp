@@ -84,6 +84,13 @@ struct Load {
   SourceMark mark;
 };
 
+/// A named group of bodies for the partitioned solver (section 4 of the method).
+struct Subsystem {
+  std::string name;
+  std::vector<int> bodies;  ///< indices into Model::bodies
+  SourceMark mark;
+};
+
 /// Solver and integration settings; a model file may set them, the command line overrides.
 struct Settings {
   double t_end = 5.0;
@@ -103,6 +110,7 @@ struct Model {
   std::vector<Body> bodies;
   std::vector<Joint> joints;
   std::vector<Load> loads;
+  std::vector<Subsystem> subsystems;  ///< empty, or every body in exactly one
   Settings settings;
 
   /// Index of the body called name, kGround for "ground", -2 when there is none.

@@ -32,6 +32,7 @@ class LinearSolver {
   /// Factorises the coefficient matrix at the Jacobian held in ev.
   virtual linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) = 0;
   /// Solves the augmented system with the last factorisation. x: nq, y: nc (model row order).
+  /// x must not alias r1.
   virtual void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
                      double* y) = 0;
   /// Dimension of the matrix this solver factorises (nc for proposed, 3 nbd + nc for conventional).
@@ -42,8 +43,16 @@ class LinearSolver {
 std::vector<std::string> linearSolverNames();
 /// "proposed" (Schur complement C, Sloan ordering, skyline LDL^T) or "conventional" (dense LU of
 /// the augmented matrix). ordering applies to proposed: natural, sloan, rcm or shuffled.
-/// Throws std::invalid_argument for an unknown name.
+/// Throws std::invalid_argument for an unknown name ("partitioned" needs the overload below).
 std::unique_ptr<LinearSolver> makeLinearSolver(std::string_view name, std::string_view ordering = "sloan");
+
+struct SolverOptions {
+  std::string ordering = "sloan";  ///< proposed: joint ordering
+  int partition = 0;               ///< partitioned: 0 = the model's subsystems, K > 0 = automatic into K
+  int threads = 0;                 ///< partitioned: OpenMP threads, 0 = all cores
+};
+/// Any solver by name, "partitioned" included (which needs the model for its subsystems).
+std::unique_ptr<LinearSolver> makeLinearSolver(std::string_view name, const Model& model, const SolverOptions& options);
 
 /// The proposed solver: C = Phi_q M^-1 Phi_q^T in skyline storage (STEPs 0-9, section 3).
 class ProposedSolver final : public LinearSolver {

@@ -6,7 +6,6 @@
 #include "solvers/linear_solver.hpp"
 
 #include <numeric>
-#include <stdexcept>
 
 namespace skymbd {
 
@@ -29,14 +28,6 @@ linalg::FactorStatus ProposedSolver::factorize(const System& sys, const Evaluati
 void ProposedSolver::solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
                            double* y) {
   schur_.solve(ev, sys.massInvDiag().data(), r1, r2, x, y);
-}
-
-std::vector<std::string> linearSolverNames() { return {"proposed", "conventional"}; }
-
-std::unique_ptr<LinearSolver> makeLinearSolver(std::string_view name, std::string_view ordering) {
-  if (name == "proposed") return std::make_unique<ProposedSolver>(std::string(ordering));
-  if (name == "conventional") return std::make_unique<ConventionalSolver>();
-  throw std::invalid_argument("unknown solver '" + std::string(name) + "' (proposed, conventional)");
 }
 
 }  // namespace skymbd

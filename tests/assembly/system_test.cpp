@@ -149,3 +149,39 @@ TEST(SystemLayout, ConsistentStatesHaveZeroViolation) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(SystemThreads, ParallelEvaluationIsBitIdentical) {
+  skymbd::Model m = skymbd::fixtures::allJointTypes();
+  // many copies of the all-types set, so the parallel path is taken
+  const skymbd::Model one = m;
+  for (int c = 1; c < 300; ++c) {
+    std::string suffix = std::to_string(c);
+    suffix.insert(suffix.begin(), '_');
+    const int b0 = static_cast<int>(m.bodies.size());
+    for (skymbd::Body b : one.bodies) {
+      b.name += suffix;
+      m.bodies.push_back(b);
+    }
+    for (skymbd::Joint j : one.joints) {
+      j.name += suffix;
+      if (j.body_i != skymbd::kGround) j.body_i += b0;
+      if (j.body_j != skymbd::kGround) j.body_j += b0;
+      m.joints.push_back(j);
+    }
+  }
+  skymbd::System serial(m), parallel(m);
+  parallel.setThreads(2);
+  std::mt19937_64 rng(5);
+  const auto q = skymbd::fixtures::randomVector(rng, serial.nq(), 2.0), qd = skymbd::fixtures::randomVector(rng, serial.nq(), 2.0);
+  skymbd::Evaluation a = serial.makeEvaluation(), b = parallel.makeEvaluation();
+  serial.evaluate(0.0, q.data(), qd.data(), skymbd::System::kAll, a);
+  parallel.evaluate(0.0, q.data(), qd.data(), skymbd::System::kAll, b);
+  EXPECT_EQ(a.Phi, b.Phi);
+  EXPECT_EQ(a.jac, b.jac);
+  EXPECT_EQ(a.gamma, b.gamma);
+  EXPECT_EQ(a.Q, b.Q);
+}
+
+}  // namespace

@@ -1,0 +1,117 @@
+#include "partition/partition.hpp"
+
+#include <metis.h>
+
+#include <algorithm>
+#include <sstream>
+#include <stdexcept>
+
+namespace skymbd {
+
+Partition partitionFromModel(const Model& model) {
+  if (model.subsystems.empty()) throw std::invalid_argument("the model has no subsystems section");
+  Partition p;
+  p.body_subsystem.assign(model.bodies.size(), -1);
+  for (std::size_t k = 0; k < model.subsystems.size(); ++k) {
+    p.names.push_back(model.subsystems[k].name);
+    for (int b : model.subsystems[k].bodies) p.body_subsystem[b] = static_cast<int>(k);
+  }
+  return p;
+}
+
+Partition partitionAutomatic(const Model& model, int k) {
+  const int nb = static_cast<int>(model.bodies.size());
+  if (k < 1 || k > nb)
+    throw std::invalid_argument("cannot partition " + std::to_string(nb) + " bodies into " + std::to_string(k) +
+                                " subsystems");
+  Partition p;
+  for (int s = 0; s < k; ++s) {
+    std::string name = "S";  // (not "S" + to_string: GCC 12 warns falsely of -Wrestrict there)
+    name += std::to_string(s + 1);
+    p.names.push_back(name);
+  }
+  p.body_subsystem.assign(static_cast<std::size_t>(nb), 0);
+  if (k == 1) return p;
+  // body graph in CSR: an edge per joint between two bodies
+  std::vector<std::vector<idx_t>> adj(static_cast<std::size_t>(nb));
+  for (const Joint& j : model.joints)
+    if (j.body_i != kGround && j.body_j != kGround) {
+      adj[j.body_i].push_back(j.body_j);
+      adj[j.body_j].push_back(j.body_i);
+    }
+  std::vector<idx_t> xadj(1, 0), adjncy;
+  for (auto& a : adj) {
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+    adjncy.insert(adjncy.end(), a.begin(), a.end());
+    xadj.push_back(static_cast<idx_t>(adjncy.size()));
+  }
+  // connected? METIS can only ask for contiguous parts then
+  std::vector<char> seen(static_cast<std::size_t>(nb), 0);
+  std::vector<int> stack = {0};
+  seen[0] = 1;
+  int reached = 1;
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    for (idx_t e = xadj[v]; e < xadj[v + 1]; ++e)
+      if (!seen[adjncy[e]]) seen[adjncy[e]] = 1, ++reached, stack.push_back(static_cast<int>(adjncy[e]));
+  }
+  idx_t nvtxs = nb, ncon = 1, nparts = k, objval = 0;
+  idx_t options[METIS_NOPTIONS];
+  METIS_SetDefaultOptions(options);
+  options[METIS_OPTION_SEED] = 20261212;
+  options[METIS_OPTION_CONTIG] = reached == nb ? 1 : 0;
+  options[METIS_OPTION_NUMBERING] = 0;
+  std::vector<idx_t> part(static_cast<std::size_t>(nb), 0);
+  if (adjncy.empty()) {
+    // no body-body joints: deal the bodies out in order
+    for (int b = 0; b < nb; ++b) part[b] = static_cast<idx_t>(static_cast<long>(b) * k / nb);
+  } else {
+    const int rc = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adjncy.data(), nullptr, nullptr, nullptr, &nparts,
+                                       nullptr, nullptr, options, &objval, part.data());
+    if (rc != METIS_OK) throw std::runtime_error("METIS failed to partition the body graph (code " + std::to_string(rc) + ")");
+  }
+  // number the subsystems in order of their first body, so that the result reads naturally
+  std::vector<int> relabel(static_cast<std::size_t>(k), -1);
+  int next = 0;
+  for (int b = 0; b < nb; ++b) {
+    if (relabel[part[b]] < 0) relabel[part[b]] = next++;
+    p.body_subsystem[b] = relabel[part[b]];
+  }
+  if (next < k) throw std::runtime_error("METIS left " + std::to_string(k - next) + " of " + std::to_string(k) + " subsystems empty");
+  return p;
+}
+
+JointClasses classifyJoints(const Model& model, const Partition& p) {
+  JointClasses jc;
+  jc.inboard.assign(static_cast<std::size_t>(p.count()), {});
+  for (std::size_t j = 0; j < model.joints.size(); ++j) {
+    const Joint& jt = model.joints[j];
+    const int si = jt.body_i == kGround ? -1 : p.body_subsystem[jt.body_i];
+    const int sj = jt.body_j == kGround ? -1 : p.body_subsystem[jt.body_j];
+    if (si < 0 || sj < 0 || si == sj)
+      jc.inboard[std::max(si, sj)].push_back(static_cast<int>(j));
+    else
+      jc.interface.push_back(static_cast<int>(j));
+  }
+  return jc;
+}
+
+std::string describePartition(const Model& model, const Partition& p) {
+  const JointClasses jc = classifyJoints(model, p);
+  std::ostringstream os;
+  for (int s = 0; s < p.count(); ++s) {
+    int nb = 0;
+    for (int b : p.body_subsystem) nb += b == s;
+    os << "subsystem " << p.names[s] << ": " << nb << " bodies, " << jc.inboard[s].size() << " inboard joints\n";
+  }
+  os << "interface joints (" << jc.interface.size() << "):";
+  const std::size_t shown = std::min<std::size_t>(jc.interface.size(), 20);
+  for (std::size_t k = 0; k < shown; ++k) os << ' ' << model.joints[jc.interface[k]].name;
+  if (shown < jc.interface.size()) os << " ...";
+  os << '\n';
+  return os.str();
+}
+
+}  // namespace skymbd

@@ -1,0 +1,167 @@
+#include "solvers/partitioned.hpp"
+
+#include "linalg/ordering.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <map>
+#include <stdexcept>
+
+namespace skymbd {
+
+PartitionedSolver::PartitionedSolver(Partition partition, int threads)
+    : partition_(std::move(partition)), threads_(threads > 0 ? threads : omp_get_num_procs()) {}
+
+void PartitionedSolver::analyze(const System& sys) {
+  const Model& m = sys.model();
+  if (partition_.body_subsystem.size() != m.bodies.size())
+    throw std::invalid_argument("partition does not match the model's bodies");
+  classes_ = classifyJoints(m, partition_);
+  const int K = partition_.count();
+  subs_.assign(static_cast<std::size_t>(K), Sub{});
+
+  // interface rows, and the interface-joint graph: joints adjacent when they touch one subsystem
+  frow_.clear();
+  std::vector<int> irow0;  // first interface row of each interface joint
+  std::map<int, std::vector<int>> on_sub;
+  for (std::size_t f = 0; f < classes_.interface.size(); ++f) {
+    const int j = classes_.interface[f];
+    irow0.push_back(static_cast<int>(frow_.size()));
+    for (int r = 0; r < sys.jointRows(j); ++r) frow_.push_back(sys.rowStart(j) + r);
+    for (const JointEnd* e = sys.endsBegin(j); e != sys.endsEnd(j); ++e) {
+      const int s = partition_.body_subsystem[e->body];
+      subs_[s].iends.push_back({e->offset, e->body, e->rows, irow0.back()});
+      on_sub[s].push_back(static_cast<int>(f));
+    }
+  }
+  const int nf = static_cast<int>(frow_.size());
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& [s, fs] : on_sub)
+    for (std::size_t a = 0; a < fs.size(); ++a)
+      for (std::size_t b = a + 1; b < fs.size(); ++b) edges.emplace_back(fs[a], fs[b]);
+  const int nfj = static_cast<int>(classes_.interface.size());
+  const linalg::Graph g = linalg::Graph::fromEdges(nfj, edges);
+  const linalg::Ordering order = linalg::sloanOrdering(g);
+  std::vector<int> block(static_cast<std::size_t>(nfj));
+  for (int f = 0; f < nfj; ++f) block[f] = sys.jointRows(classes_.interface[f]);
+  S_ = linalg::SkylineMatrix(linalg::envelopeFirstColumns(g, order, block));
+  srow_.assign(static_cast<std::size_t>(nf), 0);
+  int next = 0;
+  for (int k = 0; k < nfj; ++k)
+    for (int r = 0; r < block[order[k]]; ++r) srow_[irow0[order[k]] + r] = next++;
+
+  // subsystems: bodies, inboard joints, the interface rows that touch them
+  std::vector<std::vector<int>> bodies(static_cast<std::size_t>(K));
+  for (std::size_t b = 0; b < m.bodies.size(); ++b) bodies[partition_.body_subsystem[b]].push_back(static_cast<int>(b));
+  for (int s = 0; s < K; ++s) {
+    Sub& sub = subs_[s];
+    if (bodies[s].empty()) throw std::invalid_argument("subsystem '" + partition_.names[s] + "' has no bodies");
+    sub.schur.analyze(sys, classes_.inboard[s], bodies[s], "sloan");
+    for (int j : classes_.inboard[s])
+      for (int r = 0; r < sys.jointRows(j); ++r) sub.inboard_rows.push_back(sys.rowStart(j) + r);
+    for (const InterfaceEnd& e : sub.iends)
+      for (int r = 0; r < e.rows; ++r) sub.irows.push_back(e.irow0 + r);
+    std::sort(sub.irows.begin(), sub.irows.end());
+    sub.irows.erase(std::unique(sub.irows.begin(), sub.irows.end()), sub.irows.end());
+    sub.s_local.assign(sub.irows.size() * sub.irows.size(), 0.0);
+  }
+  g_.assign(static_cast<std::size_t>(nf), 0.0);
+  t1_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
+  tx_ = t1_;
+  t2_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
+  ty_ = t2_;
+}
+
+// r1 += scale * (row irow of Phi_FJ)^T on the subsystem's bodies
+void PartitionedSolver::applyInterfaceRow(const Sub& sub, const Evaluation& ev, int irow, double scale,
+                                          double* r1) const {
+  for (const InterfaceEnd& e : sub.iends) {
+    const int r = irow - e.irow0;
+    if (r < 0 || r >= e.rows) continue;
+    const double* J = ev.jac.data() + e.jac_offset + 3 * r;
+    for (int c = 0; c < 3; ++c) r1[3 * e.body + c] += scale * J[c];
+  }
+}
+
+// (row irow of Phi_FJ) . x over the subsystem's bodies
+double PartitionedSolver::interfaceRowDot(const Sub& sub, const Evaluation& ev, int irow, const double* x) const {
+  double s = 0.0;
+  for (const InterfaceEnd& e : sub.iends) {
+    const int r = irow - e.irow0;
+    if (r < 0 || r >= e.rows) continue;
+    const double* J = ev.jac.data() + e.jac_offset + 3 * r;
+    const double* xb = x + 3 * e.body;
+    s += J[0] * xb[0] + J[1] * xb[1] + J[2] * xb[2];
+  }
+  return s;
+}
+
+linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evaluation& ev) {
+  const double* minv = sys.massInvDiag().data();
+  const int K = partition_.count();
+  // STEP 0 per subsystem, and its share of S = Phi_FJ M̄^-1 Phi_FJ^T (STEPs 2-3)
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
+  for (int s = 0; s < K; ++s) {
+    Sub& sub = subs_[s];
+    sub.status = sub.schur.factorize(ev, minv);
+    if (!sub.status.ok()) continue;
+    const std::size_t n = sub.irows.size();
+    for (std::size_t a = 0; a < n; ++a) {
+      // M̄_Si^-1 [Phi_FJ,a^T; 0]
+      for (int b : sub.schur.bodies())
+        for (int c = 3 * b; c < 3 * b + 3; ++c) t1_[c] = 0.0;
+      for (int r : sub.inboard_rows) t2_[r] = 0.0;
+      applyInterfaceRow(sub, ev, sub.irows[a], 1.0, t1_.data());
+      sub.schur.solve(ev, minv, t1_.data(), t2_.data(), tx_.data(), ty_.data());
+      for (std::size_t b = 0; b < n; ++b) sub.s_local[a * n + b] = interfaceRowDot(sub, ev, sub.irows[b], tx_.data());
+    }
+  }
+  for (int s = 0; s < K; ++s)
+    if (!subs_[s].status.ok()) return subs_[s].status;
+  // S: the subsystems' shares added in subsystem order
+  S_.setZero();
+  for (int s = 0; s < K; ++s) {
+    const Sub& sub = subs_[s];
+    const std::size_t n = sub.irows.size();
+    for (std::size_t a = 0; a < n; ++a)
+      for (std::size_t b = 0; b < n; ++b) {
+        const int i = srow_[sub.irows[a]], j = srow_[sub.irows[b]];
+        if (i >= j) S_.at(i, j) += sub.s_local[a * n + b];
+      }
+  }
+  linalg::FactorStatus st = S_.factorize();
+  if (!st.ok() && st.pivot >= 0) {
+    for (std::size_t k = 0; k < srow_.size(); ++k)
+      if (srow_[k] == st.pivot) st.pivot = frow_[k];
+  }
+  return st;
+}
+
+void PartitionedSolver::solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
+                              double* y) {
+  const double* minv = sys.massInvDiag().data();
+  const int K = partition_.count();
+  // M̄^-1 r̄ per subsystem, with lambda_FJ = 0
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
+  for (int s = 0; s < K; ++s) subs_[s].schur.solve(ev, minv, r1, r2, x, y);
+  // STEPs 4-6: S lambda_FJ = Phi_FJ M̄^-1 r̄ - r2_FJ
+  const int nf = static_cast<int>(frow_.size());
+  for (int k = 0; k < nf; ++k) g_[srow_[k]] = -r2[frow_[k]];
+  for (int s = 0; s < K; ++s)
+    for (int k : subs_[s].irows) g_[srow_[k]] += interfaceRowDot(subs_[s], ev, k, x);
+  S_.solveInPlace(g_.data());
+  for (int k = 0; k < nf; ++k) y[frow_[k]] = g_[srow_[k]];
+  // STEPs 7-9: M̄^-1 (r̄ - Phi_FJ^T lambda_FJ) per subsystem
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
+  for (int s = 0; s < K; ++s) {
+    Sub& sub = subs_[s];
+    if (sub.irows.empty()) continue;  // untouched by the interface: already final
+    for (int b : sub.schur.bodies())
+      for (int c = 3 * b; c < 3 * b + 3; ++c) t1_[c] = r1[c];
+    for (int k : sub.irows) applyInterfaceRow(sub, ev, k, -g_[srow_[k]], t1_.data());
+    sub.schur.solve(ev, minv, t1_.data(), r2, x, y);
+  }
+}
+
+}  // namespace skymbd

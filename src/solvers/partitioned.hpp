@@ -1,0 +1,64 @@
+// The subsystem partitioning method (section 4 of the method, Eqs. 21-43). Each subsystem's
+// augmented matrix M̄_Si = [M_Si Phi_IJ^T; Phi_IJ 0] is handled by a nested Schur complement
+// C_Si = Phi_IJ M_Si^-1 Phi_IJ^T in skyline storage (SPD, so LDL^T needs no pivoting, where
+// M̄_Si itself, with its zero block, would); the interface joints are solved by
+//     S lambda_FJ = Phi_FJ M̄^-1 r̄1 - r2_FJ,   S = Phi_FJ M̄^-1 Phi_FJ^T     (Eq. 31)
+// with S in skyline storage too. Subsystem work (factorisations, the solves that form S, the
+// two solves per right-hand side) runs in parallel on OpenMP threads; every sum is taken in a
+// fixed order, so results do not depend on the thread count.
+#pragma once
+
+#include "partition/partition.hpp"
+#include "solvers/linear_solver.hpp"
+#include "solvers/schur.hpp"
+
+namespace skymbd {
+
+class PartitionedSolver final : public LinearSolver {
+ public:
+  /// threads <= 0: all cores.
+  PartitionedSolver(Partition partition, int threads);
+  std::string name() const override { return "partitioned"; }
+  void analyze(const System& sys) override;
+  linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) override;
+  void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
+             double* y) override;
+  /// Size of the interface matrix S (Eq. 31).
+  int matrixSize() const override { return S_.size(); }
+
+  const Partition& partition() const { return partition_; }
+  const JointClasses& jointClasses() const { return classes_; }
+  int threads() const { return threads_; }
+  const SchurComplement& subsystem(int s) const { return subs_[s].schur; }
+
+ private:
+  // an interface-joint block on a body of a subsystem
+  struct InterfaceEnd {
+    std::size_t jac_offset;
+    int body, rows;
+    int irow0;  // first interface row (index into frow_)
+  };
+  struct Sub {
+    SchurComplement schur;
+    std::vector<InterfaceEnd> iends;  // interface blocks on this subsystem's bodies
+    std::vector<int> irows;           // interface rows touching it (sorted)
+    std::vector<double> s_local;      // (|irows|^2) its share of S, row-major
+    std::vector<int> inboard_rows;    // model rows of its inboard joints
+    linalg::FactorStatus status;
+  };
+  void applyInterfaceRow(const Sub& sub, const Evaluation& ev, int irow, double scale, double* r1) const;
+  double interfaceRowDot(const Sub& sub, const Evaluation& ev, int irow, const double* x) const;
+
+  Partition partition_;
+  JointClasses classes_;
+  int threads_;
+  std::vector<Sub> subs_;
+  std::vector<int> frow_;     // (nf) model row of each interface row
+  std::vector<int> srow_;     // (nf) S row of each interface row
+  linalg::SkylineMatrix S_;
+  std::vector<double> g_;     // (nf) interface right-hand side / lambda_FJ, S order
+  std::vector<double> t1_, tx_;  // (nq) workspace, each subsystem touches its bodies only
+  std::vector<double> t2_, ty_;  // (nc) workspace, each subsystem touches its rows only
+};
+
+}  // namespace skymbd

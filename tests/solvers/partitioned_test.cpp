@@ -1,0 +1,185 @@
+// The subsystem partitioning method against the proposed solver: the same accelerations,
+// projections and trajectories for given, automatic and random partitions, closed loops across
+// subsystems and subsystems off the ground; bit-identical results for 1 and 2 threads.
+#include "analysis/simulation.hpp"
+#include "io/ladder.hpp"
+#include "io/model_io.hpp"
+#include "partition/partition.hpp"
+#include "solvers/partitioned.hpp"
+#include "test_models.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace {
+
+using namespace skymbd;
+
+Model chain6Split() {
+  Model m = io::makeChain(6);
+  m.subsystems = {{"S1", {0, 1, 2}, {}}, {"S2", {3, 4, 5}, {}}};
+  return m;
+}
+
+Partition randomPartition(const Model& m, int k, std::mt19937_64& rng) {
+  const int nb = static_cast<int>(m.bodies.size());
+  Partition p;
+  for (int s = 0; s < k; ++s) p.names.push_back(std::to_string(s));
+  p.body_subsystem.resize(static_cast<std::size_t>(nb));
+  // every subsystem gets one body, the rest at random
+  std::vector<int> order(static_cast<std::size_t>(nb));
+  for (int b = 0; b < nb; ++b) order[b] = b;
+  std::shuffle(order.begin(), order.end(), rng);
+  std::uniform_int_distribution<int> pick(0, k - 1);
+  for (int i = 0; i < nb; ++i) p.body_subsystem[order[i]] = i < k ? i : pick(rng);
+  return p;
+}
+
+// accelerations, lambda, velocity and position projections of two solvers at random states
+double maxDifference(const System& sys, LinearSolver& a, LinearSolver& b, std::mt19937_64& rng, int trials) {
+  Analyzer an_a(sys, a), an_b(sys, b);
+  double worst = 0.0;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<double> q, qd;
+    sys.initialState(q, qd);
+    // a random nearby state: positions off the manifold, random velocities
+    const auto dq = fixtures::randomVector(rng, sys.nq(), 0.05);
+    const auto v = fixtures::randomVector(rng, sys.nq(), 2.0);
+    for (int i = 0; i < sys.nq(); ++i) q[i] += dq[i];
+    std::vector<double> qa = q, qb = q;
+    const NewtonResult ra = an_a.position(0.0, qa.data(), 1e-10, 200), rb = an_b.position(0.0, qb.data(), 1e-10, 200);
+    EXPECT_TRUE(ra.ok() && rb.ok()) << ra.iterations << " " << ra.residual << " / " << rb.iterations << " " << rb.residual;
+    std::vector<double> va = v, vb = v;
+    EXPECT_TRUE(an_a.velocity(0.0, qa.data(), va.data()).ok());
+    EXPECT_TRUE(an_b.velocity(0.0, qa.data(), vb.data()).ok());
+    std::vector<double> aa(sys.nq()), ab(sys.nq()), la(sys.nc()), lb(sys.nc());
+    EXPECT_TRUE(an_a.acceleration(0.0, qa.data(), va.data(), aa.data(), la.data()).ok());
+    EXPECT_TRUE(an_b.acceleration(0.0, qa.data(), va.data(), ab.data(), lb.data()).ok());
+    double scale = 1.0;
+    for (double x : aa) scale = std::max(scale, std::abs(x));
+    for (double x : la) scale = std::max(scale, std::abs(x));
+    for (int i = 0; i < sys.nq(); ++i) {
+      worst = std::max(worst, std::abs(qa[i] - qb[i]));
+      worst = std::max(worst, std::abs(va[i] - vb[i]));
+      worst = std::max(worst, std::abs(aa[i] - ab[i]) / scale);
+    }
+    for (int i = 0; i < sys.nc(); ++i) worst = std::max(worst, std::abs(la[i] - lb[i]) / scale);
+  }
+  return worst;
+}
+
+TEST(Partitioned, Chain6SplitMatchesTheUnpartitionedChain) {
+  const Model m = chain6Split();
+  const System sys(m);
+  const Partition p = partitionFromModel(m);
+  const JointClasses jc = classifyJoints(m, p);
+  ASSERT_EQ(jc.interface.size(), 1u);
+  EXPECT_EQ(m.joints[jc.interface[0]].name, "J4");
+  EXPECT_EQ(jc.inboard[0].size(), 3u);  // J1 J2 J3
+  EXPECT_EQ(jc.inboard[1].size(), 2u);  // J5 J6
+  PartitionedSolver part(p, 2);
+  ProposedSolver prop;
+  part.analyze(sys);
+  prop.analyze(sys);
+  EXPECT_EQ(part.matrixSize(), 2);  // the interface system of J4
+  std::mt19937_64 rng(6);
+  EXPECT_LT(maxDifference(sys, part, prop, rng, 20), 1e-11);
+}
+
+TEST(Partitioned, Chain6SplitTrajectoryMatchesForOneSecond) {
+  const Model m = chain6Split();
+  const System sys(m);
+  SimulationOptions o;
+  o.tol = o.nr_tol = 1e-10;
+  o.t_end = 1.0;
+  std::vector<std::vector<double>> qa, qb;
+  for (int which = 0; which < 2; ++which) {
+    std::unique_ptr<LinearSolver> s = makeLinearSolver(which ? "proposed" : "partitioned", m, SolverOptions{});
+    s->analyze(sys);
+    Simulation sim(sys, *s, o);
+    auto& out = which ? qb : qa;
+    const SimulationResult r = sim.run([&](double, const double* q, const double* qd, const double* qdd, const double*) {
+      std::vector<double> row(q, q + sys.nq());
+      row.insert(row.end(), qd, qd + sys.nq());
+      row.insert(row.end(), qdd, qdd + sys.nq());
+      out.push_back(row);
+      return true;
+    });
+    ASSERT_TRUE(r.ok) << r.error;
+  }
+  ASSERT_EQ(qa.size(), qb.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < qa.size(); ++k)
+    for (std::size_t i = 0; i < qa[k].size(); ++i) worst = std::max(worst, std::abs(qa[k][i] - qb[k][i]));
+  EXPECT_LT(worst, 1e-8);
+}
+
+TEST(Partitioned, RandomPartitionsOfAChainAndALadderMatchProposed) {
+  std::mt19937_64 rng(64);
+  for (const Model& m : {io::makeChain(64), io::makeLadder(24, 3)}) {
+    const System sys(m);
+    ProposedSolver prop;
+    prop.analyze(sys);
+    for (int k = 2; k <= 8; ++k) {
+      PartitionedSolver part(randomPartition(m, k, rng), 2);
+      part.analyze(sys);
+      EXPECT_LT(maxDifference(sys, part, prop, rng, 3), 1e-10) << m.name << " K=" << k;
+    }
+  }
+}
+
+TEST(Partitioned, AutomaticPartitionOfAChainCutsItIntoContiguousPieces) {
+  const Model m = io::makeChain(64);
+  for (int k : {1, 2, 4, 8}) {
+    const Partition p = partitionAutomatic(m, k);
+    ASSERT_EQ(p.count(), k);
+    const JointClasses jc = classifyJoints(m, p);
+    EXPECT_EQ(jc.interface.size(), static_cast<std::size_t>(k - 1)) << "K=" << k;
+    std::vector<int> size(static_cast<std::size_t>(k), 0);
+    for (int s : p.body_subsystem) ++size[s];
+    for (int s = 0; s < k; ++s) EXPECT_NEAR(size[s], 64.0 / k, 0.1 * 64.0 / k + 1) << "K=" << k;
+  }
+  EXPECT_THROW(partitionAutomatic(m, 65), std::invalid_argument);
+  EXPECT_THROW(partitionAutomatic(m, 0), std::invalid_argument);
+}
+
+TEST(Partitioned, AutomaticPartitionOfALadderMatchesProposed) {
+  const Model m = io::makeLadder(30, 3);
+  const System sys(m);
+  ProposedSolver prop;
+  prop.analyze(sys);
+  std::mt19937_64 rng(30);
+  for (int k : {2, 3, 5}) {
+    PartitionedSolver part(partitionAutomatic(m, k), 2);
+    part.analyze(sys);
+    EXPECT_LT(maxDifference(sys, part, prop, rng, 3), 1e-10) << "K=" << k;
+  }
+}
+
+TEST(Partitioned, OneAndTwoThreadsGiveBitIdenticalResults) {
+  const Model m = io::makeLadder(40, 4);
+  const System sys(m);
+  const Partition p = partitionAutomatic(m, 4);
+  PartitionedSolver one(p, 1), two(p, 2);
+  one.analyze(sys);
+  two.analyze(sys);
+  std::mt19937_64 rng(1);
+  EXPECT_EQ(maxDifference(sys, one, two, rng, 5), 0.0);
+}
+
+TEST(Partitioned, AFourbarCutAcrossTwoSubsystemsMatchesProposed) {
+  // crank and follower in one subsystem, the coupler alone off the ground: the loop is cut by B and C
+  Model m = io::makeFourbar();
+  m.subsystems = {{"pivots", {0, 2}, {}}, {"coupler", {1}, {}}};
+  const System sys(m);
+  PartitionedSolver part(partitionFromModel(m), 2);
+  ProposedSolver prop;
+  part.analyze(sys);
+  prop.analyze(sys);
+  EXPECT_EQ(part.jointClasses().interface.size(), 2u);
+  std::mt19937_64 rng(4);
+  EXPECT_LT(maxDifference(sys, part, prop, rng, 10), 1e-11);
+}
+
+}  // namespace
