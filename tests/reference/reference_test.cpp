@@ -20,6 +20,7 @@ struct Case {
   const char* name;
   const char* solver;
 };
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name << "/" << c.solver; }
 
 std::string run(const std::string& cmd, int& status) {
   std::string out;
