@@ -20,5 +20,11 @@ skymbd_add_test(analysis_test analysis/analysis_test.cpp)
 skymbd_add_test(dynamics_test analysis/dynamics_test.cpp)
 skymbd_add_test(independent_chain_test reference/independent_chain_test.cpp)
 skymbd_add_test(reference_test reference/reference_test.cpp)
-skymbd_add_test(no_allocation_test analysis/no_allocation_test.cpp)
+# replaces operator new to count allocations, which AddressSanitizer's allocator does not allow
+if(NOT SKYMBD_SANITIZE)
+  skymbd_add_test(no_allocation_test analysis/no_allocation_test.cpp)
+endif()
+skymbd_add_test(io_test io/model_io_test.cpp)
 skymbd_add_test(partitioned_test solvers/partitioned_test.cpp)
+skymbd_add_test(cli_test cli/cli_test.cpp)
+add_dependencies(cli_test skymbd)  # runs the built CLI

@@ -8,17 +8,106 @@
 
 #include <CLI/CLI.hpp>
 
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <new>
 #include <optional>
+#include <string_view>
 
 namespace {
 
 using namespace skymbd;
 
+constexpr int kExitUsage = 1;
 constexpr int kExitBadInput = 2;
 constexpr int kExitFailed = 3;
+// report times t = k * report_step up to t_end: at most this many
+constexpr double kMaxReports = 1e7;
+
+// length of the valid UTF-8 sequence starting at s[i] (multi-byte), 0 when there is none
+std::size_t utf8Length(const std::string& s, std::size_t i) {
+  const auto c = static_cast<unsigned char>(s[i]);
+  const std::size_t n = c >= 0xf0 && c <= 0xf4 ? 4 : c >= 0xe0 ? (c <= 0xef ? 3 : 0) : c >= 0xc2 ? 2 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return 0;
+  return n;
+}
+
+// one printable line: an error message never spans lines (control bytes and bytes that are
+// not UTF-8 are escaped)
+std::string oneLine(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x80) {
+      if (const std::size_t n = utf8Length(s, i)) {
+        out.append(s, i, n);
+        i += n - 1;
+        continue;
+      }
+    }
+    if (c == '\n' || c == '\r' || c == '\t') {
+      out += ' ';
+    } else if (c < 0x20 || c >= 0x7f) {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
+void printError(const std::string& message) { std::fprintf(stderr, "skymbd: %s\n", oneLine(message).c_str()); }
+
+// the whole text as a double, or nothing
+std::optional<double> parseDouble(const std::string& s) {
+  double v = 0.0;
+  const char* b = s.data();
+  const char* e = s.data() + s.size();
+  if (b != e && *b == '+') ++b;
+  const auto r = std::from_chars(b, e, v);
+  if (r.ec != std::errc() || r.ptr != e) return std::nullopt;
+  return v;
+}
+
+// option checks, so that a bad value is reported against the option that carries it
+CLI::Validator positiveFinite() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const auto v = parseDouble(s);
+        if (!v || !std::isfinite(*v) || !(*v > 0.0)) return "must be a positive number, got '" + s + "'";
+        return {};
+      },
+      "POSITIVE", "positive");
+}
+CLI::Validator openUnit() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const auto v = parseDouble(s);
+        if (!v || !(*v > 0.0 && *v < 1.0)) return "must be a number between 0 and 1 (both excluded), got '" + s + "'";
+        return {};
+      },
+      "IN (0,1)", "open_unit");
+}
+CLI::Validator positiveCount(long max) {
+  return CLI::Validator(
+      [max](std::string& s) -> std::string {
+        long v = 0;
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (r.ec != std::errc() || r.ptr != s.data() + s.size() || v < 1 || v > max)
+          return "must be a whole number from 1 to " + std::to_string(max) + ", got '" + s + "'";
+        return {};
+      },
+      max >= 1000000000L ? std::string("POSITIVE") : "1.." + std::to_string(max), "count");
+}
 
 struct RunArgs {
   std::string model, out;
@@ -36,7 +125,29 @@ void applyOverrides(Model& m, const RunArgs& a) {
   if (a.tol) m.settings.tol = *a.tol;
   if (a.nr_tol) m.settings.nr_tol = *a.nr_tol;
   if (a.max_steps) m.settings.max_steps = *a.max_steps;
+  const Settings& s = m.settings;
+  if (s.t_end / s.report_step > kMaxReports) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "t_end %g s / report_step %g s makes %.3g report times, more than 1e7: "
+                  "raise --report-step or lower --t-end",
+                  s.t_end, s.report_step, s.t_end / s.report_step);
+    throw std::invalid_argument(buf);
+  }
   m.validate();
+}
+
+// the first value of a state that is not finite, described; empty when all are finite
+std::string nonFinite(const Model& m, const double* q, const double* qd, const double* qdd) {
+  static const char* names[] = {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"};
+  for (std::size_t b = 0; b < m.bodies.size(); ++b)
+    for (int k = 0; k < 9; ++k) {
+      const double* v = k < 3 ? q : k < 6 ? qd : qdd;
+      const double x = v[3 * b + static_cast<std::size_t>(k % 3)];
+      if (!std::isfinite(x))
+        return m.bodies[b].name + "." + names[k] + " = " + (std::isnan(x) ? "nan" : x > 0 ? "inf" : "-inf");
+    }
+  return {};
 }
 
 int cmdRun(const RunArgs& a) {
@@ -46,11 +157,30 @@ int cmdRun(const RunArgs& a) {
   auto solver = makeLinearSolver(model.settings.solver, model.settings.ordering);
   solver->analyze(sys);
   Simulation sim(sys, *solver, SimulationOptions::fromSettings(model.settings));
-  output::CsvWriter csv(a.out, model);
-  const SimulationResult r = sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double*) {
+  std::optional<output::CsvWriter> csv_file;
+  try {
+    csv_file.emplace(a.out, model);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  output::CsvWriter& csv = *csv_file;
+  std::string overflow;  // set when a state is not finite: the row is not written and the run stops
+  SimulationResult r = sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double*) {
+    const std::string bad = nonFinite(model, q, qd, qdd);
+    if (!bad.empty()) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.9g", t);
+      overflow = std::string("the state is not finite at t = ") + buf + " s (" + bad +
+                 "): the model's numbers overflow or the analysis broke down";
+      return false;
+    }
     csv.row(t, q, qd, qdd);
     return true;
   });
+  if (!overflow.empty()) {
+    r.ok = false;
+    r.error = overflow;
+  }
   if (!a.quiet || !r.ok) {
     std::printf("model %s: %d bodies, %d joints, nc = %d, solver %s (matrix %d x %d)\n", model.name.c_str(),
                 sys.numBodies(), sys.numJoints(), sys.nc(), solver->name().c_str(), solver->matrixSize(),
@@ -62,7 +192,7 @@ int cmdRun(const RunArgs& a) {
     std::printf("wrote %d rows to %s\n", csv.rows(), a.out.c_str());
   }
   if (!r.ok) {
-    std::fprintf(stderr, "skymbd: %s: %s\n", a.model.c_str(), r.error.c_str());
+    printError(a.model + ": " + r.error);
     return kExitFailed;
   }
   return 0;
@@ -82,7 +212,11 @@ int cmdMatrix(const std::string& path, const std::string& out, const std::string
   sys.evaluate(0.0, q.data(), qd.data(), System::kJacobian, ev);
   solver.assemble(sys, ev);
   const auto& C = solver.matrix();
-  output::writeMatrixMarket(out, C, "C = Phi_q M^-1 Phi_q^T of " + model.name + ", joint order " + order);
+  try {
+    output::writeMatrixMarket(out, C, "C = Phi_q M^-1 Phi_q^T of " + model.name + ", joint order " + order);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
   std::printf("C: %d x %d, profile %zu, bandwidth %d, order %s -> %s\n", C.size(), C.size(), C.profile(),
               C.bandwidth(), order.c_str(), out.c_str());
   return 0;
@@ -114,49 +248,76 @@ int cmdBench(const std::string& path, const std::string& solver_name, const std:
 
 int main(int argc, char** argv) {
   CLI::App app{"skymbd: dynamic analysis of planar constrained multibody systems\n"
-               "(Cartesian coordinates, local parametrization, skyline solver)"};
+               "(Cartesian coordinates, local parametrization, skyline solver)\n"
+               "exit codes: 0 success, 1 usage, 2 bad model file or option value, 3 the analysis failed",
+               "skymbd"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "skymbd 0.1");
+  app.set_help_all_flag("--help-all", "Print the help of every command and option and exit");
+
+  const auto solvers = CLI::IsMember({"proposed", "conventional"});
+  const auto orderings = CLI::IsMember({"natural", "sloan", "rcm", "shuffled"});
 
   RunArgs ra;
   auto* run = app.add_subcommand("run", "simulate a model with RKF45 and write the report times as CSV");
-  run->add_option("model", ra.model, "model file (YAML, see docs/model-format.md)")->required();
+  run->add_option("model", ra.model, "model file (YAML or JSON, see docs/model-format.md)")->required();
   run->add_option("-o,--output", ra.out, "result CSV: t, then per body x,y,phi,vx,vy,w,ax,ay,alpha")->required();
-  run->add_option("--solver", ra.solver, "linear solver: proposed (default) or conventional");
-  run->add_option("--order", ra.ordering, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled");
-  run->add_option("--t-end", ra.t_end, "end time [s] (default 5 or the model's)");
-  run->add_option("--report-step", ra.report_step, "report interval [s] (default 0.05 or the model's)");
-  run->add_option("--tol", ra.tol, "RKF45 error tolerance (default 1e-4)");
-  run->add_option("--nr-tol", ra.nr_tol, "Newton-Raphson tolerance of the position projection (default 1e-3)");
-  run->add_option("--max-steps", ra.max_steps, "stop after this many steps (default 1e7)");
+  run->add_option("--solver", ra.solver, "linear solver: proposed (default) or conventional")->check(solvers);
+  run->add_option("--order", ra.ordering, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled")
+      ->check(orderings);
+  run->add_option("--t-end", ra.t_end, "end time [s] (default 5 or the model's)")->check(positiveFinite());
+  run->add_option("--report-step", ra.report_step, "report interval [s] (default 0.05 or the model's)")
+      ->check(positiveFinite());
+  run->add_option("--tol", ra.tol, "RKF45 error tolerance, in (0, 1) (default 1e-4 or the model's)")->check(openUnit());
+  run->add_option("--nr-tol", ra.nr_tol,
+                  "Newton-Raphson tolerance of the position projection, in (0, 1) (default 1e-3 or the model's)")
+      ->check(openUnit());
+  run->add_option("--max-steps", ra.max_steps, "stop after this many steps (default 1e7)")
+      ->check(positiveCount(1000000000000L));
   run->add_flag("-q,--quiet", ra.quiet, "print nothing on success");
 
   std::string mpath, mout, morder = "sloan";
   auto* matrix = app.add_subcommand("matrix", "write C = Phi_q M^-1 Phi_q^T at the initial state (Matrix Market)");
   matrix->add_option("model", mpath, "model file")->required();
   matrix->add_option("-o,--output", mout, "Matrix Market file")->required();
-  matrix->add_option("--order", morder, "joint ordering: natural, sloan, rcm, shuffled")
-      ->check(CLI::IsMember({"natural", "sloan", "rcm", "shuffled"}));
+  matrix->add_option("--order", morder, "joint ordering: natural, sloan (default), rcm, shuffled")->check(orderings);
 
   std::string gkind;
   int gn = 7;
   auto* gen = app.add_subcommand("gen", "print a canonical mechanism as a model file");
   gen->add_option("kind", gkind, "chain or fourbar")->required()->check(CLI::IsMember({"chain", "fourbar"}));
-  gen->add_option("N", gn, "number of links (chain)")->check(CLI::PositiveNumber);
+  gen->add_option("N", gn, "number of links of the chain, 1 to 100000 (default 7)")->check(positiveCount(100000));
 
   std::string bpath, bsolver = "proposed", border = "sloan";
   long bevals = 1000;
   auto* bench = app.add_subcommand("bench", "time one acceleration analysis: prints us_per_eval");
   bench->add_option("model", bpath, "model file")->required();
-  bench->add_option("--solver", bsolver, "proposed or conventional")->check(CLI::IsMember({"proposed", "conventional"}));
-  bench->add_option("--order", border, "joint ordering of the proposed solver")
-      ->check(CLI::IsMember({"natural", "sloan", "rcm", "shuffled"}));
-  bench->add_option("--evals", bevals, "number of evaluations timed")->check(CLI::PositiveNumber);
+  bench->add_option("--solver", bsolver, "proposed (default) or conventional")->check(solvers);
+  bench->add_option("--order", border, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled")
+      ->check(orderings);
+  bench->add_option("--evals", bevals, "number of evaluations timed (default 1000)")
+      ->check(positiveCount(1000000000000L));
 
+  // no command, or an unknown one: said plainly (CLI11 says "A subcommand is required")
+  if (argc < 2) {
+    printError("a command is required: run, matrix, gen or bench (see skymbd --help)");
+    return kExitUsage;
+  }
+  const std::string_view first = argv[1];
+  if (!first.empty() && first[0] != '-' && first != "run" && first != "matrix" && first != "gen" && first != "bench") {
+    printError(std::string("unknown command '") + argv[1] + "' (run, matrix, gen, bench; see skymbd --help)");
+    return kExitUsage;
+  }
   try {
     app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);  // --help, --help-all, --version: printed on stdout, exit 0
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    std::string help = "skymbd";
+    for (const CLI::App* sub : app.get_subcommands()) help += " " + sub->get_name();
+    printError(std::string(e.what()) + " (see " + help + " --help)");
+    const bool bad_value = dynamic_cast<const CLI::ValidationError*>(&e) || dynamic_cast<const CLI::ConversionError*>(&e);
+    return bad_value ? kExitBadInput : kExitUsage;
   }
   try {
     if (*run) return cmdRun(ra);
@@ -167,16 +328,19 @@ int main(int argc, char** argv) {
     }
     if (*bench) return cmdBench(bpath, bsolver, border, bevals);
   } catch (const ModelError& e) {
-    std::fprintf(stderr, "skymbd: %s\n", e.what());
+    printError(e.what());
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "skymbd: %s\n", e.what());
+    printError(e.what());
     return kExitBadInput;
   } catch (const AssemblyError& e) {
-    std::fprintf(stderr, "skymbd: %s: %s\n", (*run ? ra.model : *matrix ? mpath : bpath).c_str(), e.what());
+    printError((*run ? ra.model : *matrix ? mpath : bpath) + ": " + e.what());
+    return kExitFailed;
+  } catch (const std::bad_alloc&) {
+    printError("out of memory");
     return kExitFailed;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "skymbd: %s\n", e.what());
+    printError(e.what());
     return kExitFailed;
   }
   return 0;

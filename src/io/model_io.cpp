@@ -1,17 +1,122 @@
 #include "io/model_io.hpp"
 
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <set>
 #include <sstream>
+#include <vector>
 
 namespace skymbd::io {
 
 namespace {
+
+// the schema's names
+const char* const kSolvers[] = {"proposed", "conventional"};
+const char* const kOrderings[] = {"natural", "sloan", "rcm", "shuffled"};
+// a run reports at every multiple of report_step up to t_end: this many at most
+constexpr double kMaxReports = 1e7;
+
+// length of the valid UTF-8 sequence starting at s[i] (multi-byte), 0 when there is none
+std::size_t utf8Length(const std::string& s, std::size_t i) {
+  const auto c = static_cast<unsigned char>(s[i]);
+  const std::size_t n = c >= 0xf0 && c <= 0xf4 ? 4 : c >= 0xe0 ? (c <= 0xef ? 3 : 0) : c >= 0xc2 ? 2 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return 0;
+  return n;
+}
+
+// user text inside a message: one line, printable (control bytes and bytes that are not
+// UTF-8 escaped as \xNN), not too long
+std::string shown(const std::string& s, std::size_t max_len = 60) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (out.size() >= max_len) {
+      out += "...";
+      break;
+    }
+    if (c >= 0x80) {
+      if (const std::size_t n = utf8Length(s, i)) {
+        out.append(s, i, n);
+        i += n - 1;
+        continue;
+      }
+    }
+    if (c < 0x20 || c >= 0x7f) {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
+// a message that is sure to be a single printable line
+std::string oneLine(const std::string& s) { return shown(s, 400); }
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> d(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = d[0];
+    d[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = d[j];
+      d[j] = std::min({d[j] + 1, d[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return d[b.size()];
+}
+
+// "did you mean 'x'? " for the closest of the names, when close enough
+template <class Names>
+std::string suggestion(const std::string& word, const Names& names) {
+  std::string best;
+  std::size_t best_d = 3;
+  for (const char* n : names) {
+    const std::size_t d = editDistance(word, n);
+    if (d < best_d) best_d = d, best = n;
+  }
+  return best.empty() ? std::string() : "did you mean '" + best + "'? ";
+}
+
+template <class Names>
+std::string listOf(const Names& names) {
+  std::string list;
+  for (const char* a : names) list += (list.empty() ? "" : ", ") + std::string(a);
+  return list;
+}
+
+template <class Names>
+bool isOneOf(const std::string& s, const Names& names) {
+  for (const char* a : names)
+    if (s == a) return true;
+  return false;
+}
+
+const char* kindOf(const YAML::Node& n) {
+  if (n.IsMap()) return "a mapping";
+  if (n.IsSequence()) return "a list";
+  if (n.IsNull()) return "nothing";
+  return "a single value";
+}
 
 // reads one YAML document into a Model, keeping the place of every element
 class Reader {
@@ -20,32 +125,54 @@ class Reader {
 
   SourceMark markOf(const YAML::Node& n) const {
     const YAML::Mark m = n.Mark();
-    return {file_, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0};
+    return {file_, m.line >= 0 ? m.line + 1 : 1, m.column >= 0 ? m.column + 1 : 1};
   }
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const { throw ModelError(markOf(n), msg); }
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const { throw ModelError(markOf(n), oneLine(msg)); }
 
-  void allowOnly(const YAML::Node& map, const std::string& what, std::initializer_list<const char*> keys) const {
+  // the key node of map[key] (yaml-cpp marks an empty value at the next token, so errors
+  // about a value that is not there point at its key)
+  YAML::Node keyOf(const YAML::Node& map, const char* key) const {
+    for (const auto& kv : map)
+      if (kv.first.IsScalar() && kv.first.Scalar() == key) return kv.first;
+    return map;
+  }
+  // where a value is, or its key when the value is empty
+  YAML::Node at(const YAML::Node& map, const char* key) const {
+    const YAML::Node n = map[key];
+    return n.IsNull() ? keyOf(map, key) : n;
+  }
+
+  // every key a plain name, none twice, all among keys
+  template <std::size_t N>
+  void checkFields(const YAML::Node& map, const std::string& what, const char* const (&keys)[N]) const {
+    std::set<std::string> seen;
     for (const auto& kv : map) {
-      const std::string k = kv.first.as<std::string>();
-      bool known = false;
-      for (const char* a : keys) known = known || k == a;
-      if (!known) {
-        std::string list;
-        for (const char* a : keys) list += (list.empty() ? "" : ", ") + std::string(a);
-        fail(kv.first, what + ": unknown field '" + k + "' (expected one of: " + list + ")");
-      }
+      if (!kv.first.IsScalar()) fail(kv.first, what + ": a field name must be a plain word, got " + kindOf(kv.first));
+      const std::string k = kv.first.Scalar();
+      if (!isOneOf(k, keys))
+        fail(kv.first, what + ": unknown field '" + shown(k) + "' (" + suggestion(k, keys) + "expected one of: " +
+                           listOf(keys) + ")");
+      if (!seen.insert(k).second) fail(kv.first, what + ": field '" + k + "' is given twice");
     }
   }
 
-  double number(const YAML::Node& n, const std::string& what) const {
-    if (!n.IsScalar()) fail(n, what + " must be a number");
+  double number(const YAML::Node& n, const std::string& what, const YAML::Node& place) const {
+    if (n.IsNull()) fail(place, what + " has no value (a number is expected)");
+    if (!n.IsScalar()) fail(n, what + " must be a number, got " + kindOf(n));
     double v;
     try {
       v = n.as<double>();
     } catch (const YAML::Exception&) {
-      fail(n, what + " must be a number, got '" + n.Scalar() + "'");
+      // a number too large for a double reads as an error, not as infinity
+      const std::string& t = n.Scalar();
+      char* end = nullptr;
+      errno = 0;
+      const double x = std::strtod(t.c_str(), &end);
+      if (!t.empty() && end == t.c_str() + t.size() && errno == ERANGE && std::abs(x) > 1.0)
+        fail(n, what + " is out of range, got '" + shown(t) + "'");
+      fail(n, what + " must be a number, got '" + shown(t) + "'");
     }
-    if (!std::isfinite(v)) fail(n, what + " must be finite, got '" + n.Scalar() + "'");
+    if (!std::isfinite(v)) fail(n, what + " must be finite, got '" + shown(n.Scalar()) + "'");
     return v;
   }
   double number(const YAML::Node& map, const char* key, const std::string& what, bool required, double dflt) const {
@@ -54,7 +181,7 @@ class Reader {
       if (required) fail(map, what + ": missing field '" + key + "'");
       return dflt;
     }
-    return number(n, what + " field '" + std::string(key) + "'");
+    return number(n, what + " field '" + std::string(key) + "'", keyOf(map, key));
   }
   Vec2 vec2(const YAML::Node& map, const char* key, const std::string& what, bool required, Vec2 dflt) const {
     const YAML::Node n = map[key];
@@ -63,8 +190,12 @@ class Reader {
       return dflt;
     }
     const std::string w = what + " field '" + std::string(key) + "'";
-    if (!n.IsSequence() || n.size() != 2) fail(n, w + " must be a list of two numbers [x, y]");
-    return Vec2(number(n[0], w + " x"), number(n[1], w + " y"));
+    if (n.IsNull()) fail(keyOf(map, key), w + " has no value (a list of two numbers [x, y] is expected)");
+    if (!n.IsSequence()) fail(n, w + " must be a list of two numbers [x, y], got " + kindOf(n));
+    if (n.size() != 2)
+      fail(n, w + " must be a list of two numbers [x, y], got " + std::to_string(n.size()) +
+                  (n.size() == 1 ? " number" : " numbers"));
+    return Vec2(number(n[0], w + " x", n), number(n[1], w + " y", n));
   }
   std::string text(const YAML::Node& map, const char* key, const std::string& what, bool required,
                    const std::string& dflt = {}) const {
@@ -73,41 +204,71 @@ class Reader {
       if (required) fail(map, what + ": missing field '" + key + "'");
       return dflt;
     }
-    if (!n.IsScalar() || n.Scalar().empty()) fail(n, what + " field '" + std::string(key) + "' must be a non-empty name");
+    const std::string w = what + " field '" + std::string(key) + "'";
+    if (n.IsNull()) fail(keyOf(map, key), w + " has no value");
+    if (!n.IsScalar()) fail(n, w + " must be a name, got " + kindOf(n));
+    if (n.Scalar().empty()) fail(n, w + " must be a non-empty name");
     return n.Scalar();
+  }
+  template <std::size_t N>
+  std::string choice(const YAML::Node& map, const char* key, const std::string& what, bool required,
+                     const std::string& dflt, const char* const (&names)[N]) const {
+    const std::string v = text(map, key, what, required, dflt);
+    if (map[key] && !isOneOf(v, names))
+      fail(map[key], what + ": unknown " + key + " '" + shown(v) + "' (" + suggestion(v, names) +
+                         "expected one of: " + listOf(names) + ")");
+    return v;
   }
   int bodyRef(const Model& m, const YAML::Node& map, const char* key, const std::string& what) const {
     const std::string name = text(map, key, what, true);
     const int b = m.findBody(name);
-    if (b == -2) fail(map[key], what + ": unknown body '" + name + "'");
+    if (b == -2) {
+      std::string known = "ground";
+      for (const Body& body : m.bodies) known += ", " + body.name;
+      if (known.size() > 200) known = known.substr(0, 200) + "...";
+      fail(map[key], what + ": unknown body '" + shown(name) + "' in '" + key + "' (the bodies are: " + known + ")");
+    }
     return b;
+  }
+  // the name of a list element, for messages before its fields are checked
+  static std::string nameOf(const YAML::Node& map) {
+    const YAML::Node n = map["name"];
+    return n && n.IsScalar() ? shown(n.Scalar(), 40) : std::string();
+  }
+  static std::string named(const char* kind, const YAML::Node& map) {
+    const std::string n = nameOf(map);
+    return n.empty() ? std::string(kind) : std::string(kind) + " '" + n + "'";
   }
 
   Model read(const YAML::Node& root) const {
     Model m;
     m.mark = {file_, 1, 1};
-    if (!root.IsMap()) fail(root, "a model file must be a mapping with 'bodies' and 'joints'");
-    allowOnly(root, "model", {"name", "gravity", "bodies", "joints", "forces", "simulation"});
+    if (!root.IsMap())
+      fail(root, std::string("a model file must be a mapping with 'bodies' and 'joints', got ") + kindOf(root));
+    static const char* const top[] = {"name", "gravity", "bodies", "joints", "forces", "simulation"};
+    checkFields(root, "model", top);
     m.name = text(root, "name", "model", false, "model");
     m.gravity = vec2(root, "gravity", "model", false, Vec2(0.0, -9.81));
 
     const YAML::Node bodies = root["bodies"];
     if (!bodies) fail(root, "model: missing field 'bodies'");
-    if (!bodies.IsSequence()) fail(bodies, "'bodies' must be a list");
+    if (!bodies.IsSequence()) fail(at(root, "bodies"), std::string("'bodies' must be a list, got ") + kindOf(bodies));
+    if (bodies.size() == 0) fail(bodies, "'bodies' is empty: a model needs at least one body");
     std::set<std::string> names;
     for (const auto& b : bodies) {
-      if (!b.IsMap()) fail(b, "each body must be a mapping");
-      allowOnly(b, "body", {"name", "mass", "inertia", "position", "angle", "velocity", "angular_velocity"});
+      if (!b.IsMap()) fail(b, std::string("each body must be a mapping, got ") + kindOf(b));
+      static const char* const fields[] = {"name", "mass", "inertia", "position", "angle", "velocity", "angular_velocity"};
+      checkFields(b, named("body", b), fields);
       Body body;
       body.mark = markOf(b);
       body.name = text(b, "name", "body", true);
-      const std::string w = "body '" + body.name + "'";
-      if (body.name == "ground") fail(b, "body name 'ground' is reserved for the ground");
-      if (!names.insert(body.name).second) fail(b, "duplicate body name '" + body.name + "'");
+      const std::string w = "body '" + shown(body.name) + "'";
+      if (body.name == "ground") fail(b["name"], "body name 'ground' is reserved for the ground");
+      if (!names.insert(body.name).second) fail(b, "duplicate body name '" + shown(body.name) + "'");
       body.mass = number(b, "mass", w, true, 0.0);
-      if (!(body.mass > 0.0)) fail(b["mass"], w + ": mass must be positive");
+      if (!(body.mass > 0.0)) fail(b["mass"], w + ": mass must be positive, got " + shown(b["mass"].Scalar()));
       body.inertia = number(b, "inertia", w, true, 0.0);
-      if (!(body.inertia > 0.0)) fail(b["inertia"], w + ": inertia must be positive");
+      if (!(body.inertia > 0.0)) fail(b["inertia"], w + ": inertia must be positive, got " + shown(b["inertia"].Scalar()));
       body.position = vec2(b, "position", w, true, Vec2::Zero());
       body.angle = number(b, "angle", w, false, 0.0);
       body.velocity = vec2(b, "velocity", w, false, Vec2::Zero());
@@ -116,37 +277,46 @@ class Reader {
     }
 
     const YAML::Node joints = root["joints"];
-    if (joints && !joints.IsSequence()) fail(joints, "'joints' must be a list");
+    if (joints && !joints.IsNull() && !joints.IsSequence())
+      fail(joints, std::string("'joints' must be a list, got ") + kindOf(joints));
     std::set<std::string> jnames;
-    if (joints)
+    if (joints && joints.IsSequence())
       for (const auto& j : joints) {
-        if (!j.IsMap()) fail(j, "each joint must be a mapping");
-        allowOnly(j, "joint", {"name", "type", "body_i", "point_i", "body_j", "point_j", "axis", "angle"});
+        if (!j.IsMap()) fail(j, std::string("each joint must be a mapping, got ") + kindOf(j));
+        static const char* const fields[] = {"name", "type", "body_i", "point_i", "body_j", "point_j", "axis", "angle"};
+        checkFields(j, named("joint", j), fields);
         Joint jt;
         jt.mark = markOf(j);
         jt.name = text(j, "name", "joint", true);
-        const std::string w = "joint '" + jt.name + "'";
-        if (!jnames.insert(jt.name).second) fail(j, "duplicate joint name '" + jt.name + "'");
+        const std::string w = "joint '" + shown(jt.name) + "'";
+        if (!jnames.insert(jt.name).second) fail(j, "duplicate joint name '" + shown(jt.name) + "'");
+        static const char* const types[] = {"revolute", "translational", "prismatic", "fixed", "weld"};
         const std::string type = text(j, "type", w, true);
         if (type == "revolute") jt.type = JointType::revolute;
         else if (type == "translational" || type == "prismatic") jt.type = JointType::translational;
         else if (type == "fixed" || type == "weld") jt.type = JointType::fixed;
-        else fail(j["type"], w + ": unknown joint type '" + type + "' (revolute, translational, fixed)");
+        else
+          fail(j["type"], w + ": unknown joint type '" + shown(type) + "' (" + suggestion(type, types) +
+                              "expected one of: revolute, translational (or prismatic), fixed (or weld))");
         jt.body_i = bodyRef(m, j, "body_i", w);
         jt.body_j = bodyRef(m, j, "body_j", w);
-        if (jt.body_i == jt.body_j) fail(j, w + " joins body '" + m.bodyName(jt.body_i) + "' to itself");
+        if (jt.body_i == jt.body_j)
+          fail(j["body_j"], w + " joins body '" + shown(m.bodyName(jt.body_i)) + "' to itself (body_i and body_j must differ)");
         jt.point_i = vec2(j, "point_i", w, true, Vec2::Zero());
         jt.point_j = vec2(j, "point_j", w, true, Vec2::Zero());
         if (jt.type == JointType::revolute) {
-          if (j["axis"]) fail(j["axis"], w + ": 'axis' applies to translational joints only");
-          if (j["angle"]) fail(j["angle"], w + ": 'angle' applies to translational and fixed joints only");
+          if (j["axis"]) fail(keyOf(j, "axis"), w + ": 'axis' applies to translational joints only");
+          if (j["angle"]) fail(keyOf(j, "angle"), w + ": 'angle' applies to translational and fixed joints only");
         } else {
           if (jt.type == JointType::translational) {
-            const Vec2 a = vec2(j, "axis", w, true, Vec2::UnitX());
-            if (!(a.norm() > 1e-12)) fail(j["axis"], w + ": axis must be a nonzero vector");
-            jt.axis_i = a.normalized();
+            Vec2 a = vec2(j, "axis", w, true, Vec2::UnitX());
+            const double scale = a.cwiseAbs().maxCoeff();
+            if (!(scale > 0.0)) fail(j["axis"], w + ": axis must be a nonzero vector, got [0, 0]");
+            // normalised; a unit axis (as written by writeModelYaml) is kept bit for bit
+            if (!(std::abs(a.norm() - 1.0) <= 1e-15)) a = (a / scale).normalized();  // no overflow in the norm
+            jt.axis_i = a;
           } else if (j["axis"]) {
-            fail(j["axis"], w + ": 'axis' applies to translational joints only");
+            fail(keyOf(j, "axis"), w + ": 'axis' applies to translational joints only");
           }
           // the relative angle held: given, or the one of the initial state
           const double phi_i = jt.body_i == kGround ? 0.0 : m.bodies[jt.body_i].angle;
@@ -157,15 +327,17 @@ class Reader {
       }
 
     const YAML::Node forces = root["forces"];
-    if (forces && !forces.IsSequence()) fail(forces, "'forces' must be a list");
-    if (forces)
+    if (forces && !forces.IsNull() && !forces.IsSequence())
+      fail(forces, std::string("'forces' must be a list, got ") + kindOf(forces));
+    if (forces && forces.IsSequence())
       for (const auto& f : forces) {
-        if (!f.IsMap()) fail(f, "each force must be a mapping");
-        allowOnly(f, "force", {"name", "type", "body", "point", "force", "frame", "torque"});
+        if (!f.IsMap()) fail(f, std::string("each force must be a mapping, got ") + kindOf(f));
+        static const char* const fields[] = {"name", "type", "body", "point", "force", "frame", "torque"};
+        checkFields(f, named("force", f), fields);
         Load l;
         l.mark = markOf(f);
         l.name = text(f, "name", "force", false, "force" + std::to_string(m.loads.size() + 1));
-        const std::string w = "force '" + l.name + "'";
+        const std::string w = "force '" + shown(l.name) + "'";
         const std::string type = text(f, "type", w, true);
         l.body = bodyRef(m, f, "body", w);
         if (l.body == kGround) fail(f["body"], w + ": a load cannot act on the ground");
@@ -174,35 +346,42 @@ class Reader {
           l.force = vec2(f, "force", w, true, Vec2::Zero());
           l.point = vec2(f, "point", w, false, Vec2::Zero());
           const std::string frame = text(f, "frame", w, false, "global");
-          if (frame != "global" && frame != "body") fail(f["frame"], w + ": frame must be 'global' or 'body'");
+          if (frame != "global" && frame != "body")
+            fail(f["frame"], w + ": frame must be 'global' or 'body', got '" + shown(frame) + "'");
           l.body_frame = frame == "body";
-          if (f["torque"]) fail(f["torque"], w + ": 'torque' belongs to a load of type torque");
+          if (f["torque"]) fail(keyOf(f, "torque"), w + ": 'torque' belongs to a load of type torque");
         } else if (type == "torque") {
           l.type = LoadType::torque;
           l.torque = number(f, "torque", w, true, 0.0);
           for (const char* k : {"force", "point", "frame"})
-            if (f[k]) fail(f[k], w + ": '" + std::string(k) + "' belongs to a load of type force");
+            if (f[k]) fail(keyOf(f, k), w + ": '" + std::string(k) + "' belongs to a load of type force");
         } else {
-          fail(f["type"], w + ": unknown load type '" + type + "' (force, torque)");
+          static const char* const types[] = {"force", "torque"};
+          fail(f["type"], w + ": unknown load type '" + shown(type) + "' (" + suggestion(type, types) +
+                              "expected one of: force, torque)");
         }
         m.loads.push_back(l);
       }
 
     const YAML::Node sim = root["simulation"];
-    if (sim) {
-      if (!sim.IsMap()) fail(sim, "'simulation' must be a mapping");
-      allowOnly(sim, "simulation", {"t_end", "report_step", "tol", "nr_tol", "solver", "ordering"});
+    if (sim && !sim.IsNull()) {
+      if (!sim.IsMap()) fail(sim, std::string("'simulation' must be a mapping, got ") + kindOf(sim));
+      static const char* const fields[] = {"t_end", "report_step", "tol", "nr_tol", "solver", "ordering"};
+      checkFields(sim, "simulation", fields);
       Settings& s = m.settings;
       s.t_end = number(sim, "t_end", "simulation", false, s.t_end);
       s.report_step = number(sim, "report_step", "simulation", false, s.report_step);
       s.tol = number(sim, "tol", "simulation", false, s.tol);
       s.nr_tol = number(sim, "nr_tol", "simulation", false, s.nr_tol);
-      s.solver = text(sim, "solver", "simulation", false, s.solver);
-      s.ordering = text(sim, "ordering", "simulation", false, s.ordering);
+      s.solver = choice(sim, "solver", "simulation", false, s.solver, kSolvers);
+      s.ordering = choice(sim, "ordering", "simulation", false, s.ordering, kOrderings);
       if (!(s.t_end > 0.0)) fail(sim["t_end"], "simulation: t_end must be positive");
       if (!(s.report_step > 0.0)) fail(sim["report_step"], "simulation: report_step must be positive");
       if (!(s.tol > 0.0 && s.tol < 1.0)) fail(sim["tol"], "simulation: tol must lie in (0, 1)");
       if (!(s.nr_tol > 0.0 && s.nr_tol < 1.0)) fail(sim["nr_tol"], "simulation: nr_tol must lie in (0, 1)");
+      if (s.t_end / s.report_step > kMaxReports)
+        fail(sim["report_step"] ? sim["report_step"] : sim["t_end"],
+             "simulation: t_end / report_step exceeds 1e7 report times; raise report_step");
     }
     m.validate();
     return m;
@@ -212,18 +391,83 @@ class Reader {
   std::string file_;
 };
 
+// Watches one document's events: where its first node is and whether it holds anything.
+class DocumentProbe : public YAML::EventHandler {
+ public:
+  bool any = false;      // a node was seen
+  bool content = false;  // a node other than null was seen
+  YAML::Mark first;      // the first node
+
+  void reset() { any = content = false; }
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { see(m, false); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { see(m, true); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { see(m, true); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    see(m, true);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    see(m, true);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void see(const YAML::Mark& m, bool c) {
+    if (!any) first = m;
+    any = true;
+    content = content || c;
+  }
+};
+
+ModelError syntaxError(const std::string& name, const YAML::Mark& m, const std::string& msg) {
+  return ModelError({name, m.line >= 0 ? m.line + 1 : 1, m.column >= 0 ? m.column + 1 : 1}, oneLine("not valid YAML: " + msg));
+}
+
+// Everything after the first document. A model file holds one document. And yaml-cpp 0.7 stops
+// at a stray ',' outside brackets without an error: it reads the same empty document from it
+// again and again (YAML::LoadAll then never ends: jbeder/yaml-cpp#1040, #1319). So the documents
+// are read one at a time here, and a document that does not move on is an error.
+void checkRestOfStream(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentProbe probe;
+  int last = -1;
+  for (std::size_t k = 0; k < text.size() + 2; ++k) {
+    probe.reset();
+    if (!parser.HandleNextDocument(probe)) return;
+    if (k > 0 && probe.content)
+      throw ModelError({name, probe.first.line + 1, probe.first.column + 1},
+                       "a second YAML document: a model file holds one model (remove the '---' line before it)");
+    if (probe.any && !probe.content) {
+      if (probe.first.pos == last) {
+        const std::size_t at = static_cast<std::size_t>(std::max(0, probe.first.pos));
+        const std::string what = at < text.size() ? "'" + shown(text.substr(at, 1)) + "'" : "end of file";
+        throw syntaxError(name, probe.first, "unexpected " + what);
+      }
+      last = probe.first.pos;
+    }
+  }
+  throw ModelError({name, 1, 1}, "not valid YAML: the parser does not get through the file");
+}
+
 Model parse(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw ModelError({name, e.mark.line + 1, e.mark.column + 1}, "not valid YAML: " + e.msg);
+    checkRestOfStream(text, name);
+  } catch (const YAML::DeepRecursion& e) {
+    throw syntaxError(name, e.mark, "nested too deeply");
+  } catch (const YAML::Exception& e) {
+    throw syntaxError(name, e.mark, e.msg);
   }
-  if (!root || root.IsNull()) throw ModelError({name, 1, 1}, "the file is empty");
+  if (!root || root.IsNull()) throw ModelError({name, 1, 1}, "the file is empty (no model in it)");
   try {
     return Reader(name).read(root);
   } catch (const YAML::Exception& e) {
-    throw ModelError({name, e.mark.line + 1, e.mark.column + 1}, e.msg);
+    throw ModelError({name, e.mark.line >= 0 ? e.mark.line + 1 : 1, e.mark.column >= 0 ? e.mark.column + 1 : 1},
+                     oneLine(e.msg));
   }
 }
 
@@ -235,13 +479,42 @@ std::string num(double v) {
 }
 std::string vec(const Vec2& v) { return "[" + num(v.x()) + ", " + num(v.y()) + "]"; }
 
+// a name as a YAML scalar that reads back as the same text: plain when that is safe, else quoted
+std::string yamlName(const std::string& s) {
+  bool plain = !s.empty() && s != "null" && s != "Null" && s != "NULL" && s != "~";
+  for (std::size_t i = 0; i < s.size() && plain; ++i) {
+    const char c = s[i];
+    plain = std::isalnum(static_cast<unsigned char>(c)) || c == '_' || (i > 0 && (c == '.' || c == '-'));
+  }
+  if (plain) return s;
+  std::string q = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      q += '\\';
+      q += static_cast<char>(c);
+    } else if (c < 0x20 || c == 0x7f) {
+      static const char* hex = "0123456789abcdef";
+      q += "\\x";
+      q += hex[c >> 4];
+      q += hex[c & 15];
+    } else {
+      q += static_cast<char>(c);
+    }
+  }
+  return q + "\"";
+}
+
 }  // namespace
 
 Model readModelFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ModelError({path, 0, 0}, "is a directory, not a model file");
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError({path, 0, 0}, "cannot open the file");
+  if (!in) throw ModelError({path, 0, 0}, std::string("cannot open the file: ") + std::strerror(errno ? errno : ENOENT));
   std::stringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw ModelError({path, 0, 0}, "cannot read the file");
   return parse(ss.str(), path);
 }
 
@@ -250,11 +523,11 @@ Model readModelString(const std::string& text, const std::string& name) { return
 std::string writeModelYaml(const Model& m) {
   std::ostringstream os;
   os << "# skymbd model (schema: docs/model-format.md)\n";
-  os << "name: " << m.name << "\n";
+  os << "name: " << yamlName(m.name) << "\n";
   os << "gravity: " << vec(m.gravity) << "\n";
   os << "bodies:\n";
   for (const Body& b : m.bodies) {
-    os << "  - {name: " << b.name << ", mass: " << num(b.mass) << ", inertia: " << num(b.inertia)
+    os << "  - {name: " << yamlName(b.name) << ", mass: " << num(b.mass) << ", inertia: " << num(b.inertia)
        << ", position: " << vec(b.position) << ", angle: " << num(b.angle);
     if (b.velocity != Vec2::Zero()) os << ", velocity: " << vec(b.velocity);
     if (b.angular_velocity != 0.0) os << ", angular_velocity: " << num(b.angular_velocity);
@@ -262,8 +535,8 @@ std::string writeModelYaml(const Model& m) {
   }
   os << "joints:\n";
   for (const Joint& j : m.joints) {
-    os << "  - {name: " << j.name << ", type: " << jointTypeName(j.type) << ", body_i: " << m.bodyName(j.body_i)
-       << ", point_i: " << vec(j.point_i) << ", body_j: " << m.bodyName(j.body_j) << ", point_j: " << vec(j.point_j);
+    os << "  - {name: " << yamlName(j.name) << ", type: " << jointTypeName(j.type) << ", body_i: " << yamlName(m.bodyName(j.body_i))
+       << ", point_i: " << vec(j.point_i) << ", body_j: " << yamlName(m.bodyName(j.body_j)) << ", point_j: " << vec(j.point_j);
     if (j.type == JointType::translational) os << ", axis: " << vec(j.axis_i);
     if (j.type != JointType::revolute) os << ", angle: " << num(j.angle);
     os << "}\n";
@@ -271,8 +544,8 @@ std::string writeModelYaml(const Model& m) {
   if (!m.loads.empty()) {
     os << "forces:\n";
     for (const Load& l : m.loads) {
-      os << "  - {name: " << l.name << ", type: " << (l.type == LoadType::force ? "force" : "torque")
-         << ", body: " << m.bodyName(l.body);
+      os << "  - {name: " << yamlName(l.name) << ", type: " << (l.type == LoadType::force ? "force" : "torque")
+         << ", body: " << yamlName(m.bodyName(l.body));
       if (l.type == LoadType::force)
         os << ", point: " << vec(l.point) << ", force: " << vec(l.force) << ", frame: " << (l.body_frame ? "body" : "global");
       else
@@ -282,7 +555,11 @@ std::string writeModelYaml(const Model& m) {
   }
   const Settings& s = m.settings;
   os << "simulation: {t_end: " << num(s.t_end) << ", report_step: " << num(s.report_step) << ", tol: " << num(s.tol)
-     << ", nr_tol: " << num(s.nr_tol) << "}\n";
+     << ", nr_tol: " << num(s.nr_tol);
+  const Settings defaults;
+  if (s.solver != defaults.solver) os << ", solver: " << yamlName(s.solver);
+  if (s.ordering != defaults.ordering) os << ", ordering: " << yamlName(s.ordering);
+  os << "}\n";
   return os.str();
 }
 

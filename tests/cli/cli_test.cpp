@@ -1,0 +1,470 @@
+// The skymbd command line as a user meets it: the built binary run on good and bad files.
+// Bad model files: exit code 2, one line "skymbd: FILE:LINE:COL: message" on stderr, no crash,
+// no CSV with NaN. Bad option values: non-zero, one line naming the option. A model that
+// cannot be assembled: exit code 3 naming the residual and a joint.
+#include "assembly/system.hpp"
+#include "io/model_io.hpp"
+#include "output/csv_writer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace skymbd {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kCli = SKYMBD_CLI;
+const std::string kSource = SKYMBD_SOURCE_DIR;
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> linesOf(const std::string& s) {
+  std::vector<std::string> lines;
+  std::istringstream in(s);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+struct Outcome {
+  int code = -1;        // exit code
+  bool signaled = false;
+  std::string out, err;
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("skymbd_cli_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  static fs::path path(const std::string& name) { return dir_ / name; }
+  static std::string write(const std::string& name, const std::string& text) {
+    std::ofstream(path(name), std::ios::binary) << text;
+    return path(name).string();
+  }
+
+  // runs skymbd with the arguments (already quoted where needed); a hang ends after 120 s
+  static Outcome run(const std::string& args) {
+    const fs::path out = path("stdout.txt"), err = path("stderr.txt");
+    const std::string cmd = "timeout 120 " + quote(kCli) + " " + args + " >" + quote(out.string()) + " 2>" +
+                            quote(err.string()) + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    Outcome o;
+    if (WIFEXITED(status)) {
+      o.code = WEXITSTATUS(status);
+      o.signaled = o.code >= 124;  // timeout (124) or the shell's 128 + signal
+    } else {
+      o.signaled = true;
+    }
+    o.out = slurp(out);
+    o.err = slurp(err);
+    return o;
+  }
+
+  static fs::path dir_;
+};
+fs::path Cli::dir_;
+
+// stderr is exactly one line "skymbd: FILE:LINE:COL: message"; returns LINE
+int expectFileLineError(const Outcome& o, const std::string& file) {
+  const auto lines = linesOf(o.err);
+  EXPECT_EQ(lines.size(), 1u) << o.err;
+  EXPECT_TRUE(!o.err.empty() && o.err.back() == '\n') << o.err;
+  if (lines.empty()) return -1;
+  const std::string prefix = "skymbd: " + file + ":";
+  EXPECT_EQ(lines[0].rfind(prefix, 0), 0u) << lines[0];
+  std::smatch m;
+  const std::string rest = lines[0].substr(std::min(prefix.size(), lines[0].size()));
+  if (!std::regex_match(rest, m, std::regex(R"(([0-9]+):([0-9]+): (.+))"))) {
+    ADD_FAILURE() << "not FILE:LINE:COL: message: " << lines[0];
+    return -1;
+  }
+  EXPECT_GE(std::stoi(m[2]), 1) << lines[0];
+  return std::stoi(m[1]);
+}
+
+void expectNoNanCsv(const fs::path& csv) {
+  if (!fs::exists(csv)) return;
+  const std::string text = slurp(csv);
+  EXPECT_EQ(text.find("nan"), std::string::npos) << csv;
+  EXPECT_EQ(text.find("inf"), std::string::npos) << csv;
+}
+
+const char* const kBase =
+    "name: t\n"                  // 1
+    "bodies:\n"                  // 2
+    "  - name: a\n"              // 3
+    "    mass: 1\n"              // 4
+    "    inertia: 0.1\n"         // 5
+    "    position: [0.5, 0]\n"   // 6
+    "  - name: b\n"              // 7
+    "    mass: 1\n"              // 8
+    "    inertia: 0.1\n"         // 9
+    "    position: [1.5, 0]\n"   // 10
+    "joints:\n"                  // 11
+    "  - name: J1\n"             // 12
+    "    type: revolute\n"       // 13
+    "    body_i: ground\n"       // 14
+    "    point_i: [0, 0]\n"      // 15
+    "    body_j: a\n"            // 16
+    "    point_j: [-0.5, 0]\n"   // 17
+    "  - name: J2\n"             // 18
+    "    type: revolute\n"       // 19
+    "    body_i: a\n"            // 20
+    "    point_i: [0.5, 0]\n"    // 21
+    "    body_j: b\n"            // 22
+    "    point_j: [-0.5, 0]\n";  // 23
+
+// the base with line n (1-based) replaced by text (several lines or none)
+std::string withLine(int n, const std::string& text) {
+  const auto lines = linesOf(kBase);
+  std::string s;
+  for (int i = 1; i <= static_cast<int>(lines.size()); ++i) {
+    if (i != n) {
+      s += lines[i - 1] + "\n";
+    } else if (!text.empty()) {
+      s += text + "\n";
+    }
+  }
+  return s;
+}
+
+struct BadFile {
+  const char* name;
+  std::string text;
+  int line;
+  const char* message;
+};
+
+TEST_F(Cli, BadModelFilesExit2WithOneLineFileLineCol) {
+  const std::vector<BadFile> cases = {
+      {"syntax.yaml", withLine(5, "    inertia: 0.1: 2"), 5, "not valid YAML"},
+      {"garbage.yaml", withLine(5, "@@@ %%% !!!"), 5, "not valid YAML"},
+      {"binary.yaml", std::string("\x7f" "ELF\x02\x01\x01\0\0\0\n\x03\0>\0\x01", 17), 1, ""},
+      {"text.yaml", "this is not a model\n", 1, "must be a mapping"},
+      {"empty.yaml", "", 1, "empty"},
+      {"missing_mass.yaml", withLine(8, ""), 7, "missing field 'mass'"},
+      {"unknown_body.yaml", withLine(22, "    body_j: c"), 22, "unknown body 'c'"},
+      {"negative_mass.yaml", withLine(8, "    mass: -2"), 8, "mass must be positive"},
+      {"zero_inertia.yaml", withLine(9, "    inertia: 0"), 9, "inertia must be positive"},
+      {"duplicate_body.yaml", withLine(7, "  - name: a"), 7, "duplicate body name"},
+      {"duplicate_joint.yaml", withLine(18, "  - name: J1"), 18, "duplicate joint name"},
+      {"self_joint.yaml", withLine(22, "    body_j: a"), 22, "to itself"},
+      {"non_numeric.yaml", withLine(15, "    point_i: [a, 0]"), 15, "must be a number"},
+      {"three_numbers.yaml", withLine(21, "    point_i: [0.5, 0, 0]"), 21, "two numbers"},
+      {"joint_type.yaml", withLine(19, "    type: hinge"), 19, "unknown joint type"},
+      {"typo.yaml", withLine(8, "    mas: 1"), 8, "unknown field 'mas'"},
+      {"axis.yaml", withLine(19, "    type: translational\n    axis: [0, 0]"), 20, "nonzero"},
+      {"solver.yaml", std::string(kBase) + "simulation: {solver: fastest}\n", 24, "unknown solver"},
+      {"ordering.yaml", std::string(kBase) + "simulation: {ordering: best}\n", 24, "unknown ordering"},
+      {"tol.yaml", std::string(kBase) + "simulation:\n  tol: -1\n", 25, "tol"},
+      {"comma.yaml", ",\n" + std::string(kBase), 1, "unexpected ','"},  // yaml-cpp 0.7 alone would loop
+      {"deep.yaml", "bodies: " + std::string(100000, '['), 1, "not valid YAML"},
+  };
+  for (const BadFile& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string file = write(c.name, c.text);
+    const fs::path csv = path(std::string(c.name) + ".csv");
+    const Outcome o = run("run " + quote(file) + " -o " + quote(csv.string()));
+    EXPECT_FALSE(o.signaled) << o.err;
+    EXPECT_EQ(o.code, 2) << o.err;
+    EXPECT_EQ(expectFileLineError(o, file), c.line) << o.err;
+    EXPECT_NE(o.err.find(c.message), std::string::npos) << o.err;
+    expectNoNanCsv(csv);
+    // the same file through the other commands that read models
+    for (const std::string& cmd : {"matrix " + quote(file) + " -o " + quote(path("m.mtx").string()),
+                                   "bench " + quote(file) + " --evals 1"}) {
+      const Outcome p = run(cmd);
+      EXPECT_FALSE(p.signaled) << cmd;
+      EXPECT_EQ(p.code, 2) << cmd << ": " << p.err;
+      EXPECT_EQ(expectFileLineError(p, file), c.line) << cmd;
+    }
+  }
+}
+
+TEST_F(Cli, MissingFileExit2OneLine) {
+  const std::string file = path("does_not_exist.yaml").string();
+  const Outcome o = run("run " + quote(file) + " -o " + quote(path("x.csv").string()));
+  EXPECT_EQ(o.code, 2);
+  ASSERT_EQ(linesOf(o.err).size(), 1u) << o.err;
+  EXPECT_EQ(o.err, "skymbd: " + file + ": cannot open the file: No such file or directory\n");
+}
+
+TEST_F(Cli, RunChain7WritesHeaderAnd101Rows) {
+  const fs::path csv = path("chain7.csv");
+  const Outcome o = run("run " + quote(kSource + "/examples/chain7.yaml") + " -o " + quote(csv.string()));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_TRUE(o.err.empty()) << o.err;
+  EXPECT_NE(o.out.find("wrote 101 rows"), std::string::npos) << o.out;
+  const auto lines = linesOf(slurp(csv));
+  ASSERT_EQ(lines.size(), 102u);
+  EXPECT_EQ(lines[0], output::csvHeader(io::makeChain(7)));
+  for (std::size_t r = 1; r < lines.size(); ++r) {
+    std::istringstream row(lines[r]);
+    std::vector<double> v;
+    for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 1u + 9u * 7u) << "row " << r;
+    EXPECT_NEAR(v[0], 0.05 * static_cast<double>(r - 1), 1e-12) << "row " << r;
+    for (double x : v) EXPECT_TRUE(std::isfinite(x)) << "row " << r;
+  }
+  expectNoNanCsv(csv);
+}
+
+TEST_F(Cli, QuietRunPrintsNothing) {
+  const Outcome o = run("run " + quote(kSource + "/examples/fourbar.yaml") + " -q --t-end 0.1 -o " +
+                        quote(path("q.csv").string()));
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_TRUE(o.out.empty()) << o.out;
+  EXPECT_TRUE(o.err.empty()) << o.err;
+  EXPECT_EQ(linesOf(slurp(path("q.csv"))).size(), 7u);  // header, t = 0, 0.02, ..., 0.1
+}
+
+TEST_F(Cli, SliderCrankConservesEnergy) {
+  const Outcome o = run("run " + quote(kSource + "/examples/slider_crank.yaml") + " --tol 1e-8 --nr-tol 1e-10 -o " +
+                        quote(path("sc.csv").string()));
+  ASSERT_EQ(o.code, 0) << o.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(o.out, m, std::regex(R"(energy change ([-+.0-9e]+) of ([-+.0-9e]+))"))) << o.out;
+  EXPECT_LT(std::stod(m[1]), 1e-6 * std::abs(std::stod(m[2]))) << o.out;
+  EXPECT_EQ(linesOf(slurp(path("sc.csv"))).size(), 502u);
+}
+
+struct BadOption {
+  const char* args;
+  const char* option;  // named in the message
+};
+
+TEST_F(Cli, BadOptionValuesExitNonZeroWithOneLine) {
+  const std::string model = quote(kSource + "/examples/chain7.yaml");
+  const std::vector<BadOption> cases = {
+      {"--tol -1", "--tol"},           {"--tol 0", "--tol"},
+      {"--tol 1", "--tol"},            {"--tol abc", "--tol"},
+      {"--nr-tol 2", "--nr-tol"},      {"--report-step 0", "--report-step"},
+      {"--report-step -0.1", "--report-step"}, {"--t-end -1", "--t-end"},
+      {"--t-end nan", "--t-end"},      {"--t-end inf", "--t-end"},
+      {"--max-steps 0", "--max-steps"}, {"--max-steps 2.5", "--max-steps"},
+      {"--solver fastest", "--solver"}, {"--order best", "--order"},
+      {"--t-end 1e9 --report-step 1e-9", "--report-step"},
+  };
+  for (const BadOption& c : cases) {
+    SCOPED_TRACE(c.args);
+    const fs::path csv = path("opt.csv");
+    fs::remove(csv);
+    const Outcome o = run("run " + model + " -o " + quote(csv.string()) + " " + c.args);
+    EXPECT_FALSE(o.signaled);
+    EXPECT_EQ(o.code, 2) << o.err;
+    const auto lines = linesOf(o.err);
+    ASSERT_EQ(lines.size(), 1u) << o.err;
+    EXPECT_EQ(lines[0].rfind("skymbd: ", 0), 0u) << lines[0];
+    EXPECT_NE(lines[0].find(c.option), std::string::npos) << lines[0];
+    EXPECT_EQ(lines[0].find(":1:1:"), std::string::npos) << "not a model-file position: " << lines[0];
+    EXPECT_FALSE(fs::exists(csv)) << "nothing runs on a bad option";
+  }
+}
+
+TEST_F(Cli, UsageErrorsExit1WithOneLine) {
+  for (const std::string& args : {std::string(""), std::string("frobnicate"), std::string("run"),
+                                  "run " + quote(kSource + "/examples/chain7.yaml"),
+                                  "run " + quote(kSource + "/examples/chain7.yaml") + " -o x.csv --bogus"}) {
+    SCOPED_TRACE(args);
+    const Outcome o = run(args);
+    EXPECT_EQ(o.code, 1) << o.err;
+    EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
+    EXPECT_EQ(o.err.rfind("skymbd: ", 0), 0u) << o.err;
+  }
+}
+
+TEST_F(Cli, FourbarThatCannotCloseExit3NamingResidualAndJoint) {
+  std::string text = slurp(kSource + "/examples/fourbar.yaml");
+  const std::string from = "body_j: ground, point_j: [3, 0]";
+  const std::size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(), "body_j: ground, point_j: [10, 0]");  // pivots 10 m apart: links of 1 + 3 + 2.5 m
+  const std::string file = write("far_fourbar.yaml", text);
+  const fs::path csv = path("far.csv");
+  const Outcome o = run("run " + quote(file) + " -o " + quote(csv.string()));
+  EXPECT_FALSE(o.signaled);
+  EXPECT_EQ(o.code, 3) << o.err;
+  const auto lines = linesOf(o.err);
+  ASSERT_EQ(lines.size(), 1u) << o.err;
+  EXPECT_EQ(lines[0].rfind("skymbd: " + file + ": ", 0), 0u) << lines[0];
+  EXPECT_TRUE(std::regex_search(lines[0], std::regex(R"(\|Phi\| = [0-9.e+-]+)"))) << lines[0];
+  EXPECT_TRUE(std::regex_search(lines[0], std::regex(R"(joint '[ABCD]')"))) << lines[0];
+  expectNoNanCsv(csv);
+  for (const std::string& cmd : {"matrix " + quote(file) + " -o " + quote(path("far.mtx").string()),
+                                 "bench " + quote(file) + " --evals 1"}) {
+    const Outcome p = run(cmd);
+    EXPECT_EQ(p.code, 3) << cmd << ": " << p.err;
+    EXPECT_EQ(linesOf(p.err).size(), 1u) << p.err;
+  }
+}
+
+TEST_F(Cli, OverflowingModelExit3WithoutNanInCsv) {
+  const std::string file =
+      write("overflow.yaml", "gravity: [0, -1e300]\nbodies:\n  - {name: a, mass: 1e300, inertia: 1e300, position: [0, 0]}\n");
+  const fs::path csv = path("overflow.csv");
+  const Outcome o = run("run " + quote(file) + " -o " + quote(csv.string()));
+  EXPECT_FALSE(o.signaled);
+  EXPECT_EQ(o.code, 3) << o.err;
+  EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
+  EXPECT_NE(o.err.find("not finite"), std::string::npos) << o.err;
+  expectNoNanCsv(csv);
+}
+
+TEST_F(Cli, UnwritableOutputExit2) {
+  const Outcome o = run("run " + quote(kSource + "/examples/chain7.yaml") + " -o " +
+                        quote(path("no/such/dir/x.csv").string()));
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
+  EXPECT_NE(o.err.find("cannot write"), std::string::npos) << o.err;
+}
+
+TEST_F(Cli, HelpListsEveryOption) {
+  const Outcome top = run("--help");
+  EXPECT_EQ(top.code, 0);
+  for (const char* s : {"run", "matrix", "gen", "bench", "--help", "--help-all", "--version"})
+    EXPECT_NE(top.out.find(s), std::string::npos) << s << "\n" << top.out;
+
+  const Outcome run_help = run("run --help");
+  EXPECT_EQ(run_help.code, 0);
+  for (const char* s : {"model", "-o,--output", "--solver", "--order", "--t-end", "--report-step", "--tol", "--nr-tol",
+                        "--max-steps", "-q,--quiet", "--help"})
+    EXPECT_NE(run_help.out.find(s), std::string::npos) << s << "\n" << run_help.out;
+
+  const Outcome matrix_help = run("matrix --help");
+  EXPECT_EQ(matrix_help.code, 0);
+  for (const char* s : {"model", "-o,--output", "--order"})
+    EXPECT_NE(matrix_help.out.find(s), std::string::npos) << s << "\n" << matrix_help.out;
+
+  const Outcome gen_help = run("gen --help");
+  EXPECT_EQ(gen_help.code, 0);
+  for (const char* s : {"kind", "N"}) EXPECT_NE(gen_help.out.find(s), std::string::npos) << s;
+
+  const Outcome bench_help = run("bench --help");
+  EXPECT_EQ(bench_help.code, 0);
+  for (const char* s : {"model", "--solver", "--order", "--evals"})
+    EXPECT_NE(bench_help.out.find(s), std::string::npos) << s << "\n" << bench_help.out;
+
+  const Outcome all = run("--help-all");
+  EXPECT_EQ(all.code, 0);
+  for (const char* s : {"run", "matrix", "gen", "bench", "-o,--output", "--solver", "--order", "--t-end", "--report-step",
+                        "--tol", "--nr-tol", "--max-steps", "-q,--quiet", "--evals", "kind"})
+    EXPECT_NE(all.out.find(s), std::string::npos) << s << "\n" << all.out;
+
+  const Outcome version = run("--version");
+  EXPECT_EQ(version.code, 0);
+  EXPECT_NE(version.out.find("skymbd"), std::string::npos);
+}
+
+TEST_F(Cli, MatrixOfChain7IsMatrixMarket14) {
+  const fs::path mtx = path("C.mtx");
+  const Outcome o = run("matrix " + quote(kSource + "/examples/chain7.yaml") + " -o " + quote(mtx.string()));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("C: 14 x 14"), std::string::npos) << o.out;
+
+  // parse the file
+  const auto lines = linesOf(slurp(mtx));
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines[0], "%%MatrixMarket matrix coordinate real symmetric");
+  std::size_t k = 1;
+  while (k < lines.size() && !lines[k].empty() && lines[k][0] == '%') ++k;
+  ASSERT_LT(k, lines.size());
+  int rows = 0, cols = 0;
+  long nnz = -1;
+  {
+    std::istringstream size(lines[k]);
+    size >> rows >> cols >> nnz;
+  }
+  EXPECT_EQ(rows, 14);
+  EXPECT_EQ(cols, 14);
+  ASSERT_EQ(static_cast<long>(lines.size() - k - 1), nnz);
+  double trace = 0.0;
+  std::vector<bool> diagonal(14, false);
+  for (std::size_t e = k + 1; e < lines.size(); ++e) {
+    std::istringstream entry(lines[e]);
+    int i = 0, j = 0;
+    double v = 0.0;
+    ASSERT_TRUE(static_cast<bool>(entry >> i >> j >> v)) << lines[e];
+    EXPECT_TRUE(1 <= j && j <= i && i <= 14) << lines[e];  // lower triangle
+    EXPECT_TRUE(std::isfinite(v) && v != 0.0) << lines[e];
+    if (i == j) {
+      EXPECT_GT(v, 0.0) << lines[e];
+      diagonal[static_cast<std::size_t>(i - 1)] = true;
+      trace += v;
+    }
+  }
+  for (int i = 0; i < 14; ++i) EXPECT_TRUE(diagonal[static_cast<std::size_t>(i)]) << "diagonal " << i + 1;
+
+  // the same C formed densely, C = Phi_q M^-1 Phi_q^T: a reordering keeps the number of nonzeros
+  // of its lower triangle and its trace
+  const System sys(io::makeChain(7));
+  std::vector<double> q, qd;
+  sys.initialState(q, qd);
+  Evaluation ev = sys.makeEvaluation();
+  sys.evaluate(0.0, q.data(), qd.data(), System::kJacobian, ev);
+  const int nq = sys.nq(), nc = sys.nc();
+  ASSERT_EQ(nc, 14);
+  std::vector<double> J(static_cast<std::size_t>(nc * nq)), x(static_cast<std::size_t>(nq)), y(static_cast<std::size_t>(nc));
+  for (int c = 0; c < nq; ++c) {
+    std::fill(x.begin(), x.end(), 0.0);
+    x[static_cast<std::size_t>(c)] = 1.0;
+    sys.multiplyJacobian(ev, x.data(), y.data());
+    for (int r = 0; r < nc; ++r) J[static_cast<std::size_t>(r * nq + c)] = y[static_cast<std::size_t>(r)];
+  }
+  long expected_nnz = 0;
+  double expected_trace = 0.0;
+  for (int r = 0; r < nc; ++r)
+    for (int s = 0; s <= r; ++s) {
+      double v = 0.0;
+      for (int c = 0; c < nq; ++c)
+        v += J[static_cast<std::size_t>(r * nq + c)] * sys.massInvDiag()[static_cast<std::size_t>(c)] *
+             J[static_cast<std::size_t>(s * nq + c)];
+      expected_nnz += std::abs(v) > 1e-14;
+      if (r == s) expected_trace += v;
+    }
+  EXPECT_EQ(nnz, expected_nnz);
+  EXPECT_NEAR(trace, expected_trace, 1e-12 * expected_trace);
+}
+
+TEST_F(Cli, GenWritesTheExamples) {
+  for (const auto& [args, file] : {std::pair{"gen chain 7", "chain7.yaml"}, std::pair{"gen fourbar", "fourbar.yaml"}}) {
+    const Outcome o = run(args);
+    EXPECT_EQ(o.code, 0) << o.err;
+    EXPECT_EQ(o.out, slurp(kSource + "/examples/" + file)) << args;
+  }
+  const Outcome bad = run("gen chain 0");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(linesOf(bad.err).size(), 1u) << bad.err;
+}
+
+}  // namespace
+}  // namespace skymbd

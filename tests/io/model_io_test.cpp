@@ -1,0 +1,438 @@
+// Model files: the examples read back to the canonical mechanisms exactly, the writer
+// round-trips, and every bad input is a ModelError naming the file, the line and the fault.
+#include "io/model_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+namespace skymbd {
+namespace {
+
+const std::string kSource = SKYMBD_SOURCE_DIR;
+
+void expectSameVec(const Vec2& a, const Vec2& b, const std::string& what) {
+  EXPECT_EQ(a.x(), b.x()) << what << ".x";
+  EXPECT_EQ(a.y(), b.y()) << what << ".y";
+}
+
+// every number and name, exactly (marks excepted: only a file has them)
+void expectSameModel(const Model& a, const Model& b) {
+  EXPECT_EQ(a.name, b.name);
+  expectSameVec(a.gravity, b.gravity, "gravity");
+  ASSERT_EQ(a.bodies.size(), b.bodies.size());
+  for (std::size_t i = 0; i < a.bodies.size(); ++i) {
+    const Body& x = a.bodies[i];
+    const Body& y = b.bodies[i];
+    const std::string w = "body " + std::to_string(i) + " (" + x.name + ")";
+    EXPECT_EQ(x.name, y.name) << w;
+    EXPECT_EQ(x.mass, y.mass) << w;
+    EXPECT_EQ(x.inertia, y.inertia) << w;
+    expectSameVec(x.position, y.position, w + " position");
+    EXPECT_EQ(x.angle, y.angle) << w;
+    expectSameVec(x.velocity, y.velocity, w + " velocity");
+    EXPECT_EQ(x.angular_velocity, y.angular_velocity) << w;
+  }
+  ASSERT_EQ(a.joints.size(), b.joints.size());
+  for (std::size_t i = 0; i < a.joints.size(); ++i) {
+    const Joint& x = a.joints[i];
+    const Joint& y = b.joints[i];
+    const std::string w = "joint " + std::to_string(i) + " (" + x.name + ")";
+    EXPECT_EQ(x.name, y.name) << w;
+    EXPECT_EQ(x.type, y.type) << w;
+    EXPECT_EQ(x.body_i, y.body_i) << w;
+    EXPECT_EQ(x.body_j, y.body_j) << w;
+    expectSameVec(x.point_i, y.point_i, w + " point_i");
+    expectSameVec(x.point_j, y.point_j, w + " point_j");
+    expectSameVec(x.axis_i, y.axis_i, w + " axis");
+    EXPECT_EQ(x.angle, y.angle) << w;
+  }
+  ASSERT_EQ(a.loads.size(), b.loads.size());
+  for (std::size_t i = 0; i < a.loads.size(); ++i) {
+    const Load& x = a.loads[i];
+    const Load& y = b.loads[i];
+    const std::string w = "load " + std::to_string(i) + " (" + x.name + ")";
+    EXPECT_EQ(x.name, y.name) << w;
+    EXPECT_EQ(x.type, y.type) << w;
+    EXPECT_EQ(x.body, y.body) << w;
+    expectSameVec(x.point, y.point, w + " point");
+    expectSameVec(x.force, y.force, w + " force");
+    EXPECT_EQ(x.body_frame, y.body_frame) << w;
+    EXPECT_EQ(x.torque, y.torque) << w;
+  }
+  const Settings& s = a.settings;
+  const Settings& t = b.settings;
+  EXPECT_EQ(s.t_end, t.t_end);
+  EXPECT_EQ(s.report_step, t.report_step);
+  EXPECT_EQ(s.tol, t.tol);
+  EXPECT_EQ(s.nr_tol, t.nr_tol);
+  EXPECT_EQ(s.nr_max_iter, t.nr_max_iter);
+  EXPECT_EQ(s.solver, t.solver);
+  EXPECT_EQ(s.ordering, t.ordering);
+  EXPECT_EQ(s.max_steps, t.max_steps);
+}
+
+TEST(ModelFile, Chain7ExampleIsMakeChain7) {
+  const Model m = io::readModelFile(kSource + "/examples/chain7.yaml");
+  expectSameModel(m, io::makeChain(7));
+  EXPECT_EQ(m.numConstraints(), 14);
+  EXPECT_EQ(m.mark.file, kSource + "/examples/chain7.yaml");
+  EXPECT_EQ(m.bodies[0].mark.line, 5);  // where link1 is written
+  EXPECT_EQ(m.joints[6].mark.line, 19);  // J7
+}
+
+TEST(ModelFile, FourbarExampleIsMakeFourbar) {
+  const Model m = io::readModelFile(kSource + "/examples/fourbar.yaml");
+  expectSameModel(m, io::makeFourbar());
+  EXPECT_EQ(m.numConstraints(), 8);
+}
+
+TEST(ModelFile, SliderCrankExample) {
+  const Model m = io::readModelFile(kSource + "/examples/slider_crank.yaml");
+  ASSERT_EQ(m.bodies.size(), 3u);
+  ASSERT_EQ(m.joints.size(), 4u);
+  EXPECT_EQ(m.joints[3].type, JointType::translational);
+  EXPECT_EQ(m.joints[3].body_i, kGround);
+  expectSameVec(m.joints[3].axis_i, Vec2(1.0, 0.0), "rail axis");
+  EXPECT_EQ(m.numConstraints(), 8);  // 9 coordinates, 8 equations: one degree of freedom
+  EXPECT_TRUE(m.loads.empty());
+  EXPECT_EQ(m.settings.report_step, 0.01);
+}
+
+TEST(ModelFile, GenerousDefaults) {
+  const Model m = io::readModelString(
+      "bodies:\n"
+      "  - {name: a, mass: 2, inertia: 0.5, position: [1, 2]}\n",
+      "min.yaml");
+  EXPECT_EQ(m.name, "model");
+  expectSameVec(m.gravity, Vec2(0.0, -9.81), "gravity");
+  EXPECT_EQ(m.bodies[0].angle, 0.0);
+  expectSameVec(m.bodies[0].velocity, Vec2::Zero(), "velocity");
+  EXPECT_EQ(m.bodies[0].angular_velocity, 0.0);
+  EXPECT_TRUE(m.joints.empty());
+  const Settings d;
+  EXPECT_EQ(m.settings.t_end, d.t_end);
+  EXPECT_EQ(m.settings.report_step, d.report_step);
+  EXPECT_EQ(m.settings.tol, d.tol);
+  EXPECT_EQ(m.settings.nr_tol, d.nr_tol);
+  EXPECT_EQ(m.settings.solver, "proposed");
+  EXPECT_EQ(m.settings.ordering, "sloan");
+}
+
+TEST(ModelFile, JointAndLoadFields) {
+  const Model m = io::readModelString(
+      "bodies:\n"
+      "  - {name: a, mass: 1, inertia: 0.1, position: [0.5, 0], angle: 0.25}\n"
+      "  - {name: b, mass: 1, inertia: 0.1, position: [1.5, 0], angle: 0.75}\n"
+      "joints:\n"
+      "  - {name: p, type: prismatic, body_i: a, point_i: [0, 0], axis: [3, 4], body_j: b, point_j: [0, 0]}\n"
+      "  - {name: w, type: weld, body_i: ground, point_i: [0, 0], body_j: a, point_j: [-0.5, 0], angle: 0.2}\n"
+      "forces:\n"
+      "  - {type: force, body: b, force: [1, 2], frame: body}\n"
+      "  - {name: m, type: torque, body: a, torque: -3}\n"
+      "simulation: {solver: conventional, ordering: rcm}\n",
+      "fields.yaml");
+  ASSERT_EQ(m.joints.size(), 2u);
+  EXPECT_EQ(m.joints[0].type, JointType::translational);
+  EXPECT_DOUBLE_EQ(m.joints[0].axis_i.x(), 0.6);  // normalised
+  EXPECT_DOUBLE_EQ(m.joints[0].axis_i.y(), 0.8);
+  EXPECT_EQ(m.joints[0].angle, 0.75 - 0.25);  // default: the initial relative angle
+  EXPECT_EQ(m.joints[1].type, JointType::fixed);
+  EXPECT_EQ(m.joints[1].body_i, kGround);
+  EXPECT_EQ(m.joints[1].angle, 0.2);
+  ASSERT_EQ(m.loads.size(), 2u);
+  EXPECT_EQ(m.loads[0].name, "force1");
+  EXPECT_TRUE(m.loads[0].body_frame);
+  expectSameVec(m.loads[0].point, Vec2::Zero(), "default point");
+  EXPECT_EQ(m.loads[1].type, LoadType::torque);
+  EXPECT_EQ(m.loads[1].torque, -3.0);
+  EXPECT_EQ(m.settings.solver, "conventional");
+  EXPECT_EQ(m.settings.ordering, "rcm");
+}
+
+TEST(ModelFile, JsonIsAccepted) {
+  const Model m = io::readModelString(R"({
+  "name": "pendulum",
+  "bodies": [{"name": "rod", "mass": 1, "inertia": 0.25, "position": [0.5, 0]}],
+  "joints": [{"name": "pivot", "type": "revolute", "body_i": "ground", "point_i": [0, 0],
+              "body_j": "rod", "point_j": [-0.5, 0]}],
+  "simulation": {"t_end": 1}
+})",
+                                      "p.json");
+  EXPECT_EQ(m.name, "pendulum");
+  ASSERT_EQ(m.joints.size(), 1u);
+  EXPECT_EQ(m.joints[0].body_i, kGround);
+  EXPECT_EQ(m.settings.t_end, 1.0);
+}
+
+// a model with everything the writer has to get right
+Model everything() {
+  Model m = io::readModelString(
+      "name: \"odd: name\"\n"
+      "gravity: [0.5, -9.80665]\n"
+      "bodies:\n"
+      "  - {name: a, mass: 1.1, inertia: 0.1, position: [0.5, 0.1], angle: 0.1, velocity: [1e-3, -2], angular_velocity: 3}\n"
+      "  - {name: \"null\", mass: 2, inertia: 0.2, position: [1.5, 0.2], angle: 0.3}\n"
+      "  - {name: \"with space\", mass: 3, inertia: 0.3, position: [2.5, 0.3], angle: -0.7}\n"
+      "joints:\n"
+      "  - {name: R, type: revolute, body_i: ground, point_i: [0.1, 0.2], body_j: a, point_j: [-0.5, 0]}\n"
+      "  - {name: T, type: translational, body_i: a, point_i: [0.5, 0], axis: [1, 2], body_j: \"null\", point_j: [0, 0.1]}\n"
+      "  - {name: \"F#1\", type: fixed, body_i: \"null\", point_i: [0.5, 0], body_j: with space, point_j: [-0.5, 0], angle: 0.123456789}\n"
+      "forces:\n"
+      "  - {name: f, type: force, body: a, point: [0.25, 0], force: [1, -2], frame: body}\n"
+      "  - {name: g, type: force, body: with space, force: [0, 0.1]}\n"
+      "  - {name: t, type: torque, body: \"null\", torque: 1.5e-7}\n"
+      "simulation: {t_end: 2.5, report_step: 0.001, tol: 1e-9, nr_tol: 3e-11, solver: conventional, ordering: shuffled}\n",
+      "everything.yaml");
+  return m;
+}
+
+TEST(ModelFile, WriteRoundTrips) {
+  for (const Model& m : {io::makeChain(7), io::makeChain(1), io::makeFourbar(), everything()}) {
+    SCOPED_TRACE(m.name);
+    const std::string text = io::writeModelYaml(m);
+    const Model back = io::readModelString(text, "written.yaml");
+    expectSameModel(back, m);
+    EXPECT_EQ(io::writeModelYaml(back), text);  // and the text is stable
+  }
+}
+
+TEST(ModelFile, WriterReproducesTheExamples) {
+  for (const auto& [file, model] : {std::pair{"chain7.yaml", io::makeChain(7)}, std::pair{"fourbar.yaml", io::makeFourbar()}}) {
+    std::ifstream in(kSource + "/examples/" + file);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_EQ(io::writeModelYaml(model), ss.str()) << file;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// bad inputs
+
+// line numbers of this text are used below: keep it as it is
+const char* const kBase =
+    "name: t\n"                  // 1
+    "bodies:\n"                  // 2
+    "  - name: a\n"              // 3
+    "    mass: 1\n"              // 4
+    "    inertia: 0.1\n"         // 5
+    "    position: [0.5, 0]\n"   // 6
+    "  - name: b\n"              // 7
+    "    mass: 1\n"              // 8
+    "    inertia: 0.1\n"         // 9
+    "    position: [1.5, 0]\n"   // 10
+    "joints:\n"                  // 11
+    "  - name: J1\n"             // 12
+    "    type: revolute\n"       // 13
+    "    body_i: ground\n"       // 14
+    "    point_i: [0, 0]\n"      // 15
+    "    body_j: a\n"            // 16
+    "    point_j: [-0.5, 0]\n"   // 17
+    "  - name: J2\n"             // 18
+    "    type: revolute\n"       // 19
+    "    body_i: a\n"            // 20
+    "    point_i: [0.5, 0]\n"    // 21
+    "    body_j: b\n"            // 22
+    "    point_j: [-0.5, 0]\n";  // 23
+
+std::vector<std::string> baseLines() {
+  std::vector<std::string> lines;
+  std::istringstream in(kBase);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+std::string join(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += l + "\n";
+  return s;
+}
+// the base with line n (1-based) replaced by text (which may hold several lines, or none)
+std::string withLine(int n, const std::string& text) {
+  auto lines = baseLines();
+  std::vector<std::string> out(lines.begin(), lines.begin() + (n - 1));
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  out.insert(out.end(), lines.begin() + n, lines.end());
+  return join(out);
+}
+std::string withoutLine(int n) { return withLine(n, ""); }
+
+struct BadCase {
+  const char* what;
+  std::string text;
+  int line;
+  const char* message;  // a substring of the message
+};
+
+std::vector<BadCase> badCases() {
+  return {
+      {"not YAML (syntax)", withLine(5, "    inertia: 0.1: 2"), 5, "not valid YAML"},
+      {"not YAML (garbage)", withLine(5, "@@@ %%% !!!"), 5, "not valid YAML"},
+      {"not a model (plain text)", "this is not a model file\n", 1, "must be a mapping"},
+      {"not a model (a list)", "- bodies\n- joints\n", 1, "must be a mapping"},
+      {"empty file", "", 1, "empty"},
+      {"only comments", "# nothing here\n\n", 1, "empty"},
+      {"missing mass", withoutLine(8), 7, "missing field 'mass'"},
+      {"missing position", withoutLine(6), 3, "missing field 'position'"},
+      {"missing joint type", withoutLine(19), 18, "missing field 'type'"},
+      {"missing bodies", "name: x\njoints: []\n", 1, "missing field 'bodies'"},
+      {"no bodies", "name: x\nbodies: []\n", 2, "at least one body"},
+      {"mass without a value", withLine(8, "    mass:"), 8, "has no value"},
+      {"unknown body in a joint", withLine(22, "    body_j: c"), 22, "unknown body 'c'"},
+      {"negative mass", withLine(8, "    mass: -2"), 8, "mass must be positive"},
+      {"zero mass", withLine(4, "    mass: 0"), 4, "mass must be positive"},
+      {"zero inertia", withLine(9, "    inertia: 0"), 9, "inertia must be positive"},
+      {"duplicate body name", withLine(7, "  - name: a"), 7, "duplicate body name 'a'"},
+      {"body called ground", withLine(7, "  - name: ground"), 7, "reserved"},
+      {"duplicate joint name", withLine(18, "  - name: J1"), 18, "duplicate joint name 'J1'"},
+      {"joint of a body to itself", withLine(22, "    body_j: a"), 22, "to itself"},
+      {"ground to ground", withLine(16, "    body_j: ground"), 16, "to itself"},
+      {"non-numeric point coordinate", withLine(15, "    point_i: [a, 0]"), 15, "must be a number, got 'a'"},
+      {"point with three numbers", withLine(21, "    point_i: [0.5, 0, 0]"), 21, "list of two numbers"},
+      {"point with one number", withLine(17, "    point_j: [1]"), 17, "list of two numbers"},
+      {"point not a list", withLine(17, "    point_j: 1"), 17, "list of two numbers"},
+      {"unknown joint type", withLine(19, "    type: hinge"), 19, "unknown joint type 'hinge'"},
+      {"unknown field (typo)", withLine(8, "    mas: 1"), 8, "unknown field 'mas'"},
+      {"unknown top-level key", withLine(1, "nmae: t"), 1, "unknown field 'nmae'"},
+      {"field given twice", withLine(8, "    mass: 1\n    mass: 2"), 9, "given twice"},
+      {"axis [0, 0]", withLine(19, "    type: translational\n    axis: [0, 0]"), 20, "axis must be a nonzero vector"},
+      {"translational without axis", withLine(19, "    type: translational"), 18, "missing field 'axis'"},
+      {"axis on a revolute", withLine(19, "    type: revolute\n    axis: [1, 0]"), 20, "translational joints only"},
+      {"angle on a revolute", withLine(19, "    type: revolute\n    angle: 0"), 20, "translational and fixed joints only"},
+      {"infinite number", withLine(5, "    inertia: .inf"), 5, "must be finite"},
+      {"number out of range", withLine(5, "    inertia: 1e999"), 5, "out of range"},
+      {"bodies not a list", "bodies:\n  a: 1\n", 2, "'bodies' must be a list"},
+      {"body not a mapping", "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n  - b\n", 3,
+       "each body must be a mapping"},
+      {"load on the ground", std::string(kBase) + "forces:\n  - {type: torque, body: ground, torque: 1}\n", 25,
+       "cannot act on the ground"},
+      {"unknown load type", std::string(kBase) + "forces:\n  - {type: spring, body: a}\n", 25, "unknown load type 'spring'"},
+      {"bad load frame", std::string(kBase) + "forces:\n  - {type: force, body: a, force: [1, 0], frame: local}\n", 25,
+       "frame must be 'global' or 'body'"},
+      {"torque with a point", std::string(kBase) + "forces:\n  - {type: torque, body: a, torque: 1, point: [0, 0]}\n", 25,
+       "belongs to a load of type force"},
+      {"unknown solver", std::string(kBase) + "simulation:\n  solver: fastest\n", 25, "unknown solver 'fastest'"},
+      {"unknown ordering", std::string(kBase) + "simulation:\n  ordering: best\n", 25, "unknown ordering 'best'"},
+      {"negative report step", std::string(kBase) + "simulation:\n  report_step: -1\n", 25, "report_step must be positive"},
+      {"zero t_end", std::string(kBase) + "simulation:\n  t_end: 0\n", 25, "t_end must be positive"},
+      {"tol out of (0, 1)", std::string(kBase) + "simulation:\n  tol: 2\n", 25, "tol must lie in (0, 1)"},
+      {"too many report times", std::string(kBase) + "simulation:\n  t_end: 1e6\n  report_step: 1e-6\n", 26,
+       "report times"},
+      {"second document", std::string(kBase) + "---\nname: other\n", 25, "second YAML document"},
+      // yaml-cpp 0.7 neither fails nor moves on at a stray ',' (LoadAll loops, allocating without end)
+      {"stray comma first", ",\n" + std::string(kBase), 1, "not valid YAML: unexpected ','"},
+      {"stray comma after a list", "- a\n,\n", 2, "not valid YAML: unexpected ','"},
+      {"stray comma in a body", withLine(5, "    ,"), 5, "not valid YAML"},
+      {"nesting too deep", "bodies: " + std::string(5000, '[') + std::string(5000, ']') + "\n", 1, "not valid YAML"},
+  };
+}
+
+TEST(ModelFile, BadInputsNameFileLineAndFault) {
+  for (const BadCase& c : badCases()) {
+    SCOPED_TRACE(c.what);
+    try {
+      io::readModelString(c.text, "bad.yaml");
+      ADD_FAILURE() << "accepted: " << c.what;
+    } catch (const ModelError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(e.mark().file, "bad.yaml");
+      EXPECT_EQ(e.mark().line, c.line) << what;
+      EXPECT_GE(e.mark().column, 1) << what;
+      EXPECT_EQ(what.rfind("bad.yaml:" + std::to_string(c.line) + ":", 0), 0u) << what;
+      EXPECT_NE(e.detail().find(c.message), std::string::npos) << "message: " << what << "\nexpected: " << c.message;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not a ModelError: " << e.what();
+    }
+  }
+}
+
+TEST(ModelFile, TypoGetsASuggestion) {
+  try {
+    io::readModelString(withLine(8, "    mas: 1"), "bad.yaml");
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'mass'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("body 'b'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ModelFile, ColumnPointsAtTheValue) {
+  try {
+    io::readModelString(withLine(8, "    mass: -2"), "bad.yaml");
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_EQ(e.mark().column, 11);  // "    mass: -2": the value starts in column 11
+  }
+}
+
+TEST(ModelFile, CrlfLineEndingsKeepLineNumbers) {
+  std::string text;
+  for (const auto& l : baseLines()) text += l + "\r\n";
+  EXPECT_NO_THROW(io::readModelString(text, "crlf.yaml"));
+  const std::size_t at = text.find("    mass: 1\r\n  ", text.find("name: b"));
+  text.replace(at, 11, "    mass: -1");
+  try {
+    io::readModelString(text, "crlf.yaml");
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_EQ(e.mark().line, 8) << e.what();
+  }
+}
+
+TEST(ModelFile, ControlCharactersStayOnOneLine) {
+  // a body name with a newline escape and a raw control character in an unknown field
+  const std::string text = std::string(kBase) + "forces:\n  - {type: torque, body: \"x\\ny\", torque: 1}\n";
+  try {
+    io::readModelString(text, "bad.yaml");
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("x\\x0ay"), std::string::npos) << e.what();
+    EXPECT_EQ(e.mark().line, 25);
+  }
+  try {
+    io::readModelString(std::string("bodies: \"a\x01\"\n"), "bad.yaml");
+    FAIL();
+  } catch (const ModelError& e) {
+    for (unsigned char c : std::string(e.what())) EXPECT_GE(c, 0x20) << e.what();
+  }
+}
+
+TEST(ModelFile, FileErrorsNameTheFile) {
+  const auto dir = std::filesystem::temp_directory_path() / ("skymbd_io_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "negative.yaml").string();
+  {
+    std::ofstream(path) << withLine(8, "    mass: -2");
+  }
+  try {
+    io::readModelFile(path);
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ":8:11: ", 0), 0u) << e.what();
+  }
+  try {
+    io::readModelFile((dir / "missing.yaml").string());
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.yaml: cannot open the file"), std::string::npos) << e.what();
+  }
+  try {
+    io::readModelFile(dir.string());
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("directory"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace skymbd
