@@ -119,15 +119,25 @@ std::string Analyzer::describeFailure(const NewtonResult& r) const {
       break;
   }
   if (r.worst_joint >= 0) os << ", worst joint '" << m.joints[r.worst_joint].name << "'";
-  if (r.flag == NewtonResult::Flag::singular && r.factor.pivot >= 0 && r.factor.pivot < sys_.nc()) {
-    // the joint owning the failed row
-    for (int j = 0; j < sys_.numJoints(); ++j)
-      if (r.factor.pivot >= sys_.rowStart(j) && r.factor.pivot < sys_.rowStart(j + 1)) {
-        os << ", at joint '" << m.joints[j].name << "'";
-        break;
-      }
-  }
+  if (r.flag == NewtonResult::Flag::singular) os << describeJointOfRow(r.factor);
   return os.str();
+}
+
+std::string Analyzer::describeJointOfRow(const linalg::FactorStatus& st) const {
+  // the joint owning the failed row (rows of the augmented matrix past nq are constraint rows)
+  int row = st.pivot;
+  if (solver_.matrixSize() == sys_.nq() + sys_.nc()) row -= sys_.nq();
+  if (row < 0 || row >= sys_.nc()) return {};
+  for (int j = 0; j < sys_.numJoints(); ++j)
+    if (row >= sys_.rowStart(j) && row < sys_.rowStart(j + 1))
+      return ", at joint '" + sys_.model().joints[j].name + "' (" + jointTypeName(sys_.model().joints[j].type) + ")";
+  return {};
+}
+
+std::string Analyzer::describeFailure(const linalg::FactorStatus& st) const {
+  std::string s = st.message();
+  if (st.code == linalg::FactorStatus::Code::zero_pivot) s += ": redundant or locked joints";
+  return s + describeJointOfRow(st);
 }
 
 }  // namespace skymbd

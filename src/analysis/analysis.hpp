@@ -44,6 +44,10 @@ class Analyzer {
   const Evaluation& evaluation() const { return ev_; }
   /// Human-readable list of the joints involved in a failure.
   std::string describeFailure(const NewtonResult& r) const;
+  /// A factorisation failure with the joint that owns the failed row, when it names one.
+  std::string describeFailure(const linalg::FactorStatus& st) const;
+  /// ", at joint 'name' (type)" for the row of a failed pivot, or nothing.
+  std::string describeJointOfRow(const linalg::FactorStatus& st) const;
 
  private:
   const System& sys_;

@@ -28,7 +28,7 @@ int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& 
   const NewtonResult r = an_.position(t, q.data(), opt_.assembly_tol, opt_.assembly_max_iter);
   if (!r.ok()) throw AssemblyError("initial conditions: " + an_.describeFailure(r));
   const linalg::FactorStatus st = an_.velocity(t, q.data(), qd.data());
-  if (!st.ok()) throw AssemblyError("initial conditions: velocity analysis failed: " + st.message());
+  if (!st.ok()) throw AssemblyError("initial conditions: velocity analysis failed: " + an_.describeFailure(st));
   return r.iterations;
 }
 
@@ -36,7 +36,7 @@ StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
   const int nq = sys_.nq();
   const linalg::FactorStatus st = an_.acceleration(t, y, y + nq, ydot + nq, lambda_.data());
   if (!st.ok()) {
-    last_error_ = "acceleration analysis: " + st.message();
+    last_error_ = "acceleration analysis: " + an_.describeFailure(st);
     return StepStatus::recoverable;
   }
   std::copy(y + nq, y + 2 * nq, ydot);
@@ -52,7 +52,7 @@ StepStatus Simulation::project(double t, double* y) {
   }
   const linalg::FactorStatus st = an_.velocity(t, y, y + nq);
   if (!st.ok()) {
-    last_error_ = "velocity analysis: " + st.message();
+    last_error_ = "velocity analysis: " + an_.describeFailure(st);
     return StepStatus::recoverable;
   }
   return StepStatus::ok;
@@ -86,7 +86,7 @@ SimulationResult Simulation::run(const Sink& sink) {
     const double* vs = ys + nq;
     const linalg::FactorStatus st = an_.acceleration(t, qs, vs, qdd_.data(), lambda_.data());
     if (!st.ok()) {
-      last_error_ = "acceleration analysis at a report time: " + st.message();
+      last_error_ = "acceleration analysis at a report time: " + an_.describeFailure(st);
       sink_failed = true;
       return false;
     }

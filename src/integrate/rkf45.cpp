@@ -23,6 +23,12 @@ constexpr double e1 = b1 - d1, e3 = b3 - d3, e4 = b4 - d4, e5 = b5 - d5, e6 = b6
 
 constexpr double kSafety = 0.9, kShrinkMin = 0.2, kGrowMax = 5.0;
 
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 }  // namespace
 
 Rkf45::Rkf45(Integrable& system, Rkf45Options options)
@@ -135,13 +141,14 @@ bool Rkf45::integrate(const std::vector<double>& times, std::vector<double>& yv,
       if (last_status_ == StepStatus::fatal) return fail(sys_.lastError());
       ++stats_.failed;
       h *= 0.5;
-      if (h < opt_.h_min) return fail("step size below " + std::to_string(opt_.h_min) + " (" + sys_.lastError() + ")");
+      if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + sys_.lastError());
       continue;
     }
     if (err > 1.0) {
       ++stats_.rejected;
       h *= std::max(kShrinkMin, kSafety * std::pow(err, -order_exp_));
-      if (h < opt_.h_min) return fail("step size below the minimum: the error test keeps failing");
+      if (h < opt_.h_min)
+        return fail("step size below the minimum " + num(opt_.h_min) + ": the error test keeps failing (error " + num(err) + ")");
       continue;
     }
     const double t_new = (h == t_end - t) ? t_end : t + h;
@@ -150,7 +157,7 @@ bool Rkf45::integrate(const std::vector<double>& times, std::vector<double>& yv,
       if (ps == StepStatus::fatal) return fail(sys_.lastError());
       ++stats_.failed;
       h *= 0.5;
-      if (h < opt_.h_min) return fail("step size below the minimum (" + sys_.lastError() + ")");
+      if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + sys_.lastError());
       continue;
     }
     // report times inside (t, t_new]
