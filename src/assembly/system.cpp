@@ -100,78 +100,84 @@ void System::initialState(std::vector<double>& q, std::vector<double>& qd) const
   }
 }
 
+void System::evaluateJoint(int j, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
+  const Joint& jt = model_.joints[j];
+  const int r0 = row0_[j];
+  const Frame fi = frameOf(jt.body_i, q, qd);
+  const Frame fj = frameOf(jt.body_j, q, qd);
+  const Vec2 Ai_si = fi.A(jt.point_i), Aj_sj = fj.A(jt.point_j);
+  const Vec2 Bi_si = fi.B(jt.point_i), Bj_sj = fj.B(jt.point_j);
+  // Jacobian blocks of this joint (nullptr for the ground)
+  double* Ji = nullptr;
+  double* Jj = nullptr;
+  for (const JointEnd* e = endsBegin(j); e != endsEnd(j); ++e) (e->end == 0 ? Ji : Jj) = ev.jac.data() + e->offset;
+  switch (jt.type) {
+    case JointType::revolute:
+    case JointType::fixed: {
+      // point coincidence: Phi = r_i + A_i s_i - r_j - A_j s_j
+      if (what & kPhi) {
+        const Vec2 d = fi.r + Ai_si - fj.r - Aj_sj;
+        ev.Phi[r0] = d.x();
+        ev.Phi[r0 + 1] = d.y();
+      }
+      if (what & kJacobian) {
+        if (Ji) setRow(Ji, 0, 1.0, 0.0, Bi_si.x()), setRow(Ji, 1, 0.0, 1.0, Bi_si.y());
+        if (Jj) setRow(Jj, 0, -1.0, 0.0, -Bj_sj.x()), setRow(Jj, 1, 0.0, -1.0, -Bj_sj.y());
+      }
+      if (what & kGamma) {
+        const Vec2 g = Ai_si * (fi.w * fi.w) - Aj_sj * (fj.w * fj.w);
+        ev.gamma[r0] = g.x();
+        ev.gamma[r0 + 1] = g.y();
+      }
+      if (jt.type == JointType::fixed) {
+        // relative rotation: phi_j - phi_i - angle
+        if (what & kPhi) ev.Phi[r0 + 2] = phiOf(jt.body_j, q) - phiOf(jt.body_i, q) - jt.angle;
+        if (what & kJacobian) {
+          if (Ji) setRow(Ji, 2, 0.0, 0.0, -1.0);
+          if (Jj) setRow(Jj, 2, 0.0, 0.0, 1.0);
+        }
+        if (what & kGamma) ev.gamma[r0 + 2] = 0.0;
+      }
+      break;
+    }
+    case JointType::translational: {
+      // row 0, relative rotation: phi_j - phi_i - angle
+      // row 1, P_j on the line: u^T d = 0, u = A_i v (v normal to the axis), d = r_j + A_j s_j - r_i - A_i s_i
+      const Vec2 v(-jt.axis_i.y(), jt.axis_i.x());
+      const Vec2 u = fi.A(v), Bv = fi.B(v);
+      const Vec2 d = fj.r + Aj_sj - fi.r - Ai_si;
+      if (what & kPhi) {
+        ev.Phi[r0] = phiOf(jt.body_j, q) - phiOf(jt.body_i, q) - jt.angle;
+        ev.Phi[r0 + 1] = u.dot(d);
+      }
+      if (what & kJacobian) {
+        if (Ji) setRow(Ji, 0, 0.0, 0.0, -1.0), setRow(Ji, 1, -u.x(), -u.y(), Bv.dot(d) - u.dot(Bi_si));
+        if (Jj) setRow(Jj, 0, 0.0, 0.0, 1.0), setRow(Jj, 1, u.x(), u.y(), u.dot(Bj_sj));
+      }
+      if (what & kGamma) {
+        const Vec2 dd = fj.rd + Bj_sj * fj.w - fi.rd - Bi_si * fi.w;
+        ev.gamma[r0] = 0.0;
+        ev.gamma[r0 + 1] = u.dot(d) * fi.w * fi.w - 2.0 * fi.w * Bv.dot(dd) +
+                           u.dot(Aj_sj * (fj.w * fj.w) - Ai_si * (fi.w * fi.w));
+      }
+      break;
+    }
+  }
+  if (what & kPhiT)
+    for (int r = r0; r < row0_[j + 1]; ++r) ev.Phi_t[r] = 0.0;
+}
+
 void System::evaluate(double /*t*/, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
   const int nj = numJoints();
-  // each joint writes its own rows and blocks only: threads split the joints statically
-#pragma omp parallel for num_threads(threads_) schedule(static) if (threads_ > 1 && nj >= kParallelMin)
-  for (int j = 0; j < nj; ++j) {
-    const Joint& jt = model_.joints[j];
-    const int r0 = row0_[j];
-    const Frame fi = frameOf(jt.body_i, q, qd);
-    const Frame fj = frameOf(jt.body_j, q, qd);
-    const Vec2 Ai_si = fi.A(jt.point_i), Aj_sj = fj.A(jt.point_j);
-    const Vec2 Bi_si = fi.B(jt.point_i), Bj_sj = fj.B(jt.point_j);
-    // Jacobian blocks of this joint (nullptr for the ground)
-    double* Ji = nullptr;
-    double* Jj = nullptr;
-    for (const JointEnd* e = endsBegin(j); e != endsEnd(j); ++e) (e->end == 0 ? Ji : Jj) = ev.jac.data() + e->offset;
-    switch (jt.type) {
-      case JointType::revolute:
-      case JointType::fixed: {
-        // point coincidence: Phi = r_i + A_i s_i - r_j - A_j s_j
-        if (what & kPhi) {
-          const Vec2 d = fi.r + Ai_si - fj.r - Aj_sj;
-          ev.Phi[r0] = d.x();
-          ev.Phi[r0 + 1] = d.y();
-        }
-        if (what & kJacobian) {
-          if (Ji) setRow(Ji, 0, 1.0, 0.0, Bi_si.x()), setRow(Ji, 1, 0.0, 1.0, Bi_si.y());
-          if (Jj) setRow(Jj, 0, -1.0, 0.0, -Bj_sj.x()), setRow(Jj, 1, 0.0, -1.0, -Bj_sj.y());
-        }
-        if (what & kGamma) {
-          const Vec2 g = Ai_si * (fi.w * fi.w) - Aj_sj * (fj.w * fj.w);
-          ev.gamma[r0] = g.x();
-          ev.gamma[r0 + 1] = g.y();
-        }
-        if (jt.type == JointType::fixed) {
-          // relative rotation: phi_j - phi_i - angle
-          if (what & kPhi) ev.Phi[r0 + 2] = phiOf(jt.body_j, q) - phiOf(jt.body_i, q) - jt.angle;
-          if (what & kJacobian) {
-            if (Ji) setRow(Ji, 2, 0.0, 0.0, -1.0);
-            if (Jj) setRow(Jj, 2, 0.0, 0.0, 1.0);
-          }
-          if (what & kGamma) ev.gamma[r0 + 2] = 0.0;
-        }
-        break;
-      }
-      case JointType::translational: {
-        // row 0, relative rotation: phi_j - phi_i - angle
-        // row 1, P_j on the line: u^T d = 0, u = A_i v (v normal to the axis), d = r_j + A_j s_j - r_i - A_i s_i
-        const Vec2 v(-jt.axis_i.y(), jt.axis_i.x());
-        const Vec2 u = fi.A(v), Bv = fi.B(v);
-        const Vec2 d = fj.r + Aj_sj - fi.r - Ai_si;
-        if (what & kPhi) {
-          ev.Phi[r0] = phiOf(jt.body_j, q) - phiOf(jt.body_i, q) - jt.angle;
-          ev.Phi[r0 + 1] = u.dot(d);
-        }
-        if (what & kJacobian) {
-          if (Ji) setRow(Ji, 0, 0.0, 0.0, -1.0), setRow(Ji, 1, -u.x(), -u.y(), Bv.dot(d) - u.dot(Bi_si));
-          if (Jj) setRow(Jj, 0, 0.0, 0.0, 1.0), setRow(Jj, 1, u.x(), u.y(), u.dot(Bj_sj));
-        }
-        if (what & kGamma) {
-          const Vec2 dd = fj.rd + Bj_sj * fj.w - fi.rd - Bi_si * fi.w;
-          ev.gamma[r0] = 0.0;
-          ev.gamma[r0 + 1] = u.dot(d) * fi.w * fi.w - 2.0 * fi.w * Bv.dot(dd) +
-                             u.dot(Aj_sj * (fj.w * fj.w) - Ai_si * (fi.w * fi.w));
-        }
-        break;
-      }
-    }
-    if (what & kPhiT)
-      for (int r = r0; r < row0_[j + 1]; ++r) ev.Phi_t[r] = 0.0;
+  // each joint writes its own rows and blocks only: threads split the joints statically. The
+  // branch is in C++, not an OpenMP if clause: that still enters the runtime on every call
+  if (threads_ > 1 && nj >= kParallelMin) {
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int j = 0; j < nj; ++j) evaluateJoint(j, q, qd, what, ev);
+  } else {
+    for (int j = 0; j < nj; ++j) evaluateJoint(j, q, qd, what, ev);
   }
   if (what & kForces) {
-#pragma omp parallel for num_threads(threads_) schedule(static) if (threads_ > 1 && nb_ >= kParallelMin)
     for (int b = 0; b < nb_; ++b) {
       const double m = model_.bodies[b].mass;
       ev.Q[3 * b] = m * model_.gravity.x();

@@ -77,6 +77,8 @@ class System {
   double energy(const double* q, const double* qd) const;
 
  private:
+  void evaluateJoint(int j, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
+
   Model model_;
   int nb_ = 0;
   int nc_ = 0;

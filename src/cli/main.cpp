@@ -1,7 +1,10 @@
 // skymbd command line: run, matrix, gen, bench.
 // Exit codes: 0 success, 1 usage error, 2 bad model file or option value, 3 the analysis failed.
 #include "analysis/simulation.hpp"
+#include "io/ladder.hpp"
 #include "io/model_io.hpp"
+#include "partition/partition.hpp"
+#include "solvers/partitioned.hpp"
 #include "linalg/ordering.hpp"
 #include "output/csv_writer.hpp"
 #include "output/matrix_market.hpp"
@@ -114,8 +117,29 @@ struct RunArgs {
   std::optional<std::string> solver, ordering;
   std::optional<double> t_end, report_step, tol, nr_tol;
   std::optional<long> max_steps;
+  std::optional<int> partition, threads;
   bool quiet = false;
 };
+
+// the solver the settings name; for partitioned, the partition is printed and the
+// evaluation gets the same threads
+std::unique_ptr<LinearSolver> makeSolver(System& sys, const Settings& s, std::optional<int> partition,
+                                         std::optional<int> threads, bool print) {
+  SolverOptions o;
+  o.ordering = s.ordering;
+  o.partition = partition.value_or(0);
+  o.threads = threads.value_or(0);
+  auto solver = makeLinearSolver(s.solver, sys.model(), o);
+  if (const auto* p = dynamic_cast<const PartitionedSolver*>(solver.get())) {
+    sys.setThreads(p->threads());
+    if (print)
+      std::printf("partition (%s, %d threads):\n%s",
+                  partition ? "automatic, METIS" : sys.model().subsystems.empty() ? "automatic, METIS, K = 2" : "from the model",
+                  p->threads(), describePartition(sys.model(), p->partition()).c_str());
+  }
+  solver->analyze(sys);
+  return solver;
+}
 
 void applyOverrides(Model& m, const RunArgs& a) {
   if (a.solver) m.settings.solver = *a.solver;
@@ -153,9 +177,8 @@ std::string nonFinite(const Model& m, const double* q, const double* qd, const d
 int cmdRun(const RunArgs& a) {
   Model model = io::readModelFile(a.model);
   applyOverrides(model, a);
-  const System sys(model);
-  auto solver = makeLinearSolver(model.settings.solver, model.settings.ordering);
-  solver->analyze(sys);
+  System sys(model);
+  auto solver = makeSolver(sys, model.settings, a.partition, a.threads, !a.quiet);
   Simulation sim(sys, *solver, SimulationOptions::fromSettings(model.settings));
   std::optional<output::CsvWriter> csv_file;
   try {
@@ -222,11 +245,13 @@ int cmdMatrix(const std::string& path, const std::string& out, const std::string
   return 0;
 }
 
-int cmdBench(const std::string& path, const std::string& solver_name, const std::string& order, long evals) {
+int cmdBench(const std::string& path, const std::string& solver_name, const std::string& order, long evals,
+             std::optional<int> partition, std::optional<int> threads) {
   Model model = io::readModelFile(path);
-  const System sys(model);
-  auto solver = makeLinearSolver(solver_name, order);
-  solver->analyze(sys);
+  model.settings.solver = solver_name;
+  model.settings.ordering = order;
+  System sys(model);
+  auto solver = makeSolver(sys, model.settings, partition, threads, false);
   SimulationOptions so;
   Simulation sim(sys, *solver, so);
   std::vector<double> q, qd, qdd(static_cast<std::size_t>(sys.nq()));
@@ -255,14 +280,18 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "skymbd 0.1");
   app.set_help_all_flag("--help-all", "Print the help of every command and option and exit");
 
-  const auto solvers = CLI::IsMember({"proposed", "conventional"});
+  const auto solvers = CLI::IsMember({"proposed", "conventional", "partitioned"});
   const auto orderings = CLI::IsMember({"natural", "sloan", "rcm", "shuffled"});
 
   RunArgs ra;
   auto* run = app.add_subcommand("run", "simulate a model with RKF45 and write the report times as CSV");
   run->add_option("model", ra.model, "model file (YAML or JSON, see docs/model-format.md)")->required();
   run->add_option("-o,--output", ra.out, "result CSV: t, then per body x,y,phi,vx,vy,w,ax,ay,alpha")->required();
-  run->add_option("--solver", ra.solver, "linear solver: proposed (default) or conventional")->check(solvers);
+  run->add_option("--solver", ra.solver, "linear solver: proposed (default), conventional or partitioned")->check(solvers);
+  run->add_option("--partition", ra.partition,
+                  "partitioned: split automatically into K subsystems (METIS) instead of the model's subsystems")
+      ->check(positiveCount(100000));
+  run->add_option("--threads", ra.threads, "partitioned: threads (default: all cores)")->check(positiveCount(1024));
   run->add_option("--order", ra.ordering, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled")
       ->check(orderings);
   run->add_option("--t-end", ra.t_end, "end time [s] (default 5 or the model's)")->check(positiveFinite());
@@ -285,14 +314,20 @@ int main(int argc, char** argv) {
   std::string gkind;
   int gn = 7;
   auto* gen = app.add_subcommand("gen", "print a canonical mechanism as a model file");
-  gen->add_option("kind", gkind, "chain or fourbar")->required()->check(CLI::IsMember({"chain", "fourbar"}));
-  gen->add_option("N", gn, "number of links of the chain, 1 to 100000 (default 7)")->check(positiveCount(100000));
+  gen->add_option("kind", gkind, "chain, fourbar, chain6-split (chain6 in two subsystems, J4 the interface) or ladder")
+      ->required()
+      ->check(CLI::IsMember({"chain", "fourbar", "chain6-split", "ladder"}));
+  gen->add_option("N", gn, "links of the chain or of each ladder rail, 1 to 100000 (default 7)")->check(positiveCount(100000));
 
   std::string bpath, bsolver = "proposed", border = "sloan";
   long bevals = 1000;
   auto* bench = app.add_subcommand("bench", "time one acceleration analysis: prints us_per_eval");
   bench->add_option("model", bpath, "model file")->required();
-  bench->add_option("--solver", bsolver, "proposed (default) or conventional")->check(solvers);
+  std::optional<int> bpartition, bthreads;
+  bench->add_option("--solver", bsolver, "proposed (default), conventional or partitioned")->check(solvers);
+  bench->add_option("--partition", bpartition, "partitioned: K subsystems (default: the model's, else 2)")
+      ->check(positiveCount(100000));
+  bench->add_option("--threads", bthreads, "partitioned: threads (default: all cores)")->check(positiveCount(1024));
   bench->add_option("--order", border, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled")
       ->check(orderings);
   bench->add_option("--evals", bevals, "number of evaluations timed (default 1000)")
@@ -323,10 +358,14 @@ int main(int argc, char** argv) {
     if (*run) return cmdRun(ra);
     if (*matrix) return cmdMatrix(mpath, mout, morder);
     if (*gen) {
-      std::cout << io::writeModelYaml(gkind == "chain" ? io::makeChain(gn) : io::makeFourbar());
+      const Model g = gkind == "chain"          ? io::makeChain(gn)
+                      : gkind == "chain6-split" ? io::makeChain6Split()
+                      : gkind == "ladder"       ? io::makeLadder(gn, 3)
+                                                : io::makeFourbar();
+      std::cout << io::writeModelYaml(g);
       return 0;
     }
-    if (*bench) return cmdBench(bpath, bsolver, border, bevals);
+    if (*bench) return cmdBench(bpath, bsolver, border, bevals, bpartition, bthreads);
   } catch (const ModelError& e) {
     printError(e.what());
     return kExitBadInput;

@@ -23,7 +23,7 @@ namespace skymbd::io {
 namespace {
 
 // the schema's names
-const char* const kSolvers[] = {"proposed", "conventional"};
+const char* const kSolvers[] = {"proposed", "conventional", "partitioned"};
 const char* const kOrderings[] = {"natural", "sloan", "rcm", "shuffled"};
 // a run reports at every multiple of report_step up to t_end: this many at most
 constexpr double kMaxReports = 1e7;
@@ -245,7 +245,7 @@ class Reader {
     m.mark = {file_, 1, 1};
     if (!root.IsMap())
       fail(root, std::string("a model file must be a mapping with 'bodies' and 'joints', got ") + kindOf(root));
-    static const char* const top[] = {"name", "gravity", "bodies", "joints", "forces", "simulation"};
+    static const char* const top[] = {"name", "gravity", "bodies", "joints", "forces", "subsystems", "simulation"};
     checkFields(root, "model", top);
     m.name = text(root, "name", "model", false, "model");
     m.gravity = vec2(root, "gravity", "model", false, Vec2(0.0, -9.81));
@@ -362,6 +362,40 @@ class Reader {
         }
         m.loads.push_back(l);
       }
+
+    const YAML::Node subs = root["subsystems"];
+    if (subs && !subs.IsNull()) {
+      if (!subs.IsSequence()) fail(at(root, "subsystems"), std::string("'subsystems' must be a list, got ") + kindOf(subs));
+      std::vector<int> owner(m.bodies.size(), -1);
+      std::set<std::string> snames;
+      for (const auto& sn : subs) {
+        if (!sn.IsMap()) fail(sn, std::string("each subsystem must be a mapping, got ") + kindOf(sn));
+        static const char* const fields[] = {"name", "bodies"};
+        checkFields(sn, "subsystem", fields);
+        Subsystem sub;
+        sub.mark = markOf(sn);
+        sub.name = text(sn, "name", "subsystem", true);
+        const std::string w = "subsystem '" + shown(sub.name) + "'";
+        if (!snames.insert(sub.name).second) fail(sn, "duplicate subsystem name '" + shown(sub.name) + "'");
+        const YAML::Node list = sn["bodies"];
+        if (!list) fail(sn, w + ": missing field 'bodies'");
+        if (!list.IsSequence() || list.size() == 0) fail(list, w + ": 'bodies' must be a non-empty list of body names");
+        for (const auto& bn : list) {
+          if (!bn.IsScalar()) fail(bn, w + ": 'bodies' must list body names");
+          const int b = m.findBody(bn.Scalar());
+          if (b == kGround) fail(bn, w + ": the ground belongs to no subsystem");
+          if (b < 0) fail(bn, w + ": unknown body '" + shown(bn.Scalar()) + "'");
+          if (owner[b] >= 0)
+            fail(bn, "body '" + shown(bn.Scalar()) + "' is in subsystems '" + shown(m.subsystems[owner[b]].name) +
+                         "' and '" + shown(sub.name) + "'");
+          owner[b] = static_cast<int>(m.subsystems.size());
+          sub.bodies.push_back(b);
+        }
+        m.subsystems.push_back(sub);
+      }
+      for (std::size_t b = 0; b < owner.size(); ++b)
+        if (owner[b] < 0) fail(subs, "body '" + shown(m.bodies[b].name) + "' is in no subsystem (each body must be in one)");
+    }
 
     const YAML::Node sim = root["simulation"];
     if (sim && !sim.IsNull()) {
@@ -553,6 +587,14 @@ std::string writeModelYaml(const Model& m) {
       os << "}\n";
     }
   }
+  if (!m.subsystems.empty()) {
+    os << "subsystems:\n";
+    for (const Subsystem& sub : m.subsystems) {
+      os << "  - {name: " << yamlName(sub.name) << ", bodies: [";
+      for (std::size_t k = 0; k < sub.bodies.size(); ++k) os << (k ? ", " : "") << yamlName(m.bodies[sub.bodies[k]].name);
+      os << "]}\n";
+    }
+  }
   const Settings& s = m.settings;
   os << "simulation: {t_end: " << num(s.t_end) << ", report_step: " << num(s.report_step) << ", tol: " << num(s.tol)
      << ", nr_tol: " << num(s.nr_tol);
@@ -584,6 +626,14 @@ Model makeChain(int n) {
     j.point_j = Vec2(-L / 2, 0.0);
     m.joints.push_back(j);
   }
+  return m;
+}
+
+Model makeChain6Split() {
+  Model m = makeChain(6);
+  m.name = "chain6-split";
+  m.subsystems = {{"S1", {0, 1, 2}, {}}, {"S2", {3, 4, 5}, {}}};
+  m.settings.solver = "partitioned";
   return m;
 }
 

@@ -18,5 +18,8 @@ std::string writeModelYaml(const Model& model);
 Model makeChain(int n);
 /// fourbar of shared/mechanisms.md.
 Model makeFourbar();
+/// chain6-split of shared/mechanisms.md: chain6 with subsystems S1 = link1..3, S2 = link4..6
+/// (J4 the interface joint).
+Model makeChain6Split();
 
 }  // namespace skymbd::io

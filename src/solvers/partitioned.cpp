@@ -10,6 +10,20 @@
 
 namespace skymbd {
 
+namespace {
+// f(s) for every subsystem, on threads when parallel (a C++ branch: an OpenMP if clause would
+// still enter the runtime on every call)
+template <class F>
+void forSubsystems(bool parallel, int threads, int K, F&& f) {
+  if (parallel) {
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+    for (int s = 0; s < K; ++s) f(s);
+  } else {
+    for (int s = 0; s < K; ++s) f(s);
+  }
+}
+}  // namespace
+
 PartitionedSolver::PartitionedSolver(Partition partition, int threads)
     : partition_(std::move(partition)), threads_(threads > 0 ? threads : omp_get_num_procs()) {}
 
@@ -66,6 +80,8 @@ void PartitionedSolver::analyze(const System& sys) {
     sub.irows.erase(std::unique(sub.irows.begin(), sub.irows.end()), sub.irows.end());
     sub.s_local.assign(sub.irows.size() * sub.irows.size(), 0.0);
   }
+  // small systems: thread start-up and barriers cost more than the subsystems' work
+  parallel_ = threads_ > 1 && K > 1 && sys.numBodies() >= kParallelMinBodies;
   g_.assign(static_cast<std::size_t>(nf), 0.0);
   t1_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
   tx_ = t1_;
@@ -101,11 +117,10 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
   const double* minv = sys.massInvDiag().data();
   const int K = partition_.count();
   // STEP 0 per subsystem, and its share of S = Phi_FJ M̄^-1 Phi_FJ^T (STEPs 2-3)
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
-  for (int s = 0; s < K; ++s) {
+  forSubsystems(parallel_, threads_, K, [&](int s) {
     Sub& sub = subs_[s];
     sub.status = sub.schur.factorize(ev, minv);
-    if (!sub.status.ok()) continue;
+    if (!sub.status.ok()) return;
     const std::size_t n = sub.irows.size();
     for (std::size_t a = 0; a < n; ++a) {
       // M̄_Si^-1 [Phi_FJ,a^T; 0]
@@ -116,7 +131,7 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
       sub.schur.solve(ev, minv, t1_.data(), t2_.data(), tx_.data(), ty_.data());
       for (std::size_t b = 0; b < n; ++b) sub.s_local[a * n + b] = interfaceRowDot(sub, ev, sub.irows[b], tx_.data());
     }
-  }
+  });
   for (int s = 0; s < K; ++s)
     if (!subs_[s].status.ok()) return subs_[s].status;
   // S: the subsystems' shares added in subsystem order
@@ -143,8 +158,7 @@ void PartitionedSolver::solve(const System& sys, const Evaluation& ev, const dou
   const double* minv = sys.massInvDiag().data();
   const int K = partition_.count();
   // M̄^-1 r̄ per subsystem, with lambda_FJ = 0
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
-  for (int s = 0; s < K; ++s) subs_[s].schur.solve(ev, minv, r1, r2, x, y);
+  forSubsystems(parallel_, threads_, K, [&](int s) { subs_[s].schur.solve(ev, minv, r1, r2, x, y); });
   // STEPs 4-6: S lambda_FJ = Phi_FJ M̄^-1 r̄ - r2_FJ
   const int nf = static_cast<int>(frow_.size());
   for (int k = 0; k < nf; ++k) g_[srow_[k]] = -r2[frow_[k]];
@@ -153,15 +167,14 @@ void PartitionedSolver::solve(const System& sys, const Evaluation& ev, const dou
   S_.solveInPlace(g_.data());
   for (int k = 0; k < nf; ++k) y[frow_[k]] = g_[srow_[k]];
   // STEPs 7-9: M̄^-1 (r̄ - Phi_FJ^T lambda_FJ) per subsystem
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
-  for (int s = 0; s < K; ++s) {
+  forSubsystems(parallel_, threads_, K, [&](int s) {
     Sub& sub = subs_[s];
-    if (sub.irows.empty()) continue;  // untouched by the interface: already final
+    if (sub.irows.empty()) return;  // untouched by the interface: already final
     for (int b : sub.schur.bodies())
       for (int c = 3 * b; c < 3 * b + 3; ++c) t1_[c] = r1[c];
     for (int k : sub.irows) applyInterfaceRow(sub, ev, k, -g_[srow_[k]], t1_.data());
     sub.schur.solve(ev, minv, t1_.data(), r2, x, y);
-  }
+  });
 }
 
 }  // namespace skymbd

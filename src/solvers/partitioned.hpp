@@ -52,6 +52,8 @@ class PartitionedSolver final : public LinearSolver {
   Partition partition_;
   JointClasses classes_;
   int threads_;
+  bool parallel_ = false;
+  static constexpr int kParallelMinBodies = 256;  // fewer: the subsystems run one after another
   std::vector<Sub> subs_;
   std::vector<int> frow_;     // (nf) model row of each interface row
   std::vector<int> srow_;     // (nf) S row of each interface row
