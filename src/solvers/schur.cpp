@@ -7,6 +7,49 @@
 
 namespace skymbd {
 
+namespace {
+
+// fixed-size kernels for the joints' 2- and 3-row blocks (R = 0: any size, given at run time)
+
+// C(row r, col c) += sum_k W(r, k) J(c, k), rows of a against rows of b (lower part when diagonal)
+template <int RA, int RB, bool Diagonal>
+inline void addProduct(const double* __restrict W, const double* __restrict J, double* __restrict C, const int* row_off,
+                       int ra, int rb) {
+  const int na = RA ? RA : ra, nb = RB ? RB : rb;
+  for (int r = 0; r < na; ++r) {
+    double* Crow = C + row_off[r];
+    const double w0 = W[3 * r], w1 = W[3 * r + 1], w2 = W[3 * r + 2];
+    const int ncols = Diagonal ? r + 1 : nb;
+    for (int c = 0; c < ncols; ++c) Crow[c] += w0 * J[3 * c] + w1 * J[3 * c + 1] + w2 * J[3 * c + 2];
+  }
+}
+
+// out(r) += J(r, :) . x
+template <int R>
+inline void addJx(const double* __restrict J, const double* __restrict x, double* __restrict out, int rows) {
+  const int n = R ? R : rows;
+  const double x0 = x[0], x1 = x[1], x2 = x[2];
+  for (int r = 0; r < n; ++r) out[r] += J[3 * r] * x0 + J[3 * r + 1] * x1 + J[3 * r + 2] * x2;
+}
+
+// x -= M^-1 J^T y
+template <int R>
+inline void subMinvJty(const double* __restrict J, const double* __restrict y, const double* __restrict mi,
+                       double* __restrict x, int rows) {
+  const int n = R ? R : rows;
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+  for (int r = 0; r < n; ++r) {
+    s0 += J[3 * r] * y[r];
+    s1 += J[3 * r + 1] * y[r];
+    s2 += J[3 * r + 2] * y[r];
+  }
+  x[0] -= mi[0] * s0;
+  x[1] -= mi[1] * s1;
+  x[2] -= mi[2] * s2;
+}
+
+}  // namespace
+
 void SchurComplement::analyze(const System& sys, const std::vector<int>& joints, const std::vector<int>& bodies,
                               std::string_view ordering) {
   bodies_ = bodies;
@@ -62,7 +105,22 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
         const End& ea = ends_[ia];
         const End& eb = ends_[ib];
         if (ea.crow0 < eb.crow0 || (ea.crow0 == eb.crow0 && ia != ib)) continue;
-        products_.push_back({ea.w_offset, eb.jac_offset, ea.rows, eb.rows, ea.crow0, eb.crow0, ea.crow0 == eb.crow0});
+        Product p{};
+        p.w_offset = ea.w_offset;
+        p.j_offset = eb.jac_offset;
+        p.rows_a = ea.rows;
+        p.rows_b = eb.rows;
+        p.diagonal = ea.crow0 == eb.crow0;
+        // C(crow_a + r, ccol_b + c) = C[c_offset + row_off[r] + c]
+        p.c_offset = C_.pos(ea.crow0, eb.crow0);
+        if (ea.rows > Product::kMaxRows) throw std::invalid_argument("SchurComplement: joint with too many rows");
+        for (int r = 0; r < ea.rows; ++r)
+          p.row_off[r] = static_cast<int>(C_.pos(ea.crow0 + r, eb.crow0) - p.c_offset);
+        const int code = (p.diagonal ? 100 : 0) + 10 * ea.rows + eb.rows;
+        p.kind = code == 22 ? Product::k22 : code == 23 ? Product::k23 : code == 32 ? Product::k32
+               : code == 33 ? Product::k33 : code == 122 ? Product::kDiag2 : code == 133 ? Product::kDiag3
+                            : Product::kAny;
+        products_.push_back(p);
       }
 }
 
@@ -81,14 +139,18 @@ void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
   for (const Product& p : products_) {
     const double* W = W_.data() + p.w_offset;
     const double* J = ev.jac.data() + p.j_offset;
-    for (int r = 0; r < p.rows_a; ++r) {
-      double* Crow = Cv + C_.pos(p.crow_a + r, p.ccol_b);  // C(row, ccol_b + c) = Crow[c]
-      const int ncols = p.diagonal ? r + 1 : p.rows_b;
-      const double* wr = W + 3 * r;
-      for (int c = 0; c < ncols; ++c) {
-        const double* jb = J + 3 * c;
-        Crow[c] += wr[0] * jb[0] + wr[1] * jb[1] + wr[2] * jb[2];
-      }
+    double* C0 = Cv + p.c_offset;
+    switch (p.kind) {
+      case Product::k22: addProduct<2, 2, false>(W, J, C0, p.row_off, 2, 2); break;
+      case Product::k23: addProduct<2, 3, false>(W, J, C0, p.row_off, 2, 3); break;
+      case Product::k32: addProduct<3, 2, false>(W, J, C0, p.row_off, 3, 2); break;
+      case Product::k33: addProduct<3, 3, false>(W, J, C0, p.row_off, 3, 3); break;
+      case Product::kDiag2: addProduct<2, 2, true>(W, J, C0, p.row_off, 2, 2); break;
+      case Product::kDiag3: addProduct<3, 3, true>(W, J, C0, p.row_off, 3, 3); break;
+      case Product::kAny:
+        if (p.diagonal) addProduct<0, 0, true>(W, J, C0, p.row_off, p.rows_a, p.rows_b);
+        else addProduct<0, 0, false>(W, J, C0, p.row_off, p.rows_a, p.rows_b);
+        break;
     }
   }
 }
@@ -111,8 +173,12 @@ void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const dou
   for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
   for (const End& e : ends_) {
     const double* J = ev.jac.data() + e.jac_offset;
-    const double* xb = x + 3 * e.body;
-    for (int r = 0; r < e.rows; ++r) rhs_[e.crow0 + r] += J[3 * r] * xb[0] + J[3 * r + 1] * xb[1] + J[3 * r + 2] * xb[2];
+    double* out = rhs_.data() + e.crow0;
+    switch (e.rows) {
+      case 2: addJx<2>(J, x + 3 * e.body, out, 2); break;
+      case 3: addJx<3>(J, x + 3 * e.body, out, 3); break;
+      default: addJx<0>(J, x + 3 * e.body, out, e.rows); break;
+    }
   }
   // STEP 6 (solve part)
   C_.solveInPlace(rhs_.data());
@@ -121,12 +187,10 @@ void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const dou
   for (const End& e : ends_) {
     const double* J = ev.jac.data() + e.jac_offset;
     const double* yr = rhs_.data() + e.crow0;
-    const double* mi = m_inv + 3 * e.body;
-    double* xb = x + 3 * e.body;
-    for (int c = 0; c < 3; ++c) {
-      double s = 0.0;
-      for (int r = 0; r < e.rows; ++r) s += J[3 * r + c] * yr[r];
-      xb[c] -= mi[c] * s;
+    switch (e.rows) {
+      case 2: subMinvJty<2>(J, yr, m_inv + 3 * e.body, x + 3 * e.body, 2); break;
+      case 3: subMinvJty<3>(J, yr, m_inv + 3 * e.body, x + 3 * e.body, 3); break;
+      default: subMinvJty<0>(J, yr, m_inv + 3 * e.body, x + 3 * e.body, e.rows); break;
     }
   }
 }

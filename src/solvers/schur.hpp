@@ -43,9 +43,14 @@ class SchurComplement {
   };
   // W^{a,k} (Phi_q^{b,k})^T into the block (a, b) of C, body k shared by joints a and b
   struct Product {
-    std::size_t w_offset, j_offset;
-    int rows_a, rows_b, crow_a, ccol_b;
-    bool diagonal;  // a == b: lower triangle only
+    static constexpr int kMaxRows = 3;  // rows of the largest joint type
+    enum Kind : unsigned char { k22, k23, k32, k33, kDiag2, kDiag3, kAny };
+    std::size_t w_offset, j_offset;  // W block of joint a, Jacobian block of joint b
+    std::size_t c_offset;            // position of C(first row of a, first row of b)
+    int row_off[kMaxRows];           // offset of each further row of the block from c_offset
+    int rows_a, rows_b;
+    bool diagonal;                   // a == b: lower triangle only
+    Kind kind;                       // which fixed-size kernel
   };
   std::vector<int> bodies_;
   std::vector<int> joint_order_;
