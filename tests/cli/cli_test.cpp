@@ -468,3 +468,32 @@ TEST_F(Cli, GenWritesTheExamples) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+TEST_F(Cli, FailingRunKeepsEveryRowWrittenBeforeTheFailure) {
+  // the step budget runs out part way: exit 3, one line, and the rows up to then are in the CSV
+  const fs::path csv = path("stopped.csv");
+  const Outcome o = run("run " + quote(kSource + "/examples/chain7.yaml") + " -o " + quote(csv.string()) +
+                        " --tol 1e-8 --max-steps 300");
+  EXPECT_EQ(o.code, 3) << o.out << o.err;
+  EXPECT_FALSE(o.signaled);
+  ASSERT_EQ(linesOf(o.err).size(), 1u) << o.err;
+  EXPECT_NE(o.err.find("more than 300 steps"), std::string::npos) << o.err;
+  const auto lines = linesOf(slurp(csv));
+  ASSERT_GE(lines.size(), 3u);    // header, t = 0 and at least one later report
+  ASSERT_LT(lines.size(), 102u);  // but not all of them
+  // the rows are complete and continue the report times without a gap
+  for (std::size_t r = 1; r < lines.size(); ++r) {
+    std::istringstream row(lines[r]);
+    std::vector<double> v;
+    for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 1u + 9u * 7u) << "row " << r;
+    EXPECT_NEAR(v[0], 0.05 * static_cast<double>(r - 1), 1e-12);
+  }
+  expectNoNanCsv(csv);
+}
+
+}  // namespace
+}  // namespace skymbd
