@@ -326,6 +326,15 @@ std::vector<BadCase> badCases() {
       {"too many report times", std::string(kBase) + "simulation:\n  t_end: 1e6\n  report_step: 1e-6\n", 26,
        "report times"},
       {"second document", std::string(kBase) + "---\nname: other\n", 25, "second YAML document"},
+      {"subsystem with an unknown body", std::string(kBase) + "subsystems:\n  - {name: S1, bodies: [a, zz]}\n", 25,
+       "unknown body 'zz'"},
+      {"body in two subsystems", std::string(kBase) + "subsystems:\n  - {name: S1, bodies: [a, b]}\n  - {name: S2, bodies: [b]}\n",
+       26, "is in subsystems 'S1' and 'S2'"},
+      {"body in no subsystem", std::string(kBase) + "subsystems:\n  - {name: S1, bodies: [a]}\n", 25, "in no subsystem"},
+      {"ground in a subsystem", std::string(kBase) + "subsystems:\n  - {name: S1, bodies: [a, b, ground]}\n", 25,
+       "ground belongs to no subsystem"},
+      {"duplicate subsystem", std::string(kBase) + "subsystems:\n  - {name: S1, bodies: [a]}\n  - {name: S1, bodies: [b]}\n", 26,
+       "duplicate subsystem name 'S1'"},
       // yaml-cpp 0.7 neither fails nor moves on at a stray ',' (LoadAll loops, allocating without end)
       {"stray comma first", ",\n" + std::string(kBase), 1, "not valid YAML: unexpected ','"},
       {"stray comma after a list", "- a\n,\n", 2, "not valid YAML: unexpected ','"},
@@ -436,3 +445,19 @@ TEST(ModelFile, FileErrorsNameTheFile) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace {
+
+TEST(ModelFileSubsystems, Chain6SplitExampleIsTheCanonicalPartition) {
+  const skymbd::Model m = skymbd::io::readModelFile(std::string(SKYMBD_SOURCE_DIR) + "/examples/chain6-split.yaml");
+  const skymbd::Model g = skymbd::io::makeChain6Split();
+  ASSERT_EQ(m.subsystems.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(m.subsystems[k].name, g.subsystems[k].name);
+    EXPECT_EQ(m.subsystems[k].bodies, g.subsystems[k].bodies);
+  }
+  EXPECT_EQ(m.settings.solver, "partitioned");
+  EXPECT_EQ(skymbd::io::writeModelYaml(m), skymbd::io::writeModelYaml(g));
+}
+
+}  // namespace
