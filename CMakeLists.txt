@@ -30,7 +30,7 @@ find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 add_library(skymbd_linalg src/linalg/skyline.cpp src/linalg/ordering.cpp)
 target_include_directories(skymbd_linalg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
-add_library(skymbd_model src/model/model.cpp)
+add_library(skymbd_model src/model/model.cpp src/model/text.cpp)
 target_include_directories(skymbd_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(skymbd_model PUBLIC Eigen3::Eigen)
 

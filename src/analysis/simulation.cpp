@@ -25,7 +25,10 @@ Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOption
 }
 
 int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& qd) {
-  const NewtonResult r = an_.position(t, q.data(), opt_.assembly_tol, opt_.assembly_max_iter);
+  // relative to the size of the coordinates: far from the origin rounding alone exceeds 1e-10
+  double scale = 1.0;
+  for (double v : q) scale = std::max(scale, std::abs(v));
+  const NewtonResult r = an_.position(t, q.data(), opt_.assembly_tol * scale, opt_.assembly_max_iter);
   if (!r.ok()) throw AssemblyError("initial conditions: " + an_.describeFailure(r));
   const linalg::FactorStatus st = an_.velocity(t, q.data(), qd.data());
   if (!st.ok()) throw AssemblyError("initial conditions: velocity analysis failed: " + an_.describeFailure(st));

@@ -23,7 +23,7 @@ struct SimulationOptions {
   double tol = 1e-4;
   double nr_tol = 1e-3;
   int nr_max_iter = 25;
-  double assembly_tol = 1e-10;  ///< position tolerance of the initial assembly
+  double assembly_tol = 1e-10;  ///< position tolerance of the initial assembly, times max(1, |q|_inf)
   int assembly_max_iter = 200;
   long max_steps = 10000000;
   static SimulationOptions fromSettings(const Settings& s);

@@ -160,18 +160,31 @@ bool Rkf45::integrate(const std::vector<double>& times, std::vector<double>& yv,
       if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + sys_.lastError());
       continue;
     }
-    // report times inside (t, t_new]
+    // report times inside (t, t_new]; a failed side step to one rejects the main step (the
+    // reports before it stay valid: the retry starts from the same accepted state)
+    bool side_failed = false;
     while (next < times.size() && times[next] <= t_new + t_eps) {
       const double tr = times[next];
       if (std::abs(tr - t_new) <= t_eps) {
         if (!report(tr, ynew_.data())) return true;
       } else {
         const double es = attempt(t, y, tr - t, yside_.data());
-        if (es < 0.0) return fail("report step failed: " + sys_.lastError());
-        if (sys_.project(tr, yside_.data()) != StepStatus::ok) return fail("report step projection failed: " + sys_.lastError());
+        if (es < 0.0 && last_status_ == StepStatus::fatal) return fail("report step: " + sys_.lastError());
+        const StepStatus ss = es < 0.0 ? StepStatus::recoverable : sys_.project(tr, yside_.data());
+        if (ss == StepStatus::fatal) return fail("report step projection: " + sys_.lastError());
+        if (ss != StepStatus::ok) {
+          side_failed = true;
+          break;
+        }
         if (!report(tr, yside_.data())) return true;
       }
       ++next;
+    }
+    if (side_failed) {
+      ++stats_.failed;
+      h *= 0.5;
+      if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + sys_.lastError());
+      continue;
     }
     std::copy(ynew_.begin(), ynew_.end(), yv.begin());
     t = t_new;

@@ -1,5 +1,7 @@
 #include "io/model_io.hpp"
 
+#include "model/text.hpp"
+
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
@@ -25,47 +27,10 @@ namespace {
 // the schema's names
 const char* const kSolvers[] = {"proposed", "conventional", "partitioned"};
 const char* const kOrderings[] = {"natural", "sloan", "rcm", "shuffled"};
-// a run reports at every multiple of report_step up to t_end: this many at most
-constexpr double kMaxReports = 1e7;
+constexpr double kMaxReports = Settings::kMaxReports;
 
-// length of the valid UTF-8 sequence starting at s[i] (multi-byte), 0 when there is none
-std::size_t utf8Length(const std::string& s, std::size_t i) {
-  const auto c = static_cast<unsigned char>(s[i]);
-  const std::size_t n = c >= 0xf0 && c <= 0xf4 ? 4 : c >= 0xe0 ? (c <= 0xef ? 3 : 0) : c >= 0xc2 ? 2 : 0;
-  if (n == 0 || i + n > s.size()) return 0;
-  for (std::size_t k = 1; k < n; ++k)
-    if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return 0;
-  return n;
-}
-
-// user text inside a message: one line, printable (control bytes and bytes that are not
-// UTF-8 escaped as \xNN), not too long
-std::string shown(const std::string& s, std::size_t max_len = 60) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (out.size() >= max_len) {
-      out += "...";
-      break;
-    }
-    if (c >= 0x80) {
-      if (const std::size_t n = utf8Length(s, i)) {
-        out.append(s, i, n);
-        i += n - 1;
-        continue;
-      }
-    }
-    if (c < 0x20 || c >= 0x7f) {
-      static const char* hex = "0123456789abcdef";
-      out += "\\x";
-      out += hex[c >> 4];
-      out += hex[c & 15];
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out;
-}
+// user text inside a message: one line, printable, not too long
+std::string shown(const std::string& s, std::size_t max_len = 60) { return printable(s, max_len); }
 
 // a message that is sure to be a single printable line
 std::string oneLine(const std::string& s) { return shown(s, 400); }

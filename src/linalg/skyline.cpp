@@ -44,9 +44,6 @@ void SkylineMatrix::setZero() {
 
 FactorStatus SkylineMatrix::factorize(double pivot_tol) {
   double* a = values_.data();
-  double dmax = 0.0;
-  for (int i = 0; i < n_; ++i) dmax = std::max(dmax, std::abs(a[diag_[i]]));
-  const double zero = pivot_tol * (dmax > 0.0 ? dmax : 1.0);
   for (int i = 0; i < n_; ++i) {
     const int fi = first_[i];
     double* row_i = a + diag_[i] - (i - fi);  // row_i[k - fi] = A(i, k)
@@ -61,6 +58,8 @@ FactorStatus SkylineMatrix::factorize(double pivot_tol) {
     }
     // L(i,j) = g(i,j) / D(j); D(i) = A(i,i) - sum_j g(i,j) L(i,j)
     double d = row_i[i - fi];
+    // zero relative to the row's own diagonal, so that scale elsewhere does not matter
+    const double zero = pivot_tol * (d != 0.0 ? std::abs(d) : 1.0);
     for (int j = fi; j < i; ++j) {
       const double g = row_i[j - fi];
       const double l = g / a[diag_[j]];

@@ -49,7 +49,7 @@ class SkylineMatrix {
   const double* data() const { return values_.data(); }
   void setZero();
 
-  /// In-place LDL^T. pivot_tol: a pivot with |d| <= pivot_tol * max|A(i,i)| is zero.
+  /// In-place LDL^T. pivot_tol: a pivot with |d_i| <= pivot_tol * |A(i,i)| is zero.
   /// Allocates nothing.
   FactorStatus factorize(double pivot_tol = 1e-13);
   /// Solves A x = b in place (b becomes x) using the factors. Allocates nothing.

@@ -61,10 +61,10 @@ void Model::validate() const {
     if (b.name.empty()) throw ModelError(b.mark, "body without a name");
     if (b.name == "ground") throw ModelError(b.mark, "body name 'ground' is reserved for the ground");
     if (!names.insert(b.name).second) throw ModelError(b.mark, "duplicate body name '" + b.name + "'");
-    if (!(b.mass > 0.0) || !std::isfinite(b.mass))
-      throw ModelError(b.mark, "body '" + b.name + "': mass must be positive and finite");
-    if (!(b.inertia > 0.0) || !std::isfinite(b.inertia))
-      throw ModelError(b.mark, "body '" + b.name + "': inertia must be positive and finite");
+    if (!(b.mass > 0.0) || !std::isfinite(b.mass) || !std::isfinite(1.0 / b.mass))
+      throw ModelError(b.mark, "body '" + b.name + "': mass must be positive and finite (and so must 1 / mass)");
+    if (!(b.inertia > 0.0) || !std::isfinite(b.inertia) || !std::isfinite(1.0 / b.inertia))
+      throw ModelError(b.mark, "body '" + b.name + "': inertia must be positive and finite (and so must 1 / inertia)");
     if (!finite2(b.position) || !std::isfinite(b.angle) || !finite2(b.velocity) || !std::isfinite(b.angular_velocity))
       throw ModelError(b.mark, "body '" + b.name + "': initial state must be finite");
   }

@@ -93,6 +93,8 @@ struct Subsystem {
 
 /// Solver and integration settings; a model file may set them, the command line overrides.
 struct Settings {
+  /// A run reports at every multiple of report_step up to t_end: this many at most.
+  static constexpr double kMaxReports = 1e7;
   double t_end = 5.0;
   double report_step = 0.05;
   double tol = 1e-4;       ///< RKF45 error tolerance (relative and absolute)

@@ -18,7 +18,11 @@ CsvWriter::CsvWriter(const std::string& path, const Model& model)
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error(path + ": cannot write the result file: " + std::strerror(errno));
   std::fprintf(f_, "%s\n", csvHeader(model).c_str());
-  std::fflush(f_);
+  if (std::fflush(f_) != 0 || std::ferror(f_)) {
+    std::fclose(f_);
+    f_ = nullptr;
+    throw std::runtime_error(path + ": cannot write the result file: " + std::strerror(errno));
+  }
 }
 
 CsvWriter::~CsvWriter() {
@@ -33,7 +37,8 @@ void CsvWriter::row(double t, const double* q, const double* qd, const double* q
                  qd[i + 1], qd[i + 2], qdd[i], qdd[i + 1], qdd[i + 2]);
   }
   std::fputc('\n', f_);
-  std::fflush(f_);
+  if (std::fflush(f_) != 0 || std::ferror(f_))
+    throw std::runtime_error(path_ + ": write error after " + std::to_string(rows_) + " rows: " + std::strerror(errno));
   ++rows_;
 }
 

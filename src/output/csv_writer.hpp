@@ -18,6 +18,7 @@ class CsvWriter {
   CsvWriter& operator=(const CsvWriter&) = delete;
 
   /// Writes one row and flushes it, so a failing run keeps every row written before.
+  /// Throws std::runtime_error when the file cannot take it (a full disk).
   void row(double t, const double* q, const double* qd, const double* qdd);
   int rows() const { return rows_; }
 

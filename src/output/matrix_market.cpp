@@ -21,8 +21,8 @@ void writeMatrixMarket(const std::string& path, const linalg::SkylineMatrix& a, 
     for (int j = a.firstCol(i); j <= i; ++j)
       if (a.at(i, j) != 0.0) std::fprintf(f, "%d %d %.17g\n", i + 1, j + 1, a.at(i, j));
   const bool bad = std::ferror(f) != 0;
-  std::fclose(f);
-  if (bad) throw std::runtime_error(path + ": write error");
+  const bool closed = std::fclose(f) == 0;  // buffered output fails here on a full disk
+  if (bad || !closed) throw std::runtime_error(path + ": write error: " + std::strerror(errno));
 }
 
 }  // namespace skymbd::output

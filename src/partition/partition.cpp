@@ -68,9 +68,39 @@ Partition partitionAutomatic(const Model& model, int k) {
     // no body-body joints: deal the bodies out in order
     for (int b = 0; b < nb; ++b) part[b] = static_cast<idx_t>(static_cast<long>(b) * k / nb);
   } else {
-    const int rc = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adjncy.data(), nullptr, nullptr, nullptr, &nparts,
-                                       nullptr, nullptr, options, &objval, part.data());
-    if (rc != METIS_OK) throw std::runtime_error("METIS failed to partition the body graph (code " + std::to_string(rc) + ")");
+    // k-way first; on small graphs it can leave parts empty, then recursive bisection, then
+    // contiguous pieces of a breadth-first order
+    auto filled = [&] {
+      std::vector<char> used(static_cast<std::size_t>(k), 0);
+      for (idx_t v : part) used[v] = 1;
+      return std::count(used.begin(), used.end(), 1) == k;
+    };
+    int rc = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adjncy.data(), nullptr, nullptr, nullptr, &nparts, nullptr,
+                                 nullptr, options, &objval, part.data());
+    if (rc != METIS_OK || !filled()) {
+      options[METIS_OPTION_CONTIG] = 0;  // not an option of recursive bisection
+      rc = METIS_PartGraphRecursive(&nvtxs, &ncon, xadj.data(), adjncy.data(), nullptr, nullptr, nullptr, &nparts,
+                                    nullptr, nullptr, options, &objval, part.data());
+    }
+    if (rc != METIS_OK || !filled()) {
+      std::vector<int> order;
+      std::vector<char> in(static_cast<std::size_t>(nb), 0);
+      for (int root = 0; root < nb; ++root) {
+        if (in[root]) continue;
+        in[root] = 1;
+        std::size_t h = order.size();
+        order.push_back(root);
+        for (; h < order.size(); ++h) {
+          const int v = order[h];
+          for (idx_t e = xadj[v]; e < xadj[v + 1]; ++e)
+            if (!in[adjncy[e]]) {
+              in[adjncy[e]] = 1;
+              order.push_back(static_cast<int>(adjncy[e]));
+            }
+        }
+      }
+      for (int i = 0; i < nb; ++i) part[order[i]] = static_cast<idx_t>(static_cast<long>(i) * k / nb);
+    }
   }
   // number the subsystems in order of their first body, so that the result reads naturally
   std::vector<int> relabel(static_cast<std::size_t>(k), -1);
@@ -79,7 +109,6 @@ Partition partitionAutomatic(const Model& model, int k) {
     if (relabel[part[b]] < 0) relabel[part[b]] = next++;
     p.body_subsystem[b] = relabel[part[b]];
   }
-  if (next < k) throw std::runtime_error("METIS left " + std::to_string(k - next) + " of " + std::to_string(k) + " subsystems empty");
   return p;
 }
 

@@ -1,5 +1,7 @@
 // The conventional baseline: the augmented matrix [M Phi_q^T; Phi_q 0] of size 3 nbd + nc,
-// assembled densely and factorised by Eigen's partial-pivoting LU.
+// assembled densely and factorised by Eigen's partial-pivoting LU. The one exception to "no
+// allocation per evaluation": above about 25 links Eigen's blocked LU takes its matrix-product
+// workspace from the heap (malloc) on every factorisation; this is the baseline, kept as Eigen has it.
 #include "solvers/linear_solver.hpp"
 
 #include <Eigen/Dense>
@@ -41,13 +43,13 @@ linalg::FactorStatus ConventionalSolver::factorize(const System& sys, const Eval
   }
   impl_->lu.compute(K);
   // a zero (or non-finite) pivot of U means the augmented matrix is singular
+  // each pivot against the largest entry of its row of U, so that scale elsewhere does not matter
   const auto& LU = impl_->lu.matrixLU();
-  double umax = 0.0;
-  for (int i = 0; i < n_; ++i) umax = std::max(umax, std::abs(LU(i, i)));
   for (int i = 0; i < n_; ++i) {
     const double d = LU(i, i);
     if (!std::isfinite(d)) return {linalg::FactorStatus::Code::not_finite, i, d};
-    if (std::abs(d) <= 1e-13 * umax) return {linalg::FactorStatus::Code::zero_pivot, i, d};
+    const double umax = LU.row(i).tail(n_ - i).cwiseAbs().maxCoeff();
+    if (std::abs(d) <= 1e-13 * umax || umax == 0.0) return {linalg::FactorStatus::Code::zero_pivot, i, d};
   }
   return {};
 }

@@ -32,7 +32,7 @@ class LinearSolver {
   /// Factorises the coefficient matrix at the Jacobian held in ev.
   virtual linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) = 0;
   /// Solves the augmented system with the last factorisation. x: nq, y: nc (model row order).
-  /// x must not alias r1.
+  /// x must not alias r1, nor y r2.
   virtual void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
                      double* y) = 0;
   /// Dimension of the matrix this solver factorises (nc for proposed, 3 nbd + nc for conventional).

@@ -148,7 +148,10 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
   linalg::FactorStatus st = S_.factorize();
   if (!st.ok() && st.pivot >= 0) {
     for (std::size_t k = 0; k < srow_.size(); ++k)
-      if (srow_[k] == st.pivot) st.pivot = frow_[k];
+      if (srow_[k] == st.pivot) {
+        st.pivot = frow_[k];
+        break;
+      }
   }
   return st;
 }

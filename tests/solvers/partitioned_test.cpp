@@ -158,7 +158,9 @@ TEST(Partitioned, AutomaticPartitionOfALadderMatchesProposed) {
 }
 
 TEST(Partitioned, OneAndTwoThreadsGiveBitIdenticalResults) {
-  const Model m = io::makeLadder(40, 4);
+  // large enough (>= 256 bodies) that the subsystems really run on threads
+  const Model m = io::makeLadder(130, 4);
+  ASSERT_GE(m.bodies.size(), 256u);
   const System sys(m);
   const Partition p = partitionAutomatic(m, 4);
   PartitionedSolver one(p, 1), two(p, 2);
@@ -166,6 +168,26 @@ TEST(Partitioned, OneAndTwoThreadsGiveBitIdenticalResults) {
   two.analyze(sys);
   std::mt19937_64 rng(1);
   EXPECT_EQ(maxDifference(sys, one, two, rng, 5), 0.0);
+}
+
+TEST(Partitioned, AutomaticPartitionFillsEverySubsystemOfSmallModels) {
+  // METIS k-way leaves parts empty on small graphs; the fallbacks must not
+  for (int n = 2; n <= 8; ++n)
+    for (int k = 1; k <= n; ++k) {
+      const Model m = io::makeChain(n);
+      const Partition p = partitionAutomatic(m, k);
+      std::vector<int> size(static_cast<std::size_t>(k), 0);
+      for (int s : p.body_subsystem) ++size[s];
+      for (int s = 0; s < k; ++s) EXPECT_GT(size[s], 0) << "chain" << n << " K=" << k;
+    }
+  const Model fb = io::makeFourbar();
+  const System sys(fb);
+  PartitionedSolver part(partitionAutomatic(fb, 2), 1);
+  ProposedSolver prop;
+  part.analyze(sys);
+  prop.analyze(sys);
+  std::mt19937_64 rng(2);
+  EXPECT_LT(maxDifference(sys, part, prop, rng, 5), 1e-11);
 }
 
 TEST(Partitioned, AFourbarCutAcrossTwoSubsystemsMatchesProposed) {

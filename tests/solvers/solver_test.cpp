@@ -137,6 +137,29 @@ TEST(Solvers, RedundantConstraintsAreASingularMatrixNotANan) {
   }
 }
 
+TEST(Solvers, PivotTestIsRelativeToEachRowNotToTheLargestMass) {
+  // two independent pendulums, 1e7 kg and 1e-7 kg: each well posed, C has diagonals 1e14 apart
+  Model m;
+  m.bodies = {fixtures::rod("heavy", 1.0, {0.5, 0.0}, 0.0), fixtures::rod("light", 1.0, {0.5, 2.0}, 0.0)};
+  m.bodies[0].mass = 1e7, m.bodies[0].inertia = 1e7 / 12;
+  m.bodies[1].mass = 1e-7, m.bodies[1].inertia = 1e-7 / 12;
+  m.joints = {fixtures::joint("Jh", JointType::revolute, kGround, {0, 0}, 0, {-0.5, 0}),
+              fixtures::joint("Jl", JointType::revolute, kGround, {0, 2}, 1, {-0.5, 0})};
+  const System sys(m);
+  for (const char* name : {"proposed", "conventional"}) {
+    auto s = makeLinearSolver(name);
+    s->analyze(sys);
+    Analyzer an(sys, *s);
+    std::vector<double> q, qd, qdd(static_cast<std::size_t>(sys.nq()));
+    sys.initialState(q, qd);
+    const linalg::FactorStatus st = an.acceleration(0.0, q.data(), qd.data(), qdd.data(), nullptr);
+    ASSERT_TRUE(st.ok()) << name << ": " << st.message();
+    // both rods start horizontal: alpha = -m g (L/2) / (J + m L^2/4) = -14.715, whatever the mass
+    EXPECT_NEAR(qdd[2], -14.715, 1e-9) << name;
+    EXPECT_NEAR(qdd[5], -14.715, 1e-9) << name;
+  }
+}
+
 TEST(Solvers, UnknownNamesAreRejected) {
   EXPECT_THROW(makeLinearSolver("cholesky"), std::invalid_argument);
   const System sys(io::makeChain(3));
