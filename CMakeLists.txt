@@ -23,6 +23,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(ZLIB REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
 find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 
@@ -61,8 +62,8 @@ add_library(skymbd_core INTERFACE)
 target_link_libraries(skymbd_core INTERFACE skymbd_analysis skymbd_io skymbd_output)
 add_library(skymbd::core ALIAS skymbd_core)
 
-add_executable(skymbd src/cli/main.cpp)
-target_link_libraries(skymbd PRIVATE skymbd::core CLI11::CLI11)
+add_executable(skymbd src/cli/main.cpp src/cli/pattern.cpp)
+target_link_libraries(skymbd PRIVATE skymbd::core CLI11::CLI11 ZLIB::ZLIB)
 
 if(SKYMBD_BUILD_TESTS)
   enable_testing()

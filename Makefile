@@ -2,7 +2,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: all deps build demo test sanitize bench clean
+.PHONY: all deps build demo test sanitize bench paper paper-run clean
 
 all: build
 
@@ -27,6 +27,17 @@ sanitize: deps
 
 bench: build
 	$(BUILD)/bin/skymbd_bench --benchmark_min_time=0.2
+
+# the paper's figures and tables (docs/paper/README.md and PNGs): builds $(BUILD), the Simbody program in
+# $(BUILD)/validation (its own CMake project, no NDEBUG), then runs paper/paper.py; prints the total time
+paper:
+	@start=$$(date +%s); PAPER_START=$$start $(MAKE) --no-print-directory paper-run && \
+	  echo "make paper: total $$(( $$(date +%s) - start )) s ($$(nproc) cores)"
+
+paper-run: build
+	cmake -S validation -B $(BUILD)/validation
+	cmake --build $(BUILD)/validation
+	/usr/bin/python3 paper/paper.py --build $(BUILD) --out docs/paper
 
 clean:
 	rm -rf $(BUILD) build-asan

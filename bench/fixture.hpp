@@ -160,12 +160,17 @@ struct Rig {
     const Evaluation& ev = an.evaluation();
     std::vector<double> r(static_cast<std::size_t>(sys.nc()));
     sys.multiplyJacobian(ev, qdd.data(), r.data());
+    // scale: the size of either side (|gamma| or |Phi_q| |qdd|, rows of Phi_q being O(1) for
+    // these models). gamma alone is too small a scale for long chains: chain100000 with a random
+    // velocity has max |gamma| = 5.6 but max |qdd| = 5.5e4, and the residual is 4.8e-7 there
     double err = 0.0, scale = 1.0;
     for (int i = 0; i < sys.nc(); ++i) {
       err = std::max(err, std::abs(r[i] - ev.gamma[i]));
       scale = std::max(scale, std::abs(ev.gamma[i]));
     }
-    if (err > 1e-8 * scale) fail(sys.model().name + ": Phi_q qdd - gamma = " + std::to_string(err));
+    for (double a : qdd) scale = std::max(scale, std::abs(a));
+    if (err > 1e-8 * scale)
+      fail(sys.model().name + ": Phi_q qdd - gamma = " + std::to_string(err) + " (scale " + std::to_string(scale) + ")");
   }
 
   System sys;

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Installs the Debian packages skymbd needs (build, tests, benchmarks); a no-op when present.
+# Installs the Debian packages skymbd needs (build, tests, benchmarks, the Simbody reference in
+# validation/, `make paper`: gnuplot and python3-yaml); a no-op when present.
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
-      libsuitesparse-dev libboost-graph-dev libmetis-dev python3-numpy)
+      libsuitesparse-dev libboost-graph-dev libmetis-dev python3-numpy
+      zlib1g-dev libsimbody-dev gnuplot-nox python3-yaml)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

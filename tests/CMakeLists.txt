@@ -28,3 +28,23 @@ skymbd_add_test(io_test io/model_io_test.cpp)
 skymbd_add_test(partitioned_test solvers/partitioned_test.cpp)
 skymbd_add_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test skymbd)  # runs the built CLI
+skymbd_add_test(pattern_test cli/pattern_test.cpp)
+target_link_libraries(pattern_test PRIVATE ZLIB::ZLIB)  # reads the PNG it checks
+add_dependencies(pattern_test skymbd)  # runs the built CLI
+
+# skymbd against Simbody (validation/simbody_ref), only where Debian's libsimbody-dev is installed.
+# The Simbody program is configured and built as its own project (no -DNDEBUG from this one; see
+# validation/README.md) into <build>/validation.
+find_package(Simbody QUIET)
+if(Simbody_FOUND)
+  set(SKYMBD_SIMBODY_REF ${CMAKE_BINARY_DIR}/validation/simbody_ref)
+  add_custom_target(simbody_ref ALL
+    COMMAND ${CMAKE_COMMAND} -S ${CMAKE_SOURCE_DIR}/validation -B ${CMAKE_BINARY_DIR}/validation
+    COMMAND ${CMAKE_COMMAND} -E env --unset=MAKEFLAGS --unset=MFLAGS ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR}/validation
+    BYPRODUCTS ${SKYMBD_SIMBODY_REF}
+    COMMENT "validation/: the Simbody reference program (its own build, no NDEBUG)"
+    VERBATIM)
+  skymbd_add_test(simbody_test validation/simbody_test.cpp)
+  target_compile_definitions(simbody_test PRIVATE SKYMBD_SIMBODY_REF="${SKYMBD_SIMBODY_REF}")
+  add_dependencies(simbody_test simbody_ref skymbd)
+endif()

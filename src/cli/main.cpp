@@ -1,11 +1,13 @@
-// skymbd command line: run, matrix, gen, bench.
+// skymbd command line: run, matrix, pattern, gen, bench.
 // Exit codes: 0 success, 1 usage error, 2 bad model file or option value, 3 the analysis failed.
 #include "analysis/simulation.hpp"
+#include "cli/pattern.hpp"
 #include "io/ladder.hpp"
 #include "io/model_io.hpp"
 #include "partition/partition.hpp"
 #include "solvers/partitioned.hpp"
 #include "linalg/ordering.hpp"
+#include "model/text.hpp"
 #include "output/csv_writer.hpp"
 #include "output/matrix_market.hpp"
 
@@ -27,46 +29,10 @@ using namespace skymbd;
 constexpr int kExitUsage = 1;
 constexpr int kExitBadInput = 2;
 constexpr int kExitFailed = 3;
-// report times t = k * report_step up to t_end: at most this many
-constexpr double kMaxReports = 1e7;
+constexpr double kMaxReports = Settings::kMaxReports;
 
-// length of the valid UTF-8 sequence starting at s[i] (multi-byte), 0 when there is none
-std::size_t utf8Length(const std::string& s, std::size_t i) {
-  const auto c = static_cast<unsigned char>(s[i]);
-  const std::size_t n = c >= 0xf0 && c <= 0xf4 ? 4 : c >= 0xe0 ? (c <= 0xef ? 3 : 0) : c >= 0xc2 ? 2 : 0;
-  if (n == 0 || i + n > s.size()) return 0;
-  for (std::size_t k = 1; k < n; ++k)
-    if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return 0;
-  return n;
-}
-
-// one printable line: an error message never spans lines (control bytes and bytes that are
-// not UTF-8 are escaped)
-std::string oneLine(const std::string& s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x80) {
-      if (const std::size_t n = utf8Length(s, i)) {
-        out.append(s, i, n);
-        i += n - 1;
-        continue;
-      }
-    }
-    if (c == '\n' || c == '\r' || c == '\t') {
-      out += ' ';
-    } else if (c < 0x20 || c >= 0x7f) {
-      static const char* hex = "0123456789abcdef";
-      out += "\\x";
-      out += hex[c >> 4];
-      out += hex[c & 15];
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  while (!out.empty() && out.back() == ' ') out.pop_back();
-  return out;
-}
+// one printable line: an error message never spans lines
+std::string oneLine(const std::string& s) { return printable(s, std::string::npos, true); }
 
 void printError(const std::string& message) { std::fprintf(stderr, "skymbd: %s\n", oneLine(message).c_str()); }
 
@@ -208,7 +174,7 @@ int cmdRun(const RunArgs& a) {
     std::printf("model %s: %d bodies, %d joints, nc = %d, solver %s (matrix %d x %d)\n", model.name.c_str(),
                 sys.numBodies(), sys.numJoints(), sys.nc(), solver->name().c_str(), solver->matrixSize(),
                 solver->matrixSize());
-    std::printf("steps %ld accepted, %ld rejected, %ld failed, %ld evaluations; wall %.3f s\n", r.stats.steps,
+    std::printf("steps %ld accepted, %ld rejected, %ld failed, %ld evaluations; wall %.6f s\n", r.stats.steps,
                 r.stats.rejected, r.stats.failed, r.stats.rhs_evals, r.wall_seconds);
     std::printf("largest constraint residual %.3e (position), %.3e (velocity); energy change %.3e of %.6g\n",
                 r.max_position_residual, r.max_velocity_residual, r.max_energy_change, r.energy_initial);
@@ -226,14 +192,7 @@ int cmdMatrix(const std::string& path, const std::string& out, const std::string
   const System sys(model);
   ProposedSolver solver(order);
   solver.analyze(sys);
-  SimulationOptions so;
-  Simulation sim(sys, solver, so);
-  std::vector<double> q, qd;
-  sys.initialState(q, qd);
-  sim.assemble(0.0, q, qd);
-  Evaluation ev = sys.makeEvaluation();
-  sys.evaluate(0.0, q.data(), qd.data(), System::kJacobian, ev);
-  solver.assemble(sys, ev);
+  cli::assembleInitialMatrix(sys, solver);
   const auto& C = solver.matrix();
   try {
     output::writeMatrixMarket(out, C, "C = Phi_q M^-1 Phi_q^T of " + model.name + ", joint order " + order);
@@ -311,6 +270,15 @@ int main(int argc, char** argv) {
   matrix->add_option("-o,--output", mout, "Matrix Market file")->required();
   matrix->add_option("--order", morder, "joint ordering: natural, sloan (default), rcm, shuffled")->check(orderings);
 
+  cli::PatternArgs pa;
+  auto* pattern =
+      app.add_subcommand("pattern", "draw the pattern of C with its skyline (PNG) and print size, profile, bandwidth");
+  pattern->add_option("model", pa.model, "model file")->required();
+  pattern->add_option("-o,--output", pa.out, "PNG file")->required();
+  pattern->add_option("--order", pa.order, "joint ordering: natural, sloan (default), rcm, shuffled")->check(orderings);
+  pattern->add_option("--cell", pa.cell, "pixels per matrix entry, 1 to 64 (default: 720 / rows, from 1 to 48)")
+      ->check(positiveCount(64));
+
   std::string gkind;
   int gn = 7;
   auto* gen = app.add_subcommand("gen", "print a canonical mechanism as a model file");
@@ -335,12 +303,13 @@ int main(int argc, char** argv) {
 
   // no command, or an unknown one: said plainly (CLI11 says "A subcommand is required")
   if (argc < 2) {
-    printError("a command is required: run, matrix, gen or bench (see skymbd --help)");
+    printError("a command is required: run, matrix, pattern, gen or bench (see skymbd --help)");
     return kExitUsage;
   }
   const std::string_view first = argv[1];
-  if (!first.empty() && first[0] != '-' && first != "run" && first != "matrix" && first != "gen" && first != "bench") {
-    printError(std::string("unknown command '") + argv[1] + "' (run, matrix, gen, bench; see skymbd --help)");
+  if (!first.empty() && first[0] != '-' && first != "run" && first != "matrix" && first != "pattern" && first != "gen" &&
+      first != "bench") {
+    printError(std::string("unknown command '") + argv[1] + "' (run, matrix, pattern, gen, bench; see skymbd --help)");
     return kExitUsage;
   }
   try {
@@ -357,6 +326,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return cmdRun(ra);
     if (*matrix) return cmdMatrix(mpath, mout, morder);
+    if (*pattern) return cli::cmdPattern(pa);
     if (*gen) {
       const Model g = gkind == "chain"          ? io::makeChain(gn)
                       : gkind == "chain6-split" ? io::makeChain6Split()
@@ -373,7 +343,7 @@ int main(int argc, char** argv) {
     printError(e.what());
     return kExitBadInput;
   } catch (const AssemblyError& e) {
-    printError((*run ? ra.model : *matrix ? mpath : bpath) + ": " + e.what());
+    printError((*run ? ra.model : *matrix ? mpath : *pattern ? pa.model : bpath) + ": " + e.what());
     return kExitFailed;
   } catch (const std::bad_alloc&) {
     printError("out of memory");
