@@ -45,6 +45,9 @@ target_include_directories(skymbd_partition PRIVATE ${METIS_INCLUDE_DIR})
 add_library(skymbd_solvers src/solvers/schur.cpp src/solvers/proposed.cpp src/solvers/conventional.cpp
             src/solvers/partitioned.cpp src/solvers/registry.cpp)
 target_link_libraries(skymbd_solvers PUBLIC skymbd_assembly skymbd_linalg skymbd_partition PRIVATE OpenMP::OpenMP_CXX)
+# the baseline stays serial: with -fopenmp Eigen would otherwise spread its dense LU over every
+# core (and, on a loaded machine, run many times slower); the solvers are compared on one core
+set_source_files_properties(src/solvers/conventional.cpp PROPERTIES COMPILE_DEFINITIONS EIGEN_DONT_PARALLELIZE)
 
 add_library(skymbd_integrate src/integrate/rkf45.cpp)
 target_include_directories(skymbd_integrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -40,6 +40,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -180,6 +181,40 @@ void analysisBench(benchmark::State& state, int n, int k, int threads) {
       benchmark::Counter(links, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+// BM_PhaseSplit/<K or proposed>/<threads>/<N>: the same analysis written out as Analyzer::acceleration
+// does it (System::evaluate, LinearSolver::factorize, LinearSolver::solve on an Evaluation of its
+// own), with the wall time of each phase accumulated by std::chrono::steady_clock into counters
+// evaluate_us, factorize_us, solve_us (per analysis). Shows which phase gains or loses on 2 threads.
+void phaseBench(benchmark::State& state, int n, int k, int threads) {
+  using clock = std::chrono::steady_clock;
+  Setup& s = setup(n, k, threads);
+  Evaluation ev = s.sys.makeEvaluation();
+  std::vector<double> x(s.qdd.size()), y(s.lambda.size());
+  double te = 0.0, tf = 0.0, ts = 0.0;
+  for (auto _ : state) {
+    const auto t0 = clock::now();
+    s.sys.evaluate(0.0, s.q.data(), s.qd.data(), System::kJacobian | System::kGamma | System::kForces, ev);
+    const auto t1 = clock::now();
+    const auto st = s.solver->factorize(s.sys, ev);
+    const auto t2 = clock::now();
+    s.solver->solve(s.sys, ev, ev.Q.data(), ev.gamma.data(), x.data(), y.data());
+    const auto t3 = clock::now();
+    benchmark::DoNotOptimize(st);
+    benchmark::DoNotOptimize(x.data());
+    benchmark::ClobberMemory();
+    te += std::chrono::duration<double, std::micro>(t1 - t0).count();
+    tf += std::chrono::duration<double, std::micro>(t2 - t1).count();
+    ts += std::chrono::duration<double, std::micro>(t3 - t2).count();
+  }
+  if (maxDiff(x, s.qdd) != 0.0) fail(s.name() + ": the phase split does not reproduce Analyzer::acceleration");
+  const double it = static_cast<double>(state.iterations());
+  state.counters["evaluate_us"] = te / it;
+  state.counters["factorize_us"] = tf / it;
+  state.counters["solve_us"] = ts / it;
+  state.counters["K"] = k;
+  state.counters["threads"] = threads;
+}
+
 const std::vector<int> kN{1000, 3000, 10000, 30000, 100000};
 const std::vector<int> kK{1, 2, 4, 8, 16};
 const std::vector<int> kThreads{1, 2};
@@ -198,6 +233,16 @@ const bool registered = [] {
       for (int t : kThreads)
         reg("BM_Partitioned/" + std::to_string(k) + "/" + std::to_string(t) + "/" + std::to_string(n), k, t);
   }
+  for (int n : {10000, 100000})
+    for (int k : {0, 2})
+      for (int t : kThreads)
+        benchmark::RegisterBenchmark(
+            ("BM_PhaseSplit/" + (k == 0 ? std::string("proposed") : std::to_string(k)) + "/" + std::to_string(t) + "/" +
+             std::to_string(n)).c_str(),
+            phaseBench, n, k, t)
+            ->Unit(benchmark::kMicrosecond)
+            ->UseRealTime()
+            ->MeasureProcessCPUTime();
   return true;
 }();
 
