@@ -220,6 +220,25 @@ def partitioned_table(runs):
             print(f"(N = {n}: 2-thread qdd differs from 1-thread qdd)")
 
 
+def phase_table(runs):
+    """BM_PhaseSplit/<K or proposed>/<threads>/<N>: wall time per phase (counters), medians."""
+    rows = []
+    for name, b in runs.items():
+        m = re.fullmatch(r"BM_PhaseSplit/(\w+)/(\d+)/(\d+)/process_time/real_time", name)
+        if m:
+            rows.append((int(m.group(3)), m.group(1), int(m.group(2)), b))
+    if not rows:
+        return
+    rows.sort(key=lambda r: (r[0], r[1] != "proposed", r[1], r[2]))
+    print("\nOne acceleration analysis split into its phases: median wall time per phase (us)\n")
+    print("| N | solver | threads | evaluate | factorize | solve | total |")
+    print("|---:|---|---:|---:|---:|---:|---:|")
+    for n, k, th, b in rows:
+        solver = "proposed" if k == "proposed" else f"partitioned K={k}"
+        e, f, s_ = b["evaluate_us"], b["factorize_us"], b["solve_us"]
+        print(f"| {n} | {solver} | {th} | {e:.0f} | {f:.0f} | {s_:.0f} | {e + f + s_:.0f} |")
+
+
 def main():
     runs = load(sys.argv[1:])
     if any(k.startswith("BM_Acceleration") or k.startswith("BM_Rkf45Step") for k in runs):
@@ -228,6 +247,7 @@ def main():
     linalg_table(runs)
     sloan_table(runs)
     partitioned_table(runs)
+    phase_table(runs)
 
 
 if __name__ == "__main__":
