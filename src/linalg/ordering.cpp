@@ -208,6 +208,21 @@ Ordering rcmOrdering(const Graph& g) {
   return order;
 }
 
+Ordering withNodesLast(const Graph& g, const Ordering& order, const std::vector<char>& last,
+                       const std::vector<int>& block_size) {
+  auto moved = [&](bool reversed) {
+    Ordering o(order);
+    if (reversed) std::reverse(o.begin(), o.end());
+    std::stable_partition(o.begin(), o.end(), [&](int v) { return !last[v]; });
+    return o;
+  };
+  Ordering fwd = moved(false), rev = moved(true);
+  return envelopeProfile(envelopeFirstColumns(g, rev, block_size)) <
+                 envelopeProfile(envelopeFirstColumns(g, fwd, block_size))
+             ? rev
+             : fwd;
+}
+
 Ordering orderingByName(std::string_view name, const Graph& g) {
   if (name == "natural") return naturalOrdering(g);
   if (name == "sloan") return sloanOrdering(g);

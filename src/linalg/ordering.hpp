@@ -32,6 +32,13 @@ Ordering sloanOrdering(const Graph& g);
 /// Reverse Cuthill–McKee, for comparison.
 Ordering rcmOrdering(const Graph& g);
 
+/// `order` with the nodes marked in `last` moved behind all the others (each group keeping its
+/// relative order), or the same done to the reversed order, whichever gives the smaller profile
+/// for these block sizes (a tie keeps the order as given). The partitioned solver puts the
+/// joints on interface bodies last this way, so that interface updates touch trailing rows only.
+Ordering withNodesLast(const Graph& g, const Ordering& order, const std::vector<char>& last,
+                       const std::vector<int>& block_size);
+
 /// Ordering by name: "natural", "sloan", "rcm", "shuffled".
 /// Throws std::invalid_argument for an unknown name.
 Ordering orderingByName(std::string_view name, const Graph& g);

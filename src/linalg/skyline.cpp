@@ -76,23 +76,38 @@ FactorStatus SkylineMatrix::factorize(double pivot_tol) {
 }
 
 void SkylineMatrix::solveInPlace(double* b) const {
+  forwardSolve(b);
+  diagonalSolve(b);
+  backwardSolve(b);
+}
+
+void SkylineMatrix::forwardSolve(double* b, int from, bool tail_only) const {
   const double* a = values_.data();
-  // forward: L z = b, row by row (dot product with the stored row)
-  for (int i = 0; i < n_; ++i) {
+  // row by row: dot product with the stored row
+  for (int i = from; i < n_; ++i) {
     const int fi = first_[i];
+    const int k0 = tail_only ? std::max(fi, from) : fi;
     const double* row_i = a + diag_[i] - (i - fi);
     double s = 0.0;
-    for (int k = fi; k < i; ++k) s += row_i[k - fi] * b[k];
+    for (int k = k0; k < i; ++k) s += row_i[k - fi] * b[k];
     b[i] -= s;
   }
-  // diagonal: z /= D
-  for (int i = 0; i < n_; ++i) b[i] /= a[diag_[i]];
-  // backward: L^T x = z, column sweep over the stored rows
-  for (int i = n_ - 1; i > 0; --i) {
+}
+
+void SkylineMatrix::diagonalSolve(double* b, int from) const {
+  const double* a = values_.data();
+  for (int i = from; i < n_; ++i) b[i] /= a[diag_[i]];
+}
+
+void SkylineMatrix::backwardSolve(double* b, int from) const {
+  const double* a = values_.data();
+  // column sweep over the stored rows, from the last row up
+  for (int i = n_ - 1; i > from; --i) {
     const int fi = first_[i];
+    const int k0 = std::max(fi, from);
     const double* row_i = a + diag_[i] - (i - fi);
     const double xi = b[i];
-    for (int k = fi; k < i; ++k) b[k] -= row_i[k - fi] * xi;
+    for (int k = k0; k < i; ++k) b[k] -= row_i[k - fi] * xi;
   }
 }
 

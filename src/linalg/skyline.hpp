@@ -52,8 +52,21 @@ class SkylineMatrix {
   /// In-place LDL^T. pivot_tol: a pivot with |d_i| <= pivot_tol * |A(i,i)| is zero.
   /// Allocates nothing.
   FactorStatus factorize(double pivot_tol = 1e-13);
-  /// Solves A x = b in place (b becomes x) using the factors. Allocates nothing.
+  /// Solves A x = b in place (b becomes x) using the factors: forward, diagonal, backward.
+  /// Allocates nothing.
   void solveInPlace(double* b) const;
+
+  // The three sweeps of solveInPlace on the rows [from, n) only, for right-hand sides that
+  // change on a trailing block of rows (the partitioned solver's interface). b is indexed by
+  // full row number throughout.
+  /// L z = b on rows [from, n): b_i -= sum_k L_ik b_k over the row's envelope, where the b_k
+  /// with k < from are read as already solved; tail_only: they are taken as zero (not read).
+  void forwardSolve(double* b, int from = 0, bool tail_only = false) const;
+  /// z_i /= D_i on rows [from, n).
+  void diagonalSolve(double* b, int from = 0) const;
+  /// L^T x = z restricted to rows [from, n): the trailing part of the full backward sweep,
+  /// exact for those rows (they depend on no earlier row); rows before from are not touched.
+  void backwardSolve(double* b, int from = 0) const;
   /// y = A x using the stored (unfactorised) symmetric values.
   void multiply(const double* x, double* y) const;
   bool factorized() const { return factorized_; }

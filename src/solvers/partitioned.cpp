@@ -12,11 +12,13 @@ namespace skymbd {
 
 namespace {
 // f(s) for every subsystem, on threads when parallel (a C++ branch: an OpenMP if clause would
-// still enter the runtime on every call)
+// still enter the runtime on every call). The static schedule gives thread t the same
+// subsystems in every loop (and the same as System::evaluate's groups), so each subsystem's
+// data stays in the cache of the core that works on it.
 template <class F>
 void forSubsystems(bool parallel, int threads, int K, F&& f) {
   if (parallel) {
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+#pragma omp parallel for num_threads(threads) schedule(static)
     for (int s = 0; s < K; ++s) f(s);
   } else {
     for (int s = 0; s < K; ++s) f(s);
@@ -71,9 +73,12 @@ void PartitionedSolver::analyze(const System& sys) {
   for (int s = 0; s < K; ++s) {
     Sub& sub = subs_[s];
     if (bodies[s].empty()) throw std::invalid_argument("subsystem '" + partition_.names[s] + "' has no bodies");
-    sub.schur.analyze(sys, classes_.inboard[s], bodies[s], "sloan");
-    for (int j : classes_.inboard[s])
-      for (int r = 0; r < sys.jointRows(j); ++r) sub.inboard_rows.push_back(sys.rowStart(j) + r);
+    // the interface bodies are the tail: their joints go last in C_Si
+    std::vector<int> tail;
+    for (const InterfaceEnd& e : sub.iends) tail.push_back(e.body);
+    std::sort(tail.begin(), tail.end());
+    tail.erase(std::unique(tail.begin(), tail.end()), tail.end());
+    sub.schur.analyze(sys, classes_.inboard[s], bodies[s], "sloan", tail);
     for (const InterfaceEnd& e : sub.iends)
       for (int r = 0; r < e.rows; ++r) sub.irows.push_back(e.irow0 + r);
     std::sort(sub.irows.begin(), sub.irows.end());
@@ -85,8 +90,6 @@ void PartitionedSolver::analyze(const System& sys) {
   g_.assign(static_cast<std::size_t>(nf), 0.0);
   t1_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
   tx_ = t1_;
-  t2_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
-  ty_ = t2_;
 }
 
 // r1 += scale * (row irow of Phi_FJ)^T on the subsystem's bodies
@@ -123,12 +126,11 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
     if (!sub.status.ok()) return;
     const std::size_t n = sub.irows.size();
     for (std::size_t a = 0; a < n; ++a) {
-      // M̄_Si^-1 [Phi_FJ,a^T; 0]
-      for (int b : sub.schur.bodies())
+      // M̄_Si^-1 [Phi_FJ,a^T; 0] at the interface bodies: from the tail of C_Si alone
+      for (int b : sub.schur.tailBodies())
         for (int c = 3 * b; c < 3 * b + 3; ++c) t1_[c] = 0.0;
-      for (int r : sub.inboard_rows) t2_[r] = 0.0;
       applyInterfaceRow(sub, ev, sub.irows[a], 1.0, t1_.data());
-      sub.schur.solve(ev, minv, t1_.data(), t2_.data(), tx_.data(), ty_.data());
+      sub.schur.solveTail(ev, minv, t1_.data(), tx_.data());
       for (std::size_t b = 0; b < n; ++b) sub.s_local[a * n + b] = interfaceRowDot(sub, ev, sub.irows[b], tx_.data());
     }
   });
@@ -160,8 +162,13 @@ void PartitionedSolver::solve(const System& sys, const Evaluation& ev, const dou
                               double* y) {
   const double* minv = sys.massInvDiag().data();
   const int K = partition_.count();
-  // M̄^-1 r̄ per subsystem, with lambda_FJ = 0
-  forSubsystems(parallel_, threads_, K, [&](int s) { subs_[s].schur.solve(ev, minv, r1, r2, x, y); });
+  // M̄^-1 r̄ per subsystem with lambda_FJ = 0: final where the interface does not reach; where
+  // it does, x at the interface bodies only (the forward sweep is kept for the second half)
+  forSubsystems(parallel_, threads_, K, [&](int s) {
+    Sub& sub = subs_[s];
+    if (sub.irows.empty()) sub.schur.solve(ev, minv, r1, r2, x, y);
+    else sub.schur.solveBegin(ev, minv, r1, r2, x);
+  });
   // STEPs 4-6: S lambda_FJ = Phi_FJ M̄^-1 r̄ - r2_FJ
   const int nf = static_cast<int>(frow_.size());
   for (int k = 0; k < nf; ++k) g_[srow_[k]] = -r2[frow_[k]];
@@ -169,14 +176,14 @@ void PartitionedSolver::solve(const System& sys, const Evaluation& ev, const dou
     for (int k : subs_[s].irows) g_[srow_[k]] += interfaceRowDot(subs_[s], ev, k, x);
   S_.solveInPlace(g_.data());
   for (int k = 0; k < nf; ++k) y[frow_[k]] = g_[srow_[k]];
-  // STEPs 7-9: M̄^-1 (r̄ - Phi_FJ^T lambda_FJ) per subsystem
+  // STEPs 7-9: M̄^-1 (r̄ - Phi_FJ^T lambda_FJ) per subsystem: r̄ changed at the interface bodies only
   forSubsystems(parallel_, threads_, K, [&](int s) {
     Sub& sub = subs_[s];
     if (sub.irows.empty()) return;  // untouched by the interface: already final
-    for (int b : sub.schur.bodies())
+    for (int b : sub.schur.tailBodies())
       for (int c = 3 * b; c < 3 * b + 3; ++c) t1_[c] = r1[c];
     for (int k : sub.irows) applyInterfaceRow(sub, ev, k, -g_[srow_[k]], t1_.data());
-    sub.schur.solve(ev, minv, t1_.data(), r2, x, y);
+    sub.schur.solveFinish(ev, minv, t1_.data(), r2, x, y);
   });
 }
 

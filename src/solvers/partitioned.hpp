@@ -3,9 +3,13 @@
 // C_Si = Phi_IJ M_Si^-1 Phi_IJ^T in skyline storage (SPD, so LDL^T needs no pivoting, where
 // M̄_Si itself, with its zero block, would); the interface joints are solved by
 //     S lambda_FJ = Phi_FJ M̄^-1 r̄1 - r2_FJ,   S = Phi_FJ M̄^-1 Phi_FJ^T     (Eq. 31)
-// with S in skyline storage too. Subsystem work (factorisations, the solves that form S, the
-// two solves per right-hand side) runs in parallel on OpenMP threads; every sum is taken in a
-// fixed order, so results do not depend on the thread count.
+// with S in skyline storage too. The joints on each subsystem's interface bodies are ordered
+// last in C_Si (its tail), so S takes only tail sweeps (SchurComplement::solveTail), and a
+// right-hand side costs one solve per subsystem split around the interface solve (solveBegin:
+// the forward sweep and the tail of y; solveFinish: the tail of the forward sweep again with
+// r̄ - Phi_FJ^T lambda_FJ, and the backward sweep). Subsystem work runs in parallel on OpenMP
+// threads (static schedule); every sum is taken in a fixed order, so results do not depend on
+// the thread count.
 #pragma once
 
 #include "partition/partition.hpp"
@@ -43,7 +47,6 @@ class PartitionedSolver final : public LinearSolver {
     std::vector<InterfaceEnd> iends;  // interface blocks on this subsystem's bodies
     std::vector<int> irows;           // interface rows touching it (sorted)
     std::vector<double> s_local;      // (|irows|^2) its share of S, row-major
-    std::vector<int> inboard_rows;    // model rows of its inboard joints
     linalg::FactorStatus status;
   };
   void applyInterfaceRow(const Sub& sub, const Evaluation& ev, int irow, double scale, double* r1) const;
@@ -60,7 +63,6 @@ class PartitionedSolver final : public LinearSolver {
   linalg::SkylineMatrix S_;
   std::vector<double> g_;     // (nf) interface right-hand side / lambda_FJ, S order
   std::vector<double> t1_, tx_;  // (nq) workspace, each subsystem touches its bodies only
-  std::vector<double> t2_, ty_;  // (nc) workspace, each subsystem touches its rows only
 };
 
 }  // namespace skymbd

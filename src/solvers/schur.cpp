@@ -2,6 +2,7 @@
 
 #include "linalg/ordering.hpp"
 
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 
@@ -51,8 +52,9 @@ inline void subMinvJty(const double* __restrict J, const double* __restrict y, c
 }  // namespace
 
 void SchurComplement::analyze(const System& sys, const std::vector<int>& joints, const std::vector<int>& bodies,
-                              std::string_view ordering) {
+                              std::string_view ordering, const std::vector<int>& tail_bodies) {
   bodies_ = bodies;
+  tail_bodies_ = tail_bodies;
   const int nj = static_cast<int>(joints.size());
   std::vector<char> in_body(static_cast<std::size_t>(sys.numBodies()), 0);
   for (int b : bodies) in_body[b] = 1;
@@ -68,9 +70,19 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     for (std::size_t p = 0; p < js.size(); ++p)
       for (std::size_t r = p + 1; r < js.size(); ++r) edges.emplace_back(js[p], js[r]);
   const linalg::Graph g = linalg::Graph::fromEdges(nj, edges);
-  const linalg::Ordering order = linalg::orderingByName(ordering, g);
+  linalg::Ordering order = linalg::orderingByName(ordering, g);
   std::vector<int> block(static_cast<std::size_t>(nj));
   for (int a = 0; a < nj; ++a) block[a] = sys.jointRows(joints[a]);
+  std::vector<char> in_tail(static_cast<std::size_t>(sys.numBodies()), 0);
+  for (int b : tail_bodies) {
+    if (!in_body[b]) throw std::invalid_argument("SchurComplement: a tail body outside the set");
+    in_tail[b] = 1;
+  }
+  std::vector<char> on_tail(static_cast<std::size_t>(nj), 0);  // joints with an end on a tail body
+  for (int a = 0; a < nj; ++a)
+    for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e)
+      if (in_tail[e->body]) on_tail[a] = 1;
+  if (!tail_bodies.empty()) order = linalg::withNodesLast(g, order, on_tail, block);
   C_ = linalg::SkylineMatrix(linalg::envelopeFirstColumns(g, order, block));
 
   // rows: the k-th joint in order takes the next block of C rows
@@ -96,6 +108,18 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     }
   W_.assign(w, 0.0);
   rhs_.assign(c2m_.size(), 0.0);
+  ytail_.assign(c2m_.size(), 0.0);
+
+  // the tail: from the first row of a joint on a tail body to the end
+  tail_row_ = static_cast<int>(c2m_.size());
+  for (int a = 0; a < nj; ++a)
+    if (on_tail[a]) tail_row_ = std::min(tail_row_, crow0[a]);
+  tail_body_ends_.clear();
+  tail_row_ends_.clear();
+  for (std::size_t k = 0; k < ends_.size(); ++k) {
+    if (in_tail[ends_[k].body]) tail_body_ends_.push_back(static_cast<int>(k));
+    if (ends_[k].crow0 >= tail_row_) tail_row_ends_.push_back(static_cast<int>(k));
+  }
 
   // products: each ordered pair of blocks on a common body in the lower triangle of C
   products_.clear();
@@ -163,36 +187,91 @@ linalg::FactorStatus SchurComplement::factorize(const Evaluation& ev, const doub
   return st;
 }
 
+namespace {
+// out(rows of e) += Phi_q^e x_body
+template <class End>
+inline void addEndJx(const End& e, const double* jac, const double* x, double* out) {
+  const double* J = jac + e.jac_offset;
+  switch (e.rows) {
+    case 2: addJx<2>(J, x + 3 * e.body, out, 2); break;
+    case 3: addJx<3>(J, x + 3 * e.body, out, 3); break;
+    default: addJx<0>(J, x + 3 * e.body, out, e.rows); break;
+  }
+}
+// x_body -= M^-1 (Phi_q^e)^T y(rows of e)
+template <class End>
+inline void subEndMinvJty(const End& e, const double* jac, const double* y, const double* m_inv, double* x) {
+  const double* J = jac + e.jac_offset;
+  switch (e.rows) {
+    case 2: subMinvJty<2>(J, y, m_inv + 3 * e.body, x + 3 * e.body, 2); break;
+    case 3: subMinvJty<3>(J, y, m_inv + 3 * e.body, x + 3 * e.body, 3); break;
+    default: subMinvJty<0>(J, y, m_inv + 3 * e.body, x + 3 * e.body, e.rows); break;
+  }
+}
+}  // namespace
+
 void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x,
                             double* y) {
+  const double* jac = ev.jac.data();
   // x = M^-1 r1 for now
   for (int b : bodies_)
     for (int c = 3 * b; c < 3 * b + 3; ++c) x[c] = m_inv[c] * r1[c];
   // STEPs 4-5: rhs = Phi_q M^-1 r1 - r2
   const int n = C_.size();
   for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
-  for (const End& e : ends_) {
-    const double* J = ev.jac.data() + e.jac_offset;
-    double* out = rhs_.data() + e.crow0;
-    switch (e.rows) {
-      case 2: addJx<2>(J, x + 3 * e.body, out, 2); break;
-      case 3: addJx<3>(J, x + 3 * e.body, out, 3); break;
-      default: addJx<0>(J, x + 3 * e.body, out, e.rows); break;
-    }
-  }
+  for (const End& e : ends_) addEndJx(e, jac, x, rhs_.data() + e.crow0);
   // STEP 6 (solve part)
   C_.solveInPlace(rhs_.data());
   for (int i = 0; i < n; ++i) y[c2m_[i]] = rhs_[i];
   // STEPs 7-9: x -= M^-1 Phi_q^T y
-  for (const End& e : ends_) {
-    const double* J = ev.jac.data() + e.jac_offset;
-    const double* yr = rhs_.data() + e.crow0;
-    switch (e.rows) {
-      case 2: subMinvJty<2>(J, yr, m_inv + 3 * e.body, x + 3 * e.body, 2); break;
-      case 3: subMinvJty<3>(J, yr, m_inv + 3 * e.body, x + 3 * e.body, 3); break;
-      default: subMinvJty<0>(J, yr, m_inv + 3 * e.body, x + 3 * e.body, e.rows); break;
-    }
-  }
+  for (const End& e : ends_) subEndMinvJty(e, jac, rhs_.data() + e.crow0, m_inv, x);
+}
+
+void SchurComplement::solveTail(const Evaluation& ev, const double* m_inv, const double* r1, double* x) {
+  const double* jac = ev.jac.data();
+  const int n = C_.size(), p = tail_row_;
+  for (int b : tail_bodies_)
+    for (int c = 3 * b; c < 3 * b + 3; ++c) x[c] = m_inv[c] * r1[c];
+  // Phi_q M^-1 r1 is zero above the tail; so is the forward sweep
+  for (int i = p; i < n; ++i) ytail_[i] = 0.0;
+  for (int k : tail_body_ends_) addEndJx(ends_[k], jac, x, ytail_.data() + ends_[k].crow0);
+  C_.forwardSolve(ytail_.data(), p, true);
+  C_.diagonalSolve(ytail_.data(), p);
+  C_.backwardSolve(ytail_.data(), p);
+  for (int k : tail_body_ends_) subEndMinvJty(ends_[k], jac, ytail_.data() + ends_[k].crow0, m_inv, x);
+}
+
+void SchurComplement::solveBegin(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2,
+                                 double* x) {
+  const double* jac = ev.jac.data();
+  const int n = C_.size(), p = tail_row_;
+  for (int b : bodies_)
+    for (int c = 3 * b; c < 3 * b + 3; ++c) x[c] = m_inv[c] * r1[c];
+  for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
+  for (const End& e : ends_) addEndJx(e, jac, x, rhs_.data() + e.crow0);
+  // the whole forward sweep (kept in rhs_), the tail of y from a copy of its tail
+  C_.forwardSolve(rhs_.data());
+  for (int i = p; i < n; ++i) ytail_[i] = rhs_[i];
+  C_.diagonalSolve(ytail_.data(), p);
+  C_.backwardSolve(ytail_.data(), p);
+  for (int k : tail_body_ends_) subEndMinvJty(ends_[k], jac, ytail_.data() + ends_[k].crow0, m_inv, x);
+}
+
+void SchurComplement::solveFinish(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2,
+                                  double* x, double* y) {
+  const double* jac = ev.jac.data();
+  const int n = C_.size(), p = tail_row_;
+  // M^-1 r1 at the tail bodies again (elsewhere x still holds it from solveBegin)
+  for (int b : tail_bodies_)
+    for (int c = 3 * b; c < 3 * b + 3; ++c) x[c] = m_inv[c] * r1[c];
+  // the tail rows of the right-hand side, and of the forward sweep, anew
+  for (int i = p; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
+  for (int k : tail_row_ends_) addEndJx(ends_[k], jac, x, rhs_.data() + ends_[k].crow0);
+  C_.forwardSolve(rhs_.data(), p);
+  C_.diagonalSolve(rhs_.data());
+  C_.backwardSolve(rhs_.data());
+  for (int i = 0; i < n; ++i) y[c2m_[i]] = rhs_[i];
+  for (const End& e : ends_) subEndMinvJty(e, jac, rhs_.data() + e.crow0, m_inv, x);
 }
 
 }  // namespace skymbd

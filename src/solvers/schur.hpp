@@ -5,6 +5,12 @@
 // partitioned solver one per subsystem over its inboard joints. It reads and writes the
 // global arrays (coordinates of its bodies, rows of its joints) only, so instances over
 // disjoint sets can run concurrently.
+//
+// Tail bodies (the partitioned solver's interface bodies): the joints on them are ordered last,
+// rows [p, n) of C, so that a right-hand side that changes on those bodies only changes those
+// rows of the forward sweep, and x on those bodies depends only on those rows of y. solveTail,
+// solveBegin and solveFinish use this: M̄^-1 applied to such a vector costs the tail only, and
+// a solve whose r1 changes on the tail bodies half way through costs one full solve, not two.
 #pragma once
 
 #include "assembly/system.hpp"
@@ -19,14 +25,29 @@ class SchurComplement {
  public:
   /// joints: model joints (all their non-ground ends must be on `bodies`); bodies: the
   /// bodies solved for. ordering: natural, sloan, rcm or shuffled. Lays out everything.
+  /// tail_bodies: a subset of bodies whose joints are ordered last (see above).
   void analyze(const System& sys, const std::vector<int>& joints, const std::vector<int>& bodies,
-               std::string_view ordering);
+               std::string_view ordering, const std::vector<int>& tail_bodies = {});
   /// C at the Jacobian in ev (STEPs 2-3).
   void assemble(const Evaluation& ev, const double* m_inv);
   /// assemble + skyline LDL^T; a failed pivot is reported as a model row.
   linalg::FactorStatus factorize(const Evaluation& ev, const double* m_inv);
   /// Reads r1 at its bodies and r2 at its rows; writes x at its bodies and y at its rows.
   void solve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x, double* y);
+
+  /// x at the tail bodies of M̄^-1 [r1; 0] for r1 zero off the tail bodies (read there only).
+  /// Costs the trailing rows of C only.
+  void solveTail(const Evaluation& ev, const double* m_inv, const double* r1, double* x);
+  /// solve() in two halves around a change of r1 on the tail bodies. solveBegin: x final at the
+  /// tail bodies, M^-1 r1 elsewhere (keep it there). solveFinish: r1 read at the tail bodies only
+  /// (the changed values; elsewhere the values given to solveBegin still hold), r2 as given to
+  /// solveBegin; x and y final everywhere, equal to solve() with the changed r1.
+  void solveBegin(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x);
+  void solveFinish(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x,
+                   double* y);
+  /// First C row of the tail (rows() when there is none).
+  int tailRow() const { return tail_row_; }
+  const std::vector<int>& tailBodies() const { return tail_bodies_; }
 
   const linalg::SkylineMatrix& matrix() const { return C_; }
   /// Model row of each C row.
@@ -56,6 +77,11 @@ class SchurComplement {
   std::vector<int> joint_order_;
   std::vector<int> c2m_;        // (rows) model row of each C row
   std::vector<End> ends_;
+  std::vector<int> tail_bodies_;
+  std::vector<int> tail_body_ends_;  // ends on tail bodies
+  std::vector<int> tail_row_ends_;   // ends of the joints whose rows are in the tail
+  int tail_row_ = 0;
+  std::vector<double> ytail_;        // (rows) tail of y in solveBegin
   std::vector<Product> products_;
   std::vector<double> W_;       // Phi_q M^-1 per end (STEP 2)
   std::vector<double> rhs_;     // (rows)

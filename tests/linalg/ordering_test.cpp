@@ -82,6 +82,28 @@ TEST(Ordering, SloanReducesTheProfileOfALadder) {
   EXPECT_LT(3 * p_sloan, p_nat);
 }
 
+// A chain whose marked end joint Sloan numbers first: withNodesLast reverses the order (the
+// profile of a chain does not change) instead of hanging that joint behind the rest.
+TEST(Ordering, WithNodesLastReversesAChainRatherThanStretchingIt) {
+  const int n = 50;
+  const Graph g = chainJointGraph(n);
+  const std::vector<int> block(n, 2);
+  const Ordering natural = naturalOrdering(g);
+  std::vector<char> last(n, 0);
+  last[0] = 1;  // the head of the natural order
+  const Ordering o = withNodesLast(g, natural, last, block);
+  ASSERT_TRUE(isPermutation(o, n));
+  EXPECT_EQ(o.back(), 0);
+  EXPECT_EQ(profileOf(g, o, 2), profileOf(g, natural, 2));
+  // both ends marked: both behind the interior, whatever the direction
+  last[n - 1] = 1;
+  const Ordering both = withNodesLast(g, natural, last, block);
+  ASSERT_TRUE(isPermutation(both, n));
+  const std::set<int> tail{both[n - 2], both[n - 1]};
+  EXPECT_EQ(tail, (std::set<int>{0, n - 1}));
+  for (int k = 0; k + 2 < n; ++k) EXPECT_EQ(both[k], k + 1) << "the interior keeps its order";
+}
+
 TEST(Ordering, UnknownNameIsRejected) {
   EXPECT_THROW(orderingByName("amd", chainJointGraph(3)), std::invalid_argument);
 }

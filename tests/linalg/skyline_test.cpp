@@ -116,6 +116,48 @@ TEST(Skyline, FactorsEqualDenseLdltOnRandomEnvelopes) {
   EXPECT_EQ(cases, 8 * 6 * 4);
 }
 
+// The partial sweeps against the full solve: (a) b zero before `from` gives the tail of the
+// solution from the tail alone; (b) a forward sweep rerun from `from` after the tail of b
+// changed equals a new full forward sweep.
+TEST(Skyline, PartialSweepsReproduceTheFullSolveOnTheTail) {
+  std::mt19937_64 rng(99);
+  int cases = 0;
+  for (int n : {1, 4, 13, 60}) {
+    for (int max_band : {0, 2, 7, 60}) {
+      Case c = randomCase(rng, n, max_band);
+      SkylineMatrix a = load(c);
+      ASSERT_TRUE(a.factorize().ok());
+      for (int from = 0; from < n; from += std::max(1, n / 5)) {
+        std::vector<double> b(static_cast<std::size_t>(n));
+        for (int i = 0; i < n; ++i) b[i] = i < from ? 0.0 : std::cos(0.3 * i + from);
+        std::vector<double> full = b, tail = b;
+        a.solveInPlace(full.data());
+        for (int i = 0; i < from; ++i) tail[i] = 1e300;  // must not be read
+        a.forwardSolve(tail.data(), from, true);
+        a.diagonalSolve(tail.data(), from);
+        a.backwardSolve(tail.data(), from);
+        for (int i = 0; i < from; ++i) EXPECT_EQ(tail[i], 1e300) << "row " << i << " touched";
+        for (int i = from; i < n; ++i) EXPECT_NEAR(tail[i], full[i], 1e-12) << "n=" << n << " from=" << from;
+
+        // (b): forward on b1, then the tail of b changes to b2's and the sweep is rerun from `from`
+        std::vector<double> b1(static_cast<std::size_t>(n)), b2(static_cast<std::size_t>(n));
+        for (int i = 0; i < n; ++i) {
+          b1[i] = std::sin(1.0 + i);
+          b2[i] = i < from ? b1[i] : std::sin(2.0 + 3.0 * i);
+        }
+        std::vector<double> z = b1, ref = b2;
+        a.forwardSolve(z.data());
+        for (int i = from; i < n; ++i) z[i] = b2[i];
+        a.forwardSolve(z.data(), from);
+        a.forwardSolve(ref.data());
+        for (int i = 0; i < n; ++i) EXPECT_NEAR(z[i], ref[i], 1e-12) << "n=" << n << " from=" << from;
+        ++cases;
+      }
+    }
+  }
+  EXPECT_GE(cases, 40);
+}
+
 TEST(Skyline, MultiplyUsesTheSymmetricEnvelope) {
   std::mt19937_64 rng(7);
   Case c = randomCase(rng, 30, 6);

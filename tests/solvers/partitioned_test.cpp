@@ -6,10 +6,12 @@
 #include "io/model_io.hpp"
 #include "partition/partition.hpp"
 #include "solvers/partitioned.hpp"
+#include "solvers/schur.hpp"
 #include "test_models.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 namespace {
@@ -202,6 +204,83 @@ TEST(Partitioned, AFourbarCutAcrossTwoSubsystemsMatchesProposed) {
   EXPECT_EQ(part.jointClasses().interface.size(), 2u);
   std::mt19937_64 rng(4);
   EXPECT_LT(maxDifference(sys, part, prop, rng, 10), 1e-11);
+}
+
+// SchurComplement's tail solves against its full solve, on a ladder (loops) and a chain, for
+// tails at the ends and in the middle of the order, with Sloan and natural orders.
+TEST(SchurTail, SplitSolvesEqualTheFullSolve) {
+  std::mt19937_64 rng(2024);
+  for (const Model& m : {io::makeChain(64), io::makeLadder(24, 3)}) {
+    const System sys(m);
+    std::vector<double> q, qd;
+    sys.initialState(q, qd);
+    Evaluation ev = sys.makeEvaluation();
+    sys.evaluate(0.0, q.data(), qd.data(), System::kJacobian, ev);
+    const double* minv = sys.massInvDiag().data();
+    std::vector<int> joints(static_cast<std::size_t>(sys.numJoints())), bodies(static_cast<std::size_t>(sys.numBodies()));
+    for (int j = 0; j < sys.numJoints(); ++j) joints[j] = j;
+    for (int b = 0; b < sys.numBodies(); ++b) bodies[b] = b;
+    std::uniform_int_distribution<int> pick(0, sys.numBodies() - 1);
+    for (const char* order : {"sloan", "natural"})
+      for (int trial = 0; trial < 8; ++trial) {
+        std::vector<int> tail;
+        if (trial == 0) tail = {sys.numBodies() - 1};
+        else if (trial == 1) tail = {0};
+        else
+          for (int k = 0; k < trial; ++k) tail.push_back(pick(rng));
+        std::sort(tail.begin(), tail.end());
+        tail.erase(std::unique(tail.begin(), tail.end()), tail.end());
+        SchurComplement sc;
+        sc.analyze(sys, joints, bodies, order, tail);
+        ASSERT_TRUE(sc.factorize(ev, minv).ok());
+        const int n = sc.rows();
+        // every joint on a tail body has its rows in the tail
+        std::vector<int> crow(static_cast<std::size_t>(sys.nc()));
+        for (int i = 0; i < n; ++i) crow[sc.modelRowOfRow()[i]] = i;
+        for (int b : tail)
+          for (int e : sys.bodyEnds(b)) EXPECT_GE(crow[sys.rowStart(sys.ends()[e].joint)], sc.tailRow());
+        if (m.name.rfind("chain", 0) == 0 && trial == 0) {
+          EXPECT_EQ(sc.tailRow(), n - 2) << "one joint on the last link";
+        }
+        if (m.name.rfind("chain", 0) == 0 && trial == 1) {
+          EXPECT_EQ(sc.tailRow(), n - 4) << "two joints on the first link";
+        }
+
+        const auto r1 = fixtures::randomVector(rng, sys.nq(), 1.0);
+        const auto r2 = fixtures::randomVector(rng, sys.nc(), 1.0);
+        std::vector<double> xf(sys.nq()), yf(sys.nc()), x(sys.nq()), y(sys.nc());
+        // solveTail = the full solve of (r1 on the tail bodies, 0) at the tail bodies
+        std::vector<double> r1t(sys.nq(), 0.0), zero(sys.nc(), 0.0);
+        for (int b : tail)
+          for (int c = 0; c < 3; ++c) r1t[3 * b + c] = r1[3 * b + c];
+        sc.solve(ev, minv, r1t.data(), zero.data(), xf.data(), yf.data());
+        sc.solveTail(ev, minv, r1t.data(), x.data());
+        double scale = 1.0, err = 0.0;
+        for (double v : xf) scale = std::max(scale, std::abs(v));
+        for (int b : tail)
+          for (int c = 0; c < 3; ++c) err = std::max(err, std::abs(x[3 * b + c] - xf[3 * b + c]));
+        EXPECT_LE(err, 1e-12 * scale) << m.name << " " << order << " trial " << trial;
+        // solveBegin: x at the tail bodies of the full solve; solveFinish after r1 changed there
+        sc.solve(ev, minv, r1.data(), r2.data(), xf.data(), yf.data());
+        sc.solveBegin(ev, minv, r1.data(), r2.data(), x.data());
+        err = 0.0;
+        for (int b : tail)
+          for (int c = 0; c < 3; ++c) err = std::max(err, std::abs(x[3 * b + c] - xf[3 * b + c]));
+        EXPECT_LE(err, 1e-12 * scale) << m.name << " " << order << " trial " << trial;
+        std::vector<double> r1c = r1;
+        for (int b : tail)
+          for (int c = 0; c < 3; ++c) r1c[3 * b + c] += std::sin(1.0 + b + c);
+        sc.solveFinish(ev, minv, r1c.data(), r2.data(), x.data(), y.data());
+        sc.solve(ev, minv, r1c.data(), r2.data(), xf.data(), yf.data());
+        scale = 1.0;
+        for (double v : xf) scale = std::max(scale, std::abs(v));
+        for (double v : yf) scale = std::max(scale, std::abs(v));
+        err = 0.0;
+        for (int i = 0; i < sys.nq(); ++i) err = std::max(err, std::abs(x[i] - xf[i]));
+        for (int i = 0; i < sys.nc(); ++i) err = std::max(err, std::abs(y[i] - yf[i]));
+        EXPECT_LE(err, 1e-11 * scale) << m.name << " " << order << " trial " << trial;
+      }
+  }
 }
 
 }  // namespace
