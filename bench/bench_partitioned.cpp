@@ -1,8 +1,9 @@
 // BM_Partitioned/<K>/<threads>/<N>: one acceleration analysis (Analyzer::acceleration: evaluate
 // Jacobian, gamma and Q, factorise, solve) of chainN with the partitioned solver (section 4 of the
 // method) on an automatic METIS partition into K subsystems (partitionAutomatic(model, K)),
-// PartitionedSolver(p, threads), and System::setThreads(threads) on the System it runs on (the
-// evaluation is part of the analysis and parallelises the same way).
+// PartitionedSolver(p, threads), and System::setThreads(threads, p.body_subsystem) on the System
+// it runs on (the evaluation is part of the analysis and parallelises the same way, each
+// subsystem's joints on the thread that factorises it), as `skymbd run` does.
 // BM_PartitionedRef/proposed/<threads>/<N>: the same analysis with the proposed solver (one
 // Schur complement over the whole chain), System::setThreads(threads): threads = 1 is
 // BM_Acceleration/proposed, threads = 2 parallelises the evaluation only.
@@ -96,12 +97,13 @@ double orderingFloor(const Rig& ref) {
 // an Analyzer, at the state of the proposed rig of the same model.
 struct Setup {
   Setup(const Rig& ref, int k, int threads_) : sys(ref.sys.model()), K(k), threads(threads_) {
-    sys.setThreads(threads);
     if (K == 0) {
+      sys.setThreads(threads);
       solver = makeLinearSolver("proposed", "sloan");
     } else {
       auto p = std::make_unique<PartitionedSolver>(partitionAutomatic(sys.model(), K), threads);
       if (p->partition().count() != K) fail(name() + ": partition has " + std::to_string(p->partition().count()) + " subsystems");
+      sys.setThreads(threads, p->partition().body_subsystem);
       solver = std::move(p);
     }
     solver->analyze(sys);

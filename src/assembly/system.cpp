@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 
 namespace skymbd {
@@ -167,10 +168,66 @@ void System::evaluateJoint(int j, const double* q, const double* qd, unsigned wh
     for (int r = r0; r < row0_[j + 1]; ++r) ev.Phi_t[r] = 0.0;
 }
 
+void System::setThreads(int n, const std::vector<int>& body_group) {
+  threads_ = n < 1 ? 1 : n;
+  groups_.clear();
+  if (body_group.empty()) return;
+  if (static_cast<int>(body_group.size()) != nb_) throw std::invalid_argument("System::setThreads: one group per body");
+  int ng = 0;
+  for (int g : body_group) {
+    if (g < 0) throw std::invalid_argument("System::setThreads: negative group");
+    ng = std::max(ng, g + 1);
+  }
+  groups_.resize(static_cast<std::size_t>(ng));
+  for (int b = 0; b < nb_; ++b) groups_[body_group[b]].bodies.push_back(b);
+  for (int j = 0; j < numJoints(); ++j) {
+    const Joint& jt = model_.joints[j];
+    const int b = jt.body_i != kGround ? jt.body_i : jt.body_j;
+    groups_[b != kGround ? body_group[b] : 0].joints.push_back(j);
+  }
+  for (std::size_t l = 0; l < model_.loads.size(); ++l)
+    groups_[body_group[model_.loads[l].body]].loads.push_back(static_cast<int>(l));
+}
+
+void System::gravityForce(int b, Evaluation& ev) const {
+  const double m = model_.bodies[b].mass;
+  ev.Q[3 * b] = m * model_.gravity.x();
+  ev.Q[3 * b + 1] = m * model_.gravity.y();
+  ev.Q[3 * b + 2] = 0.0;
+}
+
+void System::loadForce(const Load& l, const double* q, Evaluation& ev) const {
+  double* Qb = ev.Q.data() + 3 * l.body;
+  if (l.type == LoadType::torque) {
+    Qb[2] += l.torque;
+    return;
+  }
+  const Frame f = frameOf(l.body, q, nullptr);
+  const Vec2 F = l.body_frame ? f.A(l.force) : l.force;
+  Qb[0] += F.x();
+  Qb[1] += F.y();
+  Qb[2] += f.B(l.point).dot(F);  // moment of F about the centre: (A s) x F
+}
+
 void System::evaluate(double /*t*/, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
   const int nj = numJoints();
-  // each joint writes its own rows and blocks only: threads split the joints statically. The
-  // branch is in C++, not an OpenMP if clause: that still enters the runtime on every call
+  // each joint writes its own rows and blocks only, each body its own Q: threads split them
+  // statically (by group when there are groups). Per body, gravity comes first and then its
+  // loads in model order, on any path. The branch is in C++, not an OpenMP if clause: that
+  // still enters the runtime on every call
+  if (threads_ > 1 && nj >= kParallelMin && !groups_.empty()) {
+    const int ng = static_cast<int>(groups_.size());
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (int g = 0; g < ng; ++g) {
+      const Group& gr = groups_[g];
+      for (int j : gr.joints) evaluateJoint(j, q, qd, what, ev);
+      if (what & kForces) {
+        for (int b : gr.bodies) gravityForce(b, ev);
+        for (int l : gr.loads) loadForce(model_.loads[l], q, ev);
+      }
+    }
+    return;
+  }
   if (threads_ > 1 && nj >= kParallelMin) {
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (int j = 0; j < nj; ++j) evaluateJoint(j, q, qd, what, ev);
@@ -178,24 +235,8 @@ void System::evaluate(double /*t*/, const double* q, const double* qd, unsigned 
     for (int j = 0; j < nj; ++j) evaluateJoint(j, q, qd, what, ev);
   }
   if (what & kForces) {
-    for (int b = 0; b < nb_; ++b) {
-      const double m = model_.bodies[b].mass;
-      ev.Q[3 * b] = m * model_.gravity.x();
-      ev.Q[3 * b + 1] = m * model_.gravity.y();
-      ev.Q[3 * b + 2] = 0.0;
-    }
-    for (const Load& l : model_.loads) {
-      double* Qb = ev.Q.data() + 3 * l.body;
-      if (l.type == LoadType::torque) {
-        Qb[2] += l.torque;
-        continue;
-      }
-      const Frame f = frameOf(l.body, q, nullptr);
-      const Vec2 F = l.body_frame ? f.A(l.force) : l.force;
-      Qb[0] += F.x();
-      Qb[1] += F.y();
-      Qb[2] += f.B(l.point).dot(F);  // moment of F about the centre: (A s) x F
-    }
+    for (int b = 0; b < nb_; ++b) gravityForce(b, ev);
+    for (const Load& l : model_.loads) loadForce(l, q, ev);
   }
 }
 

@@ -55,8 +55,12 @@ class System {
   const std::vector<double>& massInvDiag() const { return m_inv_; }
 
   /// Threads evaluate() may use (OpenMP, over joints and bodies; 1 = serial, the default).
-  /// Results do not depend on it.
-  void setThreads(int n) { threads_ = n < 1 ? 1 : n; }
+  /// body_group (empty, or a group index >= 0 per body, e.g. a partition's subsystems): then
+  /// evaluate() hands out whole groups in a static schedule, a joint going with the group of its
+  /// first non-ground body and a load with its body's, so that thread t writes the blocks of the
+  /// groups a static OpenMP loop over the groups gives it: the subsystems the partitioned
+  /// solver's thread t factorises next, from its own cache. Results do not depend on either.
+  void setThreads(int n, const std::vector<int>& body_group = {});
   int threads() const { return threads_; }
 
   Evaluation makeEvaluation() const;
@@ -78,6 +82,11 @@ class System {
 
  private:
   void evaluateJoint(int j, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
+  void gravityForce(int b, Evaluation& ev) const;
+  void loadForce(const Load& l, const double* q, Evaluation& ev) const;
+  struct Group {
+    std::vector<int> joints, bodies, loads;
+  };
 
   Model model_;
   int nb_ = 0;
@@ -89,6 +98,7 @@ class System {
   std::size_t jac_size_ = 0;
   std::vector<double> m_, m_inv_;            // (nq)
   int threads_ = 1;
+  std::vector<Group> groups_;                // empty: joints split by index
   static constexpr int kParallelMin = 512;   // fewer joints or bodies: serial
 };
 

@@ -97,7 +97,7 @@ std::unique_ptr<LinearSolver> makeSolver(System& sys, const Settings& s, std::op
   o.threads = threads.value_or(0);
   auto solver = makeLinearSolver(s.solver, sys.model(), o);
   if (const auto* p = dynamic_cast<const PartitionedSolver*>(solver.get())) {
-    sys.setThreads(p->threads());
+    sys.setThreads(p->threads(), p->partition().body_subsystem);
     if (print)
       std::printf("partition (%s, %d threads):\n%s",
                   partition ? "automatic, METIS" : sys.model().subsystems.empty() ? "automatic, METIS, K = 2" : "from the model",

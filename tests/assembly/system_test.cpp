@@ -171,17 +171,41 @@ TEST(SystemThreads, ParallelEvaluationIsBitIdentical) {
       m.joints.push_back(j);
     }
   }
-  skymbd::System serial(m), parallel(m);
+  // two loads on some bodies, so that the order of the sums in Q matters
+  for (int b = 0; b < static_cast<int>(m.bodies.size()); b += 7) {
+    skymbd::Load f;
+    f.name = "f" + std::to_string(b);
+    f.body = b;
+    f.point = {0.1, -0.2};
+    f.force = {0.3 + b, -1.7};
+    f.body_frame = b % 2 == 0;
+    m.loads.push_back(f);
+    skymbd::Load t;
+    t.name = "t" + std::to_string(b);
+    t.type = skymbd::LoadType::torque;
+    t.body = b;
+    t.torque = 0.1 * b + 0.01;
+    m.loads.push_back(t);
+  }
+  skymbd::System serial(m), parallel(m), grouped(m);
   parallel.setThreads(2);
+  // groups as a partition would give them: five groups, bodies scattered over them
+  std::vector<int> group(m.bodies.size());
+  for (std::size_t b = 0; b < group.size(); ++b) group[b] = static_cast<int>((b * 7919) % 5);
+  grouped.setThreads(2, group);
   std::mt19937_64 rng(5);
   const auto q = skymbd::fixtures::randomVector(rng, serial.nq(), 2.0), qd = skymbd::fixtures::randomVector(rng, serial.nq(), 2.0);
-  skymbd::Evaluation a = serial.makeEvaluation(), b = parallel.makeEvaluation();
+  skymbd::Evaluation a = serial.makeEvaluation(), b = parallel.makeEvaluation(), c = grouped.makeEvaluation();
   serial.evaluate(0.0, q.data(), qd.data(), skymbd::System::kAll, a);
   parallel.evaluate(0.0, q.data(), qd.data(), skymbd::System::kAll, b);
-  EXPECT_EQ(a.Phi, b.Phi);
-  EXPECT_EQ(a.jac, b.jac);
-  EXPECT_EQ(a.gamma, b.gamma);
-  EXPECT_EQ(a.Q, b.Q);
+  grouped.evaluate(0.0, q.data(), qd.data(), skymbd::System::kAll, c);
+  for (const skymbd::Evaluation* e : {&b, &c}) {
+    EXPECT_EQ(a.Phi, e->Phi);
+    EXPECT_EQ(a.jac, e->jac);
+    EXPECT_EQ(a.gamma, e->gamma);
+    EXPECT_EQ(a.Q, e->Q);
+  }
+  EXPECT_THROW(grouped.setThreads(2, std::vector<int>(3, 0)), std::invalid_argument);
 }
 
 }  // namespace
