@@ -20,8 +20,11 @@
 //   1e-10 for N <= 3000 and barely above it at N = 10000 (docs/performance.md, "Partitioned
 //   solver");
 // - the partitioned solution's own residuals (backward error, independent of the conditioning):
-//   max |Phi_q qdd - gamma| <= 1e-10 max(1, |gamma|, |qdd|) and
+//   max |Phi_q qdd - gamma| <= 1e-10 max(1, |gamma|, |qdd|, |M^-1 Phi_q^T lambda|) and
 //   max |M qdd + Phi_q^T lambda - Q| <= 1e-10 max(1, |Q|, |Phi_q^T lambda|).
+//   qdd = M^-1 (Q - Phi_q^T lambda) is a difference of terms of size |M^-1 Phi_q^T lambda|
+//   (the joint forces near the top of chain100000 are ~1e6 N), so that is its rounding scale:
+//   the proposed solver's own res reaches 1e-10 of max(1, |gamma|, |qdd|) at N = 100000.
 // lambda is compared the same way and reported (err_lambda), not checked.
 //
 // Every benchmark here reports wall time (UseRealTime: parallel speed-up is about wall time) and
@@ -30,7 +33,8 @@
 //
 // Counters: links = N; K; threads; S = size of the interface matrix (0 for proposed);
 // err_qdd, err_lambda = the relative differences to proposed (Sloan) from the set-up; tol = tol(N);
-// res = max |Phi_q qdd - gamma| / max(1, |gamma|, |qdd|) of this solver's solution;
+// res = max |Phi_q qdd - gamma| / max(1, |gamma|, |qdd|, |M^-1 Phi_q^T lambda|) of this solver's
+// solution;
 // dbits_1t = max |qdd - qdd of the same partition on 1 thread| (expected 0: the solver sums in a
 // fixed order); per_link = wall time per iteration / N.
 #include "fixture.hpp"
@@ -125,8 +129,10 @@ struct Setup {
     sys.multiplyJacobian(ev, qdd.data(), r2.data());
     double e2 = 0.0;
     for (int i = 0; i < sys.nc(); ++i) e2 = std::max(e2, std::abs(r2[i] - ev.gamma[i]));
-    res = e2 / std::max({1.0, maxAbs(ev.gamma), maxAbs(qdd)});
     sys.addJacobianTranspose(ev, lambda.data(), r1.data());
+    double minv_force = 0.0;  // |M^-1 Phi_q^T lambda|
+    for (int i = 0; i < sys.nq(); ++i) minv_force = std::max(minv_force, std::abs(sys.massInvDiag()[i] * r1[i]));
+    res = e2 / std::max({1.0, maxAbs(ev.gamma), maxAbs(qdd), minv_force});
     const double s1 = std::max({1.0, maxAbs(ev.Q), maxAbs(r1)});
     double e1 = 0.0;
     for (int i = 0; i < sys.nq(); ++i) e1 = std::max(e1, std::abs(sys.massDiag()[i] * qdd[i] + r1[i] - ev.Q[i]));

@@ -120,9 +120,32 @@ std::pair<int, int> pseudoPeripheralPair(const Graph& g, int seed, std::vector<i
   }
 }
 
+// multi-source breadth-first distances from `sources` over their components (dist is -1 on
+// every node on entry); the nodes reached, in order
+void buildLevelsFrom(const Graph& g, const std::vector<int>& sources, std::vector<int>& dist, LevelStructure& ls) {
+  ls.nodes.clear();
+  for (int s : sources)
+    if (dist[s] < 0) {
+      dist[s] = 0;
+      ls.nodes.push_back(s);
+    }
+  for (std::size_t h = 0; h < ls.nodes.size(); ++h) {
+    const int u = ls.nodes[h];
+    for (int k = g.start[u]; k < g.start[u + 1]; ++k) {
+      const int v = g.adj[k];
+      if (dist[v] >= 0) continue;
+      dist[v] = dist[u] + 1;
+      ls.nodes.push_back(v);
+    }
+  }
+  ls.depth = ls.nodes.empty() ? 0 : dist[ls.nodes.back()];
+}
+
 }  // namespace
 
-Ordering sloanOrdering(const Graph& g) {
+Ordering sloanOrdering(const Graph& g) { return sloanOrdering(g, {}); }
+
+Ordering sloanOrdering(const Graph& g, const std::vector<int>& end_nodes) {
   constexpr int W1 = 1, W2 = 2;
   const int n = g.size();
   enum : char { inactive, preactive, active, postactive };
@@ -136,11 +159,33 @@ Ordering sloanOrdering(const Graph& g) {
   std::priority_queue<Entry> heap;
   auto push = [&](int v) { heap.emplace(prio[v], -v); };
   LevelStructure ls;
-  for (int seed = 0; seed < n; ++seed) {
+  // the end nodes' components first: distances from the end set, the start node one of
+  // minimum degree among the farthest from it
+  std::vector<char> is_end(static_cast<std::size_t>(n), 0);
+  for (int v : end_nodes) is_end[v] = 1;
+  std::vector<int> seeds;
+  for (int v : end_nodes) seeds.push_back(v);
+  for (int v = 0; v < n; ++v) seeds.push_back(v);
+  for (int seed : seeds) {
     if (status[seed] != inactive) continue;
-    const auto [s, e] = pseudoPeripheralPair(g, seed, dist);
-    // priorities from the distance to the end node
-    buildLevels(g, e, dist, ls);
+    int s = seed;
+    if (is_end[seed]) {
+      // every end node of this component
+      buildLevels(g, seed, dist, ls);
+      std::vector<int> ends;
+      for (int v : ls.nodes)
+        if (is_end[v]) ends.push_back(v);
+      resetLevels(dist, ls);
+      buildLevelsFrom(g, ends, dist, ls);
+      s = ls.nodes.back();
+      for (int v : ls.nodes)
+        if (dist[v] == ls.depth && g.degree(v) < g.degree(s)) s = v;
+    } else {
+      const auto pair = pseudoPeripheralPair(g, seed, dist);
+      s = pair.first;
+      buildLevels(g, pair.second, dist, ls);
+    }
+    // priorities from the distance to the end node (set)
     for (int v : ls.nodes) prio[v] = static_cast<long>(W1) * dist[v] - static_cast<long>(W2) * (g.degree(v) + 1);
     resetLevels(dist, ls);
     status[s] = preactive;

@@ -29,6 +29,13 @@ Ordering shuffledOrdering(const Graph& g, std::uint64_t seed);
 /// Sloan's profile and wavefront reduction (Sloan 1986), weights W1 = 1, W2 = 2, applied to
 /// one connected component at a time, components in order of their lowest node.
 Ordering sloanOrdering(const Graph& g);
+/// Sloan with a given end: in each component that holds nodes of end_nodes, the distances of the
+/// priority function are taken from that set and the start is a farthest node from it, so the
+/// order finishes at the set. The partitioned solver ends each subsystem at its interface
+/// joints this way: a chain cut at both ends is numbered from the middle outwards, keeping the
+/// envelope banded, where hanging the far end behind the rest would give it a row across the
+/// whole subsystem (and a pivot computed by cancelling sums over all of it).
+Ordering sloanOrdering(const Graph& g, const std::vector<int>& end_nodes);
 /// Reverse Cuthill–McKee, for comparison.
 Ordering rcmOrdering(const Graph& g);
 

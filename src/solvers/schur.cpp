@@ -70,7 +70,6 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     for (std::size_t p = 0; p < js.size(); ++p)
       for (std::size_t r = p + 1; r < js.size(); ++r) edges.emplace_back(js[p], js[r]);
   const linalg::Graph g = linalg::Graph::fromEdges(nj, edges);
-  linalg::Ordering order = linalg::orderingByName(ordering, g);
   std::vector<int> block(static_cast<std::size_t>(nj));
   for (int a = 0; a < nj; ++a) block[a] = sys.jointRows(joints[a]);
   std::vector<char> in_tail(static_cast<std::size_t>(sys.numBodies()), 0);
@@ -79,10 +78,17 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     in_tail[b] = 1;
   }
   std::vector<char> on_tail(static_cast<std::size_t>(nj), 0);  // joints with an end on a tail body
-  for (int a = 0; a < nj; ++a)
+  std::vector<int> tail_joints;
+  for (int a = 0; a < nj; ++a) {
     for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e)
       if (in_tail[e->body]) on_tail[a] = 1;
-  if (!tail_bodies.empty()) order = linalg::withNodesLast(g, order, on_tail, block);
+    if (on_tail[a]) tail_joints.push_back(a);
+  }
+  // with a tail, Sloan is run towards the tail joints (so that they come last without long
+  // rows), and whatever the ordering they are then moved behind the rest
+  linalg::Ordering order = ordering == "sloan" && !tail_joints.empty() ? linalg::sloanOrdering(g, tail_joints)
+                                                                        : linalg::orderingByName(ordering, g);
+  if (!tail_joints.empty()) order = linalg::withNodesLast(g, order, on_tail, block);
   C_ = linalg::SkylineMatrix(linalg::envelopeFirstColumns(g, order, block));
 
   // rows: the k-th joint in order takes the next block of C rows

@@ -104,6 +104,37 @@ TEST(Ordering, WithNodesLastReversesAChainRatherThanStretchingIt) {
   for (int k = 0; k + 2 < n; ++k) EXPECT_EQ(both[k], k + 1) << "the interior keeps its order";
 }
 
+// Sloan run towards a set of end nodes: a chain ending at one end joint is numbered from the
+// other end; ending at both ends it is numbered from the middle outwards, banded (no row
+// reaches back more than two joints), and finishes at the two ends.
+TEST(Ordering, SloanTowardsEndNodesFinishesThere) {
+  const int n = 41;
+  const Graph g = chainJointGraph(n);
+  const Ordering one = sloanOrdering(g, {0});
+  ASSERT_TRUE(isPermutation(one, n));
+  for (int k = 0; k < n; ++k) EXPECT_EQ(one[k], n - 1 - k);
+  const Ordering raw = sloanOrdering(g, {0, n - 1});
+  ASSERT_TRUE(isPermutation(raw, n));
+  EXPECT_EQ(raw[0], n / 2);
+  // the ends among the last three (the degree term may number one end before its neighbour);
+  // moved behind the rest, they are the last two and the order stays banded
+  std::vector<char> ends(n, 0);
+  ends[0] = ends[n - 1] = 1;
+  const Ordering both = withNodesLast(g, raw, ends, std::vector<int>(n, 2));
+  EXPECT_EQ((std::set<int>{both[n - 2], both[n - 1]}), (std::set<int>{0, n - 1}));
+  std::vector<int> pos(n), raw_pos(n);
+  for (int k = 0; k < n; ++k) pos[both[k]] = k, raw_pos[raw[k]] = k;
+  EXPECT_GE(std::min(raw_pos[0], raw_pos[n - 1]), n - 3);
+  for (int v = 0; v + 1 < n; ++v) EXPECT_LE(std::abs(pos[v] - pos[v + 1]), 2) << "joints " << v << ", " << v + 1;
+  // a component without end nodes is ordered as by plain Sloan
+  const Graph two = Graph::fromEdges(6, {{0, 1}, {1, 2}, {3, 4}, {4, 5}});
+  const Ordering o = sloanOrdering(two, {5});
+  ASSERT_TRUE(isPermutation(o, 6));
+  EXPECT_EQ((Ordering{o[0], o[1], o[2]}), (Ordering{3, 4, 5})) << "the end node's component first, towards it";
+  EXPECT_EQ(std::abs(o[3] - o[5]), 2) << "the other component as a path";
+  EXPECT_EQ(o[4], 1);
+}
+
 TEST(Ordering, UnknownNameIsRejected) {
   EXPECT_THROW(orderingByName("amd", chainJointGraph(3)), std::invalid_argument);
 }

@@ -45,8 +45,11 @@ double maxDifference(const System& sys, LinearSolver& a, LinearSolver& b, std::m
   for (int t = 0; t < trials; ++t) {
     std::vector<double> q, qd;
     sys.initialState(q, qd);
-    // a random nearby state: positions off the manifold, random velocities
-    const auto dq = fixtures::randomVector(rng, sys.nq(), 0.05);
+    // a random nearby state: positions off the manifold, random velocities. 1 cm off: the
+    // projection converges without restarting (8-9 iterations). From 5 cm it restarts on the
+    // ladder, and where it restarts depends on rounding: two solvers then end on feasible points
+    // 3.6e-8 apart (both |Phi| ~ 3e-15), which says nothing about the solvers
+    const auto dq = fixtures::randomVector(rng, sys.nq(), 0.01);
     const auto v = fixtures::randomVector(rng, sys.nq(), 2.0);
     for (int i = 0; i < sys.nq(); ++i) q[i] += dq[i];
     std::vector<double> qa = q, qb = q;
