@@ -1,7 +1,10 @@
 // Hot paths allocate nothing: every analysis and every integrator right-hand side and
 // projection, after the structure is built, runs without a call to operator new.
 #include "analysis/simulation.hpp"
+#include "io/ladder.hpp"
 #include "io/model_io.hpp"
+#include "partition/partition.hpp"
+#include "solvers/partitioned.hpp"
 #include "test_models.hpp"
 
 #include <gtest/gtest.h>
@@ -12,6 +15,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <string>
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -52,33 +56,55 @@ TEST(Counting, SeesAnAllocation) {
 
 class BothSolvers : public ::testing::TestWithParam<const char*> {};
 
+// After a warm-up (first use may size lazily; OpenMP creates its thread pool on the first
+// parallel region), the integrator's right-hand side, a projection from off the manifold, and
+// the acceleration and velocity analyses run without an allocation.
+void expectNoAllocation(const System& sys, LinearSolver& solver, const std::string& what) {
+  Simulation sim(sys, solver, {});
+  std::vector<double> q, qd;
+  sys.initialState(q, qd);
+  sim.assemble(0.0, q, qd);
+  std::vector<double> y(q), ydot(2 * q.size()), qdd(q.size()), lambda(static_cast<std::size_t>(sys.nc()));
+  y.insert(y.end(), qd.begin(), qd.end());
+  // a state off the manifold, so the projection iterates
+  std::vector<double> yoff = y;
+  for (std::size_t i = 0; i < yoff.size(); ++i) yoff[i] += 1e-5 * std::sin(1.0 + static_cast<double>(i));
+  std::vector<double> ywarm = yoff;
+  sim.rhs(0.0, y.data(), ydot.data());
+  ASSERT_EQ(sim.project(0.0, ywarm.data()), StepStatus::ok) << what;
+  Counting c;
+  ASSERT_EQ(sim.rhs(0.0, y.data(), ydot.data()), StepStatus::ok);
+  ASSERT_EQ(sim.project(0.0, yoff.data()), StepStatus::ok);
+  ASSERT_TRUE(sim.analyzer().acceleration(0.0, q.data(), qd.data(), qdd.data(), lambda.data()).ok());
+  ASSERT_TRUE(sim.analyzer().velocity(0.0, q.data(), qd.data()).ok());
+  EXPECT_EQ(c.count(), 0) << what;
+}
+
 TEST_P(BothSolvers, AnalysesAndIntegratorCallbacksDoNotAllocate) {
   for (const Model& m : {io::makeChain(16), io::makeFourbar(), fixtures::sliderCrank()}) {
     const System sys(m);
     auto solver = makeLinearSolver(GetParam());
     solver->analyze(sys);
-    Simulation sim(sys, *solver, {});
-    std::vector<double> q, qd;
-    sys.initialState(q, qd);
-    sim.assemble(0.0, q, qd);
-    std::vector<double> y(q), ydot(2 * q.size()), qdd(q.size()), lambda(static_cast<std::size_t>(sys.nc()));
-    y.insert(y.end(), qd.begin(), qd.end());
-    // a state off the manifold, so the projection iterates
-    std::vector<double> yoff = y;
-    for (std::size_t i = 0; i < yoff.size(); ++i) yoff[i] += 1e-5 * std::sin(1.0 + static_cast<double>(i));
-    // warm-up call of each (first use may size lazily)
-    sim.rhs(0.0, y.data(), ydot.data());
-    {
-      Counting c;
-      ASSERT_EQ(sim.rhs(0.0, y.data(), ydot.data()), StepStatus::ok);
-      ASSERT_EQ(sim.project(0.0, yoff.data()), StepStatus::ok);
-      ASSERT_TRUE(sim.analyzer().acceleration(0.0, q.data(), qd.data(), qdd.data(), lambda.data()).ok());
-      ASSERT_TRUE(sim.analyzer().velocity(0.0, q.data(), qd.data()).ok());
-      EXPECT_EQ(c.count(), 0) << m.name << " " << GetParam();
-    }
+    expectNoAllocation(sys, *solver, m.name + " " + GetParam());
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Both, BothSolvers, ::testing::Values("proposed", "conventional"));
+
+// The partitioned solver, serially (chain16, K = 2) and on 2 threads (a 260-body ladder, K = 4,
+// the evaluation grouped by subsystem).
+TEST(Partitioned, AnalysesDoNotAllocateSeriallyOrOnThreads) {
+  struct Case {
+    Model m;
+    int K, threads;
+  };
+  for (const Case& c : {Case{io::makeChain(16), 2, 1}, Case{io::makeLadder(130, 4), 4, 2}}) {
+    System sys(c.m);
+    PartitionedSolver solver(partitionAutomatic(c.m, c.K), c.threads);
+    sys.setThreads(c.threads, solver.partition().body_subsystem);
+    solver.analyze(sys);
+    expectNoAllocation(sys, solver, c.m.name + " K=" + std::to_string(c.K) + " threads=" + std::to_string(c.threads));
+  }
+}
 
 }  // namespace
