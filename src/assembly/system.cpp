@@ -169,24 +169,28 @@ void System::evaluateJoint(int j, const double* q, const double* qd, unsigned wh
 }
 
 void System::setThreads(int n, const std::vector<int>& body_group) {
-  threads_ = n < 1 ? 1 : n;
-  groups_.clear();
-  if (body_group.empty()) return;
-  if (static_cast<int>(body_group.size()) != nb_) throw std::invalid_argument("System::setThreads: one group per body");
+  // checked before anything changes: a rejected call leaves the System as it was
   int ng = 0;
-  for (int g : body_group) {
-    if (g < 0) throw std::invalid_argument("System::setThreads: negative group");
-    ng = std::max(ng, g + 1);
+  if (!body_group.empty()) {
+    if (static_cast<int>(body_group.size()) != nb_) throw std::invalid_argument("System::setThreads: one group per body");
+    for (int g : body_group) {
+      if (g < 0 || g >= nb_) throw std::invalid_argument("System::setThreads: group index out of [0, bodies)");
+      ng = std::max(ng, g + 1);
+    }
   }
-  groups_.resize(static_cast<std::size_t>(ng));
-  for (int b = 0; b < nb_; ++b) groups_[body_group[b]].bodies.push_back(b);
-  for (int j = 0; j < numJoints(); ++j) {
-    const Joint& jt = model_.joints[j];
-    const int b = jt.body_i != kGround ? jt.body_i : jt.body_j;
-    groups_[b != kGround ? body_group[b] : 0].joints.push_back(j);
+  std::vector<Group> groups(static_cast<std::size_t>(ng));
+  for (int b = 0; b < static_cast<int>(body_group.size()); ++b) groups[body_group[b]].bodies.push_back(b);
+  if (ng > 0) {
+    for (int j = 0; j < numJoints(); ++j) {
+      const Joint& jt = model_.joints[j];
+      const int b = jt.body_i != kGround ? jt.body_i : jt.body_j;
+      groups[b != kGround ? body_group[b] : 0].joints.push_back(j);
+    }
+    for (std::size_t l = 0; l < model_.loads.size(); ++l)
+      groups[body_group[model_.loads[l].body]].loads.push_back(static_cast<int>(l));
   }
-  for (std::size_t l = 0; l < model_.loads.size(); ++l)
-    groups_[body_group[model_.loads[l].body]].loads.push_back(static_cast<int>(l));
+  threads_ = n < 1 ? 1 : n;
+  groups_ = std::move(groups);
 }
 
 void System::gravityForce(int b, Evaluation& ev) const {

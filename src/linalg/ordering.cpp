@@ -162,7 +162,10 @@ Ordering sloanOrdering(const Graph& g, const std::vector<int>& end_nodes) {
   // the end nodes' components first: distances from the end set, the start node one of
   // minimum degree among the farthest from it
   std::vector<char> is_end(static_cast<std::size_t>(n), 0);
-  for (int v : end_nodes) is_end[v] = 1;
+  for (int v : end_nodes) {
+    if (v < 0 || v >= n) throw std::invalid_argument("sloanOrdering: end node out of range");
+    is_end[v] = 1;
+  }
   std::vector<int> seeds;
   for (int v : end_nodes) seeds.push_back(v);
   for (int v = 0; v < n; ++v) seeds.push_back(v);
@@ -255,6 +258,8 @@ Ordering rcmOrdering(const Graph& g) {
 
 Ordering withNodesLast(const Graph& g, const Ordering& order, const std::vector<char>& last,
                        const std::vector<int>& block_size) {
+  if (static_cast<int>(last.size()) != g.size() || static_cast<int>(order.size()) != g.size())
+    throw std::invalid_argument("withNodesLast: order and marks must have one entry per node");
   auto moved = [&](bool reversed) {
     Ordering o(order);
     if (reversed) std::reverse(o.begin(), o.end());

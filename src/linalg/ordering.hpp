@@ -34,7 +34,9 @@ Ordering sloanOrdering(const Graph& g);
 /// order finishes at the set. The partitioned solver ends each subsystem at its interface
 /// joints this way: a chain cut at both ends is numbered from the middle outwards, keeping the
 /// envelope banded, where hanging the far end behind the rest would give it a row across the
-/// whole subsystem (and a pivot computed by cancelling sums over all of it).
+/// whole subsystem (and a pivot computed by cancelling sums over all of it). The components
+/// holding end nodes come first, in the order of their first end node in end_nodes; the rest
+/// follow in order of their lowest node. Throws std::invalid_argument for a node out of range.
 Ordering sloanOrdering(const Graph& g, const std::vector<int>& end_nodes);
 /// Reverse Cuthill–McKee, for comparison.
 Ordering rcmOrdering(const Graph& g);

@@ -91,15 +91,20 @@ TEST_P(BothSolvers, AnalysesAndIntegratorCallbacksDoNotAllocate) {
 
 INSTANTIATE_TEST_SUITE_P(Both, BothSolvers, ::testing::Values("proposed", "conventional"));
 
-// The partitioned solver, serially (chain16, K = 2) and on 2 threads (a 260-body ladder, K = 4,
-// the evaluation grouped by subsystem).
+// The partitioned solver, serially (chain16, K = 2) and on 2 threads (a 495-body ladder with
+// 550 joints, K = 4: enough bodies for the subsystems and enough joints for the grouped
+// evaluation to run on threads).
 TEST(Partitioned, AnalysesDoNotAllocateSeriallyOrOnThreads) {
   struct Case {
     Model m;
     int K, threads;
   };
-  for (const Case& c : {Case{io::makeChain(16), 2, 1}, Case{io::makeLadder(130, 4), 4, 2}}) {
+  for (const Case& c : {Case{io::makeChain(16), 2, 1}, Case{io::makeLadder(220, 4), 4, 2}}) {
     System sys(c.m);
+    if (c.threads > 1) {
+      ASSERT_GE(sys.numBodies(), 256) << "the subsystems would run serially";
+      ASSERT_GE(sys.numJoints(), 512) << "the evaluation would run serially";
+    }
     PartitionedSolver solver(partitionAutomatic(c.m, c.K), c.threads);
     sys.setThreads(c.threads, solver.partition().body_subsystem);
     solver.analyze(sys);

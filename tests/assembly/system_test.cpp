@@ -205,7 +205,18 @@ TEST(SystemThreads, ParallelEvaluationIsBitIdentical) {
     EXPECT_EQ(a.gamma, e->gamma);
     EXPECT_EQ(a.Q, e->Q);
   }
+  // bad groupings are refused and leave the grouping as it was
   EXPECT_THROW(grouped.setThreads(2, std::vector<int>(3, 0)), std::invalid_argument);
+  std::vector<int> bad = group;
+  bad[4] = -1;
+  EXPECT_THROW(grouped.setThreads(2, bad), std::invalid_argument);
+  bad[4] = 2000000000;
+  EXPECT_THROW(grouped.setThreads(2, bad), std::invalid_argument);
+  skymbd::Evaluation d = grouped.makeEvaluation();
+  grouped.evaluate(0.0, q.data(), qd.data(), skymbd::System::kAll, d);
+  EXPECT_EQ(grouped.threads(), 2);
+  EXPECT_EQ(a.jac, d.jac);
+  EXPECT_EQ(a.Q, d.Q);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 #include <set>
+#include <stdexcept>
 
 namespace {
 
@@ -133,6 +134,8 @@ TEST(Ordering, SloanTowardsEndNodesFinishesThere) {
   EXPECT_EQ((Ordering{o[0], o[1], o[2]}), (Ordering{3, 4, 5})) << "the end node's component first, towards it";
   EXPECT_EQ(std::abs(o[3] - o[5]), 2) << "the other component as a path";
   EXPECT_EQ(o[4], 1);
+  EXPECT_THROW(sloanOrdering(two, {6}), std::invalid_argument);
+  EXPECT_THROW(withNodesLast(two, o, std::vector<char>(5, 0), std::vector<int>(6, 2)), std::invalid_argument);
 }
 
 TEST(Ordering, UnknownNameIsRejected) {

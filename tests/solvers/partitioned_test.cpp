@@ -209,14 +209,24 @@ TEST(Partitioned, AFourbarCutAcrossTwoSubsystemsMatchesProposed) {
   EXPECT_LT(maxDifference(sys, part, prop, rng, 10), 1e-11);
 }
 
-// SchurComplement's tail solves against its full solve, on a ladder (loops) and a chain, for
-// tails at the ends and in the middle of the order, with Sloan and natural orders.
+// SchurComplement's tail solves against its full solve, on a chain, a ladder (loops) and every
+// joint type (3-row fixed joints, joints to the ground), for tail bodies at the ends of the
+// mechanism, anywhere in it, or none, with Sloan and natural orders (analyze always moves the
+// tail joints behind the rest).
 TEST(SchurTail, SplitSolvesEqualTheFullSolve) {
   std::mt19937_64 rng(2024);
-  for (const Model& m : {io::makeChain(64), io::makeLadder(24, 3)}) {
+  // every joint type, without the last fixed joint: with it a, pinned and sliding on b, which is
+  // fixed to c, fixed to the ground, has 4 equations for its 3 coordinates (a zero pivot)
+  Model types = fixtures::allJointTypes();
+  ASSERT_EQ(types.joints.back().name, "F4");
+  types.joints.pop_back();
+  for (const Model& m : {io::makeChain(64), io::makeLadder(24, 3), types}) {
     const System sys(m);
     std::vector<double> q, qd;
     sys.initialState(q, qd);
+    // a generic state, off the initial one
+    const auto dq = fixtures::randomVector(rng, sys.nq(), 0.3);
+    for (int i = 0; i < sys.nq(); ++i) q[i] += dq[i];
     Evaluation ev = sys.makeEvaluation();
     sys.evaluate(0.0, q.data(), qd.data(), System::kJacobian, ev);
     const double* minv = sys.massInvDiag().data();
@@ -225,17 +235,18 @@ TEST(SchurTail, SplitSolvesEqualTheFullSolve) {
     for (int b = 0; b < sys.numBodies(); ++b) bodies[b] = b;
     std::uniform_int_distribution<int> pick(0, sys.numBodies() - 1);
     for (const char* order : {"sloan", "natural"})
-      for (int trial = 0; trial < 8; ++trial) {
+      for (int trial = 0; trial < 9; ++trial) {
         std::vector<int> tail;
         if (trial == 0) tail = {sys.numBodies() - 1};
         else if (trial == 1) tail = {0};
         else
-          for (int k = 0; k < trial; ++k) tail.push_back(pick(rng));
+          for (int k = 0; k < trial - 2; ++k) tail.push_back(pick(rng));  // trial 2: no tail
         std::sort(tail.begin(), tail.end());
         tail.erase(std::unique(tail.begin(), tail.end()), tail.end());
         SchurComplement sc;
         sc.analyze(sys, joints, bodies, order, tail);
-        ASSERT_TRUE(sc.factorize(ev, minv).ok());
+        const linalg::FactorStatus fst = sc.factorize(ev, minv);
+        ASSERT_TRUE(fst.ok()) << m.name << " " << order << " trial " << trial << ": " << fst.message();
         const int n = sc.rows();
         // every joint on a tail body has its rows in the tail
         std::vector<int> crow(static_cast<std::size_t>(sys.nc()));
@@ -247,6 +258,9 @@ TEST(SchurTail, SplitSolvesEqualTheFullSolve) {
         }
         if (m.name.rfind("chain", 0) == 0 && trial == 1) {
           EXPECT_EQ(sc.tailRow(), n - 4) << "two joints on the first link";
+        }
+        if (tail.empty()) {
+          EXPECT_EQ(sc.tailRow(), n);
         }
 
         const auto r1 = fixtures::randomVector(rng, sys.nq(), 1.0);
