@@ -37,7 +37,7 @@ struct SimulationResult {
   double max_position_residual = 0.0;  ///< max |Phi| over the reports
   double max_velocity_residual = 0.0;  ///< max |Phi_q qd + Phi_t| over the reports
   double energy_initial = 0.0;
-  double max_energy_change = 0.0;      ///< max |E - E0| over the reports (gravity only)
+  double max_energy_change = 0.0;      ///< max |E - E0| over the reports (System::energy)
   double wall_seconds = 0.0;
   int assembly_iterations = 0;
 };

@@ -282,14 +282,33 @@ double System::maxViolation(const Evaluation& ev, int* worst_joint) const {
   return worst;
 }
 
-double System::energy(const double* q, const double* qd) const {
+double System::kineticEnergy(const double* qd) const {
   double e = 0.0;
   for (int b = 0; b < nb_; ++b) {
     const double* v = qd + 3 * b;
     e += 0.5 * (m_[3 * b] * (v[0] * v[0] + v[1] * v[1]) + m_[3 * b + 2] * v[2] * v[2]);
-    e -= m_[3 * b] * (model_.gravity.x() * q[3 * b] + model_.gravity.y() * q[3 * b + 1]);
   }
   return e;
+}
+
+double System::energy(const double* q, const double* qd) const {
+  double e = kineticEnergy(qd);
+  for (int b = 0; b < nb_; ++b) e -= m_[3 * b] * (model_.gravity.x() * q[3 * b] + model_.gravity.y() * q[3 * b + 1]);
+  for (const Load& l : model_.loads) {
+    if (l.type == LoadType::torque) {
+      e -= l.torque * q[3 * l.body + 2];
+    } else if (!l.body_frame) {
+      const Frame f = frameOf(l.body, q, nullptr);
+      e -= l.force.dot(f.r + f.A(l.point));
+    }
+  }
+  return e;
+}
+
+bool System::hasFollowerLoads() const {
+  for (const Load& l : model_.loads)
+    if (l.type == LoadType::force && l.body_frame) return true;
+  return false;
 }
 
 }  // namespace skymbd

@@ -77,8 +77,16 @@ class System {
   void addJacobianTranspose(const Evaluation& ev, const double* lambda, double* y) const;
   /// Largest |Phi| and the joint where it is.
   double maxViolation(const Evaluation& ev, int* worst_joint = nullptr) const;
-  /// Kinetic plus potential energy of gravity (constant loads excluded).
+  /// Kinetic energy plus the potentials of gravity (-m g . r), of constant forces in global
+  /// axes (-F . r_P, r_P the point of application) and of constant torques (-tau phi): conserved
+  /// by the exact motion unless there are follower loads (forces in body axes), whose work has
+  /// no potential and is not counted.
   double energy(const double* q, const double* qd) const;
+  /// Kinetic energy alone.
+  double kineticEnergy(const double* qd) const;
+  /// True when some force is given in body axes (turns with its body): energy() then changes by
+  /// that force's work.
+  bool hasFollowerLoads() const;
 
  private:
   void evaluateJoint(int j, const double* q, const double* qd, unsigned what, Evaluation& ev) const;

@@ -176,8 +176,9 @@ int cmdRun(const RunArgs& a) {
                 solver->matrixSize());
     std::printf("steps %ld accepted, %ld rejected, %ld failed, %ld evaluations; wall %.6f s\n", r.stats.steps,
                 r.stats.rejected, r.stats.failed, r.stats.rhs_evals, r.wall_seconds);
-    std::printf("largest constraint residual %.3e (position), %.3e (velocity); energy change %.3e of %.6g\n",
-                r.max_position_residual, r.max_velocity_residual, r.max_energy_change, r.energy_initial);
+    std::printf("largest constraint residual %.3e (position), %.3e (velocity); energy change %.3e of %.6g%s\n",
+                r.max_position_residual, r.max_velocity_residual, r.max_energy_change, r.energy_initial,
+                sys.hasFollowerLoads() ? " (the work of body-frame forces not counted)" : "");
     std::printf("wrote %d rows to %s\n", csv.rows(), a.out.c_str());
   }
   if (!r.ok) {

@@ -1,5 +1,7 @@
 #include "io/ladder.hpp"
 
+#include "io/rods.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -13,24 +15,12 @@ Model makeLadder(int links, int rung_every) {
   auto nodeA = [](int k) { return Vec2(k, 0.1 * std::sin(0.7 * k)); };
   auto nodeB = [](int k) { return Vec2(k + 0.05 * std::cos(1.1 * k), -1.0 + 0.1 * std::cos(1.3 * k)); };
   auto addRod = [&](const std::string& name, const Vec2& p, const Vec2& q) {
-    Body b;
-    b.name = name;
     const double L = (q - p).norm();
-    b.mass = L;
-    b.inertia = L * L * L / 12.0;
-    b.position = 0.5 * (p + q);
-    b.angle = std::atan2(q.y() - p.y(), q.x() - p.x());
-    m.bodies.push_back(b);
+    m.bodies.push_back(uniformRod(name, p, q, L));
     return std::pair<int, double>(static_cast<int>(m.bodies.size()) - 1, L);
   };
   auto pin = [&](const std::string& name, int bi, Vec2 pi, int bj, Vec2 pj) {
-    Joint j;
-    j.name = name;
-    j.body_i = bi;
-    j.point_i = pi;
-    j.body_j = bj;
-    j.point_j = pj;
-    m.joints.push_back(j);
+    m.joints.push_back(revoluteJoint(name, bi, pi, bj, pj));
   };
   std::vector<std::pair<int, double>> railA, railB;
   for (int k = 0; k < links; ++k) {

@@ -1,5 +1,6 @@
 #include "io/model_io.hpp"
 
+#include "io/rods.hpp"
 #include "model/text.hpp"
 
 #include <yaml-cpp/depthguard.h>
@@ -607,34 +608,15 @@ Model makeFourbar() {
   m.name = "fourbar";
   m.settings.report_step = 0.02;
   const Vec2 A(0.0, 0.0), B(0.0, 1.0), C(2.615062274819819, 2.470186824459459), D(3.0, 0.0);
-  // uniform rods of linear density 1 kg/m: m = L, J = m L^2 / 12, centre at the midpoint,
-  // angle along the rod from its first to its second named point
-  auto rod = [&](const char* name, const Vec2& p, const Vec2& q, double L) {
-    Body b;
-    b.name = name;
-    b.mass = L;
-    b.inertia = L * L * L / 12.0;
-    b.position = 0.5 * (p + q);
-    b.angle = std::atan2(q.y() - p.y(), q.x() - p.x());
-    m.bodies.push_back(b);
-  };
+  // uniform rods of linear density 1 kg/m (io/rods.hpp), at their nominal lengths
   const double Lc = 1.0, Lb = 3.0, Lf = 2.5;
-  rod("crank", A, B, Lc);
-  rod("coupler", B, C, Lb);
-  rod("follower", D, C, Lf);
-  auto joint = [&](const char* name, int bi, Vec2 pi, int bj, Vec2 pj) {
-    Joint j;
-    j.name = name;
-    j.body_i = bi;
-    j.point_i = pi;
-    j.body_j = bj;
-    j.point_j = pj;
-    m.joints.push_back(j);
-  };
-  joint("A", kGround, A, 0, Vec2(-Lc / 2, 0.0));
-  joint("B", 0, Vec2(Lc / 2, 0.0), 1, Vec2(-Lb / 2, 0.0));
-  joint("C", 1, Vec2(Lb / 2, 0.0), 2, Vec2(Lf / 2, 0.0));
-  joint("D", 2, Vec2(-Lf / 2, 0.0), kGround, D);
+  m.bodies.push_back(uniformRod("crank", A, B, Lc));
+  m.bodies.push_back(uniformRod("coupler", B, C, Lb));
+  m.bodies.push_back(uniformRod("follower", D, C, Lf));
+  m.joints.push_back(revoluteJoint("A", kGround, A, 0, Vec2(-Lc / 2, 0.0)));
+  m.joints.push_back(revoluteJoint("B", 0, Vec2(Lc / 2, 0.0), 1, Vec2(-Lb / 2, 0.0)));
+  m.joints.push_back(revoluteJoint("C", 1, Vec2(Lb / 2, 0.0), 2, Vec2(Lf / 2, 0.0)));
+  m.joints.push_back(revoluteJoint("D", 2, Vec2(-Lf / 2, 0.0), kGround, D));
   return m;
 }
 

@@ -99,10 +99,7 @@ TEST_P(BothSolvers, Chain7AndFourbarConserveEnergyAndStayOnTheManifold) {
     // energy scale: the largest kinetic energy along the run
     const System sys(m);
     double kmax = 0.0;
-    for (std::size_t k = 0; k < tr.t.size(); ++k) {
-      const std::vector<double> zero(tr.q[k].size(), 0.0);
-      kmax = std::max(kmax, sys.energy(zero.data(), tr.qd[k].data()));
-    }
+    for (std::size_t k = 0; k < tr.t.size(); ++k) kmax = std::max(kmax, sys.kineticEnergy(tr.qd[k].data()));
     EXPECT_LT(tr.result.max_energy_change / kmax, 1e-7) << m.name;
     EXPECT_LE(tr.result.max_position_residual, tol) << m.name;
     EXPECT_LE(tr.result.max_velocity_residual, 1e-9) << m.name;
@@ -127,6 +124,40 @@ TEST(Solvers, ProposedAndConventionalAgreeAlongTheTrajectoryForOneSecond) {
     EXPECT_LT(dv, 1e-8) << m.name;
     EXPECT_LT(da, 1e-8 * std::max(1.0, sa)) << m.name;
   }
+}
+
+// Constant loads in global axes and torques have potentials (-F . r_P, -tau phi): with them the
+// energy stays constant; a force in body axes does work that energy() leaves out.
+TEST(Simulation, PendulumWithConstantLoadsConservesEnergyWithTheirPotentials) {
+  Model m = pendulum(1.0);
+  Load f;
+  f.name = "push";
+  f.body = 0;
+  f.point = Vec2(0.5, 0.1);
+  f.force = Vec2(3.0, 1.5);
+  m.loads.push_back(f);
+  Load t;
+  t.name = "motor";
+  t.type = LoadType::torque;
+  t.body = 0;
+  t.torque = -2.0;  // against the push: the pendulum swings instead of running away
+  m.loads.push_back(t);
+  const System sys(m);
+  EXPECT_FALSE(sys.hasFollowerLoads());
+  const Trajectory tr = simulate(m, "proposed", 1e-10, 5.0, 0.05);
+  ASSERT_TRUE(tr.result.ok) << tr.result.error;
+  double kmax = 0.0;
+  for (const auto& v : tr.qd) kmax = std::max(kmax, sys.kineticEnergy(v.data()));
+  ASSERT_GT(kmax, 1.0) << "the loads must move it";
+  EXPECT_LT(tr.result.max_energy_change / kmax, 1e-8);
+
+  // the same push in body axes: no potential, and the energy is seen to change
+  m.loads[0].body_frame = true;
+  const System follower(m);
+  EXPECT_TRUE(follower.hasFollowerLoads());
+  const Trajectory tf = simulate(m, "proposed", 1e-8, 2.0, 0.05);
+  ASSERT_TRUE(tf.result.ok) << tf.result.error;
+  EXPECT_GT(tf.result.max_energy_change, 1e-3);
 }
 
 TEST(Simulation, SliderCrankConservesEnergyWithTranslationalJoint) {

@@ -152,6 +152,32 @@ TEST(SystemLayout, ConsistentStatesHaveZeroViolation) {
 
 namespace {
 
+// The potential in System::energy is that of the generalised forces: -dV/dq = Q at random
+// states (central differences), for gravity, forces in global axes and torques.
+TEST(SystemEnergy, PotentialGradientIsMinusTheGeneralisedForces) {
+  skymbd::Model m = skymbd::fixtures::allJointTypes();
+  m.gravity = skymbd::Vec2(0.7, -9.81);
+  for (auto& l : m.loads) l.body_frame = false;
+  const skymbd::System sys(m);
+  ASSERT_FALSE(sys.hasFollowerLoads());
+  std::mt19937_64 rng(11);
+  skymbd::Evaluation ev = sys.makeEvaluation();
+  for (int trial = 0; trial < 5; ++trial) {
+    auto q = skymbd::fixtures::randomVector(rng, sys.nq(), 2.0);
+    const std::vector<double> zero(static_cast<std::size_t>(sys.nq()), 0.0);
+    sys.evaluate(0.0, q.data(), zero.data(), skymbd::System::kForces, ev);
+    for (int i = 0; i < sys.nq(); ++i) {
+      const double h = 1e-6, qi = q[i];
+      q[i] = qi + h;
+      const double vp = sys.energy(q.data(), zero.data());
+      q[i] = qi - h;
+      const double vm = sys.energy(q.data(), zero.data());
+      q[i] = qi;
+      EXPECT_NEAR(-(vp - vm) / (2 * h), ev.Q[i], 1e-7 * std::max(1.0, std::abs(ev.Q[i]))) << "coordinate " << i;
+    }
+  }
+}
+
 TEST(SystemThreads, ParallelEvaluationIsBitIdentical) {
   skymbd::Model m = skymbd::fixtures::allJointTypes();
   // many copies of the all-types set, so the parallel path is taken
