@@ -19,6 +19,7 @@
 #include <iomanip>
 #include <set>
 #include <sstream>
+#include <unordered_map>
 #include <vector>
 
 namespace skymbd::io {
@@ -125,16 +126,20 @@ class Reader {
   double number(const YAML::Node& n, const std::string& what, const YAML::Node& place) const {
     if (n.IsNull()) fail(place, what + " has no value (a number is expected)");
     if (!n.IsScalar()) fail(n, what + " must be a number, got " + kindOf(n));
-    double v;
+    // plain decimal numbers without yaml-cpp's stream conversion (an istringstream per value);
+    // anything else (+1, .inf, 0x10, errors) takes that conversion and its messages
+    const std::string& t = n.Scalar();
+    double v = 0.0;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec == std::errc() && end == t.data() + t.size() && !t.empty() && std::isfinite(v)) return v;
     try {
       v = n.as<double>();
     } catch (const YAML::Exception&) {
       // a number too large for a double reads as an error, not as infinity
-      const std::string& t = n.Scalar();
-      char* end = nullptr;
+      char* stop = nullptr;
       errno = 0;
-      const double x = std::strtod(t.c_str(), &end);
-      if (!t.empty() && end == t.c_str() + t.size() && errno == ERANGE && std::abs(x) > 1.0)
+      const double x = std::strtod(t.c_str(), &stop);
+      if (!t.empty() && stop == t.c_str() + t.size() && errno == ERANGE && std::abs(x) > 1.0)
         fail(n, what + " is out of range, got '" + shown(t) + "'");
       fail(n, what + " must be a number, got '" + shown(t) + "'");
     }
@@ -185,9 +190,16 @@ class Reader {
                          "expected one of: " + listOf(names) + ")");
     return v;
   }
-  int bodyRef(const Model& m, const YAML::Node& map, const char* key, const std::string& what) const {
+  using BodyIndex = std::unordered_map<std::string, int>;  // body name -> index (not the ground)
+  static int findBody(const BodyIndex& index, const std::string& name) {
+    if (name == "ground") return kGround;
+    const auto it = index.find(name);
+    return it == index.end() ? -2 : it->second;
+  }
+  int bodyRef(const Model& m, const BodyIndex& index, const YAML::Node& map, const char* key,
+              const std::string& what) const {
     const std::string name = text(map, key, what, true);
-    const int b = m.findBody(name);
+    const int b = findBody(index, name);
     if (b == -2) {
       std::string known = "ground";
       for (const Body& body : m.bodies) known += ", " + body.name;
@@ -220,7 +232,7 @@ class Reader {
     if (!bodies) fail(root, "model: missing field 'bodies'");
     if (!bodies.IsSequence()) fail(at(root, "bodies"), std::string("'bodies' must be a list, got ") + kindOf(bodies));
     if (bodies.size() == 0) fail(bodies, "'bodies' is empty: a model needs at least one body");
-    std::set<std::string> names;
+    BodyIndex names;
     for (const auto& b : bodies) {
       if (!b.IsMap()) fail(b, std::string("each body must be a mapping, got ") + kindOf(b));
       static const char* const fields[] = {"name", "mass", "inertia", "position", "angle", "velocity", "angular_velocity"};
@@ -230,7 +242,8 @@ class Reader {
       body.name = text(b, "name", "body", true);
       const std::string w = "body '" + shown(body.name) + "'";
       if (body.name == "ground") fail(b["name"], "body name 'ground' is reserved for the ground");
-      if (!names.insert(body.name).second) fail(b, "duplicate body name '" + shown(body.name) + "'");
+      if (!names.emplace(body.name, static_cast<int>(m.bodies.size())).second)
+        fail(b, "duplicate body name '" + shown(body.name) + "'");
       body.mass = number(b, "mass", w, true, 0.0);
       if (!(body.mass > 0.0)) fail(b["mass"], w + ": mass must be positive, got " + shown(b["mass"].Scalar()));
       body.inertia = number(b, "inertia", w, true, 0.0);
@@ -264,8 +277,8 @@ class Reader {
         else
           fail(j["type"], w + ": unknown joint type '" + shown(type) + "' (" + suggestion(type, types) +
                               "expected one of: revolute, translational (or prismatic), fixed (or weld))");
-        jt.body_i = bodyRef(m, j, "body_i", w);
-        jt.body_j = bodyRef(m, j, "body_j", w);
+        jt.body_i = bodyRef(m, names, j, "body_i", w);
+        jt.body_j = bodyRef(m, names, j, "body_j", w);
         if (jt.body_i == jt.body_j)
           fail(j["body_j"], w + " joins body '" + shown(m.bodyName(jt.body_i)) + "' to itself (body_i and body_j must differ)");
         jt.point_i = vec2(j, "point_i", w, true, Vec2::Zero());
@@ -305,7 +318,7 @@ class Reader {
         l.name = text(f, "name", "force", false, "force" + std::to_string(m.loads.size() + 1));
         const std::string w = "force '" + shown(l.name) + "'";
         const std::string type = text(f, "type", w, true);
-        l.body = bodyRef(m, f, "body", w);
+        l.body = bodyRef(m, names, f, "body", w);
         if (l.body == kGround) fail(f["body"], w + ": a load cannot act on the ground");
         if (type == "force") {
           l.type = LoadType::force;
@@ -348,7 +361,7 @@ class Reader {
         if (!list.IsSequence() || list.size() == 0) fail(list, w + ": 'bodies' must be a non-empty list of body names");
         for (const auto& bn : list) {
           if (!bn.IsScalar()) fail(bn, w + ": 'bodies' must list body names");
-          const int b = m.findBody(bn.Scalar());
+          const int b = findBody(names, bn.Scalar());
           if (b == kGround) fail(bn, w + ": the ground belongs to no subsystem");
           if (b < 0) fail(bn, w + ": unknown body '" + shown(bn.Scalar()) + "'");
           if (owner[b] >= 0)
@@ -452,11 +465,83 @@ void checkRestOfStream(const std::string& text, const std::string& name) {
   throw ModelError({name, 1, 1}, "not valid YAML: the parser does not get through the file");
 }
 
+// True when nothing but white space, comments, closing brackets and '...' lines follows the last
+// node of the document YAML::Load returned: the parser then read the whole file, and the second
+// pass of checkRestOfStream (as long as the first: the scanner dominates both) has nothing to
+// find. Conservative: whatever it does not recognise after that node (a ',' or any other text,
+// '---', block scalars, anchors, tags) sends the file through the full check.
+bool restIsEmpty(const std::string& text, const YAML::Node& root) {
+  // the node that starts last
+  int last = -1;
+  bool last_scalar = false;
+  std::vector<YAML::Node> stack{root};
+  while (!stack.empty()) {
+    const YAML::Node n = stack.back();
+    stack.pop_back();
+    const int pos = n.Mark().pos;
+    if (pos < 0) return false;
+    if (pos > last) last = pos, last_scalar = n.IsScalar();
+    if (n.IsMap()) {
+      for (const auto& kv : n) {
+        stack.push_back(kv.first);
+        stack.push_back(kv.second);
+      }
+    } else if (n.IsSequence()) {
+      for (const auto& e : n) stack.push_back(e);
+    }
+  }
+  if (!last_scalar) return false;
+  const std::size_t size = text.size();
+  std::size_t i = static_cast<std::size_t>(last);
+  if (i >= size) return false;
+  // skip that scalar
+  const char c0 = text[i];
+  if (c0 == '"' || c0 == '\'') {
+    for (++i; i < size; ++i) {
+      if (c0 == '"' && text[i] == '\\') {
+        ++i;
+      } else if (text[i] == c0) {
+        if (c0 == '\'' && i + 1 < size && text[i + 1] == '\'') {
+          ++i;
+        } else {
+          break;
+        }
+      }
+    }
+    if (i >= size) return false;
+    ++i;
+  } else {
+    if (c0 == '|' || c0 == '>' || c0 == '&' || c0 == '*' || c0 == '!') return false;
+    while (i < size && text[i] != '\n' && text[i] != '\r' && text[i] != ',' && text[i] != ']' && text[i] != '}' &&
+           !(text[i] == '#' && i > 0 && (text[i - 1] == ' ' || text[i - 1] == '\t')))
+      ++i;
+  }
+  // then only blanks, comments, closing brackets and document-end lines
+  bool line_start = false;
+  while (i < size) {
+    const char c = text[i];
+    if (c == '\n' || c == '\r') {
+      line_start = true;
+      ++i;
+    } else if (c == ' ' || c == '\t' || c == ']' || c == '}') {
+      ++i;
+    } else if (c == '#') {
+      while (i < size && text[i] != '\n') ++i;
+    } else if (line_start && text.compare(i, 3, "...") == 0) {
+      i += 3;
+      line_start = false;
+    } else {
+      return false;
+    }
+  }
+  return true;
+}
+
 Model parse(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
-    checkRestOfStream(text, name);
+    if (!restIsEmpty(text, root)) checkRestOfStream(text, name);
   } catch (const YAML::DeepRecursion& e) {
     throw syntaxError(name, e.mark, "nested too deeply");
   } catch (const YAML::Exception& e) {
