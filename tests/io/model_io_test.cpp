@@ -363,6 +363,48 @@ TEST(ModelFile, BadInputsNameFileLineAndFault) {
   }
 }
 
+// The ends of a file that the reader takes without a second pass (io::restIsEmpty) and those that
+// send it through the full check: the valid ones load, the stray ',' and the second document fail
+// on the right line, whatever the last scalar looks like.
+TEST(ModelFile, FileEndingsAreCheckedWhateverTheLastScalar) {
+  const std::string base(kBase);
+  const std::string ok[] = {
+      base + "# a comment at the end\n",
+      base + "...\n",
+      base + "...\n# done\n",
+      base + "simulation: {t_end: 1, solver: \"proposed\"}  # quoted, in a flow map\n",
+      base + "forces:\n  - {name: 'it''s', type: torque, body: b, torque: 2}\n",
+      base + "forces:\n  - {name: \"say \\\"hi\\\"\", type: torque, body: b, torque: 2}\n",
+      base + "forces:\n  - name: t\n    type: torque\n    body: b\n    torque: 2",  // no final newline
+  };
+  for (const std::string& text : ok) {
+    SCOPED_TRACE(text.substr(base.size()));
+    EXPECT_NO_THROW(io::readModelString(text, "ok.yaml"));
+  }
+  struct Bad {
+    std::string text;
+    int line;
+    const char* message;
+  };
+  const Bad bad[] = {
+      {base + ",\n", 24, "not valid YAML"},
+      {base + "forces:\n  - {name: \"t\", type: torque, body: b, torque: 2}\n,\n", 26, "not valid YAML"},
+      {base + "simulation: {t_end: 1, solver: 'proposed'}\n  ,\n", 25, "not valid YAML"},
+      {"- {name: 'x'}\n,\n", 2, "unexpected ','"},  // where yaml-cpp stops without an error
+      {base + "...\n---\nname: other\n", 26, "second YAML document"},
+  };
+  for (const Bad& c : bad) {
+    SCOPED_TRACE(c.text.size() > base.size() ? c.text.substr(base.size()) : c.text);
+    try {
+      io::readModelString(c.text, "bad.yaml");
+      ADD_FAILURE() << "accepted";
+    } catch (const ModelError& e) {
+      EXPECT_EQ(e.mark().line, c.line) << e.what();
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << "message: " << e.what();
+    }
+  }
+}
+
 TEST(ModelFile, TypoGetsASuggestion) {
   try {
     io::readModelString(withLine(8, "    mas: 1"), "bad.yaml");
