@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs the paper's chain7 and fourbar with the paper's settings and prints a summary.
+# Runs the paper's chain7 and fourbar with the paper's settings, then chain6 split into two
+# subsystems (the partitioned solver) against the independent reference, and prints a summary.
 set -euo pipefail
 build=${1:-build}
 out=$build/demo
@@ -11,4 +12,11 @@ for m in chain7 fourbar; do
     "$build/bin/skymbd" run "examples/$m.yaml" -o "$out/$m-$s.csv" --solver "$s"
   done
 done
+echo "== chain6-split (examples/chain6-split.yaml: subsystems S1, S2, interface joint J4; tol 1e-10) =="
+"$build/bin/skymbd" run examples/chain6-split.yaml -o "$out/chain6-split.csv" --tol 1e-10 --nr-tol 1e-10
+ref=../shared/reference
+if [ -f "$ref/chain6.csv" ] && [ -f "$ref/compare.py" ]; then
+  echo "-- against $ref/chain6.csv"
+  /usr/bin/python3 "$ref/compare.py" "$out/chain6-split.csv" "$ref/chain6.csv" --tol 1e-7 --tol-acc 1e-5 || true
+fi
 echo "results in $out/"
