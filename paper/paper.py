@@ -701,7 +701,10 @@ plot {plots}
            'matrix costs N^3 per factorisation (times the growing number of steps), so by the fitted exponent %s. '
            'The proposed solver\'s cost per step is O(N); its exponent above 1 comes from the step count, which '
            'grows with N for the chain (%d steps at N = 7, %d at N = %d). Simbody\'s O(N) recursion needs %d steps '
-           'at N = %d at its accuracy 1e-4.' % (
+           'at N = %d at its accuracy 1e-4. The two programs are compared here at equal tolerance, not at equal '
+           'error: Simbody\'s errors are many times its accuracy, skymbd\'s a fraction of its tolerance; at equal '
+           'error skymbd is the faster (docs/performance.md, "Against Simbody at equal error", '
+           '`bench/work_precision_simbody.py`).' % (
                nconv, fmt_t(med['conventional'][nconv]),
                ' and '.join('N = %d would take about %s' % (n, fmt_t(fits['conventional'][1] * n ** fits['conventional'][0]))
                             for n in ahead),
