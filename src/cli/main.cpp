@@ -99,9 +99,9 @@ std::unique_ptr<LinearSolver> makeSolver(System& sys, const Settings& s, std::op
   if (const auto* p = dynamic_cast<const PartitionedSolver*>(solver.get())) {
     sys.setThreads(p->threads(), p->partition().body_subsystem);
     if (print)
-      std::printf("partition (%s, %d threads):\n%s",
+      std::printf("partition (%s, %d thread%s):\n%s",
                   partition ? "automatic, METIS" : sys.model().subsystems.empty() ? "automatic, METIS, K = 2" : "from the model",
-                  p->threads(), describePartition(sys.model(), p->partition()).c_str());
+                  p->threads(), p->threads() == 1 ? "" : "s", describePartition(sys.model(), p->partition()).c_str());
   }
   solver->analyze(sys);
   return solver;

@@ -133,7 +133,9 @@ std::string describePartition(const Model& model, const Partition& p) {
   for (int s = 0; s < p.count(); ++s) {
     int nb = 0;
     for (int b : p.body_subsystem) nb += b == s;
-    os << "subsystem " << p.names[s] << ": " << nb << " bodies, " << jc.inboard[s].size() << " inboard joints\n";
+    const std::size_t nj = jc.inboard[s].size();
+    os << "subsystem " << p.names[s] << ": " << nb << (nb == 1 ? " body, " : " bodies, ") << nj
+       << (nj == 1 ? " inboard joint\n" : " inboard joints\n");
   }
   os << "interface joints (" << jc.interface.size() << "):";
   const std::size_t shown = std::min<std::size_t>(jc.interface.size(), 20);

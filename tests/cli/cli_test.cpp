@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -237,6 +239,33 @@ TEST_F(Cli, RunChain7WritesHeaderAnd101Rows) {
     for (double x : v) EXPECT_TRUE(std::isfinite(x)) << "row " << r;
   }
   expectNoNanCsv(csv);
+}
+
+// The partitioned solver prints the partition it uses: from the model file, or automatic (METIS)
+// with --partition K; K larger than the bodies is a one-line error, exit 2.
+TEST_F(Cli, PartitionedRunPrintsItsPartition) {
+  Outcome o = run("run " + quote(kSource + "/examples/chain6-split.yaml") + " --t-end 0.1 --threads 2 -o " +
+                  quote(path("c6.csv").string()));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("partition (from the model, 2 threads):"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("subsystem S1: 3 bodies, 3 inboard joints\n"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("subsystem S2: 3 bodies, 2 inboard joints\n"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("interface joints (1): J4\n"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("solver partitioned (matrix 2 x 2)"), std::string::npos) << o.out;
+
+  o = run("run " + quote(kSource + "/examples/fourbar.yaml") + " --solver partitioned --partition 3 --threads 1 " +
+          "--t-end 0.1 -o " + quote(path("fb3.csv").string()));
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("partition (automatic, METIS, 1 thread):"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find(": 1 body, 1 inboard joint\n"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find(": 1 body, 0 inboard joints\n"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("interface joints (2):"), std::string::npos) << o.out;
+
+  o = run("run " + quote(kSource + "/examples/chain7.yaml") + " --solver partitioned --partition 8 -o " +
+          quote(path("c7.csv").string()));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("cannot partition 7 bodies into 8 subsystems"), std::string::npos) << o.err;
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
 }
 
 TEST_F(Cli, QuietRunPrintsNothing) {
