@@ -517,19 +517,18 @@ bool restIsEmpty(const std::string& text, const YAML::Node& root) {
       ++i;
   }
   // then only blanks, comments, closing brackets and document-end lines
-  bool line_start = false;
   while (i < size) {
     const char c = text[i];
-    if (c == '\n' || c == '\r') {
-      line_start = true;
+    if (c == '\n' || c == ' ' || c == '\t' || c == ']' || c == '}') {
       ++i;
-    } else if (c == ' ' || c == '\t' || c == ']' || c == '}') {
-      ++i;
+    } else if (c == '\r' && i + 1 < size && text[i + 1] == '\n') {
+      i += 2;
     } else if (c == '#') {
       while (i < size && text[i] != '\n') ++i;
-    } else if (line_start && text.compare(i, 3, "...") == 0) {
+    } else if ((i == 0 || text[i - 1] == '\n') && text.compare(i, 3, "...") == 0 &&
+               (i + 3 == size || text[i + 3] == ' ' || text[i + 3] == '\t' || text[i + 3] == '\n' ||
+                text.compare(i + 3, 2, "\r\n") == 0)) {
       i += 3;
-      line_start = false;
     } else {
       return false;
     }

@@ -368,6 +368,7 @@ TEST(ModelFile, BadInputsNameFileLineAndFault) {
 // on the right line, whatever the last scalar looks like.
 TEST(ModelFile, FileEndingsAreCheckedWhateverTheLastScalar) {
   const std::string base(kBase);
+  const std::string kFlow = "{bodies: [{name: a, mass: 1, inertia: 1, position: [0, 0]}]}";
   const std::string ok[] = {
       base + "# a comment at the end\n",
       base + "...\n",
@@ -376,9 +377,12 @@ TEST(ModelFile, FileEndingsAreCheckedWhateverTheLastScalar) {
       base + "forces:\n  - {name: 'it''s', type: torque, body: b, torque: 2}\n",
       base + "forces:\n  - {name: \"say \\\"hi\\\"\", type: torque, body: b, torque: 2}\n",
       base + "forces:\n  - name: t\n    type: torque\n    body: b\n    torque: 2",  // no final newline
+      kFlow + "\n...\n",
+      kFlow + "\r\n...\r\n# crlf\r\n",
+      kFlow + "\n... # the end\n",
   };
   for (const std::string& text : ok) {
-    SCOPED_TRACE(text.substr(base.size()));
+    SCOPED_TRACE(text.size() > base.size() ? text.substr(base.size()) : text);
     EXPECT_NO_THROW(io::readModelString(text, "ok.yaml"));
   }
   struct Bad {
@@ -392,6 +396,14 @@ TEST(ModelFile, FileEndingsAreCheckedWhateverTheLastScalar) {
       {base + "simulation: {t_end: 1, solver: 'proposed'}\n  ,\n", 25, "not valid YAML"},
       {"- {name: 'x'}\n,\n", 2, "unexpected ','"},  // where yaml-cpp stops without an error
       {base + "...\n---\nname: other\n", 26, "second YAML document"},
+      // '...' ends a document only at column 0 followed by a blank or a line break, and a lone
+      // '\r' is no line break for yaml-cpp: after a flow-style document each of these starts a
+      // second one (found by a differential fuzz of the reader with and without its fast path)
+      {kFlow + "\n ...\n", 2, "second YAML document"},
+      {kFlow + "\n...\n ...\n", 3, "second YAML document"},
+      {kFlow + "\n...#c\n", 2, "second YAML document"},
+      {kFlow + "\n...]\n", 2, "second YAML document"},
+      {kFlow + "\r", 1, "second YAML document"},
   };
   for (const Bad& c : bad) {
     SCOPED_TRACE(c.text.size() > base.size() ? c.text.substr(base.size()) : c.text);
