@@ -56,12 +56,17 @@ struct LevelStructure {
   int width = 0;           // largest level
 };
 
-void buildLevels(const Graph& g, int root, std::vector<int>& dist, LevelStructure& ls) {
-  // dist is -1 on every node of the component on entry (resetLevels restores that)
+// breadth-first distances from the sources (one root, or a set: multi-source) over their
+// components; dist is -1 on every node of them on entry (resetLevels restores that)
+void buildLevelsFrom(const Graph& g, const int* sources, int n_sources, std::vector<int>& dist, LevelStructure& ls) {
   ls.nodes.clear();
-  dist[root] = 0;
-  ls.nodes.push_back(root);
-  std::vector<int> count(1, 1);
+  std::vector<int> count;
+  for (int i = 0; i < n_sources; ++i)
+    if (dist[sources[i]] < 0) {
+      dist[sources[i]] = 0;
+      ls.nodes.push_back(sources[i]);
+    }
+  if (!ls.nodes.empty()) count.push_back(static_cast<int>(ls.nodes.size()));
   for (std::size_t h = 0; h < ls.nodes.size(); ++h) {
     const int u = ls.nodes[h];
     for (int k = g.start[u]; k < g.start[u + 1]; ++k) {
@@ -73,8 +78,12 @@ void buildLevels(const Graph& g, int root, std::vector<int>& dist, LevelStructur
       ls.nodes.push_back(v);
     }
   }
-  ls.depth = static_cast<int>(count.size()) - 1;
-  ls.width = *std::max_element(count.begin(), count.end());
+  ls.depth = count.empty() ? 0 : static_cast<int>(count.size()) - 1;
+  ls.width = count.empty() ? 0 : *std::max_element(count.begin(), count.end());
+}
+
+void buildLevels(const Graph& g, int root, std::vector<int>& dist, LevelStructure& ls) {
+  buildLevelsFrom(g, &root, 1, dist, ls);
 }
 
 void resetLevels(std::vector<int>& dist, const LevelStructure& ls) {
@@ -120,27 +129,6 @@ std::pair<int, int> pseudoPeripheralPair(const Graph& g, int seed, std::vector<i
   }
 }
 
-// multi-source breadth-first distances from `sources` over their components (dist is -1 on
-// every node on entry); the nodes reached, in order
-void buildLevelsFrom(const Graph& g, const std::vector<int>& sources, std::vector<int>& dist, LevelStructure& ls) {
-  ls.nodes.clear();
-  for (int s : sources)
-    if (dist[s] < 0) {
-      dist[s] = 0;
-      ls.nodes.push_back(s);
-    }
-  for (std::size_t h = 0; h < ls.nodes.size(); ++h) {
-    const int u = ls.nodes[h];
-    for (int k = g.start[u]; k < g.start[u + 1]; ++k) {
-      const int v = g.adj[k];
-      if (dist[v] >= 0) continue;
-      dist[v] = dist[u] + 1;
-      ls.nodes.push_back(v);
-    }
-  }
-  ls.depth = ls.nodes.empty() ? 0 : dist[ls.nodes.back()];
-}
-
 }  // namespace
 
 Ordering sloanOrdering(const Graph& g) { return sloanOrdering(g, {}); }
@@ -179,7 +167,7 @@ Ordering sloanOrdering(const Graph& g, const std::vector<int>& end_nodes) {
       for (int v : ls.nodes)
         if (is_end[v]) ends.push_back(v);
       resetLevels(dist, ls);
-      buildLevelsFrom(g, ends, dist, ls);
+      buildLevelsFrom(g, ends.data(), static_cast<int>(ends.size()), dist, ls);
       s = ls.nodes.back();
       for (int v : ls.nodes)
         if (dist[v] == ls.depth && g.degree(v) < g.degree(s)) s = v;

@@ -216,68 +216,75 @@ inline void subEndMinvJty(const End& e, const double* jac, const double* y, cons
 }
 }  // namespace
 
-void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x,
-                            double* y) {
-  const double* jac = ev.jac.data();
-  // x = M^-1 r1 for now
-  for (int b : bodies_)
+void SchurComplement::minvTimes(const std::vector<int>& bodies, const double* m_inv, const double* r1, double* x) {
+  for (int b : bodies)
     for (int c = 3 * b; c < 3 * b + 3; ++c) x[c] = m_inv[c] * r1[c];
-  // STEPs 4-5: rhs = Phi_q M^-1 r1 - r2
+}
+
+void SchurComplement::loadRhs(const Evaluation& ev, const double* r2, const double* x) {
+  // STEPs 4-5: rhs = Phi_q x - r2 with x = M^-1 r1
   const int n = C_.size();
   for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
-  for (const End& e : ends_) addEndJx(e, jac, x, rhs_.data() + e.crow0);
-  // STEP 6 (solve part)
-  C_.solveInPlace(rhs_.data());
+  for (const End& e : ends_) addEndJx(e, ev.jac.data(), x, rhs_.data() + e.crow0);
+}
+
+void SchurComplement::unloadSolution(const Evaluation& ev, const double* m_inv, double* x, double* y) const {
+  const int n = C_.size();
   for (int i = 0; i < n; ++i) y[c2m_[i]] = rhs_[i];
   // STEPs 7-9: x -= M^-1 Phi_q^T y
-  for (const End& e : ends_) subEndMinvJty(e, jac, rhs_.data() + e.crow0, m_inv, x);
+  for (const End& e : ends_) subEndMinvJty(e, ev.jac.data(), rhs_.data() + e.crow0, m_inv, x);
+}
+
+void SchurComplement::finishTail(const Evaluation& ev, const double* m_inv, double* x) {
+  // ytail_ holds the tail of the forward sweep: the tail of y, then x at the tail bodies
+  const int p = tail_row_;
+  C_.diagonalSolve(ytail_.data(), p);
+  C_.backwardSolve(ytail_.data(), p);
+  for (int k : tail_body_ends_) subEndMinvJty(ends_[k], ev.jac.data(), ytail_.data() + ends_[k].crow0, m_inv, x);
+}
+
+void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x,
+                            double* y) {
+  minvTimes(bodies_, m_inv, r1, x);
+  loadRhs(ev, r2, x);
+  // STEP 6 (solve part)
+  C_.solveInPlace(rhs_.data());
+  unloadSolution(ev, m_inv, x, y);
 }
 
 void SchurComplement::solveTail(const Evaluation& ev, const double* m_inv, const double* r1, double* x) {
-  const double* jac = ev.jac.data();
   const int n = C_.size(), p = tail_row_;
-  for (int b : tail_bodies_)
-    for (int c = 3 * b; c < 3 * b + 3; ++c) x[c] = m_inv[c] * r1[c];
+  minvTimes(tail_bodies_, m_inv, r1, x);
   // Phi_q M^-1 r1 is zero above the tail; so is the forward sweep
   for (int i = p; i < n; ++i) ytail_[i] = 0.0;
-  for (int k : tail_body_ends_) addEndJx(ends_[k], jac, x, ytail_.data() + ends_[k].crow0);
+  for (int k : tail_body_ends_) addEndJx(ends_[k], ev.jac.data(), x, ytail_.data() + ends_[k].crow0);
   C_.forwardSolve(ytail_.data(), p, true);
-  C_.diagonalSolve(ytail_.data(), p);
-  C_.backwardSolve(ytail_.data(), p);
-  for (int k : tail_body_ends_) subEndMinvJty(ends_[k], jac, ytail_.data() + ends_[k].crow0, m_inv, x);
+  finishTail(ev, m_inv, x);
 }
 
 void SchurComplement::solveBegin(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2,
                                  double* x) {
-  const double* jac = ev.jac.data();
   const int n = C_.size(), p = tail_row_;
-  for (int b : bodies_)
-    for (int c = 3 * b; c < 3 * b + 3; ++c) x[c] = m_inv[c] * r1[c];
-  for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
-  for (const End& e : ends_) addEndJx(e, jac, x, rhs_.data() + e.crow0);
+  minvTimes(bodies_, m_inv, r1, x);
+  loadRhs(ev, r2, x);
   // the whole forward sweep (kept in rhs_), the tail of y from a copy of its tail
   C_.forwardSolve(rhs_.data());
   for (int i = p; i < n; ++i) ytail_[i] = rhs_[i];
-  C_.diagonalSolve(ytail_.data(), p);
-  C_.backwardSolve(ytail_.data(), p);
-  for (int k : tail_body_ends_) subEndMinvJty(ends_[k], jac, ytail_.data() + ends_[k].crow0, m_inv, x);
+  finishTail(ev, m_inv, x);
 }
 
 void SchurComplement::solveFinish(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2,
                                   double* x, double* y) {
-  const double* jac = ev.jac.data();
   const int n = C_.size(), p = tail_row_;
   // M^-1 r1 at the tail bodies again (elsewhere x still holds it from solveBegin)
-  for (int b : tail_bodies_)
-    for (int c = 3 * b; c < 3 * b + 3; ++c) x[c] = m_inv[c] * r1[c];
+  minvTimes(tail_bodies_, m_inv, r1, x);
   // the tail rows of the right-hand side, and of the forward sweep, anew
   for (int i = p; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
-  for (int k : tail_row_ends_) addEndJx(ends_[k], jac, x, rhs_.data() + ends_[k].crow0);
+  for (int k : tail_row_ends_) addEndJx(ends_[k], ev.jac.data(), x, rhs_.data() + ends_[k].crow0);
   C_.forwardSolve(rhs_.data(), p);
   C_.diagonalSolve(rhs_.data());
   C_.backwardSolve(rhs_.data());
-  for (int i = 0; i < n; ++i) y[c2m_[i]] = rhs_[i];
-  for (const End& e : ends_) subEndMinvJty(e, jac, rhs_.data() + e.crow0, m_inv, x);
+  unloadSolution(ev, m_inv, x, y);
 }
 
 }  // namespace skymbd

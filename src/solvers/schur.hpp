@@ -73,6 +73,12 @@ class SchurComplement {
     bool diagonal;                   // a == b: lower triangle only
     Kind kind;                       // which fixed-size kernel
   };
+  // the pieces of solve(), shared by the tail solves
+  static void minvTimes(const std::vector<int>& bodies, const double* m_inv, const double* r1, double* x);
+  void loadRhs(const Evaluation& ev, const double* r2, const double* x);
+  void unloadSolution(const Evaluation& ev, const double* m_inv, double* x, double* y) const;
+  void finishTail(const Evaluation& ev, const double* m_inv, double* x);
+
   std::vector<int> bodies_;
   std::vector<int> joint_order_;
   std::vector<int> c2m_;        // (rows) model row of each C row
