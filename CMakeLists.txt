@@ -31,12 +31,27 @@ find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 add_library(skymbd_linalg src/linalg/skyline.cpp src/linalg/ordering.cpp)
 target_include_directories(skymbd_linalg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
-add_library(skymbd_model src/model/model.cpp src/model/text.cpp)
+# printable user text in messages (used by the model and the expressions)
+add_library(skymbd_text src/model/text.cpp)
+target_include_directories(skymbd_text PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+
+# expressions of t: GiNaC differentiates, muparser evaluates (the model holds them)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SKYMBD_EXPR_DEPS REQUIRED IMPORTED_TARGET muparser ginac)
+add_library(skymbd_expr src/elements/expression.cpp)
+target_include_directories(skymbd_expr PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(skymbd_expr PRIVATE PkgConfig::SKYMBD_EXPR_DEPS PUBLIC skymbd_text)
+
+add_library(skymbd_model src/model/model.cpp)
 target_include_directories(skymbd_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(skymbd_model PUBLIC Eigen3::Eigen)
+target_link_libraries(skymbd_model PUBLIC Eigen3::Eigen skymbd_expr skymbd_text)
+
+# the element types (joints, drivers, forces) and their one list; below assembly, above model
+add_library(skymbd_elements src/elements/element.cpp src/elements/registry.cpp)
+target_link_libraries(skymbd_elements PUBLIC skymbd_model)
 
 add_library(skymbd_assembly src/assembly/system.cpp)
-target_link_libraries(skymbd_assembly PUBLIC skymbd_model PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(skymbd_assembly PUBLIC skymbd_elements PRIVATE OpenMP::OpenMP_CXX)
 
 add_library(skymbd_partition src/partition/partition.cpp)
 target_link_libraries(skymbd_partition PUBLIC skymbd_model PRIVATE ${METIS_LIBRARY})
@@ -56,7 +71,7 @@ add_library(skymbd_analysis src/analysis/analysis.cpp src/analysis/simulation.cp
 target_link_libraries(skymbd_analysis PUBLIC skymbd_solvers skymbd_integrate)
 
 add_library(skymbd_io src/io/model_io.cpp src/io/ladder.cpp)
-target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE yaml-cpp)
+target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE skymbd_elements yaml-cpp)
 
 add_library(skymbd_output src/output/csv_writer.cpp src/output/matrix_market.cpp)
 target_link_libraries(skymbd_output PUBLIC skymbd_model skymbd_linalg)

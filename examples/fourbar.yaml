@@ -6,8 +6,8 @@ bodies:
   - {name: coupler, mass: 3, inertia: 2.25, position: [1.3075311374099094, 1.7350934122297295], angle: 0.5121611931861502}
   - {name: follower, mass: 2.5, inertia: 1.3020833333333333, position: [2.8075311374099092, 1.2350934122297295], angle: 1.7253864163355368}
 joints:
-  - {name: A, type: revolute, body_i: ground, point_i: [0, 0], body_j: crank, point_j: [-0.5, 0]}
-  - {name: B, type: revolute, body_i: crank, point_i: [0.5, 0], body_j: coupler, point_j: [-1.5, 0]}
-  - {name: C, type: revolute, body_i: coupler, point_i: [1.5, 0], body_j: follower, point_j: [1.25, 0]}
-  - {name: D, type: revolute, body_i: follower, point_i: [-1.25, 0], body_j: ground, point_j: [3, 0]}
+  - {name: A, type: revolute, body_i: ground, body_j: crank, point_i: [0, 0], point_j: [-0.5, 0]}
+  - {name: B, type: revolute, body_i: crank, body_j: coupler, point_i: [0.5, 0], point_j: [-1.5, 0]}
+  - {name: C, type: revolute, body_i: coupler, body_j: follower, point_i: [1.5, 0], point_j: [1.25, 0]}
+  - {name: D, type: revolute, body_i: follower, body_j: ground, point_i: [-1.25, 0], point_j: [3, 0]}
 simulation: {t_end: 5, report_step: 0.02, tol: 1e-04, nr_tol: 0.001}

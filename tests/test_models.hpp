@@ -56,7 +56,8 @@ inline Model allJointTypes() {
   p.type = LoadType::force;
   p.body = 1;
   p.point = Vec2(0.3, -0.2);
-  p.force = Vec2(2.0, -1.0);
+  p.force_x = TimeFunction(2.0);
+  p.force_y = TimeFunction(-1.0);
   m.loads.push_back(p);
   Load pb = p;
   pb.name = "push_body";
@@ -67,7 +68,7 @@ inline Model allJointTypes() {
   tq.name = "twist";
   tq.type = LoadType::torque;
   tq.body = 0;
-  tq.torque = 1.5;
+  tq.torque = TimeFunction(1.5);
   m.loads.push_back(tq);
   return m;
 }

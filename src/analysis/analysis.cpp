@@ -106,7 +106,6 @@ void Analyzer::residuals(double t, const double* q, const double* qd, double& po
 
 std::string Analyzer::describeFailure(const NewtonResult& r) const {
   std::ostringstream os;
-  const Model& m = sys_.model();
   switch (r.flag) {
     case NewtonResult::Flag::converged: return "converged";
     case NewtonResult::Flag::not_converged:
@@ -118,7 +117,7 @@ std::string Analyzer::describeFailure(const NewtonResult& r) const {
          << "): redundant or locked joints";
       break;
   }
-  if (r.worst_joint >= 0) os << ", worst joint '" << m.joints[r.worst_joint].name << "'";
+  if (r.worst_joint >= 0) os << ", worst joint '" << sys_.jointName(r.worst_joint) << "'";
   if (r.flag == NewtonResult::Flag::singular) os << describeJointOfRow(r.factor);
   return os.str();
 }
@@ -130,7 +129,7 @@ std::string Analyzer::describeJointOfRow(const linalg::FactorStatus& st) const {
   if (row < 0 || row >= sys_.nc()) return {};
   for (int j = 0; j < sys_.numJoints(); ++j)
     if (row >= sys_.rowStart(j) && row < sys_.rowStart(j + 1))
-      return ", at joint '" + sys_.model().joints[j].name + "' (" + jointTypeName(sys_.model().joints[j].type) + ")";
+      return ", at joint '" + sys_.jointName(j) + "' (" + sys_.jointTypeName(j) + ")";
   return {};
 }
 

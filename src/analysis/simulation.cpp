@@ -71,7 +71,7 @@ SimulationResult Simulation::run(const Sink& sink) {
   std::vector<double> y(static_cast<std::size_t>(2 * nq));
   std::copy(q.begin(), q.end(), y.begin());
   std::copy(qd.begin(), qd.end(), y.begin() + nq);
-  res.energy_initial = sys_.energy(q.data(), qd.data());
+  res.energy_initial = sys_.energy(0.0, q.data(), qd.data());
 
   // report times k * report_step, the last one exactly t_end
   std::vector<double> times;
@@ -97,7 +97,7 @@ SimulationResult Simulation::run(const Sink& sink) {
     an_.residuals(t, qs, vs, pr, vr);
     res.max_position_residual = std::max(res.max_position_residual, pr);
     res.max_velocity_residual = std::max(res.max_velocity_residual, vr);
-    res.max_energy_change = std::max(res.max_energy_change, std::abs(sys_.energy(qs, vs) - res.energy_initial));
+    res.max_energy_change = std::max(res.max_energy_change, std::abs(sys_.energy(t, qs, vs) - res.energy_initial));
     ++res.reports;
     return sink(t, qs, vs, qdd_.data(), lambda_.data());
   });

@@ -1,11 +1,14 @@
-// The assembled system: Phi, Phi_q (a dense 3-column block per joint–body pair), Phi_t,
-// gamma and Q at a state (t, q, qd). Layout (rows, block offsets, incidence) is computed once
+// The assembled system: Phi, Phi_q (a dense 3-column block per element–body pair), Phi_t,
+// gamma and Q at a state (t, q, qd), from the elements of src/elements (their contract:
+// elements/element.hpp). Layout (rows, block offsets, incidence, force slots) is computed once
 // when the System is built; evaluate() writes into an Evaluation sized once, allocating nothing.
 //
 // Coordinates: q = (x_b, y_b, phi_b) for every body b in model order (ground excluded).
-// Rows: the constraint equations of every joint in model order.
+// Rows: the constraint equations of every constraint element — the joints in model order, then
+// the drivers. "Joint" below means a constraint element (numJoints() counts the drivers too).
 #pragma once
 
+#include "elements/element.hpp"
 #include "model/model.hpp"
 
 #include <cstddef>
@@ -16,7 +19,7 @@ namespace skymbd {
 /// One end of a joint that is not the ground: its Jacobian block Phi_q^{joint, body}.
 struct JointEnd {
   int joint = 0;
-  int end = 0;              ///< 0 for body_i, 1 for body_j
+  int end = 0;              ///< index among the element's bodies (0 body_i, 1 body_j, 2 the carrier)
   int body = 0;
   int rows = 0;
   std::size_t offset = 0;   ///< rows x 3 block, row-major, in Evaluation::jac
@@ -29,6 +32,9 @@ struct Evaluation {
   std::vector<double> gamma;  ///< (nc) acceleration right-hand side, Phi_q qdd = gamma
   std::vector<double> Q;      ///< (nq) generalised applied forces
   std::vector<double> jac;    ///< all Phi_q blocks, see JointEnd::offset
+  std::vector<double> Qload;  ///< (6 per load) each load's Q on its body_i, body_j (before the sum into Q)
+  std::vector<double> Kload;  ///< (36 per load) dQ/dq of each load over (body_i, body_j), with kForceJacobians
+  std::vector<double> Dload;  ///< (36 per load) dQ/dqd of each load
 };
 
 class System {
@@ -39,7 +45,12 @@ class System {
   int numBodies() const { return nb_; }
   int nq() const { return 3 * nb_; }
   int nc() const { return nc_; }
-  int numJoints() const { return static_cast<int>(model_.joints.size()); }
+  /// Constraint elements: joints, then drivers.
+  int numJoints() const { return static_cast<int>(elems_.size()); }
+  int numModelJoints() const { return static_cast<int>(model_.joints.size()); }
+  /// Name and type name of constraint element j (a joint, or a driver past the joints).
+  const std::string& jointName(int j) const { return model_.constraintName(j); }
+  std::string jointTypeName(int j) const;
   /// First row of joint j; rowStart(numJoints()) == nc.
   int rowStart(int j) const { return row0_[j]; }
   int jointRows(int j) const { return row0_[j + 1] - row0_[j]; }
@@ -67,7 +78,15 @@ class System {
   /// Initial q and qd from the model.
   void initialState(std::vector<double>& q, std::vector<double>& qd) const;
 
-  enum What : unsigned { kPhi = 1, kJacobian = 2, kPhiT = 4, kGamma = 8, kForces = 16, kAll = 31 };
+  enum What : unsigned {
+    kPhi = elements::kWantPhi,
+    kJacobian = elements::kWantJacobian,
+    kPhiT = elements::kWantPhiT,
+    kGamma = elements::kWantGamma,
+    kForces = elements::kWantForces,
+    kForceJacobians = elements::kWantForceJacobians,  ///< Kload, Dload of each load
+    kAll = 31,                                        ///< everything but kForceJacobians
+  };
   /// Evaluates the requested quantities at (t, q, qd). Allocates nothing.
   void evaluate(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
 
@@ -77,24 +96,40 @@ class System {
   void addJacobianTranspose(const Evaluation& ev, const double* lambda, double* y) const;
   /// Largest |Phi| and the joint where it is.
   double maxViolation(const Evaluation& ev, int* worst_joint = nullptr) const;
-  /// Kinetic energy plus the potentials of gravity (-m g . r), of constant forces in global
-  /// axes (-F . r_P, r_P the point of application) and of constant torques (-tau phi): conserved
-  /// by the exact motion unless there are follower loads (forces in body axes), whose work has
-  /// no potential and is not counted.
-  double energy(const double* q, const double* qd) const;
+  /// Kinetic energy plus every potential: gravity (-m g . r), constant forces in global axes
+  /// (-F . r_P), constant torques (-tau phi), springs (k s^2 / 2). Conserved by the exact motion
+  /// when no load does other work (hasUncountedWork()).
+  double energy(double t, const double* q, const double* qd) const;
+  /// The potentials alone.
+  double potentialEnergy(double t, const double* q) const;
   /// Kinetic energy alone.
   double kineticEnergy(const double* qd) const;
-  /// True when some force is given in body axes (turns with its body): energy() then changes by
-  /// that force's work.
-  bool hasFollowerLoads() const;
+  /// Power dissipated by the dampers and supplied by the loads that have no potential
+  /// (actuators, follower and time-varying loads), at a state.
+  void loadPower(double t, const double* q, const double* qd, double& dissipated, double& input) const;
+  /// True when some load does work that energy() does not count (dampers, actuators, follower or
+  /// time-varying loads): energy() then changes by that work.
+  bool hasUncountedWork() const;
 
  private:
-  void evaluateJoint(int j, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
-  void gravityForce(int b, Evaluation& ev) const;
-  void loadForce(const Load& l, const double* q, Evaluation& ev) const;
+  void evaluateJoint(int j, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
+  void evaluateLoad(int l, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
+  void gatherForces(int b, Evaluation& ev) const;
   struct Group {
     std::vector<int> joints, bodies, loads;
   };
+  struct Element {  // a constraint element, laid out
+    elements::ConstraintElement data;
+    void (*evaluate)(const elements::ConstraintElement&, const elements::ConstraintView&);
+    int body[elements::kMaxElementBodies];
+    int nbody;
+    std::size_t jac[elements::kMaxElementBodies];  // block offsets; kNoBlock for the ground
+  };
+  struct LoadSlot {  // a load, laid out
+    int body[2];
+    int nbody;
+  };
+  static constexpr std::size_t kNoBlock = static_cast<std::size_t>(-1);
 
   Model model_;
   int nb_ = 0;
@@ -105,6 +140,9 @@ class System {
   std::vector<std::vector<int>> body_ends_;  // (nb) blocks touching each body
   std::size_t jac_size_ = 0;
   std::vector<double> m_, m_inv_;            // (nq)
+  std::vector<Element> elems_;               // (nj + nd)
+  std::vector<LoadSlot> loads_;              // (nl)
+  std::vector<std::vector<int>> body_slots_; // (nb) offsets into Evaluation::Qload of each body's load terms, in model order
   int threads_ = 1;
   std::vector<Group> groups_;                // empty: joints split by index
   static constexpr int kParallelMin = 512;   // fewer joints or bodies: serial

@@ -178,7 +178,7 @@ int cmdRun(const RunArgs& a) {
                 r.stats.rejected, r.stats.failed, r.stats.rhs_evals, r.wall_seconds);
     std::printf("largest constraint residual %.3e (position), %.3e (velocity); energy change %.3e of %.6g%s\n",
                 r.max_position_residual, r.max_velocity_residual, r.max_energy_change, r.energy_initial,
-                sys.hasFollowerLoads() ? " (the work of body-frame forces not counted)" : "");
+                sys.hasUncountedWork() ? " (not conserved: dampers, drivers, actuators or follower and time-varying loads do work)" : "");
     std::printf("wrote %d rows to %s\n", csv.rows(), a.out.c_str());
   }
   if (!r.ok) {

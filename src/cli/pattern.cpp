@@ -192,7 +192,7 @@ int cmdPattern(const PatternArgs& a) {
     blocks.coupled.emplace_back(position[static_cast<std::size_t>(j)], position[static_cast<std::size_t>(j)]);
     blocks.start.push_back(row);
     row += sys.jointRows(j);
-    if (++listed <= 64) names += " " + model.joints[static_cast<std::size_t>(j)].name;
+    if (++listed <= 64) names += " " + model.constraintName(j);
   }
   blocks.start.push_back(row);
   if (listed > 64) names += " ... (" + std::to_string(listed) + " joints)";

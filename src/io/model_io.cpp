@@ -1,5 +1,6 @@
 #include "io/model_io.hpp"
 
+#include "elements/registry.hpp"
 #include "io/rods.hpp"
 #include "model/text.hpp"
 
@@ -109,18 +110,27 @@ class Reader {
     return n.IsNull() ? keyOf(map, key) : n;
   }
 
-  // every key a plain name, none twice, all among keys
-  template <std::size_t N>
-  void checkFields(const YAML::Node& map, const std::string& what, const char* const (&keys)[N]) const {
+  // every key a plain name, none twice, all among keys; a key that other types of the element
+  // take (others) is said not to apply to this one (kind)
+  template <class Keys>
+  void checkFields(const YAML::Node& map, const std::string& what, const Keys& keys,
+                   const std::vector<const char*>& others = {}, const std::string& kind = {}) const {
     std::set<std::string> seen;
     for (const auto& kv : map) {
       if (!kv.first.IsScalar()) fail(kv.first, what + ": a field name must be a plain word, got " + kindOf(kv.first));
       const std::string k = kv.first.Scalar();
-      if (!isOneOf(k, keys))
+      if (!isOneOf(k, keys)) {
+        if (isOneOf(k, others))
+          fail(kv.first, what + ": field '" + shown(k) + "' does not apply to " + kind + " (its fields: " + listOf(keys) + ")");
         fail(kv.first, what + ": unknown field '" + shown(k) + "' (" + suggestion(k, keys) + "expected one of: " +
                            listOf(keys) + ")");
+      }
       if (!seen.insert(k).second) fail(kv.first, what + ": field '" + k + "' is given twice");
     }
+  }
+  template <std::size_t N>
+  void checkFields(const YAML::Node& map, const std::string& what, const char* const (&keys)[N]) const {
+    checkFields(map, what, std::vector<const char*>(keys, keys + N));
   }
 
   double number(const YAML::Node& n, const std::string& what, const YAML::Node& place) const {
@@ -181,9 +191,9 @@ class Reader {
     if (n.Scalar().empty()) fail(n, w + " must be a non-empty name");
     return n.Scalar();
   }
-  template <std::size_t N>
+  template <class Names>
   std::string choice(const YAML::Node& map, const char* key, const std::string& what, bool required,
-                     const std::string& dflt, const char* const (&names)[N]) const {
+                     const std::string& dflt, const Names& names) const {
     const std::string v = text(map, key, what, required, dflt);
     if (map[key] && !isOneOf(v, names))
       fail(map[key], what + ": unknown " + key + " '" + shown(v) + "' (" + suggestion(v, names) +
@@ -208,6 +218,101 @@ class Reader {
     }
     return b;
   }
+  // a number, or an expression of t in a string
+  TimeFunction function(const YAML::Node& n, const std::string& what, const YAML::Node& place) const {
+    if (n.IsNull()) fail(place, what + " has no value (a number or an expression of t is expected)");
+    if (!n.IsScalar()) fail(n, what + " must be a number or an expression of t, got " + kindOf(n));
+    const std::string& t = n.Scalar();
+    double v = 0.0;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec == std::errc() && end == t.data() + t.size() && !t.empty() && std::isfinite(v)) return TimeFunction(v);
+    try {
+      return TimeFunction::parse(t);
+    } catch (const ExpressionError& e) {
+      // the column inside the text, when the scalar sits on one line as written
+      SourceMark mk = markOf(n);
+      const bool quoted = n.Tag() == "!";
+      if (t.find('\n') == std::string::npos) mk.column += e.column() - 1 + (quoted ? 1 : 0);
+      throw ModelError(mk, oneLine(what + ": " + e.what()));
+    }
+  }
+  TimeFunction function(const YAML::Node& map, const char* key, const std::string& what, bool required, double dflt) const {
+    const YAML::Node n = map[key];
+    if (!n) {
+      if (required) fail(map, what + ": missing field '" + key + "'");
+      return TimeFunction(dflt);
+    }
+    return function(n, what + " field '" + std::string(key) + "'", keyOf(map, key));
+  }
+
+  // an element's fields, as its read() asks for them (elements/element.hpp)
+  class Fields final : public elements::FieldSource {
+   public:
+    Fields(const Reader& r, const YAML::Node& map, std::string what, const Model& m, const BodyIndex& bodies,
+           const std::unordered_map<std::string, int>& joints)
+        : r_(r), map_(map), what_(std::move(what)), m_(m), bodies_(bodies), joints_(joints) {}
+    const Model& model() const override { return m_; }
+    bool has(const char* key) const override { return static_cast<bool>(map_[key]); }
+    double number(const char* key, bool required, double fallback) const override {
+      return r_.number(map_, key, what_, required, fallback);
+    }
+    Vec2 vec2(const char* key, bool required, const Vec2& fallback) const override {
+      return r_.vec2(map_, key, what_, required, fallback);
+    }
+    int body(const char* key, bool required, int fallback) const override {
+      if (!map_[key]) {
+        if (required) r_.fail(map_, what_ + ": missing field '" + key + "'");
+        return fallback;
+      }
+      return r_.bodyRef(m_, bodies_, map_, key, what_);
+    }
+    int joint(const char* key) const override {
+      const std::string name = r_.text(map_, key, what_, true);
+      const auto it = joints_.find(name);
+      if (it == joints_.end()) r_.fail(map_[key], what_ + ": unknown joint '" + shown(name) + "' in '" + key + "'");
+      return it->second;
+    }
+    TimeFunction function(const char* key, bool required, double fallback) const override {
+      return r_.function(map_, key, what_, required, fallback);
+    }
+    void functions2(const char* key, bool required, TimeFunction& x, TimeFunction& y) const override {
+      const YAML::Node n = map_[key];
+      if (!n) {
+        if (required) r_.fail(map_, what_ + ": missing field '" + key + "'");
+        return;
+      }
+      const std::string w = what_ + " field '" + std::string(key) + "'";
+      if (n.IsNull()) r_.fail(r_.keyOf(map_, key), w + " has no value (a list of two numbers or expressions [x, y] is expected)");
+      if (!n.IsSequence() || n.size() != 2)
+        r_.fail(n, w + " must be a list of two numbers or expressions of t [x, y], got " +
+                       (n.IsSequence() ? std::to_string(n.size()) + " values" : std::string(kindOf(n))));
+      x = r_.function(n[0], w + " x", n);
+      y = r_.function(n[1], w + " y", n);
+    }
+    int choice(const char* key, bool required, int fallback, const char* const* words) const override {
+      std::vector<const char*> names;
+      for (const char* const* w = words; *w; ++w) names.push_back(*w);
+      if (!map_[key]) {
+        if (required) r_.fail(map_, what_ + ": missing field '" + key + "'");
+        return fallback;
+      }
+      const std::string v = r_.choice(map_, key, what_, required, names[static_cast<std::size_t>(fallback)], names);
+      return static_cast<int>(std::find_if(names.begin(), names.end(), [&](const char* n) { return v == n; }) - names.begin());
+    }
+    [[noreturn]] void fail(const char* key, const std::string& message) const override {
+      const YAML::Node n = map_[key];
+      r_.fail(n ? (n.IsNull() ? r_.keyOf(map_, key) : n) : map_, what_ + ": " + message);
+    }
+
+   private:
+    const Reader& r_;
+    const YAML::Node& map_;
+    std::string what_;
+    const Model& m_;
+    const BodyIndex& bodies_;
+    const std::unordered_map<std::string, int>& joints_;
+  };
+
   // the name of a list element, for messages before its fields are checked
   static std::string nameOf(const YAML::Node& map) {
     const YAML::Node n = map["name"];
@@ -223,7 +328,7 @@ class Reader {
     m.mark = {file_, 1, 1};
     if (!root.IsMap())
       fail(root, std::string("a model file must be a mapping with 'bodies' and 'joints', got ") + kindOf(root));
-    static const char* const top[] = {"name", "gravity", "bodies", "joints", "forces", "subsystems", "simulation"};
+    static const char* const top[] = {"name", "gravity", "bodies", "joints", "drivers", "forces", "subsystems", "simulation"};
     checkFields(root, "model", top);
     m.name = text(root, "name", "model", false, "model");
     m.gravity = vec2(root, "gravity", "model", false, Vec2(0.0, -9.81));
@@ -258,89 +363,107 @@ class Reader {
     const YAML::Node joints = root["joints"];
     if (joints && !joints.IsNull() && !joints.IsSequence())
       fail(joints, std::string("'joints' must be a list, got ") + kindOf(joints));
-    std::set<std::string> jnames;
+    std::unordered_map<std::string, int> jindex;  // joint and driver names (one name space)
+    std::vector<const char*> joint_names, all_joint_fields;
+    for (int k = 0; k < elements::numJointTypes(); ++k) {
+      const elements::ConstraintTypeInfo& info = elements::jointType(static_cast<JointType>(k));
+      joint_names.push_back(info.name);
+      for (const char* a : info.aliases) joint_names.push_back(a);
+      for (const char* f : info.fields) all_joint_fields.push_back(f);
+    }
     if (joints && joints.IsSequence())
       for (const auto& j : joints) {
         if (!j.IsMap()) fail(j, std::string("each joint must be a mapping, got ") + kindOf(j));
-        static const char* const fields[] = {"name", "type", "body_i", "point_i", "body_j", "point_j", "axis", "angle"};
-        checkFields(j, named("joint", j), fields);
         Joint jt;
         jt.mark = markOf(j);
+        const std::string w0 = named("joint", j);
+        const std::string type = text(j, "type", w0, true);
+        if (!elements::jointTypeByName(type, jt.type))
+          fail(j["type"], w0 + ": unknown joint type '" + shown(type) + "' (" + suggestion(type, joint_names) +
+                              "expected one of: " + listOf(joint_names) + ")");
+        const elements::ConstraintTypeInfo& info = elements::jointType(jt.type);
+        std::vector<const char*> fields = {"name", "type", "body_i", "body_j"};
+        fields.insert(fields.end(), info.fields.begin(), info.fields.end());
+        checkFields(j, w0, fields, all_joint_fields, std::string("a ") + info.name + " joint");
         jt.name = text(j, "name", "joint", true);
         const std::string w = "joint '" + shown(jt.name) + "'";
-        if (!jnames.insert(jt.name).second) fail(j, "duplicate joint name '" + shown(jt.name) + "'");
-        static const char* const types[] = {"revolute", "translational", "prismatic", "fixed", "weld"};
-        const std::string type = text(j, "type", w, true);
-        if (type == "revolute") jt.type = JointType::revolute;
-        else if (type == "translational" || type == "prismatic") jt.type = JointType::translational;
-        else if (type == "fixed" || type == "weld") jt.type = JointType::fixed;
-        else
-          fail(j["type"], w + ": unknown joint type '" + shown(type) + "' (" + suggestion(type, types) +
-                              "expected one of: revolute, translational (or prismatic), fixed (or weld))");
+        if (!jindex.emplace(jt.name, static_cast<int>(m.joints.size())).second)
+          fail(j, "duplicate joint name '" + shown(jt.name) + "'");
         jt.body_i = bodyRef(m, names, j, "body_i", w);
         jt.body_j = bodyRef(m, names, j, "body_j", w);
         if (jt.body_i == jt.body_j)
           fail(j["body_j"], w + " joins body '" + shown(m.bodyName(jt.body_i)) + "' to itself (body_i and body_j must differ)");
-        jt.point_i = vec2(j, "point_i", w, true, Vec2::Zero());
-        jt.point_j = vec2(j, "point_j", w, true, Vec2::Zero());
-        if (jt.type == JointType::revolute) {
-          if (j["axis"]) fail(keyOf(j, "axis"), w + ": 'axis' applies to translational joints only");
-          if (j["angle"]) fail(keyOf(j, "angle"), w + ": 'angle' applies to translational and fixed joints only");
-        } else {
-          if (jt.type == JointType::translational) {
-            Vec2 a = vec2(j, "axis", w, true, Vec2::UnitX());
-            const double scale = a.cwiseAbs().maxCoeff();
-            if (!(scale > 0.0)) fail(j["axis"], w + ": axis must be a nonzero vector, got [0, 0]");
-            // normalised; a unit axis (as written by writeModelYaml) is kept bit for bit
-            if (!(std::abs(a.norm() - 1.0) <= 1e-15)) a = (a / scale).normalized();  // no overflow in the norm
-            jt.axis_i = a;
-          } else if (j["axis"]) {
-            fail(keyOf(j, "axis"), w + ": 'axis' applies to translational joints only");
-          }
-          // the relative angle held: given, or the one of the initial state
-          const double phi_i = jt.body_i == kGround ? 0.0 : m.bodies[jt.body_i].angle;
-          const double phi_j = jt.body_j == kGround ? 0.0 : m.bodies[jt.body_j].angle;
-          jt.angle = number(j, "angle", w, false, phi_j - phi_i);
-        }
+        elements::readJoint(Fields(*this, j, w, m, names, jindex), jt);
         m.joints.push_back(jt);
       }
+
+    const YAML::Node drivers = root["drivers"];
+    if (drivers && !drivers.IsNull() && !drivers.IsSequence())
+      fail(drivers, std::string("'drivers' must be a list, got ") + kindOf(drivers));
+    if (drivers && drivers.IsSequence()) {
+      std::vector<const char*> driver_names, all_driver_fields;
+      for (int k = 0; k < elements::numDriverTypes(); ++k) {
+        const elements::ConstraintTypeInfo& info = elements::driverType(static_cast<DriverType>(k));
+        driver_names.push_back(info.name);
+        for (const char* f : info.fields) all_driver_fields.push_back(f);
+      }
+      std::unordered_map<std::string, int> driver_index;
+      for (const auto& d : drivers) {
+        if (!d.IsMap()) fail(d, std::string("each driver must be a mapping, got ") + kindOf(d));
+        Driver dr;
+        dr.mark = markOf(d);
+        const std::string w0 = named("driver", d);
+        const std::string type = text(d, "type", w0, true);
+        if (!elements::driverTypeByName(type, dr.type))
+          fail(d["type"], w0 + ": unknown driver type '" + shown(type) + "' (" + suggestion(type, driver_names) +
+                              "expected one of: " + listOf(driver_names) + ")");
+        const elements::ConstraintTypeInfo& info = elements::driverType(dr.type);
+        std::vector<const char*> fields = {"name", "type"};
+        fields.insert(fields.end(), info.fields.begin(), info.fields.end());
+        checkFields(d, w0, fields, all_driver_fields, std::string("a ") + info.name + " driver");
+        dr.name = text(d, "name", "driver", true);
+        const std::string w = "driver '" + shown(dr.name) + "'";
+        if (jindex.count(dr.name) || !driver_index.emplace(dr.name, 0).second)
+          fail(d, "duplicate name '" + shown(dr.name) + "' (joints and drivers share one set of names)");
+        elements::readDriver(Fields(*this, d, w, m, names, jindex), dr);
+        // two drivers on one coordinate or one joint: redundant (a singular matrix at the start)
+        for (const Driver& o : m.drivers)
+          if (o.type == dr.type && (dr.type == DriverType::coordinate ? o.body == dr.body && o.coordinate == dr.coordinate
+                                                                      : o.joint == dr.joint))
+            fail(d, w + " drives what driver '" + shown(o.name) + "' drives already (redundant drivers)");
+        m.drivers.push_back(std::move(dr));
+      }
+    }
 
     const YAML::Node forces = root["forces"];
     if (forces && !forces.IsNull() && !forces.IsSequence())
       fail(forces, std::string("'forces' must be a list, got ") + kindOf(forces));
-    if (forces && forces.IsSequence())
+    if (forces && forces.IsSequence()) {
+      std::vector<const char*> force_names, all_force_fields;
+      for (int k = 0; k < elements::numForceTypes(); ++k) {
+        const elements::ForceTypeInfo& info = elements::forceType(static_cast<LoadType>(k));
+        force_names.push_back(info.name);
+        for (const char* f : info.fields) all_force_fields.push_back(f);
+      }
       for (const auto& f : forces) {
         if (!f.IsMap()) fail(f, std::string("each force must be a mapping, got ") + kindOf(f));
-        static const char* const fields[] = {"name", "type", "body", "point", "force", "frame", "torque"};
-        checkFields(f, named("force", f), fields);
         Load l;
         l.mark = markOf(f);
+        const std::string w0 = named("force", f);
+        const std::string type = text(f, "type", w0, true);
+        if (!elements::forceTypeByName(type, l.type))
+          fail(f["type"], w0 + ": unknown load type '" + shown(type) + "' (" + suggestion(type, force_names) +
+                              "expected one of: " + listOf(force_names) + ")");
+        const elements::ForceTypeInfo& info = elements::forceType(l.type);
+        std::vector<const char*> fields = {"name", "type"};
+        fields.insert(fields.end(), info.fields.begin(), info.fields.end());
+        checkFields(f, w0, fields, all_force_fields, std::string("a load of type ") + info.name);
         l.name = text(f, "name", "force", false, "force" + std::to_string(m.loads.size() + 1));
         const std::string w = "force '" + shown(l.name) + "'";
-        const std::string type = text(f, "type", w, true);
-        l.body = bodyRef(m, names, f, "body", w);
-        if (l.body == kGround) fail(f["body"], w + ": a load cannot act on the ground");
-        if (type == "force") {
-          l.type = LoadType::force;
-          l.force = vec2(f, "force", w, true, Vec2::Zero());
-          l.point = vec2(f, "point", w, false, Vec2::Zero());
-          const std::string frame = text(f, "frame", w, false, "global");
-          if (frame != "global" && frame != "body")
-            fail(f["frame"], w + ": frame must be 'global' or 'body', got '" + shown(frame) + "'");
-          l.body_frame = frame == "body";
-          if (f["torque"]) fail(keyOf(f, "torque"), w + ": 'torque' belongs to a load of type torque");
-        } else if (type == "torque") {
-          l.type = LoadType::torque;
-          l.torque = number(f, "torque", w, true, 0.0);
-          for (const char* k : {"force", "point", "frame"})
-            if (f[k]) fail(keyOf(f, k), w + ": '" + std::string(k) + "' belongs to a load of type force");
-        } else {
-          static const char* const types[] = {"force", "torque"};
-          fail(f["type"], w + ": unknown load type '" + shown(type) + "' (" + suggestion(type, types) +
-                              "expected one of: force, torque)");
-        }
-        m.loads.push_back(l);
+        info.read(Fields(*this, f, w, m, names, jindex), l);
+        m.loads.push_back(std::move(l));
       }
+    }
 
     const YAML::Node subs = root["subsystems"];
     if (subs && !subs.IsNull()) {
@@ -397,6 +520,7 @@ class Reader {
              "simulation: t_end / report_step exceeds 1e7 report times; raise report_step");
     }
     m.validate();
+    elements::validate(m);
     return m;
   }
 
@@ -588,6 +712,37 @@ std::string yamlName(const std::string& s) {
   return q + "\"";
 }
 
+// an element's fields as ", key: value" in a flow mapping
+class Sink final : public elements::FieldSink {
+ public:
+  Sink(std::ostream& os, const Model& m) : os_(os), m_(m) {}
+  void number(const char* key, double v) override { os_ << ", " << key << ": " << num(v); }
+  void vec2(const char* key, const Vec2& v) override { os_ << ", " << key << ": " << vec(v); }
+  void body(const char* key, int b) override { os_ << ", " << key << ": " << yamlName(m_.bodyName(b)); }
+  void joint(const char* key, int j) override { os_ << ", " << key << ": " << yamlName(m_.joints.at(j).name); }
+  void function(const char* key, const TimeFunction& f) override { os_ << ", " << key << ": " << fn(f); }
+  void functions2(const char* key, const TimeFunction& x, const TimeFunction& y) override {
+    os_ << ", " << key << ": [" << fn(x) << ", " << fn(y) << "]";
+  }
+  void word(const char* key, const char* w) override { os_ << ", " << key << ": " << w; }
+
+ private:
+  // a constant as its number, an expression as a quoted string
+  static std::string fn(const TimeFunction& f) {
+    if (f.isConstant() && f.text().empty()) return num(f.value(0.0));
+    if (f.isConstant()) {
+      double v = 0.0;
+      const std::string& t = f.text();
+      const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+      if (r.ec == std::errc() && r.ptr == t.data() + t.size()) return num(v);
+    }
+    std::string q = yamlName(f.text());
+    return q.front() == '"' ? q : "\"" + q + "\"";
+  }
+  std::ostream& os_;
+  const Model& m_;
+};
+
 }  // namespace
 
 Model readModelFile(const std::string& path) {
@@ -619,21 +774,27 @@ std::string writeModelYaml(const Model& m) {
   }
   os << "joints:\n";
   for (const Joint& j : m.joints) {
-    os << "  - {name: " << yamlName(j.name) << ", type: " << jointTypeName(j.type) << ", body_i: " << yamlName(m.bodyName(j.body_i))
-       << ", point_i: " << vec(j.point_i) << ", body_j: " << yamlName(m.bodyName(j.body_j)) << ", point_j: " << vec(j.point_j);
-    if (j.type == JointType::translational) os << ", axis: " << vec(j.axis_i);
-    if (j.type != JointType::revolute) os << ", angle: " << num(j.angle);
+    os << "  - {name: " << yamlName(j.name) << ", type: " << elements::jointType(j.type).name
+       << ", body_i: " << yamlName(m.bodyName(j.body_i)) << ", body_j: " << yamlName(m.bodyName(j.body_j));
+    Sink sink(os, m);
+    elements::writeJoint(j, sink);
     os << "}\n";
+  }
+  if (!m.drivers.empty()) {
+    os << "drivers:\n";
+    for (const Driver& d : m.drivers) {
+      os << "  - {name: " << yamlName(d.name) << ", type: " << elements::driverType(d.type).name;
+      Sink sink(os, m);
+      elements::writeDriver(d, sink);
+      os << "}\n";
+    }
   }
   if (!m.loads.empty()) {
     os << "forces:\n";
     for (const Load& l : m.loads) {
-      os << "  - {name: " << yamlName(l.name) << ", type: " << (l.type == LoadType::force ? "force" : "torque")
-         << ", body: " << yamlName(m.bodyName(l.body));
-      if (l.type == LoadType::force)
-        os << ", point: " << vec(l.point) << ", force: " << vec(l.force) << ", frame: " << (l.body_frame ? "body" : "global");
-      else
-        os << ", torque: " << num(l.torque);
+      os << "  - {name: " << yamlName(l.name) << ", type: " << elements::forceType(l.type).name;
+      Sink sink(os, m);
+      elements::forceType(l.type).write(l, sink);
       os << "}\n";
     }
   }
@@ -668,7 +829,8 @@ Model makeChain(int n) {
     b.position = Vec2((i - 0.5) * L, 0.0);
     m.bodies.push_back(b);
     Joint j;
-    j.name = "J" + std::to_string(i);
+    j.name = "J";  // (not "J" + to_string: GCC 12 warns falsely of -Wrestrict there)
+    j.name += std::to_string(i);
     j.type = JointType::revolute;
     j.body_i = i == 1 ? kGround : i - 2;
     j.point_i = i == 1 ? Vec2(0.0, 0.0) : Vec2(L / 2, 0.0);

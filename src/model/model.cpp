@@ -19,24 +19,6 @@ bool finite2(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()
 ModelError::ModelError(const SourceMark& mark, const std::string& message)
     : std::runtime_error(where(mark) + ": " + message), mark_(mark), detail_(message) {}
 
-int jointRows(JointType type) {
-  switch (type) {
-    case JointType::revolute: return 2;
-    case JointType::translational: return 2;
-    case JointType::fixed: return 3;
-  }
-  return 0;
-}
-
-const char* jointTypeName(JointType type) {
-  switch (type) {
-    case JointType::revolute: return "revolute";
-    case JointType::translational: return "translational";
-    case JointType::fixed: return "fixed";
-  }
-  return "?";
-}
-
 int Model::findBody(const std::string& n) const {
   if (n == "ground") return kGround;
   for (std::size_t i = 0; i < bodies.size(); ++i)
@@ -48,10 +30,27 @@ std::string Model::bodyName(int index) const {
   return index == kGround ? std::string("ground") : bodies.at(static_cast<std::size_t>(index)).name;
 }
 
-int Model::numConstraints() const {
-  int n = 0;
-  for (const auto& j : joints) n += jointRows(j.type);
-  return n;
+const std::string& Model::constraintName(int c) const {
+  const auto nj = static_cast<int>(joints.size());
+  return c < nj ? joints.at(static_cast<std::size_t>(c)).name : drivers.at(static_cast<std::size_t>(c - nj)).name;
+}
+
+int Model::constraintBodies(int c, int out[3]) const {
+  const auto nj = static_cast<int>(joints.size());
+  if (c < nj) {
+    const Joint& j = joints.at(static_cast<std::size_t>(c));
+    out[0] = j.body_i;
+    out[1] = j.body_j;
+    if (j.type != JointType::gear) return 2;
+    out[2] = j.carrier;
+    return 3;
+  }
+  const Driver& d = drivers.at(static_cast<std::size_t>(c - nj));
+  if (d.type == DriverType::coordinate) {
+    out[0] = d.body;
+    return 1;
+  }
+  return constraintBodies(d.joint, out);
 }
 
 void Model::validate() const {
@@ -79,16 +78,27 @@ void Model::validate() const {
       throw ModelError(j.mark, "joint '" + j.name + "' joins body '" + bodyName(j.body_i) + "' to itself");
     if (!finite2(j.point_i) || !finite2(j.point_j) || !std::isfinite(j.angle))
       throw ModelError(j.mark, "joint '" + j.name + "': points and angle must be finite");
-    if (j.type == JointType::translational) {
-      const double n = j.axis_i.norm();
-      if (!(n > 1e-12) || !std::isfinite(n)) throw ModelError(j.mark, "joint '" + j.name + "': axis must be a nonzero vector");
-      if (std::abs(n - 1.0) > 1e-12) throw ModelError(j.mark, "joint '" + j.name + "': axis must be a unit vector");
+    if (j.carrier < kGround || j.carrier >= nb) throw ModelError(j.mark, "joint '" + j.name + "': carrier out of range");
+    if (!finite2(j.axis_i) || !std::isfinite(j.distance) || !std::isfinite(j.ratio) || !std::isfinite(j.radius))
+      throw ModelError(j.mark, "joint '" + j.name + "': values must be finite");
+  }
+  for (const auto& d : drivers) {
+    if (d.name.empty()) throw ModelError(d.mark, "driver without a name");
+    if (!jnames.insert(d.name).second) throw ModelError(d.mark, "duplicate joint or driver name '" + d.name + "'");
+    if (d.type == DriverType::coordinate) {
+      if (d.body < 0 || d.body >= static_cast<int>(bodies.size()))
+        throw ModelError(d.mark, "driver '" + d.name + "': body out of range");
+      if (d.coordinate < 0 || d.coordinate > 2) throw ModelError(d.mark, "driver '" + d.name + "': coordinate out of range");
+    } else if (d.joint < 0 || d.joint >= static_cast<int>(joints.size())) {
+      throw ModelError(d.mark, "driver '" + d.name + "': joint out of range");
     }
   }
   for (const auto& l : loads) {
-    if (l.body < 0 || l.body >= static_cast<int>(bodies.size()))
+    const int nb = static_cast<int>(bodies.size());
+    if (l.body < kGround || l.body >= nb || l.body_j < kGround || l.body_j >= nb)
       throw ModelError(l.mark, "load '" + l.name + "': body out of range");
-    if (!finite2(l.point) || !finite2(l.force) || !std::isfinite(l.torque))
+    if (!finite2(l.point) || !finite2(l.point_j) || !std::isfinite(l.stiffness) || !std::isfinite(l.damping) ||
+        !std::isfinite(l.free_length) || !std::isfinite(l.free_angle))
       throw ModelError(l.mark, "load '" + l.name + "': values must be finite");
   }
   if (!subsystems.empty()) {

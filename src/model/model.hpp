@@ -2,6 +2,8 @@
 // Plain data, validated once by validate(); everything downstream reads it as const.
 #pragma once
 
+#include "elements/expression.hpp"
+
 #include <Eigen/Core>
 
 #include <stdexcept>
@@ -46,13 +48,20 @@ struct Body {
   SourceMark mark;
 };
 
+/// The joint types; each is one file under src/elements/joints/ and one entry of the type list in
+/// src/elements/registry.hpp (same order: checked at compile time). Rows and fields: docs/model-format.md.
 enum class JointType {
-  revolute,       ///< point P_i of body i coincides with point P_j of body j (2 equations)
-  translational,  ///< P_j stays on the line through P_i along axis_i (body i), no relative rotation (2)
-  fixed,          ///< weld: points coincide and relative angle constant (3)
+  revolute,                ///< point P_i of body i coincides with point P_j of body j (2 equations)
+  translational,           ///< P_j on the line through P_i along axis_i, no relative rotation (2)
+  fixed,                   ///< weld: points coincide and relative angle constant (3)
+  distance,                ///< massless rod: |r_Pj - r_Pi| = distance (1)
+  revolute_translational,  ///< P_j at a constant distance from the line through P_i along axis_i (1)
+  point_on_line,           ///< P_j on the line through P_i along axis_i: a pin in a slot (1)
+  gear,                    ///< phi_j - phi_c = ratio (phi_i - phi_c) + angle, c the carrier (1)
+  rack_pinion,             ///< rack body_i (pitch line P_i, axis_i), pinion body_j (centre P_j, radius) (1)
 };
 
-/// Number of constraint equations of a joint type.
+/// Number of constraint equations and name of a joint type (from the element registry).
 int jointRows(JointType type);
 const char* jointTypeName(JointType type);
 
@@ -61,27 +70,58 @@ struct Joint {
   JointType type = JointType::revolute;
   int body_i = kGround;            ///< index into Model::bodies or kGround
   int body_j = kGround;
+  int carrier = kGround;           ///< gear: the body both gears turn on (or the ground)
   Vec2 point_i = Vec2::Zero();     ///< s_P_i, in body i's frame (global for the ground)
   Vec2 point_j = Vec2::Zero();     ///< s_P_j, in body j's frame
-  Vec2 axis_i = Vec2::UnitX();     ///< translational: sliding axis in body i's frame (unit)
-  double angle = 0.0;              ///< translational/fixed: phi_j - phi_i held constant
+  Vec2 axis_i = Vec2::UnitX();     ///< line/sliding axis in body i's frame (unit)
+  double angle = 0.0;              ///< translational/fixed: phi_j - phi_i held; gear: offset
+  double distance = 0.0;           ///< distance: rod length; revolute_translational: offset from the line
+  double ratio = 1.0;              ///< gear: (phi_j - phi_c)' / (phi_i - phi_c)'
+  double radius = 0.0;             ///< rack_pinion: pitch radius of the pinion (signed, see the element)
   SourceMark mark;
 };
 
+/// Prescribed motion as a constraint: a coordinate of a body, or the relative coordinate of a
+/// revolute (angle phi_j - phi_i) or translational joint (slide of P_j along the axis), = f(t).
+enum class DriverType { coordinate, joint };
+
+struct Driver {
+  std::string name;
+  DriverType type = DriverType::coordinate;
+  int body = 0;                    ///< coordinate: the body
+  int coordinate = 0;              ///< coordinate: 0 x, 1 y, 2 phi
+  int joint = 0;                   ///< joint: index into Model::joints (revolute or translational)
+  TimeFunction position;           ///< f(t)
+  SourceMark mark;
+};
+
+/// The force element types; each is one file under src/elements/forces/ and one entry of the
+/// force type list in src/elements/registry.hpp. Gravity is the model's, on every body.
 enum class LoadType {
-  force,   ///< constant force at a body point
-  torque,  ///< constant torque on a body
+  force,                     ///< a force at a body point, components f(t), global or body axes
+  torque,                    ///< a torque on a body, f(t)
+  spring_damper,             ///< translational spring-damper-actuator between two points
+  rotational_spring_damper,  ///< rotational spring-damper-actuator between two bodies
 };
 
 struct Load {
   std::string name;
   LoadType type = LoadType::force;
-  int body = 0;
-  Vec2 point = Vec2::Zero();   ///< force: point of application in the body's frame
-  Vec2 force = Vec2::Zero();   ///< force: components, global axes unless body_frame
+  int body = 0;                ///< body (force, torque) or body_i (two-body elements); kGround allowed for body_i there
+  int body_j = kGround;        ///< two-body elements: the second body (or the ground)
+  Vec2 point = Vec2::Zero();   ///< force: point of application; spring_damper: point_i (body frames)
+  Vec2 point_j = Vec2::Zero(); ///< spring_damper: point on body_j
+  TimeFunction force_x, force_y;  ///< force: components, global axes unless body_frame
   bool body_frame = false;     ///< force: components in the body's frame (they turn with it)
-  double torque = 0.0;         ///< torque: counter-clockwise positive [N m]
+  TimeFunction torque;         ///< torque: counter-clockwise positive [N m]
+  double stiffness = 0.0;      ///< spring_damper [N/m], rotational [N m/rad]
+  double damping = 0.0;        ///< [N s/m], [N m s/rad]
+  double free_length = 0.0;    ///< spring_damper [m]
+  double free_angle = 0.0;     ///< rotational_spring_damper [rad]
+  TimeFunction actuator;       ///< added to the tension (moment) [N], [N m]
   SourceMark mark;
+  /// force: the components as a vector at t
+  Vec2 forceAt(double t) const { return Vec2(force_x.value(t), force_y.value(t)); }
 };
 
 /// A named group of bodies for the partitioned solver (section 4 of the method).
@@ -112,6 +152,7 @@ struct Model {
   std::vector<Body> bodies;
   std::vector<Joint> joints;
   std::vector<Load> loads;
+  std::vector<Driver> drivers;
   std::vector<Subsystem> subsystems;  ///< empty, or every body in exactly one
   Settings settings;
 
@@ -119,8 +160,14 @@ struct Model {
   int findBody(const std::string& name) const;
   /// Name of a body index ("ground" for kGround).
   std::string bodyName(int index) const;
-  int numConstraints() const;
-  /// Checks every value; throws ModelError naming the element and its place.
+  /// Joints, then drivers: the constraint elements, in the order of their rows.
+  int numConstraintElements() const { return static_cast<int>(joints.size() + drivers.size()); }
+  /// Name of constraint element c (a joint, or a driver past the joints).
+  const std::string& constraintName(int c) const;
+  /// The bodies constraint element c acts on (ground included, as kGround): n of them, at most 3.
+  int constraintBodies(int c, int bodies[3]) const;
+  /// Checks every value (element-specific checks: elements::validate); throws ModelError
+  /// naming the element and its place.
   void validate() const;
 };
 

@@ -34,11 +34,13 @@ Partition partitionAutomatic(const Model& model, int k) {
   if (k == 1) return p;
   // body graph in CSR: an edge per joint between two bodies
   std::vector<std::vector<idx_t>> adj(static_cast<std::size_t>(nb));
-  for (const Joint& j : model.joints)
-    if (j.body_i != kGround && j.body_j != kGround) {
-      adj[j.body_i].push_back(j.body_j);
-      adj[j.body_j].push_back(j.body_i);
-    }
+  for (int c = 0; c < model.numConstraintElements(); ++c) {
+    int b[3];
+    const int n = model.constraintBodies(c, b);
+    for (int x = 0; x < n; ++x)
+      for (int y = 0; y < n; ++y)
+        if (x != y && b[x] != kGround && b[y] != kGround) adj[b[x]].push_back(b[y]);
+  }
   std::vector<idx_t> xadj(1, 0), adjncy;
   for (auto& a : adj) {
     std::sort(a.begin(), a.end());
@@ -115,14 +117,21 @@ Partition partitionAutomatic(const Model& model, int k) {
 JointClasses classifyJoints(const Model& model, const Partition& p) {
   JointClasses jc;
   jc.inboard.assign(static_cast<std::size_t>(p.count()), {});
-  for (std::size_t j = 0; j < model.joints.size(); ++j) {
-    const Joint& jt = model.joints[j];
-    const int si = jt.body_i == kGround ? -1 : p.body_subsystem[jt.body_i];
-    const int sj = jt.body_j == kGround ? -1 : p.body_subsystem[jt.body_j];
-    if (si < 0 || sj < 0 || si == sj)
-      jc.inboard[std::max(si, sj)].push_back(static_cast<int>(j));
-    else
-      jc.interface.push_back(static_cast<int>(j));
+  // over the constraint elements (joints, then drivers): inboard when every body that is not
+  // the ground lies in one subsystem
+  for (int c = 0; c < model.numConstraintElements(); ++c) {
+    int b[3];
+    const int n = model.constraintBodies(c, b);
+    int s = -1;
+    bool inboard = true;
+    for (int k = 0; k < n; ++k) {
+      if (b[k] == kGround) continue;
+      const int sk = p.body_subsystem[b[k]];
+      if (s >= 0 && sk != s) inboard = false;
+      s = s < 0 ? sk : s;
+    }
+    if (inboard) jc.inboard[std::max(s, 0)].push_back(c);
+    else jc.interface.push_back(c);
   }
   return jc;
 }
@@ -139,7 +148,7 @@ std::string describePartition(const Model& model, const Partition& p) {
   }
   os << "interface joints (" << jc.interface.size() << "):";
   const std::size_t shown = std::min<std::size_t>(jc.interface.size(), 20);
-  for (std::size_t k = 0; k < shown; ++k) os << ' ' << model.joints[jc.interface[k]].name;
+  for (std::size_t k = 0; k < shown; ++k) os << ' ' << model.constraintName(jc.interface[k]);
   if (shown < jc.interface.size()) os << " ...";
   os << '\n';
   return os.str();

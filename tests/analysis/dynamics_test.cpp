@@ -134,16 +134,17 @@ TEST(Simulation, PendulumWithConstantLoadsConservesEnergyWithTheirPotentials) {
   f.name = "push";
   f.body = 0;
   f.point = Vec2(0.5, 0.1);
-  f.force = Vec2(3.0, 1.5);
+  f.force_x = TimeFunction(3.0);
+  f.force_y = TimeFunction(1.5);
   m.loads.push_back(f);
   Load t;
   t.name = "motor";
   t.type = LoadType::torque;
   t.body = 0;
-  t.torque = -2.0;  // against the push: the pendulum swings instead of running away
+  t.torque = TimeFunction(-2.0);  // against the push: the pendulum swings instead of running away
   m.loads.push_back(t);
   const System sys(m);
-  EXPECT_FALSE(sys.hasFollowerLoads());
+  EXPECT_FALSE(sys.hasUncountedWork());
   const Trajectory tr = simulate(m, "proposed", 1e-10, 5.0, 0.05);
   ASSERT_TRUE(tr.result.ok) << tr.result.error;
   double kmax = 0.0;
@@ -154,7 +155,7 @@ TEST(Simulation, PendulumWithConstantLoadsConservesEnergyWithTheirPotentials) {
   // the same push in body axes: no potential, and the energy is seen to change
   m.loads[0].body_frame = true;
   const System follower(m);
-  EXPECT_TRUE(follower.hasFollowerLoads());
+  EXPECT_TRUE(follower.hasUncountedWork());
   const Trajectory tf = simulate(m, "proposed", 1e-8, 2.0, 0.05);
   ASSERT_TRUE(tf.result.ok) << tf.result.error;
   EXPECT_GT(tf.result.max_energy_change, 1e-3);

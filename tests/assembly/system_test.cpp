@@ -104,13 +104,14 @@ TEST_F(AllJointTypes, GeneralisedForcesEqualTheVirtualWorkOfTheLoads) {
     if (c % 3 < 2) work += m.bodies[b].mass * m.gravity[c % 3] * 2 * h;
     for (const Load& l : m.loads) {
       if (l.type == LoadType::torque) {
-        if (c == 3 * l.body + 2) work += l.torque * 2 * h;
+        if (c == 3 * l.body + 2) work += l.torque.value(0.0) * 2 * h;
         continue;
       }
       const double phi = q[3 * l.body + 2];
-      const Vec2 F = l.body_frame ? Vec2(std::cos(phi) * l.force.x() - std::sin(phi) * l.force.y(),
-                                         std::sin(phi) * l.force.x() + std::cos(phi) * l.force.y())
-                                  : l.force;
+      const Vec2 Fl = l.forceAt(0.0);
+      const Vec2 F = l.body_frame ? Vec2(std::cos(phi) * Fl.x() - std::sin(phi) * Fl.y(),
+                                         std::sin(phi) * Fl.x() + std::cos(phi) * Fl.y())
+                                  : Fl;
       work += F.dot(pointOf(qp, l) - pointOf(qm, l));
     }
     EXPECT_NEAR(ev.Q[c], work / (2 * h), 1e-8) << "coordinate " << c;
@@ -159,7 +160,7 @@ TEST(SystemEnergy, PotentialGradientIsMinusTheGeneralisedForces) {
   m.gravity = skymbd::Vec2(0.7, -9.81);
   for (auto& l : m.loads) l.body_frame = false;
   const skymbd::System sys(m);
-  ASSERT_FALSE(sys.hasFollowerLoads());
+  ASSERT_FALSE(sys.hasUncountedWork());
   std::mt19937_64 rng(11);
   skymbd::Evaluation ev = sys.makeEvaluation();
   for (int trial = 0; trial < 5; ++trial) {
@@ -169,9 +170,9 @@ TEST(SystemEnergy, PotentialGradientIsMinusTheGeneralisedForces) {
     for (int i = 0; i < sys.nq(); ++i) {
       const double h = 1e-6, qi = q[i];
       q[i] = qi + h;
-      const double vp = sys.energy(q.data(), zero.data());
+      const double vp = sys.energy(0.0, q.data(), zero.data());
       q[i] = qi - h;
-      const double vm = sys.energy(q.data(), zero.data());
+      const double vm = sys.energy(0.0, q.data(), zero.data());
       q[i] = qi;
       EXPECT_NEAR(-(vp - vm) / (2 * h), ev.Q[i], 1e-7 * std::max(1.0, std::abs(ev.Q[i]))) << "coordinate " << i;
     }
@@ -203,14 +204,15 @@ TEST(SystemThreads, ParallelEvaluationIsBitIdentical) {
     f.name = "f" + std::to_string(b);
     f.body = b;
     f.point = {0.1, -0.2};
-    f.force = {0.3 + b, -1.7};
+    f.force_x = skymbd::TimeFunction(0.3 + b);
+    f.force_y = skymbd::TimeFunction(-1.7);
     f.body_frame = b % 2 == 0;
     m.loads.push_back(f);
     skymbd::Load t;
     t.name = "t" + std::to_string(b);
     t.type = skymbd::LoadType::torque;
     t.body = b;
-    t.torque = 0.1 * b + 0.01;
+    t.torque = skymbd::TimeFunction(0.1 * b + 0.01);
     m.loads.push_back(t);
   }
   skymbd::System serial(m), parallel(m), grouped(m);

@@ -334,10 +334,10 @@ TEST_F(Cli, UsageErrorsExit1WithOneLine) {
 
 TEST_F(Cli, FourbarThatCannotCloseExit3NamingResidualAndJoint) {
   std::string text = slurp(kSource + "/examples/fourbar.yaml");
-  const std::string from = "body_j: ground, point_j: [3, 0]";
+  const std::string from = "point_j: [3, 0]";
   const std::size_t at = text.find(from);
   ASSERT_NE(at, std::string::npos);
-  text.replace(at, from.size(), "body_j: ground, point_j: [10, 0]");  // pivots 10 m apart: links of 1 + 3 + 2.5 m
+  text.replace(at, from.size(), "point_j: [10, 0]");  // pivots 10 m apart: links of 1 + 3 + 2.5 m
   const std::string file = write("far_fourbar.yaml", text);
   const fs::path csv = path("far.csv");
   const Outcome o = run("run " + quote(file) + " -o " + quote(csv.string()));

@@ -1,5 +1,6 @@
 // Model files: the examples read back to the canonical mechanisms exactly, the writer
 // round-trips, and every bad input is a ModelError naming the file, the line and the fault.
+#include "assembly/system.hpp"
 #include "io/model_io.hpp"
 
 #include <gtest/gtest.h>
@@ -63,9 +64,9 @@ void expectSameModel(const Model& a, const Model& b) {
     EXPECT_EQ(x.type, y.type) << w;
     EXPECT_EQ(x.body, y.body) << w;
     expectSameVec(x.point, y.point, w + " point");
-    expectSameVec(x.force, y.force, w + " force");
+    expectSameVec(x.forceAt(0.0), y.forceAt(0.0), w + " force");
     EXPECT_EQ(x.body_frame, y.body_frame) << w;
-    EXPECT_EQ(x.torque, y.torque) << w;
+    EXPECT_EQ(x.torque.value(0.0), y.torque.value(0.0)) << w;
   }
   const Settings& s = a.settings;
   const Settings& t = b.settings;
@@ -82,7 +83,7 @@ void expectSameModel(const Model& a, const Model& b) {
 TEST(ModelFile, Chain7ExampleIsMakeChain7) {
   const Model m = io::readModelFile(kSource + "/examples/chain7.yaml");
   expectSameModel(m, io::makeChain(7));
-  EXPECT_EQ(m.numConstraints(), 14);
+  EXPECT_EQ(System(m).nc(), 14);
   EXPECT_EQ(m.mark.file, kSource + "/examples/chain7.yaml");
   EXPECT_EQ(m.bodies[0].mark.line, 5);  // where link1 is written
   EXPECT_EQ(m.joints[6].mark.line, 19);  // J7
@@ -91,7 +92,7 @@ TEST(ModelFile, Chain7ExampleIsMakeChain7) {
 TEST(ModelFile, FourbarExampleIsMakeFourbar) {
   const Model m = io::readModelFile(kSource + "/examples/fourbar.yaml");
   expectSameModel(m, io::makeFourbar());
-  EXPECT_EQ(m.numConstraints(), 8);
+  EXPECT_EQ(System(m).nc(), 8);
 }
 
 TEST(ModelFile, SliderCrankExample) {
@@ -101,7 +102,7 @@ TEST(ModelFile, SliderCrankExample) {
   EXPECT_EQ(m.joints[3].type, JointType::translational);
   EXPECT_EQ(m.joints[3].body_i, kGround);
   expectSameVec(m.joints[3].axis_i, Vec2(1.0, 0.0), "rail axis");
-  EXPECT_EQ(m.numConstraints(), 8);  // 9 coordinates, 8 equations: one degree of freedom
+  EXPECT_EQ(System(m).nc(), 8);  // 9 coordinates, 8 equations: one degree of freedom
   EXPECT_TRUE(m.loads.empty());
   EXPECT_EQ(m.settings.report_step, 0.01);
 }
@@ -152,7 +153,7 @@ TEST(ModelFile, JointAndLoadFields) {
   EXPECT_TRUE(m.loads[0].body_frame);
   expectSameVec(m.loads[0].point, Vec2::Zero(), "default point");
   EXPECT_EQ(m.loads[1].type, LoadType::torque);
-  EXPECT_EQ(m.loads[1].torque, -3.0);
+  EXPECT_EQ(m.loads[1].torque.value(0.0), -3.0);
   EXPECT_EQ(m.settings.solver, "conventional");
   EXPECT_EQ(m.settings.ordering, "rcm");
 }
@@ -304,8 +305,8 @@ std::vector<BadCase> badCases() {
       {"field given twice", withLine(8, "    mass: 1\n    mass: 2"), 9, "given twice"},
       {"axis [0, 0]", withLine(19, "    type: translational\n    axis: [0, 0]"), 20, "axis must be a nonzero vector"},
       {"translational without axis", withLine(19, "    type: translational"), 18, "missing field 'axis'"},
-      {"axis on a revolute", withLine(19, "    type: revolute\n    axis: [1, 0]"), 20, "translational joints only"},
-      {"angle on a revolute", withLine(19, "    type: revolute\n    angle: 0"), 20, "translational and fixed joints only"},
+      {"axis on a revolute", withLine(19, "    type: revolute\n    axis: [1, 0]"), 20, "does not apply to a revolute joint"},
+      {"angle on a revolute", withLine(19, "    type: revolute\n    angle: 0"), 20, "does not apply to a revolute joint"},
       {"infinite number", withLine(5, "    inertia: .inf"), 5, "must be finite"},
       {"number out of range", withLine(5, "    inertia: 1e999"), 5, "out of range"},
       {"bodies not a list", "bodies:\n  a: 1\n", 2, "'bodies' must be a list"},
@@ -315,9 +316,9 @@ std::vector<BadCase> badCases() {
        "cannot act on the ground"},
       {"unknown load type", std::string(kBase) + "forces:\n  - {type: spring, body: a}\n", 25, "unknown load type 'spring'"},
       {"bad load frame", std::string(kBase) + "forces:\n  - {type: force, body: a, force: [1, 0], frame: local}\n", 25,
-       "frame must be 'global' or 'body'"},
+       "unknown frame 'local'"},
       {"torque with a point", std::string(kBase) + "forces:\n  - {type: torque, body: a, torque: 1, point: [0, 0]}\n", 25,
-       "belongs to a load of type force"},
+       "does not apply to a load of type torque"},
       {"unknown solver", std::string(kBase) + "simulation:\n  solver: fastest\n", 25, "unknown solver 'fastest'"},
       {"unknown ordering", std::string(kBase) + "simulation:\n  ordering: best\n", 25, "unknown ordering 'best'"},
       {"negative report step", std::string(kBase) + "simulation:\n  report_step: -1\n", 25, "report_step must be positive"},

@@ -1,0 +1,52 @@
+// What every planar element shares: a body's coordinates (x, y, phi), its frame at a state
+// (rotation A(phi), B = dA/dphi), and the row-major layout of a Jacobian block. The per-body
+// width and the body-frame kinematics live here and nowhere else in the element layer.
+#pragma once
+
+#include "model/model.hpp"
+
+#include <cmath>
+
+namespace skymbd::elements {
+
+/// Coordinates per body: x, y, phi.
+inline constexpr int kBodyCoords = 3;
+
+/// Planar kinematics of one body at a state (the ground: r = 0, phi = 0, at rest).
+struct Frame {
+  Vec2 r = Vec2::Zero();
+  Vec2 rd = Vec2::Zero();
+  double phi = 0.0, c = 1.0, s = 0.0, w = 0.0;
+  /// A(phi) v: a body vector in global axes.
+  Vec2 A(const Vec2& v) const { return {c * v.x() - s * v.y(), s * v.x() + c * v.y()}; }
+  /// dA/dphi v = A(phi + pi/2) v.
+  Vec2 B(const Vec2& v) const { return {-s * v.x() - c * v.y(), c * v.x() - s * v.y()}; }
+  /// Velocity of the body point s (body frame): r' + B s phi'.
+  Vec2 pointVelocity(const Vec2& sv) const { return rd + B(sv) * w; }
+};
+
+inline Frame frameOf(int body, const double* q, const double* qd) {
+  Frame f;
+  if (body == kGround) return f;
+  const double* qb = q + kBodyCoords * body;
+  f.r = Vec2(qb[0], qb[1]);
+  f.phi = qb[2];
+  f.c = std::cos(qb[2]);
+  f.s = std::sin(qb[2]);
+  if (qd) {
+    const double* vb = qd + kBodyCoords * body;
+    f.rd = Vec2(vb[0], vb[1]);
+    f.w = vb[2];
+  }
+  return f;
+}
+
+/// One row of a constraint's Jacobian block with respect to one body (nullptr: the ground).
+inline void setRow(double* blk, int row, double dx, double dy, double dphi) {
+  if (!blk) return;
+  blk[kBodyCoords * row + 0] = dx;
+  blk[kBodyCoords * row + 1] = dy;
+  blk[kBodyCoords * row + 2] = dphi;
+}
+
+}  // namespace skymbd::elements
