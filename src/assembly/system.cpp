@@ -1,6 +1,7 @@
 #include "assembly/system.hpp"
 
 #include "elements/registry.hpp"
+#include "elements/types.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -27,7 +28,7 @@ System::System(Model model_in) : model_(std::move(model_in)) {
     Element& el = elems_[j];
     el.data = elements::constraintElement(model, j);
     const elements::ConstraintTypeInfo& type = elements::constraintType(model, j);
-    el.evaluate = type.evaluate;
+    el.kind = elements::constraintKind(el.data);
     const int rows = type.rows;
     el.nbody = model.constraintBodies(j, el.body);
     row0_[j + 1] = row0_[j] + rows;
@@ -45,7 +46,7 @@ System::System(Model model_in) : model_(std::move(model_in)) {
   }
   nc_ = row0_[nj];
   // loads: two slots of 3 each; each body sums its slots in model order
-  body_slots_.assign(static_cast<std::size_t>(nb_), {});
+  std::vector<std::vector<int>> body_slots_(static_cast<std::size_t>(nb_));
   for (std::size_t l = 0; l < model.loads.size(); ++l) {
     const Load& ld = model.loads[l];
     LoadSlot s;
@@ -56,6 +57,13 @@ System::System(Model model_in) : model_(std::move(model_in)) {
       if (s.body[k] != kGround) body_slots_[s.body[k]].push_back(static_cast<int>(6 * l + 3 * k));
     loads_.push_back(s);
   }
+  slot0_.assign(1, 0);
+  for (const auto& sl : body_slots_) {
+    slots_.insert(slots_.end(), sl.begin(), sl.end());
+    slot0_.push_back(static_cast<int>(slots_.size()));
+  }
+  gravity_[0] = model.gravity.x();
+  gravity_[1] = model.gravity.y();
   m_.resize(static_cast<std::size_t>(nq()));
   m_inv_.resize(static_cast<std::size_t>(nq()));
   for (int b = 0; b < nb_; ++b) {
@@ -103,19 +111,20 @@ void System::initialState(std::vector<double>& q, std::vector<double>& qd) const
 void System::evaluateJoint(int j, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
   const Element& el = elems_[j];
   const int r0 = row0_[j];
-  Frame f[elements::kMaxElementBodies];
+  Frame f[elements::kMaxElementBodies] = {Frame(Frame::Uninitialized{}), Frame(Frame::Uninitialized{}),
+                                          Frame(Frame::Uninitialized{})};
   elements::ConstraintView v;
   v.what = what;
   v.t = t;
   for (int e = 0; e < el.nbody; ++e) {
-    f[e] = frameOf(el.body[e], q, qd);
+    elements::setFrame(f[e], el.body[e], q, qd);
     v.f[e] = &f[e];
     v.J[e] = el.jac[e] == kNoBlock ? nullptr : ev.jac.data() + el.jac[e];
   }
   v.Phi = ev.Phi.data() + r0;
   v.Phi_t = ev.Phi_t.data() + r0;
   v.gamma = ev.gamma.data() + r0;
-  el.evaluate(el.data, v);
+  elements::evaluateConstraint(el.kind, el.data, v);
 }
 
 void System::evaluateLoad(int l, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
@@ -132,18 +141,18 @@ void System::evaluateLoad(int l, double t, const double* q, const double* qd, un
   }
   v.K = ev.Kload.data() + 36 * l;
   v.D = ev.Dload.data() + 36 * l;
-  elements::forceType(ld.type).evaluate(ld, v);
+  elements::evaluateForce(ld, v);
 }
 
 void System::gatherForces(int b, Evaluation& ev) const {
   // gravity first, then the loads on b in model order, on any path and thread count
-  const double m = model_.bodies[b].mass;
+  const double m = m_[kBodyCoords * b];
   double* Q = ev.Q.data() + kBodyCoords * b;
-  Q[0] = m * model_.gravity.x();
-  Q[1] = m * model_.gravity.y();
+  Q[0] = m * gravity_[0];
+  Q[1] = m * gravity_[1];
   Q[2] = 0.0;
-  for (int s : body_slots_[b]) {
-    const double* Ql = ev.Qload.data() + s;
+  for (int k = slot0_[b]; k < slot0_[b + 1]; ++k) {
+    const double* Ql = ev.Qload.data() + slots_[k];
     Q[0] += Ql[0];
     Q[1] += Ql[1];
     Q[2] += Ql[2];

@@ -120,7 +120,7 @@ class System {
   };
   struct Element {  // a constraint element, laid out
     elements::ConstraintElement data;
-    void (*evaluate)(const elements::ConstraintElement&, const elements::ConstraintView&);
+    int kind;  // elements::constraintKind: the type to dispatch on
     int body[elements::kMaxElementBodies];
     int nbody;
     std::size_t jac[elements::kMaxElementBodies];  // block offsets; kNoBlock for the ground
@@ -142,7 +142,8 @@ class System {
   std::vector<double> m_, m_inv_;            // (nq)
   std::vector<Element> elems_;               // (nj + nd)
   std::vector<LoadSlot> loads_;              // (nl)
-  std::vector<std::vector<int>> body_slots_; // (nb) offsets into Evaluation::Qload of each body's load terms, in model order
+  std::vector<int> slot0_, slots_;           // (nb+1), CSR: offsets into Evaluation::Qload of each body's load terms, in model order
+  double gravity_[2] = {0.0, 0.0};
   int threads_ = 1;
   std::vector<Group> groups_;                // empty: joints split by index
   static constexpr int kParallelMin = 512;   // fewer joints or bodies: serial

@@ -17,6 +17,10 @@ struct Frame {
   Vec2 r = Vec2::Zero();
   Vec2 rd = Vec2::Zero();
   double phi = 0.0, c = 1.0, s = 0.0, w = 0.0;
+  struct Uninitialized {};
+  Frame() = default;
+  /// Storage to be filled by frameOf (hot loops: no stores that are overwritten at once).
+  explicit Frame(Uninitialized) : r(), rd() {}
   /// A(phi) v: a body vector in global axes.
   Vec2 A(const Vec2& v) const { return {c * v.x() - s * v.y(), s * v.x() + c * v.y()}; }
   /// dA/dphi v = A(phi + pi/2) v.
@@ -25,9 +29,12 @@ struct Frame {
   Vec2 pointVelocity(const Vec2& sv) const { return rd + B(sv) * w; }
 };
 
-inline Frame frameOf(int body, const double* q, const double* qd) {
-  Frame f;
-  if (body == kGround) return f;
+/// Fills f with the frame of body (or the ground) at (q, qd); qd may be nullptr (at rest).
+inline void setFrame(Frame& f, int body, const double* q, const double* qd) {
+  if (body == kGround) {
+    f = Frame();
+    return;
+  }
   const double* qb = q + kBodyCoords * body;
   f.r = Vec2(qb[0], qb[1]);
   f.phi = qb[2];
@@ -37,7 +44,15 @@ inline Frame frameOf(int body, const double* q, const double* qd) {
     const double* vb = qd + kBodyCoords * body;
     f.rd = Vec2(vb[0], vb[1]);
     f.w = vb[2];
+  } else {
+    f.rd = Vec2::Zero();
+    f.w = 0.0;
   }
+}
+
+inline Frame frameOf(int body, const double* q, const double* qd) {
+  Frame f{Frame::Uninitialized{}};
+  setFrame(f, body, q, qd);
   return f;
 }
 

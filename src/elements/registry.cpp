@@ -1,28 +1,11 @@
 #include "elements/registry.hpp"
 
-#include "elements/drivers/coordinate.hpp"
-#include "elements/drivers/joint.hpp"
-#include "elements/forces/point_force.hpp"
-#include "elements/forces/rotational_spring_damper.hpp"
-#include "elements/forces/spring_damper.hpp"
-#include "elements/forces/torque.hpp"
-#include "elements/joints/distance.hpp"
-#include "elements/joints/fixed.hpp"
-#include "elements/joints/gear.hpp"
-#include "elements/joints/point_on_line.hpp"
-#include "elements/joints/rack_pinion.hpp"
-#include "elements/joints/revolute.hpp"
-#include "elements/joints/translational.hpp"
+#include "elements/types.hpp"
 
 #include <cmath>
 #include <tuple>
 
 namespace skymbd::elements {
-
-// ---- the lists -------------------------------------------------------------------------------
-using JointTypes = std::tuple<Revolute, Translational, Fixed, Distance, RevoluteTranslational, PointOnLine, Gear, RackPinion>;
-using DriverTypes = std::tuple<CoordinateDriver, JointDriver>;
-using ForceTypes = std::tuple<PointForce, Torque, SpringDamper, RotationalSpringDamper>;
 
 namespace {
 
@@ -78,14 +61,6 @@ const std::vector<ForceTypeInfo>& forceTable() {
     return std::vector<ForceTypeInfo>{forceInfo<std::tuple_element_t<I, ForceTypes>>()...};
   }(std::make_index_sequence<std::tuple_size_v<ForceTypes>>{});
   return t;
-}
-
-// f(Element type) for the entry of the list at index
-template <class List, class F>
-void withType(std::size_t index, F&& f) {
-  [&]<std::size_t... I>(std::index_sequence<I...>) {
-    ((index == I ? (f(static_cast<std::tuple_element_t<I, List>*>(nullptr)), true) : false) || ...);
-  }(std::make_index_sequence<std::tuple_size_v<List>>{});
 }
 
 bool byName(const std::string& name, const char* n, const std::vector<const char*>& aliases) {

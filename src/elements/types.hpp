@@ -1,0 +1,59 @@
+// The type lists: every element type, in the order of its enum in model.hpp (registry.cpp checks
+// the order at compile time). A new element type is one file under joints/, drivers/ or forces/
+// and one entry here. registry.hpp gives the rest of the code what it needs of the types by
+// table; this header is for the few places that dispatch on the type in a hot loop (System).
+#pragma once
+
+#include "elements/drivers/coordinate.hpp"
+#include "elements/drivers/joint.hpp"
+#include "elements/forces/point_force.hpp"
+#include "elements/forces/rotational_spring_damper.hpp"
+#include "elements/forces/spring_damper.hpp"
+#include "elements/forces/torque.hpp"
+#include "elements/joints/distance.hpp"
+#include "elements/joints/fixed.hpp"
+#include "elements/joints/gear.hpp"
+#include "elements/joints/point_on_line.hpp"
+#include "elements/joints/rack_pinion.hpp"
+#include "elements/joints/revolute.hpp"
+#include "elements/joints/translational.hpp"
+
+#include <tuple>
+#include <utility>
+
+namespace skymbd::elements {
+
+using JointTypes = std::tuple<Revolute, Translational, Fixed, Distance, RevoluteTranslational, PointOnLine, Gear, RackPinion>;
+using DriverTypes = std::tuple<CoordinateDriver, JointDriver>;
+using ForceTypes = std::tuple<PointForce, Torque, SpringDamper, RotationalSpringDamper>;
+
+/// f((Type*) nullptr) for the entry of the list at index (nothing when out of range).
+template <class List, class F>
+inline void withType(std::size_t index, F&& f) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    ((index == I ? (f(static_cast<std::tuple_element_t<I, List>*>(nullptr)), true) : false) || ...);
+  }(std::make_index_sequence<std::tuple_size_v<List>>{});
+}
+
+/// Constraint kinds: the joint types, then the driver types.
+inline constexpr int kNumJointKinds = static_cast<int>(std::tuple_size_v<JointTypes>);
+inline int constraintKind(const ConstraintElement& e) {
+  return e.driver ? kNumJointKinds + static_cast<int>(e.driver->type) : static_cast<int>(e.joint->type);
+}
+
+/// Evaluates a constraint element of the given kind, the type's evaluate inlined.
+inline void evaluateConstraint(int kind, const ConstraintElement& e, const ConstraintView& v) {
+  if (kind < kNumJointKinds) {
+    withType<JointTypes>(static_cast<std::size_t>(kind), [&](auto* t) { std::remove_pointer_t<decltype(t)>::evaluate(*e.joint, v); });
+  } else {
+    withType<DriverTypes>(static_cast<std::size_t>(kind - kNumJointKinds),
+                          [&](auto* t) { std::remove_pointer_t<decltype(t)>::evaluate(e, v); });
+  }
+}
+
+/// Evaluates a force element, the type's evaluate inlined.
+inline void evaluateForce(const Load& l, const ForceView& v) {
+  withType<ForceTypes>(static_cast<std::size_t>(l.type), [&](auto* t) { std::remove_pointer_t<decltype(t)>::evaluate(l, v); });
+}
+
+}  // namespace skymbd::elements
