@@ -19,7 +19,7 @@ SimulationOptions SimulationOptions::fromSettings(const Settings& s) {
 }
 
 Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOptions options)
-    : sys_(sys), an_(sys, solver), opt_(options) {
+    : sys_(sys), an_(sys, solver), opt_(options), ev_t_(sys.makeEvaluation()) {
   qdd_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
   lambda_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
 }
@@ -43,7 +43,105 @@ StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
     return StepStatus::recoverable;
   }
   std::copy(y + nq, y + 2 * nq, ydot);
+  if (opt_.track_energy) {
+    double dissipated = 0.0, input = 0.0;
+    sys_.loadPower(t, y, y + nq, dissipated, input);
+    ydot[2 * nq] = dissipated;
+    ydot[2 * nq + 1] = input + driverPower(t, y, lambda_.data());
+  }
   return StepStatus::ok;
+}
+
+double Simulation::driverPower(double t, const double* q, const double* lambda) {
+  if (sys_.model().drivers.empty()) return 0.0;
+  sys_.evaluate(t, q, nullptr, System::kPhiT, ev_t_);
+  double p = 0.0;
+  for (int r = sys_.rowStart(sys_.numModelJoints()); r < sys_.nc(); ++r) p += lambda[r] * ev_t_.Phi_t[r];
+  return p;
+}
+
+std::vector<double> Simulation::reportTimes() const {
+  // k * report_step, the last one exactly t_end
+  std::vector<double> times;
+  const long n = static_cast<long>(std::floor(opt_.t_end / opt_.report_step + 1e-9));
+  for (long k = 0; k <= n; ++k) times.push_back(static_cast<double>(k) * opt_.report_step);
+  if (opt_.t_end - times.back() > 1e-9 * opt_.report_step) times.push_back(opt_.t_end);
+  return times;
+}
+
+SimulationResult Simulation::runKinematic(const Sink& sink, std::vector<double>& q, std::vector<double>& qd,
+                                          SimulationResult res, std::chrono::steady_clock::time_point start) {
+  res.kinematic = true;
+  const int nq = sys_.nq();
+  std::vector<double> qdd(static_cast<std::size_t>(nq), 0.0), qs, qds, qdds(qdd);
+  // (q, qd) at t from the solution at t0 (q, qd, qdd there): a Taylor step, then position,
+  // velocity and acceleration analyses; the error text, or empty
+  auto solveAt = [&](double t0, double t, std::vector<double>& x, std::vector<double>& xd, std::vector<double>& xdd) {
+    const double h = t - t0;
+    for (int i = 0; i < nq; ++i) x[i] += h * xd[i] + 0.5 * h * h * xdd[i];
+    double scale = 1.0;
+    for (double v : x) scale = std::max(scale, std::abs(v));
+    const std::string at = "kinematic analysis at t = " + std::to_string(t) + " s: ";
+    const NewtonResult r = an_.position(t, x.data(), opt_.assembly_tol * scale, opt_.assembly_max_iter);
+    if (!r.ok()) return at + an_.describeFailure(r);
+    linalg::FactorStatus st = an_.velocity(t, x.data(), xd.data());
+    if (!st.ok()) return at + "velocity analysis: " + an_.describeFailure(st);
+    st = an_.acceleration(t, x.data(), xd.data(), xdd.data(), lambda_.data());
+    if (!st.ok()) return at + "acceleration analysis: " + an_.describeFailure(st);
+    return std::string();
+  };
+  auto powerAt = [&](double t, const std::vector<double>& x, const std::vector<double>& xd, double p[2]) {
+    sys_.loadPower(t, x.data(), xd.data(), p[0], p[1]);
+    p[1] += driverPower(t, x.data(), lambda_.data());
+  };
+  double energy[2] = {0.0, 0.0};  // dissipated, input: composite Simpson, 4 panels per report step
+  extra_ = opt_.track_energy ? energy : nullptr;
+  const std::vector<double> times = reportTimes();
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const double t = times[k];
+    std::string err;
+    if (k > 0) {
+      const double t0 = times[k - 1];
+      if (opt_.track_energy) {
+        // the powers at t0 + h/4, h/2, 3h/4 from solutions of their own, then t: Simpson
+        constexpr int kPanels = 4;
+        const double h = (t - t0) / kPanels;
+        double p[2];
+        powerAt(t0, q, qd, p);
+        double sum[2] = {p[0], p[1]};
+        qs = q, qds = qd, qdds = qdd;
+        for (int m = 1; m < kPanels && err.empty(); ++m) {
+          err = solveAt(t0 + (m - 1) * h, t0 + m * h, qs, qds, qdds);
+          powerAt(t0 + m * h, qs, qds, p);
+          for (int c = 0; c < 2; ++c) sum[c] += (m % 2 ? 4.0 : 2.0) * p[c];
+        }
+        if (err.empty()) err = solveAt(t0, t, q, qd, qdd);
+        if (err.empty()) {
+          powerAt(t, q, qd, p);
+          for (int c = 0; c < 2; ++c) energy[c] += h / 3.0 * (sum[c] + p[c]);
+        }
+      } else {
+        err = solveAt(t0, t, q, qd, qdd);
+      }
+    } else {
+      const linalg::FactorStatus st = an_.acceleration(t, q.data(), qd.data(), qdd.data(), lambda_.data());
+      if (!st.ok()) err = "kinematic analysis at t = 0 s: acceleration analysis: " + an_.describeFailure(st);
+    }
+    if (!err.empty()) {
+      res.ok = false;
+      res.error = err;
+      break;
+    }
+    double pr = 0.0, vr = 0.0;
+    an_.residuals(t, q.data(), qd.data(), pr, vr);
+    res.max_position_residual = std::max(res.max_position_residual, pr);
+    res.max_velocity_residual = std::max(res.max_velocity_residual, vr);
+    ++res.reports;
+    if (!sink(t, q.data(), qd.data(), qdd.data(), lambda_.data())) break;
+  }
+  extra_ = nullptr;
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
 }
 
 StepStatus Simulation::project(double t, double* y) {
@@ -68,16 +166,12 @@ SimulationResult Simulation::run(const Sink& sink) {
   std::vector<double> q, qd;
   sys_.initialState(q, qd);
   res.assembly_iterations = assemble(0.0, q, qd);
-  std::vector<double> y(static_cast<std::size_t>(2 * nq));
+  res.energy_initial = sys_.energy(0.0, q.data(), qd.data());
+  if (degreesOfFreedom() == 0 && sys_.nc() > 0) return runKinematic(sink, q, qd, res, start);
+  std::vector<double> y(static_cast<std::size_t>(stateSize()), 0.0);
   std::copy(q.begin(), q.end(), y.begin());
   std::copy(qd.begin(), qd.end(), y.begin() + nq);
-  res.energy_initial = sys_.energy(0.0, q.data(), qd.data());
-
-  // report times k * report_step, the last one exactly t_end
-  std::vector<double> times;
-  const long n = static_cast<long>(std::floor(opt_.t_end / opt_.report_step + 1e-9));
-  for (long k = 0; k <= n; ++k) times.push_back(static_cast<double>(k) * opt_.report_step);
-  if (opt_.t_end - times.back() > 1e-9 * opt_.report_step) times.push_back(opt_.t_end);
+  const std::vector<double> times = reportTimes();
 
   Rkf45Options io;
   io.tol = opt_.tol;
@@ -99,7 +193,10 @@ SimulationResult Simulation::run(const Sink& sink) {
     res.max_velocity_residual = std::max(res.max_velocity_residual, vr);
     res.max_energy_change = std::max(res.max_energy_change, std::abs(sys_.energy(t, qs, vs) - res.energy_initial));
     ++res.reports;
-    return sink(t, qs, vs, qdd_.data(), lambda_.data());
+    extra_ = opt_.track_energy ? ys + 2 * nq : nullptr;
+    const bool go_on = sink(t, qs, vs, qdd_.data(), lambda_.data());
+    extra_ = nullptr;
+    return go_on;
   });
   res.stats = rk.stats();
   if (!ok) {

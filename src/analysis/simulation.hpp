@@ -5,6 +5,7 @@
 #include "analysis/analysis.hpp"
 #include "integrate/rkf45.hpp"
 
+#include <chrono>
 #include <functional>
 #include <string>
 #include <vector>
@@ -26,6 +27,10 @@ struct SimulationOptions {
   double assembly_tol = 1e-10;  ///< position tolerance of the initial assembly, times max(1, |q|_inf)
   int assembly_max_iter = 200;
   long max_steps = 10000000;
+  /// Integrates the energy dissipated by dampers and supplied by actuators, drivers and loads
+  /// without a potential alongside the motion (two more state components, under the same error
+  /// control); read them in the sink with dissipatedEnergy() and inputEnergy().
+  bool track_energy = false;
   static SimulationOptions fromSettings(const Settings& s);
 };
 
@@ -40,6 +45,7 @@ struct SimulationResult {
   double max_energy_change = 0.0;      ///< max |E - E0| over the reports (System::energy)
   double wall_seconds = 0.0;
   int assembly_iterations = 0;
+  bool kinematic = false;              ///< no degrees of freedom: solved by kinematic analysis, not integrated
 };
 
 class Simulation final : public Integrable {
@@ -51,11 +57,21 @@ class Simulation final : public Integrable {
 
   /// Position then velocity analysis: makes (q, qd) consistent. Throws AssemblyError.
   int assemble(double t, std::vector<double>& q, std::vector<double>& qd);
-  /// Assembles the model's initial state and integrates to t_end.
+  /// Assembles the model's initial state and integrates to t_end; a model without degrees of
+  /// freedom (every one driven: nc = nq) is solved by kinematic analysis at each report time
+  /// instead (position by Newton, then velocity and acceleration; lambda gives the efforts).
   SimulationResult run(const Sink& sink);
+  /// Degrees of freedom by Grübler's count: nq - nc.
+  int degreesOfFreedom() const { return sys_.nq() - sys_.nc(); }
+  /// Within a sink call with track_energy: the energy dissipated and supplied since t = 0.
+  double dissipatedEnergy() const { return extra_ ? extra_[0] : 0.0; }
+  double inputEnergy() const { return extra_ ? extra_[1] : 0.0; }
+  /// Power supplied by the drivers at a state: lambda^T Phi_t over their rows (lambda of the
+  /// acceleration analysis there).
+  double driverPower(double t, const double* q, const double* lambda);
 
   // Integrable
-  int stateSize() const override { return 2 * sys_.nq(); }
+  int stateSize() const override { return 2 * sys_.nq() + (opt_.track_energy ? 2 : 0); }
   StepStatus rhs(double t, const double* y, double* ydot) override;
   StepStatus project(double t, double* y) override;
   std::string lastError() const override { return last_error_; }
@@ -67,7 +83,12 @@ class Simulation final : public Integrable {
   Analyzer an_;
   SimulationOptions opt_;
   std::string last_error_;
+  SimulationResult runKinematic(const Sink& sink, std::vector<double>& q, std::vector<double>& qd, SimulationResult res,
+                                std::chrono::steady_clock::time_point start);
+  std::vector<double> reportTimes() const;
   std::vector<double> qdd_, lambda_;
+  Evaluation ev_t_;                 // Phi_t for the drivers' power
+  const double* extra_ = nullptr;   // energy integrals of the state being reported
 };
 
 }  // namespace skymbd

@@ -1,5 +1,6 @@
 // skymbd command line: run, matrix, pattern, gen, bench.
 // Exit codes: 0 success, 1 usage error, 2 bad model file or option value, 3 the analysis failed.
+#include "analysis/reactions.hpp"
 #include "analysis/simulation.hpp"
 #include "cli/pattern.hpp"
 #include "io/ladder.hpp"
@@ -85,6 +86,8 @@ struct RunArgs {
   std::optional<long> max_steps;
   std::optional<int> partition, threads;
   bool quiet = false;
+  bool reactions = false;
+  bool energy = false;
 };
 
 // the solver the settings name; for partitioned, the partition is printed and the
@@ -145,16 +148,28 @@ int cmdRun(const RunArgs& a) {
   applyOverrides(model, a);
   System sys(model);
   auto solver = makeSolver(sys, model.settings, a.partition, a.threads, !a.quiet);
-  Simulation sim(sys, *solver, SimulationOptions::fromSettings(model.settings));
+  SimulationOptions so = SimulationOptions::fromSettings(model.settings);
+  so.track_energy = a.energy;
+  Simulation sim(sys, *solver, so);
+  // extra columns: reactions and efforts, then the energy balance
+  std::vector<std::string> extra_names;
+  if (a.reactions) extra_names = reactionColumns(model);
+  const std::size_t n_reactions = extra_names.size();
+  if (a.energy)
+    for (const char* c : {"energy.kinetic", "energy.potential", "energy.dissipated", "energy.input"}) extra_names.push_back(c);
+  std::vector<double> extra(extra_names.size(), 0.0);
   std::optional<output::CsvWriter> csv_file;
   try {
-    csv_file.emplace(a.out, model);
+    csv_file.emplace(a.out, model, extra_names);
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(e.what());
   }
   output::CsvWriter& csv = *csv_file;
+  if (!a.quiet && sim.degreesOfFreedom() == 0 && sys.nc() > 0)
+    std::printf("no degrees of freedom (%d coordinates, %d constraints): kinematic analysis at each report time\n",
+                sys.nq(), sys.nc());
   std::string overflow;  // set when a state is not finite: the row is not written and the run stops
-  SimulationResult r = sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double*) {
+  SimulationResult r = sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double* lambda) {
     const std::string bad = nonFinite(model, q, qd, qdd);
     if (!bad.empty()) {
       char buf[64];
@@ -163,7 +178,20 @@ int cmdRun(const RunArgs& a) {
                  "): the model's numbers overflow or the analysis broke down";
       return false;
     }
-    csv.row(t, q, qd, qdd);
+    if (a.reactions) computeReactions(sys, sim.analyzer().evaluation(), q, lambda, extra.data());
+    if (a.energy) {
+      double* e = extra.data() + n_reactions;
+      e[0] = sys.kineticEnergy(qd);
+      e[1] = sys.potentialEnergy(t, q);
+      e[2] = sim.dissipatedEnergy();
+      e[3] = sim.inputEnergy();
+    }
+    for (double v : extra)
+      if (!std::isfinite(v)) {
+        overflow = "a reaction or energy is not finite at t = " + std::to_string(t) + " s";
+        return false;
+      }
+    csv.row(t, q, qd, qdd, extra.data());
     return true;
   });
   if (!overflow.empty()) {
@@ -264,6 +292,11 @@ int main(int argc, char** argv) {
   run->add_option("--max-steps", ra.max_steps, "stop after this many steps (default 1e7)")
       ->check(positiveCount(1000000000000L));
   run->add_flag("-q,--quiet", ra.quiet, "print nothing on success");
+  run->add_flag("--reactions", ra.reactions,
+                "add <joint>.fx,.fy,.tz (force and moment on body_j, moment about point_j) and <driver>.effort columns");
+  run->add_flag("--energy", ra.energy,
+                "add energy.kinetic,.potential,.dissipated,.input columns (kinetic + potential + dissipated - input is "
+                "constant)");
 
   std::string mpath, mout, morder = "sloan";
   auto* matrix = app.add_subcommand("matrix", "write C = Phi_q M^-1 Phi_q^T at the initial state (Matrix Market)");

@@ -774,6 +774,18 @@ Slots symbolic(const std::string& text) {
 
 TimeFunction::TimeFunction() : text_("0") {}
 
+}  // namespace skymbd
+
+#if defined(__SANITIZE_ADDRESS__)
+// CLN (under GiNaC) allocates 26 bytes in its static initialisation
+// (cl_prin_globals_init_helper -> cl_make_heap_string) and never frees them: LeakSanitizer
+// fails every sanitised binary that links libcln.so, even an empty main(). Its stack is cut
+// short (CLN has no frame pointers), hence a match on the library, not on the function.
+extern "C" __attribute__((weak)) const char* __lsan_default_suppressions() { return "leak:libcln.so\n"; }
+#endif
+
+namespace skymbd {
+
 TimeFunction::TimeFunction(double constant) : text_(formatDouble(constant)), constant_(constant) {}
 
 TimeFunction TimeFunction::parse(const std::string& text) {

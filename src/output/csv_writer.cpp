@@ -6,18 +6,19 @@
 
 namespace skymbd::output {
 
-std::string csvHeader(const Model& model) {
+std::string csvHeader(const Model& model, const std::vector<std::string>& extra_columns) {
   std::string h = "t";
   for (const Body& b : model.bodies)
     for (const char* q : {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"}) h += "," + b.name + "." + q;
+  for (const std::string& c : extra_columns) h += "," + c;
   return h;
 }
 
-CsvWriter::CsvWriter(const std::string& path, const Model& model)
-    : nb_(static_cast<int>(model.bodies.size())), path_(path) {
+CsvWriter::CsvWriter(const std::string& path, const Model& model, const std::vector<std::string>& extra_columns)
+    : nb_(static_cast<int>(model.bodies.size())), nextra_(static_cast<int>(extra_columns.size())), path_(path) {
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error(path + ": cannot write the result file: " + std::strerror(errno));
-  std::fprintf(f_, "%s\n", csvHeader(model).c_str());
+  std::fprintf(f_, "%s\n", csvHeader(model, extra_columns).c_str());
   if (std::fflush(f_) != 0 || std::ferror(f_)) {
     std::fclose(f_);
     f_ = nullptr;
@@ -29,13 +30,14 @@ CsvWriter::~CsvWriter() {
   if (f_) std::fclose(f_);
 }
 
-void CsvWriter::row(double t, const double* q, const double* qd, const double* qdd) {
+void CsvWriter::row(double t, const double* q, const double* qd, const double* qdd, const double* extra) {
   std::fprintf(f_, "%.17g", t);
   for (int b = 0; b < nb_; ++b) {
     const int i = 3 * b;
     std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", q[i], q[i + 1], q[i + 2], qd[i],
                  qd[i + 1], qd[i + 2], qdd[i], qdd[i + 1], qdd[i + 2]);
   }
+  for (int k = 0; k < nextra_; ++k) std::fprintf(f_, ",%.17g", extra[k]);
   std::fputc('\n', f_);
   if (std::fflush(f_) != 0 || std::ferror(f_))
     throw std::runtime_error(path_ + ": write error after " + std::to_string(rows_) + " rows: " + std::strerror(errno));

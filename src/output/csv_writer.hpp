@@ -6,30 +6,34 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace skymbd::output {
 
 class CsvWriter {
  public:
-  /// Opens path and writes the header; throws std::runtime_error when it cannot.
-  CsvWriter(const std::string& path, const Model& model);
+  /// Opens path and writes the header (the bodies' columns, then extra_columns); throws
+  /// std::runtime_error when it cannot.
+  CsvWriter(const std::string& path, const Model& model, const std::vector<std::string>& extra_columns = {});
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
 
   /// Writes one row and flushes it, so a failing run keeps every row written before.
   /// Throws std::runtime_error when the file cannot take it (a full disk).
-  void row(double t, const double* q, const double* qd, const double* qdd);
+  /// extra: one value per extra column (may be nullptr when there are none).
+  void row(double t, const double* q, const double* qd, const double* qdd, const double* extra = nullptr);
   int rows() const { return rows_; }
 
  private:
   std::FILE* f_ = nullptr;
   int nb_ = 0;
+  int nextra_ = 0;
   int rows_ = 0;
   std::string path_;
 };
 
-/// The CSV header for a model.
-std::string csvHeader(const Model& model);
+/// The CSV header for a model (and extra columns after the bodies').
+std::string csvHeader(const Model& model, const std::vector<std::string>& extra_columns = {});
 
 }  // namespace skymbd::output
