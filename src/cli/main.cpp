@@ -1,7 +1,8 @@
-// skymbd command line: run, matrix, pattern, gen, bench.
+// skymbd command line: run, statics, matrix, pattern, gen, bench.
 // Exit codes: 0 success, 1 usage error, 2 bad model file or option value, 3 the analysis failed.
 #include "analysis/reactions.hpp"
 #include "analysis/simulation.hpp"
+#include "analysis/statics.hpp"
 #include "cli/pattern.hpp"
 #include "io/ladder.hpp"
 #include "io/model_io.hpp"
@@ -216,6 +217,41 @@ int cmdRun(const RunArgs& a) {
   return 0;
 }
 
+// static equilibrium from the model's initial position: one row with reactions and efforts
+int cmdStatics(const std::string& path, const std::string& out, bool quiet) {
+  Model model = io::readModelFile(path);
+  const System sys(model);
+  std::vector<double> q, qd, lambda;
+  sys.initialState(q, qd);
+  const StaticsResult r = solveStatics(sys, 0.0, q, lambda);
+  std::vector<std::string> cols = reactionColumns(model);
+  std::vector<double> extra(cols.size(), 0.0);
+  std::optional<output::CsvWriter> csv;
+  try {
+    csv.emplace(out, model, cols);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  if (!r.ok) {
+    printError(path + ": " + r.error);
+    return kExitFailed;
+  }
+  Evaluation ev = sys.makeEvaluation();
+  const std::vector<double> zero(q.size(), 0.0);
+  sys.evaluate(0.0, q.data(), zero.data(), System::kJacobian, ev);
+  computeReactions(sys, ev, q.data(), lambda.data(), extra.data());
+  for (double v : q)
+    if (!std::isfinite(v)) {
+      printError(path + ": statics: the equilibrium is not finite");
+      return kExitFailed;
+    }
+  csv->row(0.0, q.data(), zero.data(), zero.data(), extra.data());
+  if (!quiet)
+    std::printf("static equilibrium of %s after %d Newton iterations: |Phi_q^T lambda - Q| = %.3e, |Phi| = %.3e -> %s\n",
+                model.name.c_str(), r.iterations, r.force_residual, r.constraint_residual, out.c_str());
+  return 0;
+}
+
 int cmdMatrix(const std::string& path, const std::string& out, const std::string& order) {
   Model model = io::readModelFile(path);
   const System sys(model);
@@ -313,6 +349,14 @@ int main(int argc, char** argv) {
   pattern->add_option("--cell", pa.cell, "pixels per matrix entry, 1 to 64 (default: 720 / rows, from 1 to 48)")
       ->check(positiveCount(64));
 
+  std::string spath, sout;
+  bool squiet = false;
+  auto* statics = app.add_subcommand(
+      "statics", "static equilibrium from the model's initial position (drivers held at t = 0): one CSV row with reactions");
+  statics->add_option("model", spath, "model file")->required();
+  statics->add_option("-o,--output", sout, "result CSV: the usual columns (velocities 0), reactions and efforts")->required();
+  statics->add_flag("-q,--quiet", squiet, "print nothing on success");
+
   std::string gkind;
   int gn = 7;
   auto* gen = app.add_subcommand("gen", "print a canonical mechanism as a model file");
@@ -337,13 +381,13 @@ int main(int argc, char** argv) {
 
   // no command, or an unknown one: said plainly (CLI11 says "A subcommand is required")
   if (argc < 2) {
-    printError("a command is required: run, matrix, pattern, gen or bench (see skymbd --help)");
+    printError("a command is required: run, statics, matrix, pattern, gen or bench (see skymbd --help)");
     return kExitUsage;
   }
   const std::string_view first = argv[1];
-  if (!first.empty() && first[0] != '-' && first != "run" && first != "matrix" && first != "pattern" && first != "gen" &&
-      first != "bench") {
-    printError(std::string("unknown command '") + argv[1] + "' (run, matrix, pattern, gen, bench; see skymbd --help)");
+  if (!first.empty() && first[0] != '-' && first != "run" && first != "statics" && first != "matrix" && first != "pattern" &&
+      first != "gen" && first != "bench") {
+    printError(std::string("unknown command '") + argv[1] + "' (run, statics, matrix, pattern, gen, bench; see skymbd --help)");
     return kExitUsage;
   }
   try {
@@ -359,6 +403,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return cmdRun(ra);
+    if (*statics) return cmdStatics(spath, sout, squiet);
     if (*matrix) return cmdMatrix(mpath, mout, morder);
     if (*pattern) return cli::cmdPattern(pa);
     if (*gen) {
@@ -377,7 +422,7 @@ int main(int argc, char** argv) {
     printError(e.what());
     return kExitBadInput;
   } catch (const AssemblyError& e) {
-    printError((*run ? ra.model : *matrix ? mpath : *pattern ? pa.model : bpath) + ": " + e.what());
+    printError((*run ? ra.model : *statics ? spath : *matrix ? mpath : *pattern ? pa.model : bpath) + ": " + e.what());
     return kExitFailed;
   } catch (const std::bad_alloc&) {
     printError("out of memory");

@@ -781,7 +781,9 @@ TimeFunction::TimeFunction() : text_("0") {}
 // (cl_prin_globals_init_helper -> cl_make_heap_string) and never frees them: LeakSanitizer
 // fails every sanitised binary that links libcln.so, even an empty main(). Its stack is cut
 // short (CLN has no frame pointers), hence a match on the library, not on the function.
+// (A binary that links libcln.so but not this file still needs LSAN_OPTIONS=suppressions=...)
 extern "C" __attribute__((weak)) const char* __lsan_default_suppressions() { return "leak:libcln.so\n"; }
+extern "C" __attribute__((weak)) const char* __lsan_default_options() { return "print_suppressions=0"; }
 #endif
 
 namespace skymbd {

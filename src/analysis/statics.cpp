@@ -1,0 +1,196 @@
+#include "analysis/statics.hpp"
+
+#include "elements/planar.hpp"
+#include "elements/registry.hpp"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseLU>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace skymbd {
+
+namespace {
+
+constexpr int kC = elements::kBodyCoords;
+
+// colours of the bodies such that no two bodies of one colour are within two elements of each
+// other (distance-2 colouring of the body graph): perturbing a colour's bodies together then
+// changes each body's generalised constraint force through one perturbed body at most
+std::vector<std::vector<int>> colourBodies(const System& sys) {
+  const int nb = sys.numBodies();
+  std::vector<std::set<int>> adj(static_cast<std::size_t>(nb));
+  for (int j = 0; j < sys.numJoints(); ++j)
+    for (const JointEnd* a = sys.endsBegin(j); a != sys.endsEnd(j); ++a)
+      for (const JointEnd* b = sys.endsBegin(j); b != sys.endsEnd(j); ++b)
+        if (a->body != b->body) adj[a->body].insert(b->body);
+  std::vector<int> colour(static_cast<std::size_t>(nb), -1);
+  std::vector<std::vector<int>> classes;
+  for (int b = 0; b < nb; ++b) {
+    std::set<int> used;
+    for (int n : adj[b]) {
+      if (colour[n] >= 0) used.insert(colour[n]);
+      for (int m : adj[n])
+        if (colour[m] >= 0) used.insert(colour[m]);
+    }
+    int c = 0;
+    while (used.count(c)) ++c;
+    colour[b] = c;
+    if (c >= static_cast<int>(classes.size())) classes.resize(static_cast<std::size_t>(c) + 1);
+    classes[c].push_back(b);
+  }
+  return classes;
+}
+
+double maxAbs(const std::vector<double>& v, std::size_t from = 0, std::size_t to = static_cast<std::size_t>(-1)) {
+  double m = 0.0;
+  for (std::size_t i = from; i < std::min(to, v.size()); ++i) m = std::max(m, std::abs(v[i]));
+  return m;
+}
+
+}  // namespace
+
+StaticsResult solveStatics(const System& sys, double t, std::vector<double>& q, std::vector<double>& lambda,
+                           const StaticsOptions& opt) {
+  const int nq = sys.nq(), nc = sys.nc(), n = nq + nc;
+  StaticsResult res;
+  lambda.assign(static_cast<std::size_t>(nc), 0.0);
+  Evaluation ev = sys.makeEvaluation(), evp = sys.makeEvaluation(), evm = sys.makeEvaluation();
+  const std::vector<double> zero(static_cast<std::size_t>(nq), 0.0);
+  const std::vector<std::vector<int>> colours = colourBodies(sys);
+  std::vector<double> g(static_cast<std::size_t>(nq)), gp(g), gm(g), qp(q), F(static_cast<std::size_t>(n));
+  const unsigned what = System::kPhi | System::kJacobian | System::kForces | System::kForceJacobians;
+
+  // F = [Phi_q^T lambda - Q; Phi] at (q, lambda), into F; ev holds the evaluation there
+  auto residual = [&](const std::vector<double>& x, const std::vector<double>& lam, std::vector<double>& out) {
+    sys.evaluate(t, x.data(), zero.data(), what, ev);
+    std::fill(out.begin(), out.begin() + nq, 0.0);
+    sys.addJacobianTranspose(ev, lam.data(), out.data());
+    for (int i = 0; i < nq; ++i) out[i] -= ev.Q[i];
+    for (int i = 0; i < nc; ++i) out[nq + i] = ev.Phi[i];
+  };
+  double force_scale = 1.0, length_scale = 1.0;
+  for (double v : q) length_scale = std::max(length_scale, std::abs(v));
+  residual(q, lambda, F);
+  force_scale = std::max(1.0, maxAbs(ev.Q));
+  auto merit = [&](const std::vector<double>& f) {
+    return std::max(maxAbs(f, 0, static_cast<std::size_t>(nq)) / force_scale,
+                    maxAbs(f, static_cast<std::size_t>(nq)) / length_scale);
+  };
+  double m0 = merit(F);
+  std::vector<Eigen::Triplet<double>> trip;
+  Eigen::SparseMatrix<double> A(n, n);
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  Eigen::VectorXd rhs(n), dx(n);
+  std::vector<double> qn(q), ln(lambda), Fn(F);
+  for (int it = 0;; ++it) {
+    res.iterations = it;
+    res.force_residual = maxAbs(F, 0, static_cast<std::size_t>(nq));
+    res.constraint_residual = maxAbs(F, static_cast<std::size_t>(nq));
+    if (!std::isfinite(m0)) {
+      res.error = "statics: the residual is not finite";
+      return res;
+    }
+    if (m0 <= opt.tol) {
+      res.ok = true;
+      return res;
+    }
+    if (it >= opt.max_iter) break;
+    trip.clear();
+    // Phi_q and its transpose
+    for (const JointEnd& e : sys.ends()) {
+      const double* J = ev.jac.data() + e.offset;
+      const int r0 = nq + sys.rowStart(e.joint);
+      for (int r = 0; r < e.rows; ++r)
+        for (int c = 0; c < kC; ++c) {
+          const double v = J[kC * r + c];
+          if (v == 0.0) continue;
+          trip.emplace_back(r0 + r, kC * e.body + c, v);
+          trip.emplace_back(kC * e.body + c, r0 + r, v);
+        }
+    }
+    // -dQ/dq of every load on its bodies
+    for (std::size_t l = 0; l < sys.model().loads.size(); ++l) {
+      const Load& ld = sys.model().loads[l];
+      const int b[2] = {ld.body, elements::forceType(ld.type).bodies == 2 ? ld.body_j : kGround};
+      const double* K = ev.Kload.data() + 36 * l;
+      for (int x = 0; x < 2; ++x)
+        for (int y = 0; y < 2; ++y) {
+          if (b[x] < 0 || b[y] < 0) continue;
+          for (int r = 0; r < kC; ++r)
+            for (int c = 0; c < kC; ++c) {
+              const double v = K[6 * (kC * x + r) + kC * y + c];
+              if (v != 0.0) trip.emplace_back(kC * b[x] + r, kC * b[y] + c, -v);
+            }
+        }
+    }
+    // d(Phi_q^T lambda)/dq by central differences, a colour and a coordinate at a time
+    for (const std::vector<int>& cls : colours)
+      for (int c = 0; c < kC; ++c) {
+        qp = q;
+        for (int b : cls) qp[kC * b + c] += 1e-6 * std::max(1.0, std::abs(q[kC * b + c]));
+        sys.evaluate(t, qp.data(), nullptr, System::kJacobian, evp);
+        qp = q;
+        for (int b : cls) qp[kC * b + c] -= 1e-6 * std::max(1.0, std::abs(q[kC * b + c]));
+        sys.evaluate(t, qp.data(), nullptr, System::kJacobian, evm);
+        std::fill(gp.begin(), gp.end(), 0.0);
+        std::fill(gm.begin(), gm.end(), 0.0);
+        sys.addJacobianTranspose(evp, lambda.data(), gp.data());
+        sys.addJacobianTranspose(evm, lambda.data(), gm.data());
+        // column (b, c) has its entries at b and the bodies next to it
+        std::vector<int> owner(static_cast<std::size_t>(sys.numBodies()), -1);
+        for (int b : cls) {
+          owner[b] = b;
+          for (int e : sys.bodyEnds(b))
+            for (const JointEnd* o = sys.endsBegin(sys.ends()[e].joint); o != sys.endsEnd(sys.ends()[e].joint); ++o)
+              owner[o->body] = b;
+        }
+        for (int row_body = 0; row_body < sys.numBodies(); ++row_body) {
+          const int b = owner[row_body];
+          if (b < 0) continue;
+          const double h = 2e-6 * std::max(1.0, std::abs(q[kC * b + c]));
+          for (int r = 0; r < kC; ++r) {
+            const double v = (gp[kC * row_body + r] - gm[kC * row_body + r]) / h;
+            if (v != 0.0) trip.emplace_back(kC * row_body + r, kC * b + c, v);
+          }
+        }
+      }
+    A.setFromTriplets(trip.begin(), trip.end());
+    lu.compute(A);
+    if (lu.info() != Eigen::Success) {
+      res.error = "statics: the Newton matrix is singular (redundant constraints, or a mechanism without stiffness "
+                  "against a load)";
+      return res;
+    }
+    for (int i = 0; i < n; ++i) rhs[i] = -F[i];
+    dx = lu.solve(rhs);
+    // backtracking: the longest of 1, 1/2, ... that lowers the merit
+    double step = 1.0;
+    bool moved = false;
+    for (int k = 0; k < 30; ++k, step *= 0.5) {
+      for (int i = 0; i < nq; ++i) qn[i] = q[i] + step * dx[i];
+      for (int i = 0; i < nc; ++i) ln[i] = lambda[i] + step * dx[nq + i];
+      residual(qn, ln, Fn);
+      const double m1 = merit(Fn);
+      if (std::isfinite(m1) && m1 < m0) {
+        q = qn, lambda = ln, F = Fn, m0 = m1;
+        moved = true;
+        break;
+      }
+    }
+    if (!moved) {
+      residual(q, lambda, F);  // ev back at q
+      break;
+    }
+  }
+  std::ostringstream os;
+  os << "statics did not converge: |Phi_q^T lambda - Q| = " << res.force_residual << ", |Phi| = " << res.constraint_residual
+     << " after " << res.iterations << " iterations";
+  res.error = os.str();
+  return res;
+}
+
+}  // namespace skymbd
