@@ -17,33 +17,32 @@ void computeReactions(const System& sys, const Evaluation& ev, const double* q, 
   const int nj = sys.numModelJoints();
   for (int j = 0; j < nj; ++j) {
     const Joint& jt = m.joints[j];
-    // the generalised constraint force on body_j (end 1), else on body_i (end 0)
-    const int want = jt.body_j != kGround ? 1 : 0;
-    double g[3] = {0.0, 0.0, 0.0};
     const double* lam = lambda + sys.rowStart(j);
+    double* o = out + 3 * j;
+    // P_j in global axes
+    const elements::Frame fj = elements::frameOf(jt.body_j, q, nullptr);
+    const Vec2 P = fj.r + fj.A(jt.point_j);
+    // the generalised constraint force -(Phi_q^{j,b})^T lambda on each body b of the joint, as a
+    // force and a moment about P_j: on body_j itself, or (body_j the ground) minus the sum over
+    // the other bodies — the constraint forces of a joint are in equilibrium with the ground's
+    const bool on_j = jt.body_j != kGround;
+    Vec2 F = Vec2::Zero();
+    double tz = 0.0;
     for (const JointEnd* e = sys.endsBegin(j); e != sys.endsEnd(j); ++e) {
-      if (e->end != want) continue;
+      if (on_j && e->body != jt.body_j) continue;
+      double g[3] = {0.0, 0.0, 0.0};
       const double* J = ev.jac.data() + e->offset;
       for (int r = 0; r < e->rows; ++r)
         for (int c = 0; c < 3; ++c) g[c] -= J[3 * r + c] * lam[r];
+      const Vec2 Fb(g[0], g[1]);
+      const Vec2 arm = Vec2(q[3 * e->body], q[3 * e->body + 1]) - P;  // from P_j to the body's centre
+      F += Fb;
+      tz += g[2] + arm.x() * Fb.y() - arm.y() * Fb.x();
     }
-    const Vec2 F(g[0], g[1]);
-    double* o = out + 3 * j;
-    if (want == 1) {
-      // moment about P_j: the moment about the centre less that of F applied at P_j
-      const elements::Frame f = elements::frameOf(jt.body_j, q, nullptr);
-      const Vec2 s = f.A(jt.point_j);
-      o[0] = F.x();
-      o[1] = F.y();
-      o[2] = g[2] - (s.x() * F.y() - s.y() * F.x());
-    } else {
-      // on the ground: minus the force on body_i, minus its moment about P_j (global)
-      const elements::Frame f = elements::frameOf(jt.body_i, q, nullptr);
-      const Vec2 arm = f.r - jt.point_j;  // from P_j to body_i's centre
-      o[0] = -F.x();
-      o[1] = -F.y();
-      o[2] = -(g[2] + arm.x() * F.y() - arm.y() * F.x());
-    }
+    const double sign = on_j ? 1.0 : -1.0;
+    o[0] = sign * F.x();
+    o[1] = sign * F.y();
+    o[2] = sign * tz;
   }
   for (int d = nj; d < sys.numJoints(); ++d) out[3 * nj + (d - nj)] = -lambda[sys.rowStart(d)];
 }

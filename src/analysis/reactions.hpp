@@ -3,7 +3,8 @@
 // generalised force -(Phi_q^{c,b})^T lambda_c to each of its bodies b. Reported:
 //   joint:  fx, fy, tz — the force and moment the joint applies to body_j, global axes, the
 //           moment about point_j of body_j (P_j in global axes when body_j is the ground; then
-//           from body_i's side: minus the force on body_i, minus its moment about P_j).
+//           minus the sum over the joint's other bodies of their forces and moments about P_j:
+//           a joint's constraint forces are in equilibrium with the ground's share).
 //   driver: effort — the generalised force the driver applies to its body along its coordinate:
 //           -lambda (the motor torque for an angle, counter-clockwise positive; the actuator force
 //           along the axis for a slide). With drivers this is inverse dynamics.
