@@ -1,5 +1,7 @@
 // BM_Acceleration/<solver>/<model>: one acceleration analysis (Analyzer::acceleration: evaluate
 // Jacobian, gamma and Q, factorise, solve) at an assembled state with a random consistent velocity.
+// BM_Acceleration/proposed/springchain<N>: the same on chainN with a rotational spring-damper at
+// every joint (force elements on two bodies).
 // BM_Rkf45Step/<solver>/<model>: one accepted RKF45 step, run by the real integrator
 // (Rkf45::integrate over [0, h], h = 1e-2 or the largest 1e-2 / 2^k accepted at once: 6 right-hand sides = 6 acceleration analyses, then the
 // projection = Newton-Raphson position analysis + velocity analysis), from the same state.
@@ -146,6 +148,13 @@ const bool registered = [] {
       b->Unit(benchmark::kMicrosecond);
       if (m != "fourbar") limitIterations(b, solver, std::stoi(m.substr(5)), 1);
     }
+  }
+  // force elements on two bodies: a rotational spring-damper at every joint of chainN
+  for (int n : {7, 64, 1024, 10000}) {
+    const std::string m = "springchain" + std::to_string(n);
+    auto* b = benchmark::RegisterBenchmark(("BM_Acceleration/proposed/" + m).c_str(), accelerationBench, m, "proposed");
+    b->Unit(benchmark::kMicrosecond);
+    limitIterations(b, "proposed", n, 1);
   }
   for (const std::string solver : {"proposed", "conventional"}) {
     const auto& ns = solver == "proposed" ? kProposedN : kConventionalRkfN;

@@ -130,18 +130,15 @@ void System::evaluateJoint(int j, double t, const double* q, const double* qd, u
 void System::evaluateLoad(int l, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
   const LoadSlot& s = loads_[l];
   const Load& ld = model_.loads[l];
-  Frame f[2];
+  Frame f[2] = {Frame(Frame::Uninitialized{}), Frame(Frame::Uninitialized{})};
   elements::ForceView v;
   v.what = what;
   v.t = t;
-  for (int k = 0; k < 2; ++k) {
-    f[k] = frameOf(s.body[k], q, qd);
-    v.f[k] = &f[k];
+  for (int k = 0; k < 2; ++k)
     v.Q[k] = k < s.nbody && s.body[k] != kGround ? ev.Qload.data() + 6 * l + 3 * k : nullptr;
-  }
   v.K = ev.Kload.data() + 36 * l;
   v.D = ev.Dload.data() + 36 * l;
-  elements::evaluateForce(ld, v);
+  elements::evaluateForce(ld, s.body, q, qd, f, v);
 }
 
 void System::gatherForces(int b, Evaluation& ev) const {

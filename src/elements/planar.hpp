@@ -50,6 +50,27 @@ inline void setFrame(Frame& f, int body, const double* q, const double* qd) {
   }
 }
 
+/// setFrame without the rotation (c, s left as they are): for elements that read phi and w only.
+inline void setFrameNoRotation(Frame& f, int body, const double* q, const double* qd) {
+  if (body == kGround) {
+    f = Frame();
+    return;
+  }
+  const double* qb = q + kBodyCoords * body;
+  f.r = Vec2(qb[0], qb[1]);
+  f.phi = qb[2];
+  f.c = 1.0;
+  f.s = 0.0;
+  if (qd) {
+    const double* vb = qd + kBodyCoords * body;
+    f.rd = Vec2(vb[0], vb[1]);
+    f.w = vb[2];
+  } else {
+    f.rd = Vec2::Zero();
+    f.w = 0.0;
+  }
+}
+
 inline Frame frameOf(int body, const double* q, const double* qd) {
   Frame f{Frame::Uninitialized{}};
   setFrame(f, body, q, qd);

@@ -51,9 +51,18 @@ inline void evaluateConstraint(int kind, const ConstraintElement& e, const Const
   }
 }
 
-/// Evaluates a force element, the type's evaluate inlined.
-inline void evaluateForce(const Load& l, const ForceView& v) {
-  withType<ForceTypes>(static_cast<std::size_t>(l.type), [&](auto* t) { std::remove_pointer_t<decltype(t)>::evaluate(l, v); });
+/// Evaluates a force element on bodies b[0], b[1] at (q, qd), the type's evaluate inlined; v's
+/// frames are filled here (without sine and cosine for types that do not use the rotation).
+inline void evaluateForce(const Load& l, const int b[2], const double* q, const double* qd, Frame f[2], ForceView& v) {
+  withType<ForceTypes>(static_cast<std::size_t>(l.type), [&](auto* t) {
+    using T = std::remove_pointer_t<decltype(t)>;
+    for (int k = 0; k < 2; ++k) {
+      if constexpr (T::kUsesRotation) setFrame(f[k], b[k], q, qd);
+      else setFrameNoRotation(f[k], b[k], q, qd);
+      v.f[k] = &f[k];
+    }
+    T::evaluate(l, v);
+  });
 }
 
 }  // namespace skymbd::elements
