@@ -516,3 +516,120 @@ TEST(ModelFileSubsystems, Chain6SplitExampleIsTheCanonicalPartition) {
 }
 
 }  // namespace
+
+namespace skymbd {
+namespace {
+
+// The new sections and elements: bad input is one line at the right place
+TEST(ModelFile, BadElementInputsNameFileLineAndFault) {
+  const std::string base(kBase);
+  struct Case {
+    const char* what;
+    std::string text;
+    int line;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"expression that does not parse", base + "forces:\n  - {name: f, type: torque, body: a, torque: \"5*sin(\"}\n", 25,
+       "does not parse"},
+      {"expression with an unknown variable", base + "forces:\n  - {name: f, type: torque, body: a, torque: \"x*t\"}\n", 25,
+       "unknown variable 'x'"},
+      {"expression in a force component", base + "forces:\n  - {name: f, type: force, body: a, force: [0, \"2*q\"]}\n", 25,
+       "unknown variable 'q'"},
+      {"driver expression", base + "drivers:\n  - {name: d, type: joint, joint: J1, position: \"sin(t\"}\n", 25,
+       "does not parse"},
+      {"driver on a joint that cannot take it",
+       base + "  - {name: W, type: fixed, body_i: b, body_j: ground, point_i: [0, 0], point_j: [1.5, 0]}\n"
+              "drivers:\n  - {name: d, type: joint, joint: W, position: \"t\"}\n",
+       26, "needs a revolute or translational joint"},
+      {"driver on an unknown joint", base + "drivers:\n  - {name: d, type: joint, joint: J9, position: \"t\"}\n", 25,
+       "unknown joint 'J9'"},
+      {"redundant drivers",
+       base + "drivers:\n  - {name: d1, type: joint, joint: J1, position: \"t\"}\n"
+              "  - {name: d2, type: joint, joint: J1, position: \"2*t\"}\n",
+       26, "redundant drivers"},
+      {"redundant coordinate drivers",
+       base + "drivers:\n  - {name: d1, type: coordinate, body: a, coordinate: x, position: 0}\n"
+              "  - {name: d2, type: coordinate, body: a, coordinate: x, position: 1}\n",
+       26, "redundant drivers"},
+      {"driver with a joint's name", base + "drivers:\n  - {name: J1, type: joint, joint: J1, position: \"t\"}\n", 25,
+       "duplicate name 'J1'"},
+      {"unknown coordinate", base + "drivers:\n  - {name: d, type: coordinate, body: a, coordinate: z, position: 0}\n", 25,
+       "unknown coordinate 'z'"},
+      {"unknown driver type", base + "drivers:\n  - {name: d, type: motor, joint: J1, position: 0}\n", 25,
+       "unknown driver type 'motor'"},
+      {"field of another driver type", base + "drivers:\n  - {name: d, type: joint, joint: J1, body: a, position: 0}\n", 25,
+       "does not apply to a joint driver"},
+      {"gear without a common carrier",
+       base + "  - {name: G, type: gear, body_i: a, body_j: b, ratio: -2}\n", 24, "have no common carrier"},
+      {"gear with a zero ratio",
+       base + "  - {name: G, type: gear, body_i: a, body_j: b, ratio: 0}\n", 24, "ratio must not be zero"},
+      {"distance of zero", base + "  - {name: D, type: distance, body_i: a, body_j: b, point_i: [0, 0], point_j: [0, 0], distance: 0}\n",
+       24, "distance must be positive"},
+      {"rack without a radius",
+       base + "  - {name: R, type: rack_pinion, body_i: a, body_j: b, point_i: [0, 0], axis: [1, 0]}\n", 24,
+       "missing field 'radius'"},
+      {"negative stiffness",
+       base + "forces:\n  - {name: s, type: spring_damper, body_i: a, body_j: b, stiffness: -1}\n", 25,
+       "stiffness must not be negative"},
+      {"spring to itself", base + "forces:\n  - {name: s, type: spring_damper, body_i: a, body_j: a, stiffness: 1}\n", 25,
+       "to itself"},
+      {"unknown load type", base + "forces:\n  - {name: s, type: spring, body_i: a, body_j: b}\n", 25,
+       "unknown load type 'spring'"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    try {
+      io::readModelString(c.text, "bad.yaml");
+      ADD_FAILURE() << "accepted: " << c.what;
+    } catch (const ModelError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(e.mark().line, c.line) << what;
+      EXPECT_EQ(what.rfind("bad.yaml:" + std::to_string(c.line) + ":", 0), 0u) << what;
+      EXPECT_NE(e.detail().find(c.message), std::string::npos) << "message: " << what << "\nexpected: " << c.message;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not a ModelError: " << e.what();
+    }
+  }
+}
+
+// An error inside an expression points at its column in the file
+TEST(ModelFile, ExpressionErrorPointsAtItsColumn) {
+  const std::string text = std::string(kBase) + "forces:\n  - {name: f, type: torque, body: a, torque: \"2*t + x\"}\n";
+  try {
+    io::readModelString(text, "bad.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const ModelError& e) {
+    const std::string line = "  - {name: f, type: torque, body: a, torque: \"2*t + x\"}";
+    EXPECT_EQ(e.mark().line, 25);
+    EXPECT_EQ(e.mark().column, static_cast<int>(line.find('x')) + 1) << e.what();
+  }
+}
+
+// Expressions and every new element survive writing and reading back
+TEST(ModelFile, NewElementsRoundTrip) {
+  const std::string text = std::string(kBase) +
+                           "  - {name: D, type: distance, body_i: a, body_j: b, point_i: [0.1, 0], point_j: [0.2, 0]}\n"
+                           "drivers:\n  - {name: m, type: joint, joint: J1, position: \"0.5*sin(2*pi*t)\"}\n"
+                           "forces:\n  - {name: f, type: force, body: a, force: [\"step(t, 0, 0, 1, 3)\", -2]}\n"
+                           "  - {name: s, type: spring_damper, body_i: ground, point_i: [0, 1], body_j: b, stiffness: 5, "
+                           "damping: 0.1, actuator: \"cos(t)\"}\n";
+  const Model m = io::readModelString(text, "m.yaml");
+  ASSERT_EQ(m.drivers.size(), 1u);
+  EXPECT_EQ(m.drivers[0].position.text(), "0.5*sin(2*pi*t)");
+  EXPECT_NEAR(m.loads[0].force_x.value(0.5), 1.5, 1e-15);
+  EXPECT_EQ(m.loads[0].force_y.value(0.5), -2.0);
+  // the distance and the free length default to the initial ones
+  EXPECT_NEAR(m.joints[2].distance, 1.1, 1e-15);
+  EXPECT_NEAR(m.loads[1].free_length, std::sqrt(1.5 * 1.5 + 1.0), 1e-15);
+  const std::string written = io::writeModelYaml(m);
+  const Model back = io::readModelString(written, "back.yaml");
+  EXPECT_EQ(io::writeModelYaml(back), written);
+  EXPECT_EQ(back.drivers[0].position.text(), "0.5*sin(2*pi*t)");
+  EXPECT_EQ(back.loads[1].actuator.text(), "cos(t)");
+  EXPECT_EQ(back.joints[2].distance, m.joints[2].distance);
+}
+
+}  // namespace
+}  // namespace skymbd
