@@ -59,13 +59,16 @@ class BothSolvers : public ::testing::TestWithParam<const char*> {};
 // After a warm-up (first use may size lazily; OpenMP creates its thread pool on the first
 // parallel region), the integrator's right-hand side, a projection from off the manifold, and
 // the acceleration and velocity analyses run without an allocation.
-void expectNoAllocation(const System& sys, LinearSolver& solver, const std::string& what) {
-  Simulation sim(sys, solver, {});
+void expectNoAllocation(const System& sys, LinearSolver& solver, const std::string& what,
+                        const SimulationOptions& options = {}) {
+  Simulation sim(sys, solver, options);
   std::vector<double> q, qd;
   sys.initialState(q, qd);
   sim.assemble(0.0, q, qd);
-  std::vector<double> y(q), ydot(2 * q.size()), qdd(q.size()), lambda(static_cast<std::size_t>(sys.nc()));
+  std::vector<double> y(q), ydot(static_cast<std::size_t>(sim.stateSize())), qdd(q.size()),
+      lambda(static_cast<std::size_t>(sys.nc()));
   y.insert(y.end(), qd.begin(), qd.end());
+  y.resize(static_cast<std::size_t>(sim.stateSize()), 0.0);
   // a state off the manifold, so the projection iterates
   std::vector<double> yoff = y;
   for (std::size_t i = 0; i < yoff.size(); ++i) yoff[i] += 1e-5 * std::sin(1.0 + static_cast<double>(i));
@@ -86,6 +89,51 @@ TEST_P(BothSolvers, AnalysesAndIntegratorCallbacksDoNotAllocate) {
     auto solver = makeLinearSolver(GetParam());
     solver->analyze(sys);
     expectNoAllocation(sys, *solver, m.name + " " + GetParam());
+  }
+}
+
+// Force elements with expressions, springs on two bodies, drivers, and the energy integrals
+TEST_P(BothSolvers, ElementsWithExpressionsAndDriversDoNotAllocate) {
+  Model m = fixtures::sliderCrank();
+  Load s;
+  s.name = "shock";
+  s.type = LoadType::spring_damper;
+  s.body = 2;
+  s.body_j = kGround;
+  s.point_j = Vec2(-0.5, 0.0);
+  s.stiffness = 80.0;
+  s.damping = 1.5;
+  s.free_length = 1.8;
+  s.actuator = TimeFunction::parse("5*sin(3*t) + step(t, 0, 0, 1, 2)");
+  m.loads.push_back(s);
+  Load r = s;
+  r.name = "twist";
+  r.type = LoadType::rotational_spring_damper;
+  r.body = 0;
+  r.body_j = 1;
+  m.loads.push_back(r);
+  Load f;
+  f.name = "push";
+  f.type = LoadType::force;
+  f.body = 1;
+  f.body_frame = true;
+  f.force_x = TimeFunction::parse("2*cos(t)");
+  m.loads.push_back(f);
+  Model driven = io::makeFourbar();
+  Driver d;
+  d.name = "motor";
+  d.type = DriverType::joint;
+  d.joint = 0;
+  d.position = TimeFunction::parse("pi/2 + 2*pi*t + 0.1*sin(t)");
+  driven.drivers.push_back(d);
+  SimulationOptions energy;
+  energy.track_energy = true;
+  for (const Model& mm : {m, driven}) {
+    const System sys(mm);
+    auto solver = makeLinearSolver(GetParam());
+    solver->analyze(sys);
+    expectNoAllocation(sys, *solver, mm.name + " " + GetParam());
+    expectNoAllocation(sys, *solver, mm.name + " with energy " + GetParam(), energy);
   }
 }
 
