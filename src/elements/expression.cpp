@@ -120,10 +120,28 @@ GiNaC::ex skstepDeriv(const GiNaC::ex& n, const GiNaC::ex& x, const GiNaC::ex& x
   return next * (x0 - x) / GiNaC::pow(len, 2);
 }
 
-// defines NAME_SERIAL::serial, declared by DECLARE_FUNCTION_nP above
-REGISTER_FUNCTION(skabs, eval_func(skabsEval).evalf_func(skabsEvalf).derivative_func(skabsDeriv))
-REGISTER_FUNCTION(sksgn, eval_func(sksgnEval).evalf_func(sksgnEvalf).derivative_func(sksgnDeriv))
-REGISTER_FUNCTION(skstep, eval_func(skstepEval).evalf_func(skstepEvalf).derivative_func(skstepDeriv))
+// NAME_SERIAL::serial (declared by DECLARE_FUNCTION_nP above) is given on first use, under the
+// mutex below, rather than by REGISTER_FUNCTION at static initialisation: a parse() from another
+// file's static initialiser then finds the functions registered
+unsigned skabs_SERIAL::serial = 0;
+unsigned sksgn_SERIAL::serial = 0;
+unsigned skstep_SERIAL::serial = 0;
+void registerFunctions() {
+  using GiNaC::function;
+  using GiNaC::function_options;
+  static const bool done = [] {
+    skabs_SERIAL::serial = function::register_new(
+        function_options("skabs", skabs_NPARAMS).eval_func(skabsEval).evalf_func(skabsEvalf).derivative_func(skabsDeriv));
+    sksgn_SERIAL::serial = function::register_new(
+        function_options("sksgn", sksgn_NPARAMS).eval_func(sksgnEval).evalf_func(sksgnEvalf).derivative_func(sksgnDeriv));
+    skstep_SERIAL::serial = function::register_new(function_options("skstep", skstep_NPARAMS)
+                                                       .eval_func(skstepEval)
+                                                       .evalf_func(skstepEvalf)
+                                                       .derivative_func(skstepDeriv));
+    return true;
+  }();
+  (void)done;
+}
 
 // GiNaC is not thread-safe (non-atomic reference counts, shared flyweights): every use of it,
 // construction and destruction of its objects included, is under this mutex
@@ -728,6 +746,7 @@ namespace {
 // All of GiNaC's work for one text; the caller holds ginacMutex(). Returns plain data only, so
 // that no GiNaC object outlives the lock.
 Slots symbolic(const std::string& text) {
+  registerFunctions();
   const GiNaC::realsymbol t("t");
   GiNaC::ex f[3];
   try {
@@ -776,15 +795,8 @@ TimeFunction::TimeFunction() : text_("0") {}
 
 }  // namespace skymbd
 
-#if defined(__SANITIZE_ADDRESS__)
-// CLN (under GiNaC) allocates 26 bytes in its static initialisation
-// (cl_prin_globals_init_helper -> cl_make_heap_string) and never frees them: LeakSanitizer
-// fails every sanitised binary that links libcln.so, even an empty main(). Its stack is cut
-// short (CLN has no frame pointers), hence a match on the library, not on the function.
-// (A binary that links libcln.so but not this file still needs LSAN_OPTIONS=suppressions=...)
-extern "C" __attribute__((weak)) const char* __lsan_default_suppressions() { return "leak:libcln.so\n"; }
-extern "C" __attribute__((weak)) const char* __lsan_default_options() { return "print_suppressions=0"; }
-#endif
+// (CLN, under GiNaC, leaks 26 bytes in its static initialisation: `make sanitize` suppresses it
+// for every binary with scripts/lsan.supp)
 
 namespace skymbd {
 

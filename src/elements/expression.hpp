@@ -19,9 +19,11 @@
 // Anything else (another name such as x or e, another function, **, implicit products such as
 // 2t, an empty text) is an ExpressionError.
 //
-// Semantics: the expression is simplified symbolically, so t/t is 1 also at t = 0 and
-// sqrt(t)^2 is t also for t < 0; d abs(x)/dt = sgn(x) x' (0 at x = 0). Constant parts that are
-// not real (sqrt(-4)) are an error; where a value is not finite or not real for some t
+// Semantics: numbers keep their exact (double) value through GiNaC's exact arithmetic, and the
+// expression is simplified symbolically, so 0.5*t^2 has f'' = 1 exactly, t/t is 1 also at t = 0
+// and sqrt(t)^2 is t also for t < 0; d abs(x)/dt = sgn(x) x' (0 at x = 0). The parts without t
+// are evaluated once, by GiNaC to 17 digits; one that is not real (sqrt(-4), asin(2)) is an
+// error, as are 1/0, log(0), tan(pi/2). Where a value is not finite or not real for some t
 // (log(t) at t <= 0) eval() returns it as it is (inf or NaN): the caller checks.
 //
 // Threads: parse() (GiNaC) is serialised by a mutex inside; eval() of distinct objects

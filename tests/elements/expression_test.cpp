@@ -87,6 +87,11 @@ TEST(TimeFunction, SinCos) {
          kAll});
   check({"2*pi*t", [](double t) { return 2 * pi * t; }, [](double) { return 2 * pi; }, [](double) { return 0.0; },
          kAll});
+  // the parts without t are one number each; a constant derivative is not compiled at all
+  const TimeFunction tf = TimeFunction::parse("2*pi*t");
+  EXPECT_EQ(tf.compiledText(0), "(6.283185307179586*t)");
+  EXPECT_EQ(tf.compiledText(1), "6.283185307179586");
+  EXPECT_EQ(tf.compiledText(2), "0");
 }
 
 TEST(TimeFunction, ExpLog) {
@@ -145,6 +150,9 @@ TEST(TimeFunction, NonIntegerPowers) {
          [](double t) { return -0.6 * std::pow(1 + t * t, -1.3) + 1.56 * t * t * std::pow(1 + t * t, -2.3); }, kAll});
   check({"t^0.1", [](double t) { return std::pow(t, 0.1); }, [](double t) { return 0.1 * std::pow(t, -0.9); },
          [](double t) { return -0.09 * std::pow(t, -1.9); }, kPositive});
+  check({"(2+t)^(1/3)", [](double t) { return std::cbrt(2 + t); },
+         [](double t) { return std::cbrt(2 + t) / (3 * (2 + t)); },
+         [](double t) { return -2 * std::cbrt(2 + t) / (9 * (2 + t) * (2 + t)); }, {-1.3, -0.4, 0.0, 0.3, 1.9, 11.0}});
   check({"t^t", [](double t) { return std::pow(t, t); },
          [](double t) { return std::pow(t, t) * (std::log(t) + 1); },
          [](double t) { return std::pow(t, t) * ((std::log(t) + 1) * (std::log(t) + 1) + 1 / t); }, kPositive});
@@ -395,6 +403,8 @@ struct Bad {
   int column;
 };
 
+void PrintTo(const Bad& b, std::ostream* os) { *os << '"' << b.text.substr(0, 40) << '"'; }
+
 class Errors : public ::testing::TestWithParam<Bad> {};
 
 TEST_P(Errors, MessageAndColumn) {
@@ -444,7 +454,7 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"t == 1", "unexpected character '='", 3},
         Bad{std::string("t\x01"), "unexpected character '\\x01'", 2},
         Bad{"t\xc3\xa9", "unexpected character '\xc3\xa9'", 2},
-        Bad{"t +\n  x", "unknown variable 'x' in expression 't +   x'", 6},  // one line
+        Bad{"t +\n  x", "unknown variable 'x' in expression 't +   x'", 7},  // one line
         Bad{"1e", "bad number '1e'", 1},
         Bad{"2*1e+", "bad number '1e+'", 3},
         Bad{"1e999*t", "number '1e999' is out of range", 1},
@@ -455,7 +465,7 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"sqrt(-4)*t", "has a part without t that is not real: 2*I", 1},
         Bad{"asin(2)*sin(t)", "has a part without t that is not real: asin(2)", 1},
         Bad{"log(-2)", "not real", 1},
-        Bad{std::string(300, '(') + "t" + std::string(300, ')'), "nesting deeper than 200", 200}));
+        Bad{std::string(300, '(') + "t" + std::string(300, ')'), "nesting deeper than 200 at column 201", 201}));
 
 TEST(TimeFunction, ErrorIsARuntimeError) {
   try {
