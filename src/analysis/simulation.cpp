@@ -136,6 +136,7 @@ SimulationResult Simulation::runKinematic(const Sink& sink, std::vector<double>&
     an_.residuals(t, q.data(), qd.data(), pr, vr);
     res.max_position_residual = std::max(res.max_position_residual, pr);
     res.max_velocity_residual = std::max(res.max_velocity_residual, vr);
+    res.max_energy_change = std::max(res.max_energy_change, std::abs(sys_.energy(t, q.data(), qd.data()) - res.energy_initial));
     ++res.reports;
     if (!sink(t, q.data(), qd.data(), qdd.data(), lambda_.data())) break;
   }

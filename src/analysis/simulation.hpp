@@ -28,8 +28,9 @@ struct SimulationOptions {
   int assembly_max_iter = 200;
   long max_steps = 10000000;
   /// Integrates the energy dissipated by dampers and supplied by actuators, drivers and loads
-  /// without a potential alongside the motion (two more state components, under the same error
-  /// control); read them in the sink with dissipatedEnergy() and inputEnergy().
+  /// without a potential alongside the motion (two more state components, outside the error
+  /// control: the steps, and so the motion, are the same with and without); read them in the
+  /// sink with dissipatedEnergy() and inputEnergy().
   bool track_energy = false;
   static SimulationOptions fromSettings(const Settings& s);
 };
@@ -72,6 +73,7 @@ class Simulation final : public Integrable {
 
   // Integrable
   int stateSize() const override { return 2 * sys_.nq() + (opt_.track_energy ? 2 : 0); }
+  int controlledSize() const override { return 2 * sys_.nq(); }
   StepStatus rhs(double t, const double* y, double* ydot) override;
   StepStatus project(double t, double* y) override;
   std::string lastError() const override { return last_error_; }

@@ -2,6 +2,7 @@
 
 #include "elements/planar.hpp"
 #include "elements/registry.hpp"
+#include "solvers/linear_solver.hpp"
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
@@ -72,6 +73,20 @@ StaticsResult solveStatics(const System& sys, double t, std::vector<double>& q, 
     for (int i = 0; i < nq; ++i) out[i] -= ev.Q[i];
     for (int i = 0; i < nc; ++i) out[nq + i] = ev.Phi[i];
   };
+  // lambda to start from: the least-squares balance of the loads at q, C lambda = Phi_q M^-1 Q (the
+  // acceleration analysis at rest without gamma); from lambda = 0 the constraint curvature would
+  // be missing from the first Newton matrix, which is then singular where gravity alone holds
+  // the mechanism (a pendulum)
+  {
+    ProposedSolver ps;
+    ps.analyze(sys);
+    sys.evaluate(t, q.data(), zero.data(), System::kJacobian | System::kForces, ev);
+    if (ps.factorize(sys, ev).ok()) {
+      const std::vector<double> r2(static_cast<std::size_t>(nc), 0.0);
+      std::vector<double> x(static_cast<std::size_t>(nq));
+      ps.solve(sys, ev, ev.Q.data(), r2.data(), x.data(), lambda.data());
+    }
+  }
   double force_scale = 1.0, length_scale = 1.0;
   for (double v : q) length_scale = std::max(length_scale, std::abs(v));
   residual(q, lambda, F);

@@ -200,8 +200,9 @@ int cmdRun(const RunArgs& a) {
     r.error = overflow;
   }
   if (!a.quiet || !r.ok) {
-    std::printf("model %s: %d bodies, %d joints, nc = %d, solver %s (matrix %d x %d)\n", model.name.c_str(),
-                sys.numBodies(), sys.numJoints(), sys.nc(), solver->name().c_str(), solver->matrixSize(),
+    std::printf("model %s: %d bodies, %d joints, %d drivers, %d loads, nc = %d, solver %s (matrix %d x %d)\n",
+                model.name.c_str(), sys.numBodies(), sys.numModelJoints(), sys.numJoints() - sys.numModelJoints(),
+                static_cast<int>(model.loads.size()), sys.nc(), solver->name().c_str(), solver->matrixSize(),
                 solver->matrixSize());
     std::printf("steps %ld accepted, %ld rejected, %ld failed, %ld evaluations; wall %.6f s\n", r.stats.steps,
                 r.stats.rejected, r.stats.failed, r.stats.rhs_evals, r.wall_seconds);

@@ -170,7 +170,7 @@ void Distance::validate(const Joint& j, const Model&) {
   if (!(j.distance > 0.0)) throw ModelError(j.mark, "joint '" + j.name + "': the distance must be positive");
 }
 void Gear::validate(const Joint& j, const Model& m) {
-  const std::string w = "gear '" + j.name + "'";
+  const std::string w = "joint '" + j.name + "'";
   if (!(j.ratio != 0.0)) throw ModelError(j.mark, w + ": the gear ratio must not be zero");
   if (j.carrier == j.body_i || j.carrier == j.body_j)
     throw ModelError(j.mark, w + ": the carrier '" + m.bodyName(j.carrier) + "' must differ from both gears");

@@ -32,7 +32,7 @@ std::string num(double v) {
 }  // namespace
 
 Rkf45::Rkf45(Integrable& system, Rkf45Options options)
-    : sys_(system), opt_(options), n_(system.stateSize()), order_exp_(options.per_unit_step ? 0.25 : 0.2) {
+    : sys_(system), opt_(options), n_(system.stateSize()), nc_(system.controlledSize()), order_exp_(options.per_unit_step ? 0.25 : 0.2) {
   for (auto& k : k_) k.assign(static_cast<std::size_t>(n_), 0.0);
   tmp_.assign(static_cast<std::size_t>(n_), 0.0);
   ynew_ = yside_ = err_ = tmp_;
@@ -66,6 +66,7 @@ double Rkf45::attempt(double t, const double* y, double h, double* out) {
   double err = 0.0;
   for (int i = 0; i < n; ++i) {
     out[i] = y[i] + h * (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
+    if (i >= nc_) continue;
     const double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i]);
     const double sc = opt_.tol * std::max(1.0, std::max(std::abs(y[i]), std::abs(out[i])));
     err = std::max(err, std::abs(e) / sc);
@@ -99,24 +100,24 @@ bool Rkf45::integrate(const std::vector<double>& times, std::vector<double>& yv,
       return false;
     }
     double dy = 0.0, df = 0.0;
-    for (int i = 0; i < n_; ++i) {
+    for (int i = 0; i < nc_; ++i) {
       const double sc = opt_.tol * (1.0 + std::abs(y[i]));
       dy += (y[i] / sc) * (y[i] / sc);
       df += (f0[i] / sc) * (f0[i] / sc);
     }
-    dy = std::sqrt(dy / n_);
-    df = std::sqrt(df / n_);
+    dy = std::sqrt(dy / nc_);
+    df = std::sqrt(df / nc_);
     const double h0 = (dy < 1e-5 || df < 1e-5) ? 1e-6 : 0.01 * dy / df;
     for (int i = 0; i < n_; ++i) tmp_[i] = y[i] + h0 * f0[i];
     double* f1 = k_[1].data();
     ++stats_.rhs_evals;
     double d2 = 0.0;
     if (sys_.rhs(t + h0, tmp_.data(), f1) == StepStatus::ok) {
-      for (int i = 0; i < n_; ++i) {
+      for (int i = 0; i < nc_; ++i) {
         const double sc = opt_.tol * (1.0 + std::abs(y[i]));
         d2 += ((f1[i] - f0[i]) / sc) * ((f1[i] - f0[i]) / sc);
       }
-      d2 = std::sqrt(d2 / n_) / h0;
+      d2 = std::sqrt(d2 / nc_) / h0;
     }
     const double dmax = std::max(df, d2);
     const double h1 = dmax <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / dmax, 1.0 / 5.0);

@@ -24,6 +24,9 @@ class Integrable {
  public:
   virtual ~Integrable() = default;
   virtual int stateSize() const = 0;
+  /// The leading components under error control and in the initial step estimate (the rest,
+  /// such as quadratures of the state, ride along: integrated, never steering the steps).
+  virtual int controlledSize() const { return stateSize(); }
   /// ydot = f(t, y).
   virtual StepStatus rhs(double t, const double* y, double* ydot) = 0;
   /// Moves y onto the constraint manifold in place (local parametrization).
@@ -76,6 +79,7 @@ class Rkf45 {
   std::string error_;
   StepStatus last_status_ = StepStatus::ok;
   int n_ = 0;
+  int nc_ = 0;  // controlledSize()
   double order_exp_ = 0.2;  // 1/5 per step, 1/4 per unit step
   std::vector<double> k_[6];
   std::vector<double> tmp_, ynew_, yside_, err_;

@@ -408,3 +408,69 @@ TEST(Elements, ReactionsSatisfyNewtonEulerBodyByBodyAtRandomStates) {
 }
 
 }  // namespace
+
+namespace {
+
+// The energy integrals ride along outside the error control: the motion is the same with them
+TEST(Elements, TrackingEnergyLeavesTheMotionUnchanged) {
+  Model m = fixtures::sliderCrank();
+  Load s;
+  s.name = "shock";
+  s.type = LoadType::spring_damper;
+  s.body = 2;
+  s.body_j = kGround;
+  s.point_j = Vec2(-0.5, 0.0);
+  s.stiffness = 80.0;
+  s.damping = 1.5;
+  m.loads.push_back(s);
+  const System sys(m);
+  std::vector<std::vector<double>> runs[2];
+  for (int k = 0; k < 2; ++k) {
+    auto solver = makeLinearSolver("proposed");
+    solver->analyze(sys);
+    SimulationOptions o;
+    o.t_end = 1.0;
+    o.track_energy = k == 1;
+    Simulation sim(sys, *solver, o);
+    const SimulationResult r = sim.run([&](double, const double* q, const double* qd, const double*, const double*) {
+      std::vector<double> row(q, q + sys.nq());
+      row.insert(row.end(), qd, qd + sys.nq());
+      runs[k].push_back(row);
+      return true;
+    });
+    ASSERT_TRUE(r.ok) << r.error;
+  }
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  for (std::size_t i = 0; i < runs[0].size(); ++i) EXPECT_EQ(runs[0][i], runs[1][i]) << "report " << i;
+}
+
+// Gravity alone holds a pendulum and a four-bar at rest: statics finds where (the hanging
+// pendulum; for the four-bar, Phi_q^T lambda = Q with Phi = 0)
+TEST(Elements, StaticsWhereGravityIsTheOnlyLoad) {
+  Model p;
+  p.bodies = {rod("rod", 1.0, {0.5 * std::cos(-1.0), 0.5 * std::sin(-1.0)}, -1.0)};
+  p.joints = {joint("O", JointType::revolute, kGround, {0.0, 0.0}, 0, {-0.5, 0.0})};
+  for (const Model& m : {p, io::makeFourbar()}) {
+    const System sys(m);
+    std::vector<double> q, qd, lambda;
+    sys.initialState(q, qd);
+    const StaticsResult st = solveStatics(sys, 0.0, q, lambda);
+    ASSERT_TRUE(st.ok) << m.name << ": " << st.error;
+    Evaluation ev = sys.makeEvaluation();
+    const std::vector<double> zero(q.size(), 0.0);
+    sys.evaluate(0.0, q.data(), zero.data(), System::kPhi | System::kJacobian | System::kForces, ev);
+    std::vector<double> g(q.size(), 0.0);
+    sys.addJacobianTranspose(ev, lambda.data(), g.data());
+    for (std::size_t i = 0; i < q.size(); ++i) EXPECT_NEAR(g[i], ev.Q[i], 1e-9) << m.name << " " << i;
+    EXPECT_LT(sys.maxViolation(ev), 1e-10) << m.name;
+  }
+  // the pendulum hangs straight down (or stands straight up: Newton finds stationary points)
+  const System sys(p);
+  std::vector<double> q, qd, lambda;
+  sys.initialState(q, qd);
+  ASSERT_TRUE(solveStatics(sys, 0.0, q, lambda).ok);
+  EXPECT_NEAR(std::cos(q[2]), 0.0, 1e-10);
+  EXPECT_NEAR(q[0], 0.0, 1e-10);
+}
+
+}  // namespace

@@ -526,3 +526,59 @@ TEST_F(Cli, FailingRunKeepsEveryRowWrittenBeforeTheFailure) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// --reactions and --energy add their columns; a driven four-bar (no degrees of freedom) runs as
+// a kinematic analysis and says so; its motor torque is in the CSV
+TEST_F(Cli, DrivenFourbarRunsKinematicallyWithReactionAndEnergyColumns) {
+  std::string text = slurp(kSource + "/examples/fourbar.yaml");
+  text = text.substr(0, text.find("simulation:"));
+  text += "drivers:\n  - {name: motor, type: joint, joint: A, position: \"pi/2 + 2*pi*t\"}\n"
+          "simulation: {t_end: 1, report_step: 0.01}\n";
+  const std::string file = write("driven.yaml", text);
+  const fs::path csv = path("driven.csv");
+  const Outcome o = run("run " + quote(file) + " -o " + quote(csv.string()) + " --reactions --energy");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("kinematic analysis"), std::string::npos) << o.out;
+  const auto lines = linesOf(slurp(csv));
+  ASSERT_EQ(lines.size(), 102u);
+  const std::string& header = lines[0];
+  for (const char* c : {",A.fx,A.fy,A.tz,B.fx", ",D.tz,motor.effort,energy.kinetic,energy.potential,energy.dissipated,energy.input"})
+    EXPECT_NE(header.find(c), std::string::npos) << header;
+  // columns per row: t, 9 per body, 3 per joint, 1 per driver, 4 energies
+  for (std::size_t k = 1; k < lines.size(); ++k)
+    EXPECT_EQ(std::count(lines[k].begin(), lines[k].end(), ','), 3 * 9 + 4 * 3 + 1 + 4) << lines[k];
+}
+
+TEST_F(Cli, StaticsWritesOneRowAndFailsWithExit3WhenThereIsNoEquilibrium) {
+  const std::string model = write("spring_pendulum.yaml",
+                                  "bodies:\n  - {name: rod, mass: 2, inertia: 0.1667, position: [0.5, 0]}\n"
+                                  "joints:\n  - {name: O, type: revolute, body_i: ground, body_j: rod, point_i: [0, 0], "
+                                  "point_j: [-0.5, 0]}\n"
+                                  "forces:\n  - {name: k, type: rotational_spring_damper, body_i: ground, body_j: rod, "
+                                  "stiffness: 50, free_angle: 0.3}\n");
+  const fs::path csv = path("eq.csv");
+  const Outcome o = run("statics " + quote(model) + " -o " + quote(csv.string()));
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto lines = linesOf(slurp(csv));
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_NE(lines[0].find(",O.fx,O.fy,O.tz"), std::string::npos) << lines[0];
+  // the spring balances gravity: 50 (0.3 - phi) = 9.81 cos(phi)
+  std::vector<double> v;
+  std::stringstream ss(lines[1]);
+  for (std::string x; std::getline(ss, x, ',');) v.push_back(std::stod(x));
+  ASSERT_EQ(v.size(), 13u);
+  EXPECT_NEAR(50 * (0.3 - v[3]), 9.81 * std::cos(v[3]), 1e-9);
+  EXPECT_NEAR(v[11], 2 * 9.81, 1e-9);  // the pin carries the weight
+  // a free body under gravity has no equilibrium: exit 3, one line
+  const std::string free_body = write("free.yaml", "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n");
+  const Outcome f = run("statics " + quote(free_body) + " -o " + quote(path("free.csv").string()));
+  EXPECT_EQ(f.code, 3) << f.out << f.err;
+  EXPECT_EQ(linesOf(f.err).size(), 1u) << f.err;
+  EXPECT_NE(f.err.find("statics"), std::string::npos) << f.err;
+}
+
+}  // namespace
+}  // namespace skymbd
