@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the paper's chain7 and fourbar with the paper's settings, then chain6 split into two
-# subsystems (the partitioned solver) against the independent reference, and prints a summary.
+# subsystems (the partitioned solver) against the independent reference, then the examples of the
+# element set (springs, drivers, gears, slots) with reactions and energy columns, and prints a summary.
 set -euo pipefail
 build=${1:-build}
 out=$build/demo
@@ -19,4 +20,11 @@ if [ -f "$ref/chain6.csv" ] && [ -f "$ref/compare.py" ]; then
   echo "-- against $ref/chain6.csv"
   /usr/bin/python3 "$ref/compare.py" "$out/chain6-split.csv" "$ref/chain6.csv" --tol 1e-7 --tol-acc 1e-5 || true
 fi
+echo "== the element set: springs, drivers, gears, slots (examples/*.yaml, --reactions --energy) =="
+for m in slider_crank_spring crank_rocker_driven gear_train quick_return suspension; do
+  echo "-- $m"
+  "$build/bin/skymbd" run "examples/$m.yaml" -o "$out/$m.csv" --reactions --energy
+done
+echo "-- statics of the suspension (examples/suspension.yaml)"
+"$build/bin/skymbd" statics examples/suspension.yaml -o "$out/suspension-statics.csv"
 echo "results in $out/"

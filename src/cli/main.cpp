@@ -170,6 +170,7 @@ int cmdRun(const RunArgs& a) {
     std::printf("no degrees of freedom (%d coordinates, %d constraints): kinematic analysis at each report time\n",
                 sys.nq(), sys.nc());
   std::string overflow;  // set when a state is not finite: the row is not written and the run stops
+  double balance0 = 0.0, balance_drift = 0.0;  // kinetic + potential + dissipated - input (--energy)
   SimulationResult r = sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double* lambda) {
     const std::string bad = nonFinite(model, q, qd, qdd);
     if (!bad.empty()) {
@@ -186,6 +187,9 @@ int cmdRun(const RunArgs& a) {
       e[1] = sys.potentialEnergy(t, q);
       e[2] = sim.dissipatedEnergy();
       e[3] = sim.inputEnergy();
+      const double balance = e[0] + e[1] + e[2] - e[3];
+      if (csv.rows() == 0) balance0 = balance;
+      balance_drift = std::max(balance_drift, std::abs(balance - balance0));
     }
     for (double v : extra)
       if (!std::isfinite(v)) {
@@ -209,6 +213,9 @@ int cmdRun(const RunArgs& a) {
     std::printf("largest constraint residual %.3e (position), %.3e (velocity); energy change %.3e of %.6g%s\n",
                 r.max_position_residual, r.max_velocity_residual, r.max_energy_change, r.energy_initial,
                 sys.hasUncountedWork() ? " (not conserved: dampers, drivers, actuators or follower and time-varying loads do work)" : "");
+    if (a.energy)
+      std::printf("energy balance: kinetic + potential + dissipated - input = %.6g, drift %.3e\n", balance0,
+                  balance_drift);
     std::printf("wrote %d rows to %s\n", csv.rows(), a.out.c_str());
   }
   if (!r.ok) {

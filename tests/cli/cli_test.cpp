@@ -582,3 +582,46 @@ TEST_F(Cli, StaticsWritesOneRowAndFailsWithExit3WhenThereIsNoEquilibrium) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// Every example of the new elements runs, with its energy balance closing to the integration
+// error: kinetic + potential + dissipated - input stays at its start
+TEST_F(Cli, ElementExamplesRunAndBalanceTheirEnergy) {
+  for (const char* name : {"slider_crank_spring", "crank_rocker_driven", "gear_train", "quick_return", "suspension"}) {
+    SCOPED_TRACE(name);
+    const fs::path csv = path(std::string(name) + ".csv");
+    const Outcome o = run("run " + quote(kSource + "/examples/" + name + ".yaml") + " -q --reactions --energy -o " +
+                          quote(csv.string()));
+    ASSERT_EQ(o.code, 0) << o.err;
+    const auto lines = linesOf(slurp(csv));
+    ASSERT_GT(lines.size(), 10u);
+    auto values = [](const std::string& line) {
+      std::vector<double> v;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) v.push_back(std::stod(x));
+      return v;
+    };
+    double scale = 1.0, worst = 0.0, e0 = 0.0;
+    for (std::size_t k = 1; k < lines.size(); ++k) {
+      const auto v = values(lines[k]);
+      ASSERT_GE(v.size(), 5u);
+      const double* e = v.data() + v.size() - 4;  // kinetic, potential, dissipated, input
+      const double balance = e[0] + e[1] + e[2] - e[3];
+      if (k == 1) e0 = balance;
+      for (int c = 0; c < 4; ++c) scale = std::max(scale, std::abs(e[c]));
+      worst = std::max(worst, std::abs(balance - e0));
+    }
+    EXPECT_LT(worst, 1e-3 * scale) << "energy balance drifts by " << worst << " of " << scale;
+  }
+  // and statics settles the suspension and the sprung slider-crank
+  for (const char* name : {"suspension", "slider_crank_spring"}) {
+    const Outcome s = run("statics " + quote(kSource + "/examples/" + name + ".yaml") + " -q -o " +
+                          quote(path(std::string(name) + "-eq.csv").string()));
+    EXPECT_EQ(s.code, 0) << name << ": " << s.err;
+  }
+}
+
+}  // namespace
+}  // namespace skymbd
