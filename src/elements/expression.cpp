@@ -795,8 +795,8 @@ TimeFunction::TimeFunction() : text_("0") {}
 
 }  // namespace skymbd
 
-// (CLN, under GiNaC, leaks 26 bytes in its static initialisation: `make sanitize` suppresses it
-// for every binary with scripts/lsan.supp)
+// (CLN, under GiNaC, leaks 26 bytes in its static initialisation: a sanitised build suppresses
+// that in every executable, src/support/lsan_suppressions.cpp)
 
 namespace skymbd {
 

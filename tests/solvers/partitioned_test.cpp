@@ -301,3 +301,60 @@ TEST(SchurTail, SplitSolvesEqualTheFullSolve) {
 }
 
 }  // namespace
+
+namespace skymbd {
+namespace {
+
+// The new elements under the partitioned solver: drivers, a gear on a moving carrier (three
+// bodies, so possibly an interface element of three subsystems), distance and slot joints, and
+// springs between bodies of different subsystems, against the proposed solver
+TEST(Partitioned, NewElementsAcrossSubsystemsMatchProposed) {
+  Model m = io::makeChain(12);
+  m.name = "chain12+elements";
+  // a gear pair on link 6 (the carrier): links 7 and 8 re-pinned onto link 6's centre and end
+  Body g1 = fixtures::rod("gearA", 0.2, {5.5, 0.3}, 0.0), g2 = fixtures::rod("gearB", 0.1, {5.8, 0.3}, 0.0);
+  g1.inertia = 0.02;  // discs, not thin rods: a well-conditioned C
+  g2.inertia = 0.01;
+  m.bodies.push_back(g1);
+  m.bodies.push_back(g2);
+  const int carrier = 5, ga = 12, gb = 13;
+  m.joints.push_back(fixtures::joint("pa", JointType::revolute, carrier, {0.0, 0.3}, ga, {0.0, 0.0}));
+  m.joints.push_back(fixtures::joint("pb", JointType::revolute, carrier, {0.3, 0.3}, gb, {0.0, 0.0}));
+  Joint gear = fixtures::joint("mesh", JointType::gear, ga, {0.0, 0.0}, gb, {0.0, 0.0});
+  gear.carrier = carrier;
+  gear.ratio = -2.0;
+  m.joints.push_back(gear);
+  // (off the chain's line: along it, the tie of a straight chain would be redundant)
+  Joint dist = fixtures::joint("tie", JointType::distance, 2, {0.0, 0.0}, 9, {0.0, 1.0});
+  dist.distance = std::sqrt(50.0);
+  m.joints.push_back(dist);
+  Driver d;
+  d.name = "wave";
+  d.type = DriverType::joint;
+  d.joint = 0;
+  d.position = TimeFunction::parse("0.1*sin(3*t)");
+  m.drivers.push_back(d);
+  for (int b = 0; b + 4 < 12; b += 3) {
+    Load s;
+    s.name = "s" + std::to_string(b);
+    s.type = LoadType::spring_damper;
+    s.body = b;
+    s.body_j = b + 4;
+    s.stiffness = 20.0;
+    s.damping = 0.3;
+    s.free_length = 3.5;
+    m.loads.push_back(s);
+  }
+  std::mt19937_64 rng(8);
+  System sys(m);
+  ProposedSolver prop;
+  prop.analyze(sys);
+  for (int k = 2; k <= 5; ++k) {
+    PartitionedSolver part(randomPartition(m, k, rng), 2);
+    part.analyze(sys);
+    EXPECT_LT(maxDifference(sys, part, prop, rng, 3), 1e-9) << "K=" << k;
+  }
+}
+
+}  // namespace
+}  // namespace skymbd
