@@ -30,6 +30,9 @@ struct Frame {
 };
 
 /// Fills f with the frame of body (or the ground) at (q, qd); qd may be nullptr (at rest).
+/// Rotation = false leaves out the sine and cosine (c = 1, s = 0): for elements that read phi
+/// and w only.
+template <bool Rotation = true>
 inline void setFrame(Frame& f, int body, const double* q, const double* qd) {
   if (body == kGround) {
     f = Frame();
@@ -38,29 +41,8 @@ inline void setFrame(Frame& f, int body, const double* q, const double* qd) {
   const double* qb = q + kBodyCoords * body;
   f.r = Vec2(qb[0], qb[1]);
   f.phi = qb[2];
-  f.c = std::cos(qb[2]);
-  f.s = std::sin(qb[2]);
-  if (qd) {
-    const double* vb = qd + kBodyCoords * body;
-    f.rd = Vec2(vb[0], vb[1]);
-    f.w = vb[2];
-  } else {
-    f.rd = Vec2::Zero();
-    f.w = 0.0;
-  }
-}
-
-/// setFrame without the rotation (c, s left as they are): for elements that read phi and w only.
-inline void setFrameNoRotation(Frame& f, int body, const double* q, const double* qd) {
-  if (body == kGround) {
-    f = Frame();
-    return;
-  }
-  const double* qb = q + kBodyCoords * body;
-  f.r = Vec2(qb[0], qb[1]);
-  f.phi = qb[2];
-  f.c = 1.0;
-  f.s = 0.0;
+  f.c = Rotation ? std::cos(qb[2]) : 1.0;
+  f.s = Rotation ? std::sin(qb[2]) : 0.0;
   if (qd) {
     const double* vb = qd + kBodyCoords * body;
     f.rd = Vec2(vb[0], vb[1]);

@@ -57,8 +57,7 @@ inline void evaluateForce(const Load& l, const int b[2], const double* q, const 
   withType<ForceTypes>(static_cast<std::size_t>(l.type), [&](auto* t) {
     using T = std::remove_pointer_t<decltype(t)>;
     for (int k = 0; k < 2; ++k) {
-      if constexpr (T::kUsesRotation) setFrame(f[k], b[k], q, qd);
-      else setFrameNoRotation(f[k], b[k], q, qd);
+      setFrame<T::kUsesRotation>(f[k], b[k], q, qd);
       v.f[k] = &f[k];
     }
     T::evaluate(l, v);
