@@ -10,9 +10,13 @@
 
 namespace skymbd {
 
+namespace {
+constexpr int kC = elements::kBodyCoords;  // coordinates per body
+constexpr int kLoadSlot = 2 * kC;          // a load's Q on its (up to) two bodies
+}  // namespace
+
 using elements::Frame;
 using elements::frameOf;
-using elements::kBodyCoords;
 
 System::System(Model model_in) : model_(std::move(model_in)) {
   const Model& model = model_;
@@ -39,7 +43,7 @@ System::System(Model model_in) : model_(std::move(model_in)) {
       el.jac[e] = jac_size_;
       body_ends_[b].push_back(static_cast<int>(ends_.size()));
       ends_.push_back({j, e, b, rows, jac_size_});
-      jac_size_ += static_cast<std::size_t>(kBodyCoords * rows);
+      jac_size_ += static_cast<std::size_t>(kC * rows);
     }
     for (int e = el.nbody; e < elements::kMaxElementBodies; ++e) el.body[e] = kGround, el.jac[e] = kNoBlock;
     end0_[j + 1] = static_cast<int>(ends_.size());
@@ -54,7 +58,7 @@ System::System(Model model_in) : model_(std::move(model_in)) {
     s.body[0] = ld.body;
     s.body[1] = s.nbody == 2 ? ld.body_j : kGround;
     for (int k = 0; k < s.nbody; ++k)
-      if (s.body[k] != kGround) body_slots_[s.body[k]].push_back(static_cast<int>(6 * l + 3 * k));
+      if (s.body[k] != kGround) body_slots_[s.body[k]].push_back(static_cast<int>(kLoadSlot * l + kC * k));
     loads_.push_back(s);
   }
   slot0_.assign(1, 0);
@@ -68,10 +72,10 @@ System::System(Model model_in) : model_(std::move(model_in)) {
   m_inv_.resize(static_cast<std::size_t>(nq()));
   for (int b = 0; b < nb_; ++b) {
     const Body& body = model.bodies[b];
-    m_[3 * b] = m_[3 * b + 1] = body.mass;
-    m_[3 * b + 2] = body.inertia;
-    m_inv_[3 * b] = m_inv_[3 * b + 1] = 1.0 / body.mass;
-    m_inv_[3 * b + 2] = 1.0 / body.inertia;
+    m_[kC * b] = m_[kC * b + 1] = body.mass;
+    m_[kC * b + 2] = body.inertia;
+    m_inv_[kC * b] = m_inv_[kC * b + 1] = 1.0 / body.mass;
+    m_inv_[kC * b + 2] = 1.0 / body.inertia;
   }
 }
 
@@ -88,9 +92,9 @@ Evaluation System::makeEvaluation() const {
   ev.gamma.assign(static_cast<std::size_t>(nc_), 0.0);
   ev.Q.assign(static_cast<std::size_t>(nq()), 0.0);
   ev.jac.assign(jac_size_, 0.0);
-  ev.Qload.assign(6 * loads_.size(), 0.0);
-  ev.Kload.assign(36 * loads_.size(), 0.0);
-  ev.Dload.assign(36 * loads_.size(), 0.0);
+  ev.Qload.assign(kLoadSlot * loads_.size(), 0.0);
+  ev.Kload.assign(kLoadSlot * kLoadSlot * loads_.size(), 0.0);
+  ev.Dload.assign(kLoadSlot * kLoadSlot * loads_.size(), 0.0);
   return ev;
 }
 
@@ -99,12 +103,12 @@ void System::initialState(std::vector<double>& q, std::vector<double>& qd) const
   qd.assign(static_cast<std::size_t>(nq()), 0.0);
   for (int b = 0; b < nb_; ++b) {
     const Body& body = model_.bodies[b];
-    q[3 * b] = body.position.x();
-    q[3 * b + 1] = body.position.y();
-    q[3 * b + 2] = body.angle;
-    qd[3 * b] = body.velocity.x();
-    qd[3 * b + 1] = body.velocity.y();
-    qd[3 * b + 2] = body.angular_velocity;
+    q[kC * b] = body.position.x();
+    q[kC * b + 1] = body.position.y();
+    q[kC * b + 2] = body.angle;
+    qd[kC * b] = body.velocity.x();
+    qd[kC * b + 1] = body.velocity.y();
+    qd[kC * b + 2] = body.angular_velocity;
   }
 }
 
@@ -135,16 +139,16 @@ void System::evaluateLoad(int l, double t, const double* q, const double* qd, un
   v.what = what;
   v.t = t;
   for (int k = 0; k < 2; ++k)
-    v.Q[k] = k < s.nbody && s.body[k] != kGround ? ev.Qload.data() + 6 * l + 3 * k : nullptr;
-  v.K = ev.Kload.data() + 36 * l;
-  v.D = ev.Dload.data() + 36 * l;
+    v.Q[k] = k < s.nbody && s.body[k] != kGround ? ev.Qload.data() + kLoadSlot * l + kC * k : nullptr;
+  v.K = ev.Kload.data() + kLoadSlot * kLoadSlot * l;
+  v.D = ev.Dload.data() + kLoadSlot * kLoadSlot * l;
   elements::evaluateForce(ld, s.body, q, qd, f, v);
 }
 
 void System::gatherForces(int b, Evaluation& ev) const {
   // gravity first, then the loads on b in model order, on any path and thread count
-  const double m = m_[kBodyCoords * b];
-  double* Q = ev.Q.data() + kBodyCoords * b;
+  const double m = m_[kC * b];
+  double* Q = ev.Q.data() + kC * b;
   Q[0] = m * gravity_[0];
   Q[1] = m * gravity_[1];
   Q[2] = 0.0;
@@ -225,9 +229,9 @@ void System::multiplyJacobian(const Evaluation& ev, const double* x, double* y) 
   std::fill(y, y + nc_, 0.0);
   for (const JointEnd& e : ends_) {
     const double* J = ev.jac.data() + e.offset;
-    const double* xb = x + 3 * e.body;
+    const double* xb = x + kC * e.body;
     double* yr = y + row0_[e.joint];
-    for (int r = 0; r < e.rows; ++r) yr[r] += J[3 * r] * xb[0] + J[3 * r + 1] * xb[1] + J[3 * r + 2] * xb[2];
+    for (int r = 0; r < e.rows; ++r) yr[r] += J[kC * r] * xb[0] + J[kC * r + 1] * xb[1] + J[kC * r + 2] * xb[2];
   }
 }
 
@@ -235,11 +239,11 @@ void System::addJacobianTranspose(const Evaluation& ev, const double* lambda, do
   for (const JointEnd& e : ends_) {
     const double* J = ev.jac.data() + e.offset;
     const double* lr = lambda + row0_[e.joint];
-    double* yb = y + 3 * e.body;
+    double* yb = y + kC * e.body;
     for (int r = 0; r < e.rows; ++r) {
-      yb[0] += J[3 * r] * lr[r];
-      yb[1] += J[3 * r + 1] * lr[r];
-      yb[2] += J[3 * r + 2] * lr[r];
+      yb[0] += J[kC * r] * lr[r];
+      yb[1] += J[kC * r + 1] * lr[r];
+      yb[2] += J[kC * r + 2] * lr[r];
     }
   }
 }
@@ -262,15 +266,15 @@ double System::maxViolation(const Evaluation& ev, int* worst_joint) const {
 double System::kineticEnergy(const double* qd) const {
   double e = 0.0;
   for (int b = 0; b < nb_; ++b) {
-    const double* v = qd + 3 * b;
-    e += 0.5 * (m_[3 * b] * (v[0] * v[0] + v[1] * v[1]) + m_[3 * b + 2] * v[2] * v[2]);
+    const double* v = qd + kC * b;
+    e += 0.5 * (m_[kC * b] * (v[0] * v[0] + v[1] * v[1]) + m_[kC * b + 2] * v[2] * v[2]);
   }
   return e;
 }
 
 double System::potentialEnergy(double t, const double* q) const {
   double e = 0.0;
-  for (int b = 0; b < nb_; ++b) e -= m_[3 * b] * (model_.gravity.x() * q[3 * b] + model_.gravity.y() * q[3 * b + 1]);
+  for (int b = 0; b < nb_; ++b) e -= m_[kC * b] * (model_.gravity.x() * q[kC * b] + model_.gravity.y() * q[kC * b + 1]);
   for (std::size_t l = 0; l < loads_.size(); ++l) {
     const Frame f[2] = {frameOf(loads_[l].body[0], q, nullptr), frameOf(loads_[l].body[1], q, nullptr)};
     const Frame* fp[2] = {&f[0], &f[1]};

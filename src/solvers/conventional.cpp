@@ -10,6 +10,10 @@
 
 namespace skymbd {
 
+namespace {
+constexpr int kC = elements::kBodyCoords;  // coordinates per body
+}  // namespace
+
 struct ConventionalSolver::Impl {
   Eigen::MatrixXd K;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
@@ -36,9 +40,9 @@ linalg::FactorStatus ConventionalSolver::factorize(const System& sys, const Eval
     const double* J = ev.jac.data() + e.offset;
     const int r0 = nq + sys.rowStart(e.joint);
     for (int r = 0; r < e.rows; ++r)
-      for (int c = 0; c < 3; ++c) {
-        K(r0 + r, 3 * e.body + c) = J[3 * r + c];
-        K(3 * e.body + c, r0 + r) = J[3 * r + c];
+      for (int c = 0; c < kC; ++c) {
+        K(r0 + r, kC * e.body + c) = J[kC * r + c];
+        K(kC * e.body + c, r0 + r) = J[kC * r + c];
       }
   }
   impl_->lu.compute(K);

@@ -11,6 +11,10 @@
 namespace skymbd {
 
 namespace {
+constexpr int kC = elements::kBodyCoords;  // coordinates per body
+}  // namespace
+
+namespace {
 // f(s) for every subsystem, on threads when parallel (a C++ branch: an OpenMP if clause would
 // still enter the runtime on every call). The static schedule gives thread t the same
 // subsystems in every loop (and the same as System::evaluate's groups), so each subsystem's
@@ -98,8 +102,8 @@ void PartitionedSolver::applyInterfaceRow(const Sub& sub, const Evaluation& ev, 
   for (const InterfaceEnd& e : sub.iends) {
     const int r = irow - e.irow0;
     if (r < 0 || r >= e.rows) continue;
-    const double* J = ev.jac.data() + e.jac_offset + 3 * r;
-    for (int c = 0; c < 3; ++c) r1[3 * e.body + c] += scale * J[c];
+    const double* J = ev.jac.data() + e.jac_offset + kC * r;
+    for (int c = 0; c < kC; ++c) r1[kC * e.body + c] += scale * J[c];
   }
 }
 
@@ -109,8 +113,8 @@ double PartitionedSolver::interfaceRowDot(const Sub& sub, const Evaluation& ev, 
   for (const InterfaceEnd& e : sub.iends) {
     const int r = irow - e.irow0;
     if (r < 0 || r >= e.rows) continue;
-    const double* J = ev.jac.data() + e.jac_offset + 3 * r;
-    const double* xb = x + 3 * e.body;
+    const double* J = ev.jac.data() + e.jac_offset + kC * r;
+    const double* xb = x + kC * e.body;
     s += J[0] * xb[0] + J[1] * xb[1] + J[2] * xb[2];
   }
   return s;
@@ -128,7 +132,7 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
     for (std::size_t a = 0; a < n; ++a) {
       // M̄_Si^-1 [Phi_FJ,a^T; 0] at the interface bodies: from the tail of C_Si alone
       for (int b : sub.schur.tailBodies())
-        for (int c = 3 * b; c < 3 * b + 3; ++c) t1_[c] = 0.0;
+        for (int c = kC * b; c < kC * b + kC; ++c) t1_[c] = 0.0;
       applyInterfaceRow(sub, ev, sub.irows[a], 1.0, t1_.data());
       sub.schur.solveTail(ev, minv, t1_.data(), tx_.data());
       for (std::size_t b = 0; b < n; ++b) sub.s_local[a * n + b] = interfaceRowDot(sub, ev, sub.irows[b], tx_.data());
@@ -181,7 +185,7 @@ void PartitionedSolver::solve(const System& sys, const Evaluation& ev, const dou
     Sub& sub = subs_[s];
     if (sub.irows.empty()) return;  // untouched by the interface: already final
     for (int b : sub.schur.tailBodies())
-      for (int c = 3 * b; c < 3 * b + 3; ++c) t1_[c] = r1[c];
+      for (int c = kC * b; c < kC * b + kC; ++c) t1_[c] = r1[c];
     for (int k : sub.irows) applyInterfaceRow(sub, ev, k, -g_[srow_[k]], t1_.data());
     sub.schur.solveFinish(ev, minv, t1_.data(), r2, x, y);
   });

@@ -9,8 +9,14 @@
 namespace skymbd {
 
 namespace {
+constexpr int kC = elements::kBodyCoords;  // coordinates per body
+}  // namespace
 
-// fixed-size kernels for the joints' 2- and 3-row blocks (R = 0: any size, given at run time)
+namespace {
+
+// fixed-size kernels for the joints' 2- and 3-row blocks (R = 0: any size, given at run time),
+// written out for the planar body's 3 columns
+static_assert(kC == 3, "the kernels below unroll the 3 coordinates of a planar body");
 
 // C(row r, col c) += sum_k W(r, k) J(c, k), rows of a against rows of b (lower part when diagonal)
 template <int RA, int RB, bool Diagonal>
@@ -19,9 +25,9 @@ inline void addProduct(const double* __restrict W, const double* __restrict J, d
   const int na = RA ? RA : ra, nb = RB ? RB : rb;
   for (int r = 0; r < na; ++r) {
     double* Crow = C + row_off[r];
-    const double w0 = W[3 * r], w1 = W[3 * r + 1], w2 = W[3 * r + 2];
+    const double w0 = W[kC * r], w1 = W[kC * r + 1], w2 = W[kC * r + 2];
     const int ncols = Diagonal ? r + 1 : nb;
-    for (int c = 0; c < ncols; ++c) Crow[c] += w0 * J[3 * c] + w1 * J[3 * c + 1] + w2 * J[3 * c + 2];
+    for (int c = 0; c < ncols; ++c) Crow[c] += w0 * J[kC * c] + w1 * J[kC * c + 1] + w2 * J[kC * c + 2];
   }
 }
 
@@ -30,7 +36,7 @@ template <int R>
 inline void addJx(const double* __restrict J, const double* __restrict x, double* __restrict out, int rows) {
   const int n = R ? R : rows;
   const double x0 = x[0], x1 = x[1], x2 = x[2];
-  for (int r = 0; r < n; ++r) out[r] += J[3 * r] * x0 + J[3 * r + 1] * x1 + J[3 * r + 2] * x2;
+  for (int r = 0; r < n; ++r) out[r] += J[kC * r] * x0 + J[kC * r + 1] * x1 + J[kC * r + 2] * x2;
 }
 
 // x -= M^-1 J^T y
@@ -40,9 +46,9 @@ inline void subMinvJty(const double* __restrict J, const double* __restrict y, c
   const int n = R ? R : rows;
   double s0 = 0.0, s1 = 0.0, s2 = 0.0;
   for (int r = 0; r < n; ++r) {
-    s0 += J[3 * r] * y[r];
-    s1 += J[3 * r + 1] * y[r];
-    s2 += J[3 * r + 2] * y[r];
+    s0 += J[kC * r] * y[r];
+    s1 += J[kC * r + 1] * y[r];
+    s2 += J[kC * r + 2] * y[r];
   }
   x[0] -= mi[0] * s0;
   x[1] -= mi[1] * s1;
@@ -110,7 +116,7 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e) {
       ends_on_body[e->body].push_back(static_cast<int>(ends_.size()));
       ends_.push_back({e->offset, w, e->body, e->rows, crow0[a]});
-      w += static_cast<std::size_t>(3 * e->rows);
+      w += static_cast<std::size_t>(kC * e->rows);
     }
   W_.assign(w, 0.0);
   rhs_.assign(c2m_.size(), 0.0);
@@ -159,9 +165,9 @@ void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
   for (const End& e : ends_) {
     const double* J = ev.jac.data() + e.jac_offset;
     double* W = W_.data() + e.w_offset;
-    const double* mi = m_inv + 3 * e.body;
+    const double* mi = m_inv + kC * e.body;
     for (int r = 0; r < e.rows; ++r)
-      for (int c = 0; c < 3; ++c) W[3 * r + c] = J[3 * r + c] * mi[c];
+      for (int c = 0; c < kC; ++c) W[kC * r + c] = J[kC * r + c] * mi[c];
   }
   // STEP 3: C = W Phi_q^T into the envelope (Eqs. 18-19)
   C_.setZero();
@@ -199,9 +205,9 @@ template <class End>
 inline void addEndJx(const End& e, const double* jac, const double* x, double* out) {
   const double* J = jac + e.jac_offset;
   switch (e.rows) {
-    case 2: addJx<2>(J, x + 3 * e.body, out, 2); break;
-    case 3: addJx<3>(J, x + 3 * e.body, out, 3); break;
-    default: addJx<0>(J, x + 3 * e.body, out, e.rows); break;
+    case 2: addJx<2>(J, x + kC * e.body, out, 2); break;
+    case 3: addJx<3>(J, x + kC * e.body, out, 3); break;
+    default: addJx<0>(J, x + kC * e.body, out, e.rows); break;
   }
 }
 // x_body -= M^-1 (Phi_q^e)^T y(rows of e)
@@ -209,16 +215,16 @@ template <class End>
 inline void subEndMinvJty(const End& e, const double* jac, const double* y, const double* m_inv, double* x) {
   const double* J = jac + e.jac_offset;
   switch (e.rows) {
-    case 2: subMinvJty<2>(J, y, m_inv + 3 * e.body, x + 3 * e.body, 2); break;
-    case 3: subMinvJty<3>(J, y, m_inv + 3 * e.body, x + 3 * e.body, 3); break;
-    default: subMinvJty<0>(J, y, m_inv + 3 * e.body, x + 3 * e.body, e.rows); break;
+    case 2: subMinvJty<2>(J, y, m_inv + kC * e.body, x + kC * e.body, 2); break;
+    case 3: subMinvJty<3>(J, y, m_inv + kC * e.body, x + kC * e.body, 3); break;
+    default: subMinvJty<0>(J, y, m_inv + kC * e.body, x + kC * e.body, e.rows); break;
   }
 }
 }  // namespace
 
 void SchurComplement::minvTimes(const std::vector<int>& bodies, const double* m_inv, const double* r1, double* x) {
   for (int b : bodies)
-    for (int c = 3 * b; c < 3 * b + 3; ++c) x[c] = m_inv[c] * r1[c];
+    for (int c = kC * b; c < kC * b + kC; ++c) x[c] = m_inv[c] * r1[c];
 }
 
 void SchurComplement::loadRhs(const Evaluation& ev, const double* r2, const double* x) {
