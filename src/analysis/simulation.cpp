@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace skymbd {
@@ -25,14 +26,32 @@ Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOption
 }
 
 int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& qd) {
-  // relative to the size of the coordinates: far from the origin rounding alone exceeds 1e-10
-  double scale = 1.0;
-  for (double v : q) scale = std::max(scale, std::abs(v));
-  const NewtonResult r = an_.position(t, q.data(), opt_.assembly_tol * scale, opt_.assembly_max_iter);
-  if (!r.ok()) throw AssemblyError("initial conditions: " + an_.describeFailure(r));
+  // relative to the size of the coordinates: far from the origin rounding alone exceeds 1e-10.
+  // The size is that of the assembled coordinates, not of the start: a body given far away and
+  // pulled in by its joints is held to the scale where it ends up (Newton again from there)
+  auto scaleOf = [](const std::vector<double>& x) {
+    double s = 1.0;
+    for (double v : x) s = std::max(s, std::abs(v));
+    return s;
+  };
+  NewtonResult r;
+  int iterations = 0;
+  for (int pass = 0; pass < 4; ++pass) {
+    const double scale = scaleOf(q);
+    r = an_.position(t, q.data(), opt_.assembly_tol * scale, opt_.assembly_max_iter);
+    iterations += r.iterations;
+    if (!r.ok()) throw AssemblyError("initial conditions: " + an_.describeFailure(r));
+    if (r.residual <= opt_.assembly_tol * scaleOf(q)) break;
+  }
+  if (!(r.residual <= opt_.assembly_tol * scaleOf(q))) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "initial conditions: the joints do not close to %.3g (|Phi| = %.3g) at the scale of the coordinates (%.3g)",
+                  opt_.assembly_tol * scaleOf(q), r.residual, scaleOf(q));
+    throw AssemblyError(buf + (r.worst_joint >= 0 ? ", worst joint '" + sys_.jointName(r.worst_joint) + "'" : std::string()));
+  }
   const linalg::FactorStatus st = an_.velocity(t, q.data(), qd.data());
   if (!st.ok()) throw AssemblyError("initial conditions: velocity analysis failed: " + an_.describeFailure(st));
-  return r.iterations;
+  return iterations;
 }
 
 StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
@@ -65,7 +84,9 @@ std::vector<double> Simulation::reportTimes() const {
   std::vector<double> times;
   const long n = static_cast<long>(std::floor(opt_.t_end / opt_.report_step + 1e-9));
   for (long k = 0; k <= n; ++k) times.push_back(static_cast<double>(k) * opt_.report_step);
-  if (opt_.t_end - times.back() > 1e-9 * opt_.report_step) times.push_back(opt_.t_end);
+  // t_end itself, unless the last multiple is within rounding of it; and always when it is the
+  // only time after 0 (a t_end far below the report step still runs)
+  if (opt_.t_end - times.back() > 1e-9 * opt_.report_step || times.size() == 1) times.push_back(opt_.t_end);
   return times;
 }
 
@@ -169,6 +190,8 @@ SimulationResult Simulation::run(const Sink& sink) {
   res.assembly_iterations = assemble(0.0, q, qd);
   res.energy_initial = sys_.energy(0.0, q.data(), qd.data());
   if (degreesOfFreedom() == 0 && sys_.nc() > 0) return runKinematic(sink, q, qd, res, start);
+  double scale = 1.0;  // of the assembled coordinates
+  for (double v : q) scale = std::max(scale, std::abs(v));
   std::vector<double> y(static_cast<std::size_t>(stateSize()), 0.0);
   std::copy(q.begin(), q.end(), y.begin());
   std::copy(qd.begin(), qd.end(), y.begin() + nq);
@@ -189,10 +212,22 @@ SimulationResult Simulation::run(const Sink& sink) {
       return false;
     }
     double pr = 0.0, vr = 0.0;
-    an_.residuals(t, qs, vs, pr, vr);
+    int worst = -1;
+    an_.residuals(t, qs, vs, pr, vr, &worst);
     res.max_position_residual = std::max(res.max_position_residual, pr);
     res.max_velocity_residual = std::max(res.max_velocity_residual, vr);
     res.max_energy_change = std::max(res.max_energy_change, std::abs(sys_.energy(t, qs, vs) - res.energy_initial));
+    // a state that does not satisfy the constraints to the projection's tolerance is no answer
+    if (!(pr <= opt_.nr_tol)) {
+      char buf[240];
+      std::snprintf(buf, sizeof buf,
+                    "the constraints are violated at t = %.9g s: |Phi| = %.3g > nr_tol %.3g (coordinates up to %.3g: "
+                    "double precision resolves %.3g there)",
+                    t, pr, opt_.nr_tol, scale, 4 * 2.220446049250313e-16 * scale);
+      last_error_ = buf + (worst >= 0 ? ", at joint '" + sys_.jointName(worst) + "'" : std::string());
+      sink_failed = true;
+      return false;
+    }
     ++res.reports;
     extra_ = opt_.track_energy ? ys + 2 * nq : nullptr;
     const bool go_on = sink(t, qs, vs, qdd_.data(), lambda_.data());

@@ -301,9 +301,26 @@ int cmdBench(const std::string& path, const std::string& solver_name, const std:
   return 0;
 }
 
+int runCli(int argc, char** argv);
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  const int code = runCli(argc, argv);
+  // what went to standard output must have arrived (a closed or full stdout is a failure: gen,
+  // bench, --help and the summaries would otherwise exit 0 having written nothing)
+  std::cout.flush();
+  const bool lost = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (lost && code == 0) {
+    printError("cannot write to standard output");
+    return kExitBadInput;
+  }
+  return code;
+}
+
+namespace {
+
+int runCli(int argc, char** argv) {
   CLI::App app{"skymbd: dynamic analysis of planar constrained multibody systems\n"
                "(Cartesian coordinates, local parametrization, skyline solver)\n"
                "exit codes: 0 success, 1 usage, 2 bad model file or option value, 3 the analysis failed",
@@ -441,3 +458,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+}  // namespace

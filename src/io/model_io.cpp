@@ -487,6 +487,8 @@ class Reader {
           const int b = findBody(names, bn.Scalar());
           if (b == kGround) fail(bn, w + ": the ground belongs to no subsystem");
           if (b < 0) fail(bn, w + ": unknown body '" + shown(bn.Scalar()) + "'");
+          if (owner[b] == static_cast<int>(m.subsystems.size()))
+            fail(bn, w + ": body '" + shown(bn.Scalar()) + "' is listed twice");
           if (owner[b] >= 0)
             fail(bn, "body '" + shown(bn.Scalar()) + "' is in subsystems '" + shown(m.subsystems[owner[b]].name) +
                          "' and '" + shown(sub.name) + "'");

@@ -1,5 +1,7 @@
 #include "model/model.hpp"
 
+#include "model/text.hpp"
+
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -14,6 +16,14 @@ std::string where(const SourceMark& m) {
   return os.str();
 }
 bool finite2(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
+// names become CSV column names and message text: no control characters (tabs, line breaks,
+// NUL, escape codes)
+void checkName(const SourceMark& mark, const char* kind, const std::string& name) {
+  for (unsigned char c : name)
+    if (c < 0x20 || c == 0x7f)
+      throw ModelError(mark, std::string(kind) + " name '" + printable(name, 60) +
+                                 "' holds a control character (names must be printable text)");
+}
 }  // namespace
 
 ModelError::ModelError(const SourceMark& mark, const std::string& message)
@@ -58,6 +68,7 @@ void Model::validate() const {
   std::set<std::string> names;
   for (const auto& b : bodies) {
     if (b.name.empty()) throw ModelError(b.mark, "body without a name");
+    checkName(b.mark, "body", b.name);
     if (b.name == "ground") throw ModelError(b.mark, "body name 'ground' is reserved for the ground");
     if (!names.insert(b.name).second) throw ModelError(b.mark, "duplicate body name '" + b.name + "'");
     if (!(b.mass > 0.0) || !std::isfinite(b.mass) || !std::isfinite(1.0 / b.mass))
@@ -70,6 +81,7 @@ void Model::validate() const {
   std::set<std::string> jnames;
   for (const auto& j : joints) {
     if (j.name.empty()) throw ModelError(j.mark, "joint without a name");
+    checkName(j.mark, "joint", j.name);
     if (!jnames.insert(j.name).second) throw ModelError(j.mark, "duplicate joint name '" + j.name + "'");
     const int nb = static_cast<int>(bodies.size());
     if (j.body_i < kGround || j.body_i >= nb || j.body_j < kGround || j.body_j >= nb)
@@ -84,6 +96,7 @@ void Model::validate() const {
   }
   for (const auto& d : drivers) {
     if (d.name.empty()) throw ModelError(d.mark, "driver without a name");
+    checkName(d.mark, "driver", d.name);
     if (!jnames.insert(d.name).second) throw ModelError(d.mark, "duplicate joint or driver name '" + d.name + "'");
     if (d.type == DriverType::coordinate) {
       if (d.body < 0 || d.body >= static_cast<int>(bodies.size()))
@@ -94,6 +107,7 @@ void Model::validate() const {
     }
   }
   for (const auto& l : loads) {
+    checkName(l.mark, "load", l.name);
     const int nb = static_cast<int>(bodies.size());
     if (l.body < kGround || l.body >= nb || l.body_j < kGround || l.body_j >= nb)
       throw ModelError(l.mark, "load '" + l.name + "': body out of range");
@@ -107,10 +121,13 @@ void Model::validate() const {
     for (std::size_t k = 0; k < subsystems.size(); ++k) {
       const Subsystem& sub = subsystems[k];
       if (sub.name.empty()) throw ModelError(sub.mark, "subsystem without a name");
+    checkName(sub.mark, "subsystem", sub.name);
       if (!snames.insert(sub.name).second) throw ModelError(sub.mark, "duplicate subsystem name '" + sub.name + "'");
       if (sub.bodies.empty()) throw ModelError(sub.mark, "subsystem '" + sub.name + "' has no bodies");
       for (int b : sub.bodies) {
         if (b < 0 || b >= static_cast<int>(bodies.size())) throw ModelError(sub.mark, "subsystem '" + sub.name + "': body out of range");
+        if (owner[b] == static_cast<int>(k))
+          throw ModelError(sub.mark, "subsystem '" + sub.name + "': body '" + bodies[b].name + "' is listed twice");
         if (owner[b] >= 0)
           throw ModelError(sub.mark, "body '" + bodies[b].name + "' is in subsystems '" + subsystems[owner[b]].name +
                                          "' and '" + sub.name + "'");

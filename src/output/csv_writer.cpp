@@ -6,11 +6,32 @@
 
 namespace skymbd::output {
 
+namespace {
+// a header field per RFC 4180: quoted, with its quotes doubled, when it holds a comma or a quote
+// (names hold no control characters: Model::validate)
+std::string field(const std::string& s) {
+  if (s.find_first_of(",\"") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+}  // namespace
+
 std::string csvHeader(const Model& model, const std::vector<std::string>& extra_columns) {
+  // (appended piece by piece: "," + std::string makes GCC 12 warn falsely of -Wrestrict)
   std::string h = "t";
   for (const Body& b : model.bodies)
-    for (const char* q : {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"}) h += "," + b.name + "." + q;
-  for (const std::string& c : extra_columns) h += "," + c;
+    for (const char* q : {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"}) {
+      std::string c = b.name;
+      c += '.';
+      c += q;
+      h += ',';
+      h += field(c);
+    }
+  for (const std::string& c : extra_columns) {
+    h += ',';
+    h += field(c);
+  }
   return h;
 }
 

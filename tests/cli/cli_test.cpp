@@ -625,3 +625,88 @@ TEST_F(Cli, ElementExamplesRunAndBalanceTheirEnergy) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// Issue 9's findings, each a test: a subsystem listing a body twice (it crashed the reader), a
+// joint that cannot close at the scale of the coordinates (it exited 0), a t_end far below the
+// report step (no simulation), names in the CSV header, output to a full or closed stdout
+TEST_F(Cli, SubsystemListingABodyTwiceIsAnErrorNotACrash) {
+  const std::string f = write("dupsub.yaml",
+                              "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n"
+                              "subsystems: [{name: S, bodies: [a, a]}]\n");
+  const Outcome o = run("run " + quote(f) + " -o " + quote(path("d.csv").string()));
+  EXPECT_FALSE(o.signaled);
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_EQ(expectFileLineError(o, f), 3);
+  EXPECT_NE(o.err.find("listed twice"), std::string::npos) << o.err;
+}
+
+TEST_F(Cli, ConstraintsThatDoNotCloseNeverExit0) {
+  // a body given 1e17 m away on a ground pin is pulled in and held to the scale where it ends up
+  const std::string near = write("far.yaml",
+                                 "bodies:\n  - {name: a, mass: 1, inertia: 0.1, position: [1e17, 0]}\n"
+                                 "joints:\n  - {name: J, type: revolute, body_i: ground, body_j: a, point_i: [0, 0], "
+                                 "point_j: [-0.5, 0]}\nsimulation: {t_end: 0.2}\n");
+  const Outcome a = run("run " + quote(near) + " -o " + quote(path("far.csv").string()));
+  EXPECT_EQ(a.code, 0) << a.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(a.out, m, std::regex(R"(largest constraint residual ([-+.0-9e]+))"))) << a.out;
+  EXPECT_LT(std::stod(m[1]), 1e-8) << a.out;
+  // two bodies both 1e17 m out: double precision cannot close their pin (it resolves ~90 m there)
+  const std::string far = write("far2.yaml",
+                                "bodies:\n  - {name: a, mass: 1, inertia: 0.1, position: [1e17, 0]}\n"
+                                "  - {name: b, mass: 1, inertia: 0.1, position: [1e17, 0]}\n"
+                                "joints:\n  - {name: J, type: revolute, body_i: a, body_j: b, point_i: [0.5, 0], "
+                                "point_j: [-0.5, 0]}\nsimulation: {t_end: 0.2}\n");
+  const Outcome b = run("run " + quote(far) + " -o " + quote(path("far2.csv").string()));
+  EXPECT_EQ(b.code, 3) << b.out << b.err;
+  EXPECT_EQ(linesOf(b.err).size(), 1u) << b.err;
+  EXPECT_NE(b.err.find("constraints are violated"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("'J'"), std::string::npos) << b.err;
+}
+
+TEST_F(Cli, EndTimeFarBelowTheReportStepStillSimulates) {
+  const fs::path csv = path("tiny.csv");
+  const Outcome o = run("run " + quote(kSource + "/examples/chain7.yaml") + " -q --t-end 1e-12 -o " + quote(csv.string()));
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto lines = linesOf(slurp(csv));
+  ASSERT_EQ(lines.size(), 3u);  // header, t = 0, t = t_end
+  EXPECT_EQ(lines[2].rfind("9.9999999999999998e-13,", 0), 0u) << lines[2];
+}
+
+TEST_F(Cli, NamesInTheCsvHeaderAreQuotedAndControlCharactersRejected) {
+  const std::string f = write("names.yaml",
+                              "bodies:\n  - {name: \"a,\\\"b\", mass: 1, inertia: 1, position: [0, 0]}\n"
+                              "simulation: {t_end: 0.1}\n");
+  const fs::path csv = path("names.csv");
+  const Outcome o = run("run " + quote(f) + " -q -o " + quote(csv.string()));
+  ASSERT_EQ(o.code, 0) << o.err;
+  const std::string header = linesOf(slurp(csv))[0];
+  EXPECT_EQ(header.rfind("t,\"a,\"\"b.x\",\"a,\"\"b.y\",", 0), 0u) << header;  // RFC 4180
+  for (const char* bad : {"a\\nb", "a\\tb", "a\\x1b[31mb", "a\\0b"}) {
+    const std::string g = write("bad_name.yaml", std::string("bodies:\n  - {name: \"") + bad +
+                                                     "\", mass: 1, inertia: 1, position: [0, 0]}\n");
+    const Outcome b = run("run " + quote(g) + " -o " + quote(path("bad.csv").string()));
+    EXPECT_EQ(b.code, 2) << bad << ": " << b.err;
+    EXPECT_EQ(expectFileLineError(b, g), 2) << bad;
+    EXPECT_NE(b.err.find("control character"), std::string::npos) << b.err;
+  }
+}
+
+TEST_F(Cli, OutputToAFullOrClosedStdoutFails) {
+  for (const std::string& args : std::vector<std::string>{"gen chain 7", "--help-all",
+                                                           "bench " + quote(kSource + "/examples/chain7.yaml") + " --evals 10"})
+    for (const char* redirect : {">/dev/full", ">&-"}) {
+      SCOPED_TRACE(args + " " + redirect);
+      const std::string err = path("full_err.txt").string();
+      const int status = std::system(("timeout 60 " + quote(kCli) + " " + args + " " + redirect + " 2>" + quote(err)).c_str());
+      ASSERT_TRUE(WIFEXITED(status));
+      EXPECT_EQ(WEXITSTATUS(status), 2);
+      EXPECT_EQ(linesOf(slurp(err)).size(), 1u) << slurp(err);
+    }
+}
+
+}  // namespace
+}  // namespace skymbd
