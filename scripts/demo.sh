@@ -15,11 +15,9 @@ for m in chain7 fourbar; do
 done
 echo "== chain6-split (examples/chain6-split.yaml: subsystems S1, S2, interface joint J4; tol 1e-10) =="
 "$build/bin/skymbd" run examples/chain6-split.yaml -o "$out/chain6-split.csv" --tol 1e-10 --nr-tol 1e-10
-ref=../shared/reference
-if [ -f "$ref/chain6.csv" ] && [ -f "$ref/compare.py" ]; then
-  echo "-- against $ref/chain6.csv"
-  /usr/bin/python3 "$ref/compare.py" "$out/chain6-split.csv" "$ref/chain6.csv" --tol 1e-7 --tol-acc 1e-5 || true
-fi
+ref=tests/reference/data  # the independent reference trajectories, in the repository (see its README.md)
+echo "-- against $ref/chain6.csv"
+/usr/bin/python3 scripts/compare_reference.py "$out/chain6-split.csv" "$ref/chain6.csv" --tol 1e-7 --tol-acc 1e-5 || true
 echo "== the element set: springs, drivers, gears, slots (examples/*.yaml, --reactions --energy) =="
 for m in slider_crank_spring crank_rocker_driven gear_train quick_return suspension; do
   echo "-- $m"

@@ -8,7 +8,7 @@ function(skymbd_add_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     SKYMBD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    SKYMBD_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+    SKYMBD_REFERENCE_DIR="${CMAKE_SOURCE_DIR}/tests/reference/data"
     SKYMBD_CLI="$<TARGET_FILE:skymbd>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()

@@ -1,10 +1,11 @@
 // `skymbd run` at tolerance 1e-10 against the independent reference trajectories of
-// ../shared/reference (chain6, chain7, chain16, fourbar), both solvers, checked by the
-// reference's own compare.py: 1e-7 in positions, angles, velocities, 1e-5 in accelerations,
-// over each reference's usable window.
+// tests/reference/data (chain6, chain7, chain16, fourbar; see its README.md), both solvers,
+// checked by the reference's own comparison script (scripts/compare_reference.py): 1e-7 in
+// positions, angles, velocities, 1e-5 in accelerations, over each reference's usable window.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -40,9 +41,13 @@ class Reference : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Reference, MatchesTheReferenceTrajectory) {
   const Case c = GetParam();
-  const fs::path shared = fs::path(SKYMBD_SHARED_DIR) / "reference";
-  ASSERT_TRUE(fs::exists(shared / (std::string(c.name) + ".csv"))) << "missing " << shared;
-  const fs::path dir = fs::temp_directory_path() / "skymbd_reference_test";
+  const fs::path ref = fs::path(SKYMBD_REFERENCE_DIR);
+  const fs::path compare = fs::path(SKYMBD_SOURCE_DIR) / "scripts" / "compare_reference.py";
+  ASSERT_TRUE(fs::exists(ref / (std::string(c.name) + ".csv"))) << "missing " << ref;
+  ASSERT_TRUE(fs::exists(ref / (std::string(c.name) + ".meta.json"))) << "missing " << ref;
+  ASSERT_TRUE(fs::exists(compare)) << "missing " << compare;
+  // one folder per process: other build trees' runs of this test may write the same names at the same time
+  const fs::path dir = fs::temp_directory_path() / ("skymbd_reference_test_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const std::string stem = std::string(c.name) + "_" + c.solver;
   const fs::path model = dir / (stem + ".yaml"), out = dir / (stem + ".csv");
@@ -62,8 +67,8 @@ TEST_P(Reference, MatchesTheReferenceTrajectory) {
                                   " --tol 1e-10 --nr-tol 1e-10",
                               st);
   ASSERT_EQ(st, 0) << log;
-  const std::string cmp = run("/usr/bin/python3 " + (shared / "compare.py").string() + " " + out.string() + " " +
-                                  (shared / (std::string(c.name) + ".csv")).string() + " --tol 1e-7 --tol-acc 1e-5",
+  const std::string cmp = run("/usr/bin/python3 " + compare.string() + " " + out.string() + " " +
+                                  (ref / (std::string(c.name) + ".csv")).string() + " --tol 1e-7 --tol-acc 1e-5",
                               st);
   EXPECT_EQ(st, 0) << cmp;
   EXPECT_NE(cmp.find(" PASS"), std::string::npos) << cmp;
