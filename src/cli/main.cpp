@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <new>
 #include <optional>
@@ -64,6 +65,12 @@ CLI::Validator openUnit() {
       [](std::string& s) -> std::string {
         const auto v = parseDouble(s);
         if (!v || !(*v > 0.0 && *v < 1.0)) return "must be a number between 0 and 1 (both excluded), got '" + s + "'";
+        if (*v < Settings::kMinTol) {
+          char buf[160];
+          std::snprintf(buf, sizeof buf, "%s is below what double precision can reach: at least %.3g (100 epsilon)",
+                        s.c_str(), Settings::kMinTol);
+          return buf;
+        }
         return {};
       },
       "IN (0,1)", "open_unit");
@@ -75,6 +82,7 @@ CLI::Validator positiveCount(long max) {
         const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
         if (r.ec != std::errc() || r.ptr != s.data() + s.size() || v < 1 || v > max)
           return "must be a whole number from 1 to " + std::to_string(max) + ", got '" + s + "'";
+        s = std::to_string(v);  // decimal: CLI11 would read a leading 0 as octal ("010" = 8)
         return {};
       },
       max >= 1000000000L ? std::string("POSITIVE") : "1.." + std::to_string(max), "count");
@@ -144,9 +152,22 @@ std::string nonFinite(const Model& m, const double* q, const double* qd, const d
   return {};
 }
 
+// --partition and --threads belong to the partitioned solver
+void checkPartitionOptions(const Settings& s, std::optional<int> partition, std::optional<int> threads) {
+  if (s.solver != "partitioned" && (partition || threads))
+    throw std::invalid_argument(std::string(partition ? "--partition" : "--threads") +
+                                " applies to the partitioned solver only (add --solver partitioned)");
+}
+
 int cmdRun(const RunArgs& a) {
   Model model = io::readModelFile(a.model);
   applyOverrides(model, a);
+  checkPartitionOptions(model.settings, a.partition, a.threads);
+  {
+    std::error_code ec;
+    if (std::filesystem::equivalent(a.model, a.out, ec))
+      throw std::invalid_argument(a.out + ": the result would overwrite the model file; give another -o");
+  }
   System sys(model);
   auto solver = makeSolver(sys, model.settings, a.partition, a.threads, !a.quiet);
   SimulationOptions so = SimulationOptions::fromSettings(model.settings);
@@ -282,6 +303,7 @@ int cmdBench(const std::string& path, const std::string& solver_name, const std:
   Model model = io::readModelFile(path);
   model.settings.solver = solver_name;
   model.settings.ordering = order;
+  checkPartitionOptions(model.settings, partition, threads);
   System sys(model);
   auto solver = makeSolver(sys, model.settings, partition, threads, false);
   SimulationOptions so;
@@ -339,8 +361,8 @@ int runCli(int argc, char** argv) {
   run->add_option("--solver", ra.solver, "linear solver: proposed (default), conventional or partitioned")->check(solvers);
   run->add_option("--partition", ra.partition,
                   "partitioned: split automatically into K subsystems (METIS) instead of the model's subsystems")
-      ->check(positiveCount(100000));
-  run->add_option("--threads", ra.threads, "partitioned: threads (default: all cores)")->check(positiveCount(1024));
+      ->transform(positiveCount(100000));
+  run->add_option("--threads", ra.threads, "partitioned: threads (default: all cores)")->transform(positiveCount(1024));
   run->add_option("--order", ra.ordering, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled")
       ->check(orderings);
   run->add_option("--t-end", ra.t_end, "end time [s] (default 5 or the model's)")->check(positiveFinite());
@@ -351,7 +373,7 @@ int runCli(int argc, char** argv) {
                   "Newton-Raphson tolerance of the position projection, in (0, 1) (default 1e-3 or the model's)")
       ->check(openUnit());
   run->add_option("--max-steps", ra.max_steps, "stop after this many steps (default 1e7)")
-      ->check(positiveCount(1000000000000L));
+      ->transform(positiveCount(1000000000000L));
   run->add_flag("-q,--quiet", ra.quiet, "print nothing on success");
   run->add_flag("--reactions", ra.reactions,
                 "add <joint>.fx,.fy,.tz (force and moment on body_j, moment about point_j) and <driver>.effort columns");
@@ -372,7 +394,7 @@ int runCli(int argc, char** argv) {
   pattern->add_option("-o,--output", pa.out, "PNG file")->required();
   pattern->add_option("--order", pa.order, "joint ordering: natural, sloan (default), rcm, shuffled")->check(orderings);
   pattern->add_option("--cell", pa.cell, "pixels per matrix entry, 1 to 64 (default: 720 / rows, from 1 to 48)")
-      ->check(positiveCount(64));
+      ->transform(positiveCount(64));
 
   std::string spath, sout;
   bool squiet = false;
@@ -388,7 +410,7 @@ int runCli(int argc, char** argv) {
   gen->add_option("kind", gkind, "chain, fourbar, chain6-split (chain6 in two subsystems, J4 the interface) or ladder")
       ->required()
       ->check(CLI::IsMember({"chain", "fourbar", "chain6-split", "ladder"}));
-  gen->add_option("N", gn, "links of the chain or of each ladder rail, 1 to 100000 (default 7)")->check(positiveCount(100000));
+  gen->add_option("N", gn, "links of the chain or of each ladder rail, 1 to 100000 (default 7)")->transform(positiveCount(100000));
 
   std::string bpath, bsolver = "proposed", border = "sloan";
   long bevals = 1000;
@@ -397,12 +419,12 @@ int runCli(int argc, char** argv) {
   std::optional<int> bpartition, bthreads;
   bench->add_option("--solver", bsolver, "proposed (default), conventional or partitioned")->check(solvers);
   bench->add_option("--partition", bpartition, "partitioned: K subsystems (default: the model's, else 2)")
-      ->check(positiveCount(100000));
-  bench->add_option("--threads", bthreads, "partitioned: threads (default: all cores)")->check(positiveCount(1024));
+      ->transform(positiveCount(100000));
+  bench->add_option("--threads", bthreads, "partitioned: threads (default: all cores)")->transform(positiveCount(1024));
   bench->add_option("--order", border, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled")
       ->check(orderings);
   bench->add_option("--evals", bevals, "number of evaluations timed (default 1000)")
-      ->check(positiveCount(1000000000000L));
+      ->transform(positiveCount(1000000000000L));
 
   // no command, or an unknown one: said plainly (CLI11 says "A subcommand is required")
   if (argc < 2) {

@@ -517,6 +517,9 @@ class Reader {
       if (!(s.report_step > 0.0)) fail(sim["report_step"], "simulation: report_step must be positive");
       if (!(s.tol > 0.0 && s.tol < 1.0)) fail(sim["tol"], "simulation: tol must lie in (0, 1)");
       if (!(s.nr_tol > 0.0 && s.nr_tol < 1.0)) fail(sim["nr_tol"], "simulation: nr_tol must lie in (0, 1)");
+      for (const char* k : {"tol", "nr_tol"})
+        if ((k[0] == 't' ? s.tol : s.nr_tol) < Settings::kMinTol)
+          fail(sim[k], std::string("simulation: ") + k + " is below what double precision can reach: at least 2.2e-14 (100 epsilon)");
       if (s.t_end / s.report_step > kMaxReports)
         fail(sim["report_step"] ? sim["report_step"] : sim["t_end"],
              "simulation: t_end / report_step exceeds 1e7 report times; raise report_step");

@@ -141,8 +141,8 @@ void Model::validate() const {
   const Settings& s = settings;
   if (!(s.t_end > 0.0) || !std::isfinite(s.t_end)) throw ModelError(mark, "t_end must be positive");
   if (!(s.report_step > 0.0) || !std::isfinite(s.report_step)) throw ModelError(mark, "report_step must be positive");
-  if (!(s.tol > 0.0) || !(s.tol < 1.0)) throw ModelError(mark, "tol must lie in (0, 1)");
-  if (!(s.nr_tol > 0.0) || !(s.nr_tol < 1.0)) throw ModelError(mark, "nr_tol must lie in (0, 1)");
+  if (!(s.tol >= Settings::kMinTol) || !(s.tol < 1.0)) throw ModelError(mark, "tol must lie in [2.2e-14, 1)");
+  if (!(s.nr_tol >= Settings::kMinTol) || !(s.nr_tol < 1.0)) throw ModelError(mark, "nr_tol must lie in [2.2e-14, 1)");
   if (s.nr_max_iter < 1) throw ModelError(mark, "nr_max_iter must be at least 1");
   if (s.max_steps < 1) throw ModelError(mark, "max_steps must be at least 1");
 }

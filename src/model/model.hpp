@@ -135,6 +135,8 @@ struct Subsystem {
 struct Settings {
   /// A run reports at every multiple of report_step up to t_end: this many at most.
   static constexpr double kMaxReports = 1e7;
+  /// Tolerances below 100 epsilon cannot be reached in double precision.
+  static constexpr double kMinTol = 100 * 2.220446049250313e-16;
   double t_end = 5.0;
   double report_step = 0.05;
   double tol = 1e-4;       ///< RKF45 error tolerance (relative and absolute)

@@ -710,3 +710,40 @@ TEST_F(Cli, OutputToAFullOrClosedStdoutFails) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// More of issue 9: a tolerance the arithmetic cannot reach is refused up front (it used to run
+// to the step limit), counts are decimal (010 is ten), partition options without the
+// partitioned solver are an error, and -o cannot overwrite the model
+TEST_F(Cli, UnreachableToleranceOctalCountsStrayOptionsAndOverwritingTheModelAreRefused) {
+  const std::string chain7 = quote(kSource + "/examples/chain7.yaml");
+  for (const char* opt : {"--tol 1e-16", "--nr-tol 1e-15"}) {
+    const Outcome o = run("run " + chain7 + " -o " + quote(path("t.csv").string()) + " " + opt);
+    EXPECT_EQ(o.code, 2) << opt << ": " << o.err;
+    EXPECT_NE(o.err.find("double precision"), std::string::npos) << o.err;
+  }
+  std::string text = slurp(kSource + "/examples/chain7.yaml");
+  text.replace(text.find("tol: 1e-04"), 10, "tol: 1e-15");
+  const std::string f = write("tight_tol.yaml", text);
+  const Outcome m = run("run " + quote(f) + " -o " + quote(path("t.csv").string()));
+  EXPECT_EQ(m.code, 2) << m.err;
+  EXPECT_NE(m.err.find("double precision"), std::string::npos) << m.err;
+  const Outcome g = run("gen chain 010");
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_NE(g.out.find("name: link10,"), std::string::npos);
+  EXPECT_EQ(g.out.find("name: link11,"), std::string::npos);
+  for (const char* opt : {"--threads 2", "--partition 2"}) {
+    const Outcome o = run("run " + chain7 + " -o " + quote(path("t.csv").string()) + " " + opt);
+    EXPECT_EQ(o.code, 2) << opt << ": " << o.err;
+    EXPECT_NE(o.err.find("partitioned solver only"), std::string::npos) << o.err;
+  }
+  const std::string model = write("self.yaml", slurp(kSource + "/examples/chain7.yaml"));
+  const Outcome o = run("run " + quote(model) + " -o " + quote(model));
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_EQ(slurp(model), slurp(kSource + "/examples/chain7.yaml")) << "the model was overwritten";
+}
+
+}  // namespace
+}  // namespace skymbd
