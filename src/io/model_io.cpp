@@ -665,8 +665,91 @@ bool restIsEmpty(const std::string& text, const YAML::Node& root) {
   return true;
 }
 
+// Anchors and aliases, bounded before yaml-cpp builds the tree: an alias inside the node it
+// names (a cycle: every walk of the tree would never end) is an error, and so are aliases that
+// expand the document beyond kMaxExpandedNodes nodes (nine levels of nine-fold aliases, the
+// "billion laughs", would otherwise take the reader's time and memory without bound). yaml-cpp
+// shares an aliased node rather than copying it, but everything that walks the tree visits it
+// once per alias.
+constexpr double kMaxExpandedNodes = 1e7;
+
+class AliasCheck : public YAML::EventHandler {
+ public:
+  explicit AliasCheck(std::string name) : name_(std::move(name)) {}
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t a) override { leaf(m, a); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t a, const std::string&) override { leaf(m, a); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t a) override {
+    for (const Open& o : open_)
+      if (o.anchor == a)
+        throw ModelError({name_, m.line + 1, m.column + 1}, "an alias inside the node it refers to (a cycle)");
+    const double n = a < size_.size() ? size_[a] : 1.0;
+    add(m, n);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override {
+    start(m, a);
+  }
+  void OnSequenceEnd() override { end(); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a, YAML::EmitterStyle::value) override {
+    start(m, a);
+  }
+  void OnMapEnd() override { end(); }
+
+ private:
+  struct Open {
+    YAML::anchor_t anchor;
+    double nodes;  // expanded nodes below and including it
+  };
+  void add(const YAML::Mark& m, double n) {
+    total_ += n;
+    if (!open_.empty()) open_.back().nodes += n;
+    if (total_ > kMaxExpandedNodes)
+      throw ModelError({name_, m.line + 1, m.column + 1},
+                       "the aliases expand the document beyond 1e7 nodes (an alias bomb?): write the model out");
+  }
+  void leaf(const YAML::Mark& m, YAML::anchor_t a) {
+    record(a, 1.0);
+    add(m, 1.0);
+  }
+  void start(const YAML::Mark& m, YAML::anchor_t a) {
+    add(m, 1.0);
+    open_.push_back({a, 1.0});
+  }
+  void end() {
+    const Open o = open_.back();
+    open_.pop_back();
+    if (!open_.empty()) open_.back().nodes += o.nodes - 1.0;  // its own node was counted at its start
+    record(o.anchor, o.nodes);
+  }
+  void record(YAML::anchor_t a, double n) {
+    if (a == YAML::NullAnchor) return;
+    if (size_.size() <= a) size_.resize(a + 1, 1.0);
+    size_[a] = n;
+  }
+  std::string name_;
+  std::vector<Open> open_;
+  std::vector<double> size_;  // expanded nodes of each anchor
+  double total_ = 0.0;
+};
+
+void checkAliases(const std::string& text, const std::string& name) {
+  // no anchor without '&': most files skip the extra pass
+  if (text.find('&') == std::string::npos) return;
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  AliasCheck check(name);
+  try {
+    while (parser.HandleNextDocument(check)) {
+    }
+  } catch (const YAML::Exception&) {
+    // syntax errors are reported by the reader proper, with its messages
+  }
+}
+
 Model parse(const std::string& text, const std::string& name) {
   YAML::Node root;
+  checkAliases(text, name);
   try {
     root = YAML::Load(text);
     if (!restIsEmpty(text, root)) checkRestOfStream(text, name);
@@ -756,10 +839,22 @@ Model readModelFile(const std::string& path) {
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError({path, 0, 0}, std::string("cannot open the file: ") + std::strerror(errno ? errno : ENOENT));
-  std::stringstream ss;
-  ss << in.rdbuf();
+  // read in pieces up to a limit: a device or pipe without end (/dev/zero) is an error, not a
+  // memory that grows without bound
+  constexpr std::size_t kMaxModelBytes = std::size_t{1} << 29;
+  const char* const too_large = "the file is larger than 512 MiB: not a model file this reader takes";
+  if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) > kMaxModelBytes)
+    throw ModelError({path, 0, 0}, too_large);
+  std::string text;
+  std::vector<char> buf(std::size_t{1} << 20);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    text.append(buf.data(), static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxModelBytes)
+      throw ModelError({path, 0, 0}, too_large);
+  }
   if (in.bad()) throw ModelError({path, 0, 0}, "cannot read the file");
-  return parse(ss.str(), path);
+  return parse(text, path);
 }
 
 Model readModelString(const std::string& text, const std::string& name) { return parse(text, name); }

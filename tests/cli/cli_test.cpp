@@ -747,3 +747,17 @@ TEST_F(Cli, UnreachableToleranceOctalCountsStrayOptionsAndOverwritingTheModelAre
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// A model "file" without end is refused at the size limit, not read until memory runs out
+TEST_F(Cli, EndlessInputIsRefusedAtTheSizeLimit) {
+  const Outcome o = run("run /dev/zero -o " + quote(path("z.csv").string()));
+  EXPECT_FALSE(o.signaled);
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("larger than 512 MiB"), std::string::npos) << o.err;
+}
+
+}  // namespace
+}  // namespace skymbd

@@ -633,3 +633,59 @@ TEST(ModelFile, NewElementsRoundTrip) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// Aliases are bounded: a cycle and an alias bomb (under a known or an unknown key) are one-line
+// errors at their place, not hangs; ordinary anchors and aliases still load
+TEST(ModelFile, RecursiveAliasesAndAliasBombsAreErrors) {
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 10; ++i) {
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 9; ++k) bomb += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    bomb += "]\n";
+  }
+  const std::string body = "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n";
+  struct Case {
+    const char* what;
+    std::string text;
+    int line;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"alias in its own sequence", "bodies: &x\n  - *x\n", 2, "a cycle"},
+      {"alias in its own flow sequence", "x: &a [*a]\n" + body, 1, "a cycle"},
+      {"alias in its own mapping", "bodies:\n  - &b {name: a, mass: 1, inertia: 1, position: [0, 0], x: *b}\n", 2,
+       "a cycle"},
+      {"billion laughs under an unknown key", bomb + body, 8, "alias bomb"},
+      {"billion laughs in the simulation section", body + "simulation:\n" + [&] {
+         std::string b;
+         std::istringstream in(bomb);
+         for (std::string l; std::getline(in, l);) b += "  " + l + "\n";
+         return b;
+       }(),
+       11, "alias bomb"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    try {
+      io::readModelString(c.text, "bad.yaml");
+      ADD_FAILURE() << "accepted";
+    } catch (const ModelError& e) {
+      EXPECT_EQ(e.mark().line, c.line) << e.what();
+      EXPECT_NE(e.detail().find(c.message), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    }
+  }
+  // anchors used as intended: one point for two joints
+  const Model m = io::readModelString(std::string(kBase) +
+                                          "  - {name: J3, type: distance, body_i: ground, point_i: &p [0, 1], body_j: b, "
+                                          "point_j: [0, 0]}\n"
+                                          "  - {name: J4, type: distance, body_i: ground, point_i: *p, body_j: a, point_j: [0, 0]}\n",
+                                      "anchors.yaml");
+  EXPECT_EQ(m.joints[3].point_i, Vec2(0.0, 1.0));
+}
+
+}  // namespace
+}  // namespace skymbd
