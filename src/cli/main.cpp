@@ -18,6 +18,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -32,6 +33,8 @@ using namespace skymbd;
 constexpr int kExitUsage = 1;
 constexpr int kExitBadInput = 2;
 constexpr int kExitFailed = 3;
+// the signal that asked a run to stop (SIGINT, SIGTERM), 0 while none has
+volatile std::sig_atomic_t g_signal = 0;
 constexpr double kMaxReports = Settings::kMaxReports;
 
 // one printable line: an error message never spans lines
@@ -192,7 +195,17 @@ int cmdRun(const RunArgs& a) {
                 sys.nq(), sys.nc());
   std::string overflow;  // set when a state is not finite: the row is not written and the run stops
   double balance0 = 0.0, balance_drift = 0.0;  // kinetic + potential + dissipated - input (--energy)
+  // SIGINT / SIGTERM: the run stops at the next report, its rows complete and flushed
+  g_signal = 0;
+  struct sigaction sa {};
+  sa.sa_handler = [](int sig) { g_signal = sig; };
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  double t_last = 0.0;
   SimulationResult r = sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double* lambda) {
+    if (g_signal) return false;
+    t_last = t;
     const std::string bad = nonFinite(model, q, qd, qdd);
     if (!bad.empty()) {
       char buf[64];
@@ -238,6 +251,15 @@ int cmdRun(const RunArgs& a) {
       std::printf("energy balance: kinetic + potential + dissipated - input = %.6g, drift %.3e\n", balance0,
                   balance_drift);
     std::printf("wrote %d rows to %s\n", csv.rows(), a.out.c_str());
+  }
+  signal(SIGINT, SIG_DFL);
+  signal(SIGTERM, SIG_DFL);
+  if (g_signal) {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "interrupted (signal %d) after t = %.9g s: the rows up to then are in ", static_cast<int>(g_signal),
+                  t_last);
+    printError(a.model + ": " + buf + a.out);
+    return 128 + static_cast<int>(g_signal);
   }
   if (!r.ok) {
     printError(a.model + ": " + r.error);

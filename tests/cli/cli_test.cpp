@@ -761,3 +761,34 @@ TEST_F(Cli, EndlessInputIsRefusedAtTheSizeLimit) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// SIGINT and SIGTERM stop a run at its next report: exit 130 / 143, every row complete
+TEST_F(Cli, SignalsStopARunWithEveryRowComplete) {
+  const std::string model = path("c256.yaml").string();
+  ASSERT_EQ(run("gen chain 256").code, 0);
+  fs::copy_file(path("stdout.txt"), model, fs::copy_options::overwrite_existing);
+  for (const auto& [sig, code] : {std::pair{"INT", 130}, std::pair{"TERM", 143}}) {
+    SCOPED_TRACE(sig);
+    const fs::path csv = path(std::string("sig") + sig + ".csv");
+    const std::string cmd = std::string("timeout --preserve-status -s ") + sig + " 1 " + quote(kCli) + " run " +
+                            quote(model) + " -q --t-end 100 --report-step 0.001 -o " + quote(csv.string()) + " 2>" +
+                            quote(path("sig_err.txt").string());
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), code) << slurp(path("sig_err.txt"));
+    EXPECT_NE(slurp(path("sig_err.txt")).find("interrupted"), std::string::npos);
+    const std::string text = slurp(csv);
+    ASSERT_FALSE(text.empty());
+    EXPECT_EQ(text.back(), '\n');
+    const auto lines = linesOf(text);
+    ASSERT_GT(lines.size(), 2u);
+    const auto commas = std::count(lines[0].begin(), lines[0].end(), ',');
+    for (const auto& l : lines) ASSERT_EQ(std::count(l.begin(), l.end(), ','), commas) << l;
+  }
+}
+
+}  // namespace
+}  // namespace skymbd
