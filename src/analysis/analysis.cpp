@@ -114,12 +114,30 @@ std::string Analyzer::describeFailure(const NewtonResult& r) const {
       break;
     case NewtonResult::Flag::singular:
       os << "position analysis hit a singular constraint matrix (" << r.factor.message()
-         << "): redundant or locked joints";
+         << "): " << zeroPivotCause();
       break;
   }
-  if (r.worst_joint >= 0) os << ", worst joint '" << sys_.jointName(r.worst_joint) << "'";
+  // the joint of the largest residual says where a non-converged analysis stands; for a singular
+  // matrix the joint of the failed row is the one to name
+  if (r.worst_joint >= 0 && r.flag == NewtonResult::Flag::not_converged)
+    os << ", worst joint '" << sys_.jointName(r.worst_joint) << "'";
   if (r.flag == NewtonResult::Flag::singular) os << describeJointOfRow(r.factor);
   return os.str();
+}
+
+std::string Analyzer::zeroPivotCause() const {
+  // masses and inertias (in their own units) many orders apart make C numerically singular
+  // without any redundancy: say so when that is likely
+  const std::vector<double>& m = sys_.massDiag();
+  double lo = HUGE_VAL, hi = 0.0;
+  for (double v : m) lo = std::min(lo, v), hi = std::max(hi, v);
+  if (!m.empty() && hi > 1e12 * lo) {
+    std::ostringstream os;
+    os << "masses and inertias span " << hi / lo << " (" << lo << " to " << hi
+       << "): beyond what double precision separates, or redundant or locked joints";
+    return os.str();
+  }
+  return "redundant or locked joints";
 }
 
 std::string Analyzer::describeJointOfRow(const linalg::FactorStatus& st) const {
@@ -135,7 +153,7 @@ std::string Analyzer::describeJointOfRow(const linalg::FactorStatus& st) const {
 
 std::string Analyzer::describeFailure(const linalg::FactorStatus& st) const {
   std::string s = st.message();
-  if (st.code == linalg::FactorStatus::Code::zero_pivot) s += ": redundant or locked joints";
+  if (st.code == linalg::FactorStatus::Code::zero_pivot) s += ": " + zeroPivotCause();
   return s + describeJointOfRow(st);
 }
 

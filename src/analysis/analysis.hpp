@@ -46,6 +46,8 @@ class Analyzer {
   std::string describeFailure(const NewtonResult& r) const;
   /// A factorisation failure with the joint that owns the failed row, when it names one.
   std::string describeFailure(const linalg::FactorStatus& st) const;
+  /// The likely cause of a zero pivot: redundant or locked joints, or a mass ratio too large.
+  std::string zeroPivotCause() const;
   /// ", at joint 'name' (type)" for the row of a failed pivot, or nothing.
   std::string describeJointOfRow(const linalg::FactorStatus& st) const;
 

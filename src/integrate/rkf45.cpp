@@ -50,6 +50,7 @@ double Rkf45::attempt(double t, const double* y, double h, double* out) {
   auto eval = [&](double tt, const double* yy, double* kk) {
     ++stats_.rhs_evals;
     last_status_ = sys_.rhs(tt, yy, kk);
+    if (last_status_ != StepStatus::ok) reason_ = sys_.lastError();
     return last_status_ == StepStatus::ok;
   };
   if (!eval(t, y, k1)) return -1.0;
@@ -75,6 +76,7 @@ double Rkf45::attempt(double t, const double* y, double h, double* out) {
   if (opt_.per_unit_step) err /= std::min(1.0, h);
   if (!std::isfinite(err)) {
     last_status_ = StepStatus::recoverable;
+    reason_ = "the state or its derivative is not finite (the model's numbers overflow)";
     return -1.0;
   }
   return err;
@@ -142,7 +144,7 @@ bool Rkf45::integrate(const std::vector<double>& times, std::vector<double>& yv,
       if (last_status_ == StepStatus::fatal) return fail(sys_.lastError());
       ++stats_.failed;
       h *= 0.5;
-      if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + sys_.lastError());
+      if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + reason());
       continue;
     }
     if (err > 1.0) {
@@ -154,11 +156,12 @@ bool Rkf45::integrate(const std::vector<double>& times, std::vector<double>& yv,
     }
     const double t_new = (h == t_end - t) ? t_end : t + h;
     const StepStatus ps = sys_.project(t_new, ynew_.data());
+    if (ps != StepStatus::ok) reason_ = "projection: " + sys_.lastError();
     if (ps != StepStatus::ok) {
       if (ps == StepStatus::fatal) return fail(sys_.lastError());
       ++stats_.failed;
       h *= 0.5;
-      if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + sys_.lastError());
+      if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + reason());
       continue;
     }
     // report times inside (t, t_new]; a failed side step to one rejects the main step (the
@@ -172,6 +175,7 @@ bool Rkf45::integrate(const std::vector<double>& times, std::vector<double>& yv,
         const double es = attempt(t, y, tr - t, yside_.data());
         if (es < 0.0 && last_status_ == StepStatus::fatal) return fail("report step: " + sys_.lastError());
         const StepStatus ss = es < 0.0 ? StepStatus::recoverable : sys_.project(tr, yside_.data());
+        if (es >= 0.0 && ss != StepStatus::ok) reason_ = "report step projection: " + sys_.lastError();
         if (ss == StepStatus::fatal) return fail("report step projection: " + sys_.lastError());
         if (ss != StepStatus::ok) {
           side_failed = true;
@@ -184,7 +188,7 @@ bool Rkf45::integrate(const std::vector<double>& times, std::vector<double>& yv,
     if (side_failed) {
       ++stats_.failed;
       h *= 0.5;
-      if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + sys_.lastError());
+      if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + reason());
       continue;
     }
     std::copy(ynew_.begin(), ynew_.end(), yv.begin());

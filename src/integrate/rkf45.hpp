@@ -78,6 +78,8 @@ class Rkf45 {
   Rkf45Stats stats_;
   std::string error_;
   StepStatus last_status_ = StepStatus::ok;
+  std::string reason_;  // why the last attempt or projection failed
+  std::string reason() const { return reason_.empty() ? std::string("repeated failures (no reason given)") : reason_; }
   int n_ = 0;
   int nc_ = 0;  // controlledSize()
   double order_exp_ = 0.2;  // 1/5 per step, 1/4 per unit step

@@ -792,3 +792,40 @@ TEST_F(Cli, SignalsStopARunWithEveryRowComplete) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// Messages that say what went wrong: an overflow names itself (no empty reason), a mass ratio
+// beyond double precision is named as such, a redundant joint is named without an unrelated
+// "worst joint" first
+TEST_F(Cli, FailureMessagesNameTheirCause) {
+  const std::string overflow = write("of.yaml",
+                                     "gravity: [0, -1e200]\nbodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n"
+                                     "  - {name: b, mass: 1, inertia: 1, position: [1, 0]}\njoints:\n"
+                                     "  - {name: J, type: revolute, body_i: a, body_j: b, point_i: [0.5, 0], point_j: [-0.5, 0]}\n"
+                                     "forces:\n  - {name: s, type: spring_damper, body_i: ground, body_j: b, stiffness: 1e300}\n");
+  const Outcome a = run("run " + quote(overflow) + " -q -o " + quote(path("of.csv").string()));
+  EXPECT_EQ(a.code, 3) << a.err;
+  EXPECT_NE(a.err.find("not finite"), std::string::npos) << a.err;
+  EXPECT_EQ(a.err.find(": \n"), std::string::npos) << a.err;
+  const std::string ratio = write("ratio.yaml",
+                                  "bodies:\n  - {name: a, mass: 1e-9, inertia: 1e-9, position: [0.5, 0]}\n"
+                                  "  - {name: b, mass: 1e9, inertia: 1e9, position: [1.5, 0]}\njoints:\n"
+                                  "  - {name: A, type: revolute, body_i: ground, body_j: a, point_i: [0, 0], point_j: [-0.5, 0]}\n"
+                                  "  - {name: B, type: revolute, body_i: a, body_j: b, point_i: [0.5, 0], point_j: [-0.5, 0]}\n");
+  const Outcome b = run("run " + quote(ratio) + " -q -o " + quote(path("ratio.csv").string()));
+  EXPECT_EQ(b.code, 3) << b.err;
+  EXPECT_NE(b.err.find("masses and inertias span 1e+18"), std::string::npos) << b.err;
+  std::string text = slurp(kSource + "/examples/fourbar.yaml");
+  text.insert(text.find("simulation:"),
+              "  - {name: A2, type: revolute, body_i: ground, body_j: crank, point_i: [0, 0], point_j: [-0.5, 0]}\n");
+  const std::string twice = write("pin_twice.yaml", text);
+  const Outcome c = run("run " + quote(twice) + " -q -o " + quote(path("twice.csv").string()));
+  EXPECT_EQ(c.code, 3) << c.err;
+  EXPECT_NE(c.err.find("redundant or locked joints, at joint 'A"), std::string::npos) << c.err;  // A or A2
+  EXPECT_EQ(c.err.find("worst joint"), std::string::npos) << c.err;
+}
+
+}  // namespace
+}  // namespace skymbd
