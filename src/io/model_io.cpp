@@ -747,8 +747,26 @@ void checkAliases(const std::string& text, const std::string& name) {
   }
 }
 
+// YAML text holds no control characters but tab, line feed and carriage return: the first
+// other one (a NUL byte of a binary file, an escape code) is reported where it is (yaml-cpp
+// reports a NUL a line later, as an unknown escape)
+void checkControlCharacters(const std::string& text, const std::string& name) {
+  int line = 1, column = 1;
+  for (unsigned char c : text) {
+    if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      throw ModelError({name, line, column}, std::string("control character ") + buf +
+                                                 (c == 0 ? " (a NUL byte: a binary file, not YAML)" : " (not YAML text)"));
+    }
+    if (c == '\n') ++line, column = 1;
+    else ++column;
+  }
+}
+
 Model parse(const std::string& text, const std::string& name) {
   YAML::Node root;
+  checkControlCharacters(text, name);
   checkAliases(text, name);
   try {
     root = YAML::Load(text);

@@ -689,3 +689,26 @@ TEST(ModelFile, RecursiveAliasesAndAliasBombsAreErrors) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// A NUL byte or another control character is reported where it is (yaml-cpp put it a line later)
+TEST(ModelFile, ControlCharactersAreReportedWhereTheyAre) {
+  const std::string body = "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n";
+  for (const auto& [text, line, column] : {std::tuple{body + std::string("\0\n", 2), 3, 1},
+                                           std::tuple{body + "  - {name: b, mass: 1" + std::string(1, '\0') + "}\n", 3, 22},
+                                           std::tuple{std::string("bodies:\x1b[31m\n"), 1, 8}}) {
+    try {
+      io::readModelString(text, "bad.yaml");
+      ADD_FAILURE() << "accepted";
+    } catch (const ModelError& e) {
+      EXPECT_EQ(e.mark().line, line) << e.what();
+      EXPECT_EQ(e.mark().column, column) << e.what();
+      EXPECT_NE(e.detail().find("control character"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace skymbd
