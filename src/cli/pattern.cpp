@@ -113,12 +113,24 @@ void writePng(const std::string& path, const Image& img) {
   if (std::fclose(f) != 0 || short_write) throw std::runtime_error(path + ": write error");
 }
 
+// squares per side of the picture of an n x n matrix (at most 2048: larger matrices share squares)
+int squaresPerSide(int n, int& per) {
+  per = std::max(1, (n + 2047) / 2048);  // entries per square, each way
+  return (n + per - 1) / per;
+}
+// pixels per side of the picture, with its padding
+long imageSide(int n, int cell) {
+  int per = 1;
+  return static_cast<long>(squaresPerSide(n, per)) * cell + 2L * std::max(8, cell);
+}
+constexpr long kMaxImageSide = 8192;
+
 Image drawPattern(const linalg::SkylineMatrix& C, const BlockPattern& blocks, int cell) {
   const int n = C.size();
-  const int per = std::max(1, (n + 2047) / 2048);  // entries per square, each way
-  const int m = (n + per - 1) / per;               // squares per side
+  int per = 1;
+  const int m = squaresPerSide(n, per);
   const int pad = std::max(8, cell);
-  const int side = m * cell + 2 * pad;
+  const int side = static_cast<int>(imageSide(n, cell));
   const int line = std::clamp(cell / 6, 2, 6);  // skyline thickness
   Canvas cv(side);
 
@@ -205,6 +217,14 @@ int cmdPattern(const PatternArgs& a) {
       for (std::size_t v = 0; v < u; ++v) blocks.coupled.emplace_back(block_of_end(e[u]), block_of_end(e[v]));
   }
   const int cell = a.cell > 0 ? a.cell : std::clamp(720 / n, 1, 48);
+  if (imageSide(n, cell) > kMaxImageSide) {
+    int c = cell;
+    while (c > 1 && imageSide(n, c) > kMaxImageSide) --c;
+    throw std::invalid_argument("--cell " + std::to_string(cell) + " makes a " + std::to_string(imageSide(n, cell)) +
+                                "-pixel image of C (" + std::to_string(n) + " rows); at most " +
+                                std::to_string(kMaxImageSide) + " pixels a side: use --cell " + std::to_string(c) +
+                                " or less");
+  }
   const Image img = drawPattern(C, blocks, cell);
   try {
     writePng(a.out, img);

@@ -203,3 +203,23 @@ TEST_F(Pattern, BadInputIsOneLineAndExitCode2) {
 }
 
 }  // namespace
+
+namespace {
+
+// A picture too large to draw is an option error naming the largest --cell that fits, not an
+// out-of-memory failure
+TEST(PatternSize, ImageTooLargeIsAnOptionErrorThatSaysWhatFits) {
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  const std::string model = dir + "/skymbd_pattern_c10000.yaml", png = dir + "/skymbd_pattern_big.png";
+  ASSERT_EQ(std::system((std::string(SKYMBD_CLI) + " gen chain 10000 > " + model).c_str()), 0);
+  const std::string err = dir + "/skymbd_pattern_err.txt";
+  const int status = std::system((std::string(SKYMBD_CLI) + " pattern " + model + " -o " + png + " --cell 64 2>" + err).c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  std::ifstream in(err);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("use --cell 4 or less"), std::string::npos) << text;
+  std::filesystem::remove(model);
+}
+
+}  // namespace
