@@ -136,6 +136,8 @@ class Reader {
   double number(const YAML::Node& n, const std::string& what, const YAML::Node& place) const {
     if (n.IsNull()) fail(place, what + " has no value (a number is expected)");
     if (!n.IsScalar()) fail(n, what + " must be a number, got " + kindOf(n));
+    // a quoted scalar is a string (yaml-cpp tags it "!"), as the documentation says
+    if (n.Tag() == "!") fail(n, what + " must be a plain number, got the quoted text '" + shown(n.Scalar()) + "'");
     // plain decimal numbers without yaml-cpp's stream conversion (an istringstream per value);
     // anything else (+1, .inf, 0x10, errors) takes that conversion and its messages
     const std::string& t = n.Scalar();

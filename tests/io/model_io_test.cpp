@@ -712,3 +712,28 @@ TEST(ModelFile, ControlCharactersAreReportedWhereTheyAre) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// Numbers are plain YAML numbers, as documented: a quoted "1" is text (expressions are the
+// fields that take strings)
+TEST(ModelFile, QuotedNumbersAreRejectedWhereANumberIsExpected) {
+  for (const char* v : {"\"1\"", "'1'"}) {
+    try {
+      io::readModelString(std::string("bodies:\n  - {name: a, mass: ") + v + ", inertia: 1, position: [0, 0]}\n", "q.yaml");
+      ADD_FAILURE() << "accepted " << v;
+    } catch (const ModelError& e) {
+      EXPECT_EQ(e.mark().line, 2) << e.what();
+      EXPECT_NE(e.detail().find("must be a plain number"), std::string::npos) << e.what();
+    }
+  }
+  const Model m = io::readModelString(
+      "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n"
+      "forces:\n  - {name: t, type: torque, body: a, torque: \"2\"}\n",
+      "ok.yaml");
+  EXPECT_EQ(m.loads[0].torque.value(0.0), 2.0);  // an expression field takes the text "2"
+}
+
+}  // namespace
+}  // namespace skymbd
