@@ -1,5 +1,6 @@
 // skymbd command line: run, statics, matrix, pattern, gen, bench.
-// Exit codes: 0 success, 1 usage error, 2 bad model file or option value, 3 the analysis failed.
+// Exit codes: 0 success, 1 usage error, 2 bad model file or option value, 3 the analysis failed,
+// 130 / 143 stopped by SIGINT / SIGTERM.
 #include "analysis/reactions.hpp"
 #include "analysis/simulation.hpp"
 #include "analysis/statics.hpp"
@@ -367,7 +368,8 @@ namespace {
 int runCli(int argc, char** argv) {
   CLI::App app{"skymbd: dynamic analysis of planar constrained multibody systems\n"
                "(Cartesian coordinates, local parametrization, skyline solver)\n"
-               "exit codes: 0 success, 1 usage, 2 bad model file or option value, 3 the analysis failed",
+               "exit codes: 0 success, 1 usage, 2 bad model file or option value, 3 the analysis failed,\n"
+               "130/143 stopped by SIGINT/SIGTERM",
                "skymbd"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "skymbd 0.1");
