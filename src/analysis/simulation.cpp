@@ -56,6 +56,10 @@ int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& 
 
 StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
   const int nq = sys_.nq();
+  if (opt_.interrupt && *opt_.interrupt) {
+    last_error_ = "interrupted";
+    return StepStatus::fatal;
+  }
   const linalg::FactorStatus st = an_.acceleration(t, y, y + nq, ydot + nq, lambda_.data());
   if (!st.ok()) {
     last_error_ = "acceleration analysis: " + an_.describeFailure(st);

@@ -6,6 +6,7 @@
 #include "integrate/rkf45.hpp"
 
 #include <chrono>
+#include <csignal>
 #include <functional>
 #include <string>
 #include <vector>
@@ -32,6 +33,8 @@ struct SimulationOptions {
   /// control: the steps, and so the motion, are the same with and without); read them in the
   /// sink with dissipatedEnergy() and inputEnergy().
   bool track_energy = false;
+  /// When set and nonzero (a signal handler's flag), the run stops at the next right-hand side.
+  const volatile std::sig_atomic_t* interrupt = nullptr;
   static SimulationOptions fromSettings(const Settings& s);
 };
 

@@ -40,6 +40,9 @@ struct Evaluation {
 class System {
  public:
   explicit System(Model model);
+  // the layout points into model_: a copy or a move would point into another System's model
+  System(const System&) = delete;
+  System& operator=(const System&) = delete;
 
   const Model& model() const { return model_; }
   int numBodies() const { return nb_; }

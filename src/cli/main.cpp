@@ -167,15 +167,12 @@ int cmdRun(const RunArgs& a) {
   Model model = io::readModelFile(a.model);
   applyOverrides(model, a);
   checkPartitionOptions(model.settings, a.partition, a.threads);
-  {
-    std::error_code ec;
-    if (std::filesystem::equivalent(a.model, a.out, ec))
-      throw std::invalid_argument(a.out + ": the result would overwrite the model file; give another -o");
-  }
+  cli::refuseOverwritingModel(a.model, a.out);
   System sys(model);
   auto solver = makeSolver(sys, model.settings, a.partition, a.threads, !a.quiet);
   SimulationOptions so = SimulationOptions::fromSettings(model.settings);
   so.track_energy = a.energy;
+  so.interrupt = &g_signal;  // checked between steps too, not only at the reports
   Simulation sim(sys, *solver, so);
   // extra columns: reactions and efforts, then the energy balance
   std::vector<std::string> extra_names;
@@ -200,6 +197,7 @@ int cmdRun(const RunArgs& a) {
   g_signal = 0;
   struct sigaction sa {};
   sa.sa_handler = [](int sig) { g_signal = sig; };
+  sa.sa_flags = SA_RESETHAND | SA_RESTART;  // a second signal ends the process; writes are not cut short
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
@@ -253,14 +251,15 @@ int cmdRun(const RunArgs& a) {
                   balance_drift);
     std::printf("wrote %d rows to %s\n", csv.rows(), a.out.c_str());
   }
+  const int stopped_by = static_cast<int>(g_signal);  // read once: a signal after the run does not count
   signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
-  if (g_signal) {
+  if (stopped_by) {
     char buf[120];
-    std::snprintf(buf, sizeof buf, "interrupted (signal %d) after t = %.9g s: the rows up to then are in ", static_cast<int>(g_signal),
+    std::snprintf(buf, sizeof buf, "interrupted (signal %d) after t = %.9g s: the rows up to then are in ", stopped_by,
                   t_last);
     printError(a.model + ": " + buf + a.out);
-    return 128 + static_cast<int>(g_signal);
+    return 128 + stopped_by;
   }
   if (!r.ok) {
     printError(a.model + ": " + r.error);
@@ -275,28 +274,30 @@ int cmdStatics(const std::string& path, const std::string& out, bool quiet) {
   const System sys(model);
   std::vector<double> q, qd, lambda;
   sys.initialState(q, qd);
+  cli::refuseOverwritingModel(path, out);
   const StaticsResult r = solveStatics(sys, 0.0, q, lambda);
-  std::vector<std::string> cols = reactionColumns(model);
+  if (!r.ok) {
+    printError(path + ": " + r.error);
+    return kExitFailed;
+  }
+  const std::vector<std::string> cols = reactionColumns(model);
   std::vector<double> extra(cols.size(), 0.0);
+  Evaluation ev = sys.makeEvaluation();
+  const std::vector<double> zero(q.size(), 0.0);
+  sys.evaluate(0.0, q.data(), zero.data(), System::kJacobian, ev);
+  computeReactions(sys, ev, q.data(), lambda.data(), extra.data());
+  for (const std::vector<double>* v : {&q, &extra})
+    for (double x : *v)
+      if (!std::isfinite(x)) {
+        printError(path + ": statics: the equilibrium or its reactions are not finite");
+        return kExitFailed;
+      }
   std::optional<output::CsvWriter> csv;
   try {
     csv.emplace(out, model, cols);
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(e.what());
   }
-  if (!r.ok) {
-    printError(path + ": " + r.error);
-    return kExitFailed;
-  }
-  Evaluation ev = sys.makeEvaluation();
-  const std::vector<double> zero(q.size(), 0.0);
-  sys.evaluate(0.0, q.data(), zero.data(), System::kJacobian, ev);
-  computeReactions(sys, ev, q.data(), lambda.data(), extra.data());
-  for (double v : q)
-    if (!std::isfinite(v)) {
-      printError(path + ": statics: the equilibrium is not finite");
-      return kExitFailed;
-    }
   csv->row(0.0, q.data(), zero.data(), zero.data(), extra.data());
   if (!quiet)
     std::printf("static equilibrium of %s after %d Newton iterations: |Phi_q^T lambda - Q| = %.3e, |Phi| = %.3e -> %s\n",
@@ -306,6 +307,7 @@ int cmdStatics(const std::string& path, const std::string& out, bool quiet) {
 
 int cmdMatrix(const std::string& path, const std::string& out, const std::string& order) {
   Model model = io::readModelFile(path);
+  cli::refuseOverwritingModel(path, out);
   const System sys(model);
   ProposedSolver solver(order);
   solver.analyze(sys);

@@ -186,6 +186,7 @@ Image drawPattern(const linalg::SkylineMatrix& C, const BlockPattern& blocks, in
 
 int cmdPattern(const PatternArgs& a) {
   const Model model = io::readModelFile(a.model);
+  refuseOverwritingModel(a.model, a.out);
   const System sys(model);
   ProposedSolver solver(a.order);
   solver.analyze(sys);

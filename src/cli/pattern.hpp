@@ -6,10 +6,19 @@
 #include "assembly/system.hpp"
 #include "solvers/linear_solver.hpp"
 
+#include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace skymbd::cli {
+
+/// Every command that reads a model and writes -o: the output must not be the model file.
+inline void refuseOverwritingModel(const std::string& model, const std::string& out) {
+  std::error_code ec;
+  if (std::filesystem::equivalent(model, out, ec))
+    throw std::invalid_argument(out + ": the output would overwrite the model file; give another -o");
+}
 
 /// Assembles the model's initial state (position and velocity analyses, in Sloan order) and C at
 /// it in the solver's joint order; solver.matrix() then holds C. solver must be analyzed for sys.

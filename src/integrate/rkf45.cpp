@@ -67,7 +67,11 @@ double Rkf45::attempt(double t, const double* y, double h, double* out) {
   double err = 0.0;
   for (int i = 0; i < n; ++i) {
     out[i] = y[i] + h * (b1 * k1[i] + b3 * k3[i] + b4 * k4[i] + b5 * k5[i] + b6 * k6[i]);
-    if (i >= nc_) continue;
+    if (i >= nc_) {
+      // quadratures outside the error control: only required to stay finite
+      if (!std::isfinite(out[i])) err = HUGE_VAL;
+      continue;
+    }
     const double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i]);
     const double sc = opt_.tol * std::max(1.0, std::max(std::abs(y[i]), std::abs(out[i])));
     err = std::max(err, std::abs(e) / sc);

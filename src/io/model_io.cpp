@@ -601,7 +601,8 @@ void checkRestOfStream(const std::string& text, const std::string& name) {
 // pass of checkRestOfStream (as long as the first: the scanner dominates both) has nothing to
 // find. Conservative: whatever it does not recognise after that node (a ',' or any other text,
 // '---', block scalars, anchors, tags) sends the file through the full check.
-bool restIsEmpty(const std::string& text, const YAML::Node& root) {
+// (not inlined: inlined into parse(), GCC 12 warns falsely of -Wfree-nonheap-object on its stack)
+[[gnu::noinline]] bool restIsEmpty(const std::string& text, const YAML::Node& root) {
   // the node that starts last
   int last = -1;
   bool last_scalar = false;
@@ -678,8 +679,13 @@ constexpr double kMaxExpandedNodes = 1e7;
 class AliasCheck : public YAML::EventHandler {
  public:
   explicit AliasCheck(std::string name) : name_(std::move(name)) {}
-  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentStart(const YAML::Mark& m) override {
+    moved_ = m.pos != last_pos_;
+    last_pos_ = m.pos;
+  }
   void OnDocumentEnd() override {}
+  /// The last document started further on in the text than the one before.
+  bool movedOn() const { return moved_; }
   void OnNull(const YAML::Mark& m, YAML::anchor_t a) override { leaf(m, a); }
   void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t a, const std::string&) override { leaf(m, a); }
   void OnAlias(const YAML::Mark& m, YAML::anchor_t a) override {
@@ -733,6 +739,8 @@ class AliasCheck : public YAML::EventHandler {
   std::vector<Open> open_;
   std::vector<double> size_;  // expanded nodes of each anchor
   double total_ = 0.0;
+  int last_pos_ = -1;
+  bool moved_ = true;
 };
 
 void checkAliases(const std::string& text, const std::string& name) {
@@ -742,8 +750,11 @@ void checkAliases(const std::string& text, const std::string& name) {
   YAML::Parser parser(in);
   AliasCheck check(name);
   try {
-    while (parser.HandleNextDocument(check)) {
-    }
+    // yaml-cpp 0.7 reads the same empty document again and again at a stray ',' (see
+    // checkRestOfStream): at most as many documents as the text has bytes, and the syntax error
+    // is the reader proper's to report
+    for (std::size_t k = 0; k < text.size() + 2 && parser.HandleNextDocument(check); ++k)
+      if (k > 0 && !check.movedOn()) return;
   } catch (const YAML::Exception&) {
     // syntax errors are reported by the reader proper, with its messages
   }
@@ -754,14 +765,16 @@ void checkAliases(const std::string& text, const std::string& name) {
 // reports a NUL a line later, as an unknown escape)
 void checkControlCharacters(const std::string& text, const std::string& name) {
   int line = 1, column = 1;
-  for (unsigned char c : text) {
-    if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
       throw ModelError({name, line, column}, std::string("control character ") + buf +
                                                  (c == 0 ? " (a NUL byte: a binary file, not YAML)" : " (not YAML text)"));
     }
-    if (c == '\n') ++line, column = 1;
+    // a line ends at LF, CR LF or a lone CR (YAML's line breaks); columns count bytes, as yaml-cpp's
+    if (c == '\n' || (c == '\r' && (i + 1 == text.size() || text[i + 1] != '\n'))) ++line, column = 1;
     else ++column;
   }
 }

@@ -829,3 +829,21 @@ TEST_F(Cli, FailureMessagesNameTheirCause) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// No command overwrites the model it reads
+TEST_F(Cli, NoCommandOverwritesItsModel) {
+  for (const char* cmd : {"statics", "matrix", "pattern", "run"}) {
+    SCOPED_TRACE(cmd);
+    const std::string model = write(std::string("own_") + cmd + ".yaml", slurp(kSource + "/examples/fourbar.yaml"));
+    const Outcome o = run(std::string(cmd) + " " + quote(model) + " -o " + quote(model));
+    EXPECT_EQ(o.code, 2) << o.err;
+    EXPECT_NE(o.err.find("overwrite the model file"), std::string::npos) << o.err;
+    EXPECT_EQ(slurp(model), slurp(kSource + "/examples/fourbar.yaml"));
+  }
+}
+
+}  // namespace
+}  // namespace skymbd

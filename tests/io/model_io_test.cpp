@@ -737,3 +737,23 @@ TEST(ModelFile, QuotedNumbersAreRejectedWhereANumberIsExpected) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// The alias check stops where yaml-cpp repeats an empty document (a stray ','): the syntax
+// error is reported, not an alias bomb
+TEST(ModelFile, StrayCommaAfterAnAnchorIsASyntaxError) {
+  for (const char* text : {"&a x\n,\n", "[&a 1, 2]\n,\n"}) {
+    try {
+      io::readModelString(text, "bad.yaml");
+      ADD_FAILURE() << "accepted";
+    } catch (const ModelError& e) {
+      EXPECT_EQ(e.mark().line, 2) << e.what();
+      EXPECT_NE(e.detail().find("unexpected ','"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace skymbd
