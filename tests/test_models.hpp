@@ -96,6 +96,23 @@ inline Model sliderCrank(double crank_angle = 0.9) {
   return m;
 }
 
+/// The slider-crank with a spring-damper from its slider to the ground point (-0.5, 0)
+/// (k = 80 N/m, c = 1.5 N s/m, free length 1.8 m).
+inline Model sliderCrankWithShock() {
+  Model m = sliderCrank();
+  Load s;
+  s.name = "shock";
+  s.type = LoadType::spring_damper;
+  s.body = 2;  // the slider
+  s.body_j = kGround;
+  s.point_j = Vec2(-0.5, 0.0);
+  s.stiffness = 80.0;
+  s.damping = 1.5;
+  s.free_length = 1.8;
+  m.loads.push_back(s);
+  return m;
+}
+
 /// A seeded random vector in [-a, a].
 inline std::vector<double> randomVector(std::mt19937_64& rng, int n, double a) {
   std::uniform_real_distribution<double> u(-a, a);

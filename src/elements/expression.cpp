@@ -861,4 +861,10 @@ void TimeFunction::evalCompiled(double t, double& f, double& fd, double& fdd) co
   fdd = c.program[2] ? c.program[2]->Eval() : c.slots.value[2];
 }
 
+double TimeFunction::valueCompiled(double t) const {
+  Compiled& c = *compiled_;
+  c.t = t;
+  return c.program[0] ? c.program[0]->Eval() : c.slots.value[0];
+}
+
 }  // namespace skymbd

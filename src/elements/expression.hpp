@@ -70,11 +70,8 @@ class TimeFunction {
   /// diagnostics
   std::string compiledText(int derivative) const;
 
-  double value(double t) const {
-    double f, fd, fdd;
-    eval(t, f, fd, fdd);
-    return f;
-  }
+  /// f(t) alone (the derivatives are not evaluated). Allocates nothing.
+  double value(double t) const { return compiled_ ? valueCompiled(t) : constant_; }
   /// f, f', f'' at t. Allocates nothing (after construction); const, but one object is not to be
   /// evaluated by two threads at once (it writes t into its compiled form).
   void eval(double t, double& f, double& fd, double& fdd) const {
@@ -90,6 +87,7 @@ class TimeFunction {
  private:
   struct Compiled;  // the muparser programs (expression.cpp)
   void evalCompiled(double t, double& f, double& fd, double& fdd) const;
+  double valueCompiled(double t) const;
 
   std::string text_;
   double constant_ = 0.0;               // f when constant

@@ -227,17 +227,7 @@ TEST(Elements, DrivenCrankRockerEffortIsTheReducedEquationsTorque) {
 }
 
 TEST(Elements, SliderCrankWithSpringDamperConservesKineticPotentialAndDissipated) {
-  Model m = fixtures::sliderCrank();
-  Load s;
-  s.name = "shock";
-  s.type = LoadType::spring_damper;
-  s.body = 2;  // slider
-  s.body_j = kGround;
-  s.point_j = Vec2(-0.5, 0.0);
-  s.stiffness = 80.0;
-  s.damping = 1.5;
-  s.free_length = 1.8;
-  m.loads.push_back(s);
+  const Model m = fixtures::sliderCrankWithShock();
   const Trace r = simulate(m, 3.0, 0.05, 1e-9);
   ASSERT_TRUE(r.result.ok) << r.result.error;
   const std::size_t e = reactionColumns(m).size();
@@ -413,17 +403,7 @@ namespace {
 
 // The energy integrals ride along outside the error control: the motion is the same with them
 TEST(Elements, TrackingEnergyLeavesTheMotionUnchanged) {
-  Model m = fixtures::sliderCrank();
-  Load s;
-  s.name = "shock";
-  s.type = LoadType::spring_damper;
-  s.body = 2;
-  s.body_j = kGround;
-  s.point_j = Vec2(-0.5, 0.0);
-  s.stiffness = 80.0;
-  s.damping = 1.5;
-  m.loads.push_back(s);
-  const System sys(m);
+  const System sys(fixtures::sliderCrankWithShock());
   std::vector<std::vector<double>> runs[2];
   for (int k = 0; k < 2; ++k) {
     auto solver = makeLinearSolver("proposed");

@@ -9,42 +9,17 @@
 
 #include <gtest/gtest.h>
 
-// the replaced operators pair malloc with free; GCC cannot see that through inlining
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#include "alloc_counter.hpp"
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include <cmath>
 #include <string>
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include <vector>
 
 namespace {
 
 using namespace skymbd;
 
-struct Counting {
-  Counting() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~Counting() { g_counting = false; }
-  long count() const { return g_allocations.load(); }
-};
+using skymbd::testing_alloc::Counting;
 
 TEST(Counting, SeesAnAllocation) {
   Counting c;
@@ -94,19 +69,9 @@ TEST_P(BothSolvers, AnalysesAndIntegratorCallbacksDoNotAllocate) {
 
 // Force elements with expressions, springs on two bodies, drivers, and the energy integrals
 TEST_P(BothSolvers, ElementsWithExpressionsAndDriversDoNotAllocate) {
-  Model m = fixtures::sliderCrank();
-  Load s;
-  s.name = "shock";
-  s.type = LoadType::spring_damper;
-  s.body = 2;
-  s.body_j = kGround;
-  s.point_j = Vec2(-0.5, 0.0);
-  s.stiffness = 80.0;
-  s.damping = 1.5;
-  s.free_length = 1.8;
-  s.actuator = TimeFunction::parse("5*sin(3*t) + step(t, 0, 0, 1, 2)");
-  m.loads.push_back(s);
-  Load r = s;
+  Model m = fixtures::sliderCrankWithShock();
+  m.loads[0].actuator = TimeFunction::parse("5*sin(3*t) + step(t, 0, 0, 1, 2)");
+  Load r = m.loads[0];
   r.name = "twist";
   r.type = LoadType::rotational_spring_damper;
   r.body = 0;
