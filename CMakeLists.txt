@@ -67,7 +67,8 @@ set_source_files_properties(src/solvers/conventional.cpp PROPERTIES COMPILE_DEFI
 add_library(skymbd_integrate src/integrate/rkf45.cpp)
 target_include_directories(skymbd_integrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
-add_library(skymbd_analysis src/analysis/analysis.cpp src/analysis/simulation.cpp src/analysis/reactions.cpp src/analysis/statics.cpp)
+add_library(skymbd_analysis src/analysis/analysis.cpp src/analysis/simulation.cpp src/analysis/reactions.cpp src/analysis/statics.cpp
+  src/analysis/redundancy.cpp)
 target_link_libraries(skymbd_analysis PUBLIC skymbd_solvers skymbd_integrate)
 
 add_library(skymbd_io src/io/model_io.cpp src/io/ladder.cpp)

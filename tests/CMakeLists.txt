@@ -27,6 +27,7 @@ skymbd_add_test(solvers_test solvers/solver_test.cpp)
 skymbd_add_test(analysis_test analysis/analysis_test.cpp)
 skymbd_add_test(dynamics_test analysis/dynamics_test.cpp)
 skymbd_add_test(elements_physics_test analysis/elements_physics_test.cpp)
+skymbd_add_test(redundancy_test analysis/redundancy_test.cpp)
 skymbd_add_test(independent_chain_test reference/independent_chain_test.cpp)
 skymbd_add_test(reference_test reference/reference_test.cpp)
 # replaces operator new to count allocations, which AddressSanitizer's allocator does not allow

@@ -29,7 +29,9 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
   const double floor = 1e-6 * tol;
   for (int it = 0;; ++it) {
     sys_.evaluate(t, q, nullptr, System::kPhi | System::kJacobian, ev_);
-    res.residual = sys_.maxViolation(ev_, &res.worst_joint);
+    // over the rows not removed as redundant: the removed ones cannot be corrected, and where
+    // the redundancy is consistent they hold with the rest (the callers check them)
+    res.residual = sys_.maxViolation(ev_, &res.worst_joint, true);
     res.iterations = it;
     if (!std::isfinite(res.residual)) {
       res.flag = NewtonResult::Flag::not_converged;
@@ -72,6 +74,28 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
     }
     for (int i = 0; i < nc; ++i) mu_[i] += dmu_[i];
   }
+}
+
+NewtonResult Analyzer::assemble(double t, double* q, double rel_tol, int max_iter) {
+  const int nq = sys_.nq();
+  auto scaleOf = [&] {
+    double s = 1.0;
+    for (int i = 0; i < nq; ++i) s = std::max(s, std::abs(q[i]));
+    return s;
+  };
+  NewtonResult r;
+  int iterations = 0;
+  for (int pass = 0; pass < 4; ++pass) {
+    r = position(t, q, rel_tol * scaleOf(), max_iter);
+    iterations += r.iterations;
+    if (!r.ok() || r.residual <= rel_tol * scaleOf()) break;
+  }
+  r.iterations = iterations;
+  if (r.ok() && !(r.residual <= rel_tol * scaleOf())) {
+    r.flag = NewtonResult::Flag::not_converged;
+    r.off_scale = true;
+  }
+  return r;
 }
 
 linalg::FactorStatus Analyzer::velocity(double t, const double* q, double* qd) {

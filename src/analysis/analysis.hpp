@@ -19,6 +19,8 @@ struct NewtonResult {
   double residual = 0.0;     ///< max |Phi| at the returned q
   int worst_joint = -1;      ///< joint of that residual
   linalg::FactorStatus factor;
+  /// assemble(): Newton converged, but not to the tolerance at the scale the coordinates ended at.
+  bool off_scale = false;
   bool ok() const { return flag == Flag::converged; }
 };
 
@@ -27,9 +29,15 @@ class Analyzer {
   Analyzer(const System& sys, LinearSolver& solver);
 
   /// Position analysis, Eqs. 5-11: q (in: Z_init, out: Z) moved to Phi(Z) = 0 by the smallest
-  /// mass-weighted distance. Converged when |Phi|_inf <= tol and the last |dZ|_inf <= tol.
+  /// mass-weighted distance. Converged when |Phi|_inf <= tol and the last |dZ|_inf <= tol
+  /// (|Phi| over the rows not removed as redundant: System::removeRows).
   /// Where |Phi| fails to halve in an iteration, the projection restarts from the current point.
   NewtonResult position(double t, double* q, double tol, int max_iter);
+  /// Position analysis held to rel_tol times the size of the coordinates (max(1, |q|_inf)) where
+  /// they end up: a body given far away and pulled in by its joints is held to the scale where it
+  /// ends (Newton again from there, up to 4 times). The result's residual is |Phi| at q; it is
+  /// ok only when that is within rel_tol at the final scale.
+  NewtonResult assemble(double t, double* q, double rel_tol, int max_iter);
   /// Velocity analysis, Eqs. 12-13: qd (in: Y_init, out: Y) projected onto Phi_q Y = -Phi_t.
   linalg::FactorStatus velocity(double t, const double* q, double* qd);
   /// Acceleration analysis, Eq. 16 and Eq. 20: qdd and lambda (either may be nullptr).

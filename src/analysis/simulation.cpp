@@ -26,28 +26,33 @@ Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOption
 }
 
 int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& qd) {
-  // relative to the size of the coordinates: far from the origin rounding alone exceeds 1e-10.
-  // The size is that of the assembled coordinates, not of the start: a body given far away and
-  // pulled in by its joints is held to the scale where it ends up (Newton again from there)
-  auto scaleOf = [](const std::vector<double>& x) {
-    double s = 1.0;
-    for (double v : x) s = std::max(s, std::abs(v));
-    return s;
-  };
-  NewtonResult r;
-  int iterations = 0;
-  for (int pass = 0; pass < 4; ++pass) {
-    const double scale = scaleOf(q);
-    r = an_.position(t, q.data(), opt_.assembly_tol * scale, opt_.assembly_max_iter);
-    iterations += r.iterations;
-    if (!r.ok()) throw AssemblyError("initial conditions: " + an_.describeFailure(r));
-    if (r.residual <= opt_.assembly_tol * scaleOf(q)) break;
-  }
-  if (!(r.residual <= opt_.assembly_tol * scaleOf(q))) {
+  // relative to the size of the coordinates: far from the origin rounding alone exceeds 1e-10
+  // (Analyzer::assemble)
+  const NewtonResult r = an_.assemble(t, q.data(), opt_.assembly_tol, opt_.assembly_max_iter);
+  if (r.off_scale) {
+    double scale = 1.0;
+    for (double v : q) scale = std::max(scale, std::abs(v));
     char buf[160];
     std::snprintf(buf, sizeof buf, "initial conditions: the joints do not close to %.3g (|Phi| = %.3g) at the scale of the coordinates (%.3g)",
-                  opt_.assembly_tol * scaleOf(q), r.residual, scaleOf(q));
+                  opt_.assembly_tol * scale, r.residual, scale);
     throw AssemblyError(buf + (r.worst_joint >= 0 ? ", worst joint '" + sys_.jointName(r.worst_joint) + "'" : std::string()));
+  }
+  if (!r.ok()) throw AssemblyError("initial conditions: " + an_.describeFailure(r));
+  const int iterations = r.iterations;
+  // rows removed as redundant must hold with the rest: otherwise the over-constraint is not
+  // consistent (a loop that cannot close)
+  if (!sys_.removedRows().empty()) {
+    double pr = 0.0, vr = 0.0, scale = 1.0;
+    int worst = -1;
+    for (double v : q) scale = std::max(scale, std::abs(v));
+    an_.residuals(t, q.data(), qd.data(), pr, vr, &worst);
+    if (!(pr <= opt_.assembly_tol * scale)) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "initial conditions: the joints cannot all close (|Phi| = %.3g at a row removed as redundant",
+                    pr);
+      throw AssemblyError(buf + (worst >= 0 ? std::string(", joint '") + sys_.jointName(worst) + "'" : std::string()) +
+                          "): the over-constraint is not consistent");
+    }
   }
   const linalg::FactorStatus st = an_.velocity(t, q.data(), qd.data());
   if (!st.ok()) throw AssemblyError("initial conditions: velocity analysis failed: " + an_.describeFailure(st));

@@ -65,8 +65,8 @@ class Simulation final : public Integrable {
   /// freedom (every one driven: nc = nq) is solved by kinematic analysis at each report time
   /// instead (position by Newton, then velocity and acceleration; lambda gives the efforts).
   SimulationResult run(const Sink& sink);
-  /// Degrees of freedom by Grübler's count: nq - nc.
-  int degreesOfFreedom() const { return sys_.nq() - sys_.nc(); }
+  /// Degrees of freedom by Grübler's count: nq - nc, the rows removed as redundant not counted.
+  int degreesOfFreedom() const { return sys_.nq() - sys_.nc() + static_cast<int>(sys_.removedRows().size()); }
   /// Within a sink call with track_energy: the energy dissipated and supplied since t = 0.
   double dissipatedEnergy() const { return extra_ ? extra_[0] : 0.0; }
   double inputEnergy() const { return extra_ ? extra_[1] : 0.0; }

@@ -85,6 +85,40 @@ std::string System::jointTypeName(int j) const {
   return std::string(elements::driverType(model_.drivers[j - nj].type).name) + " driver";
 }
 
+int System::jointOfRow(int r) const {
+  if (r < 0 || r >= nc_) throw std::out_of_range("System::jointOfRow: row out of range");
+  return static_cast<int>(std::upper_bound(row0_.begin(), row0_.end(), r) - row0_.begin()) - 1;
+}
+
+void System::removeRows(const std::vector<int>& rows) {
+  std::vector<int> all = removed_;
+  all.insert(all.end(), rows.begin(), rows.end());
+  setRemovedRows(all);
+}
+
+void System::setRemovedRows(const std::vector<int>& rows) {
+  for (int r : rows)
+    if (r < 0 || r >= nc_) throw std::out_of_range("System::removeRows: row out of range");
+  removed_ = rows;
+  std::sort(removed_.begin(), removed_.end());
+  removed_.erase(std::unique(removed_.begin(), removed_.end()), removed_.end());
+  removed_jac_.clear();
+  for (int r : removed_) {
+    const int j = jointOfRow(r);
+    for (const JointEnd* e = endsBegin(j); e != endsEnd(j); ++e)
+      removed_jac_.push_back(e->offset + static_cast<std::size_t>(kC * (r - row0_[j])));
+  }
+}
+
+void System::maskRemovedRows(unsigned what, Evaluation& ev) const {
+  if (what & kJacobian)
+    for (std::size_t o : removed_jac_) std::fill(ev.jac.data() + o, ev.jac.data() + o + kC, 0.0);
+  for (int r : removed_) {
+    if (what & kPhiT) ev.Phi_t[r] = 0.0;
+    if (what & kGamma) ev.gamma[r] = 0.0;
+  }
+}
+
 Evaluation System::makeEvaluation() const {
   Evaluation ev;
   ev.Phi.assign(static_cast<std::size_t>(nc_), 0.0);
@@ -211,6 +245,7 @@ void System::evaluate(double t, const double* q, const double* qd, unsigned what
           for (int b : groups_[g].bodies) gatherForces(b, ev);
       }
     }
+    if (!removed_.empty()) maskRemovedRows(what, ev);
     return;
   }
   if (threads_ > 1 && nj >= kParallelMin) {
@@ -219,6 +254,7 @@ void System::evaluate(double t, const double* q, const double* qd, unsigned what
   } else {
     for (int j = 0; j < nj; ++j) evaluateJoint(j, t, q, qd, what, ev);
   }
+  if (!removed_.empty()) maskRemovedRows(what, ev);
   if (what & (kForces | kForceJacobians))
     for (int l = 0; l < nl; ++l) evaluateLoad(l, t, q, qd, what, ev);
   if (what & kForces)
@@ -248,11 +284,13 @@ void System::addJacobianTranspose(const Evaluation& ev, const double* lambda, do
   }
 }
 
-double System::maxViolation(const Evaluation& ev, int* worst_joint) const {
+double System::maxViolation(const Evaluation& ev, int* worst_joint, bool skip_removed) const {
   double worst = 0.0;
   int wj = -1;
+  const bool skip = skip_removed && !removed_.empty();
   for (int j = 0; j < numJoints(); ++j)
     for (int r = row0_[j]; r < row0_[j + 1]; ++r) {
+      if (skip && rowRemoved(r)) continue;
       const double a = std::abs(ev.Phi[r]);
       if (a > worst || std::isnan(a)) {
         worst = std::isnan(a) ? HUGE_VAL : a;

@@ -11,6 +11,7 @@
 #include "elements/element.hpp"
 #include "model/model.hpp"
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -64,6 +65,21 @@ class System {
   /// Indices into ends() of every block that touches body b.
   const std::vector<int>& bodyEnds(int b) const { return body_ends_[b]; }
   std::size_t jacSize() const { return jac_size_; }
+  /// Constraint element owning row r.
+  int jointOfRow(int r) const;
+
+  /// Removes constraint rows found redundant (analysis/redundancy.hpp): from then on evaluate()
+  /// writes zero Jacobian rows, Phi_t and gamma for them, so the solvers (which read
+  /// removedRows() in analyze(): call this first) put an identity row in their place and their
+  /// multipliers are 0. Phi keeps the true value, so the residuals still check that the rows
+  /// removed hold. Rows already removed stay removed; rows are model rows in [0, nc).
+  void removeRows(const std::vector<int>& rows);
+  /// Replaces the set of removed rows (empty: none), e.g. to test rows with and without.
+  void setRemovedRows(const std::vector<int>& rows);
+  /// The removed rows, ascending.
+  const std::vector<int>& removedRows() const { return removed_; }
+  bool rowRemoved(int r) const { return !removed_.empty() && std::binary_search(removed_.begin(), removed_.end(), r); }
+
   /// Diagonal of M and of M^-1 (STEP 0), (nq) each.
   const std::vector<double>& massDiag() const { return m_; }
   const std::vector<double>& massInvDiag() const { return m_inv_; }
@@ -97,8 +113,8 @@ class System {
   void multiplyJacobian(const Evaluation& ev, const double* x, double* y) const;
   /// y += Phi_q^T lambda   (lambda: nc, y: nq).
   void addJacobianTranspose(const Evaluation& ev, const double* lambda, double* y) const;
-  /// Largest |Phi| and the joint where it is.
-  double maxViolation(const Evaluation& ev, int* worst_joint = nullptr) const;
+  /// Largest |Phi| and the joint where it is; skip_removed: over the rows not removed only.
+  double maxViolation(const Evaluation& ev, int* worst_joint = nullptr, bool skip_removed = false) const;
   /// Kinetic energy plus every potential: gravity (-m g . r), constant forces in global axes
   /// (-F . r_P), constant torques (-tau phi), springs (k s^2 / 2). Conserved by the exact motion
   /// when no load does other work (hasUncountedWork()).
@@ -118,6 +134,7 @@ class System {
   void evaluateJoint(int j, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
   void evaluateLoad(int l, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
   void gatherForces(int b, Evaluation& ev) const;
+  void maskRemovedRows(unsigned what, Evaluation& ev) const;
   struct Group {
     std::vector<int> joints, bodies, loads;
   };
@@ -149,6 +166,8 @@ class System {
   double gravity_[2] = {0.0, 0.0};
   int threads_ = 1;
   std::vector<Group> groups_;                // empty: joints split by index
+  std::vector<int> removed_;                 // removed rows, ascending
+  std::vector<std::size_t> removed_jac_;     // the kC-wide Jacobian row segments of the removed rows
   static constexpr int kParallelMin = 512;   // fewer joints or bodies: serial
 };
 

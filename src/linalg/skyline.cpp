@@ -42,8 +42,23 @@ void SkylineMatrix::setZero() {
   factorized_ = false;
 }
 
-FactorStatus SkylineMatrix::factorize(double pivot_tol) {
+FactorStatus SkylineMatrix::factorize(double pivot_tol) { return factor<false>(pivot_tol, nullptr, nullptr); }
+
+FactorStatus SkylineMatrix::factorizeDroppingDependent(double tol, std::vector<int>& dropped,
+                                                       std::vector<std::vector<double>>& dropped_multipliers) {
+  dropped.clear();
+  dropped_multipliers.clear();
+  return factor<true>(tol, &dropped, &dropped_multipliers);
+}
+
+template <bool Drop>
+FactorStatus SkylineMatrix::factor(double pivot_tol, std::vector<int>* dropped,
+                                   std::vector<std::vector<double>>* multipliers) {
   double* a = values_.data();
+  std::vector<unsigned char> gone;  // Drop: rows dropped so far
+  if constexpr (Drop) gone.assign(static_cast<std::size_t>(n_), 0);
+  FactorStatus st;
+  double min_d = 1.0, min_a = 1.0;  // the smallest ratio d / A(i,i) so far, as a fraction
   for (int i = 0; i < n_; ++i) {
     const int fi = first_[i];
     double* row_i = a + diag_[i] - (i - fi);  // row_i[k - fi] = A(i, k)
@@ -57,22 +72,62 @@ FactorStatus SkylineMatrix::factorize(double pivot_tol) {
       row_i[j - fi] -= s;
     }
     // L(i,j) = g(i,j) / D(j); D(i) = A(i,i) - sum_j g(i,j) L(i,j)
-    double d = row_i[i - fi];
+    const double aii = row_i[i - fi];
+    double d = aii;
     // zero relative to the row's own diagonal, so that scale elsewhere does not matter
     const double zero = pivot_tol * (d != 0.0 ? std::abs(d) : 1.0);
     for (int j = fi; j < i; ++j) {
       const double g = row_i[j - fi];
-      const double l = g / a[diag_[j]];
+      double l = g / a[diag_[j]];
+      if constexpr (Drop) {
+        if (gone[j]) l = 0.0;  // a dropped row takes no part
+      }
       row_i[j - fi] = l;
       d -= g * l;
     }
-    if (!std::isfinite(d)) return {FactorStatus::Code::not_finite, i, d};
-    if (std::abs(d) <= zero) return {FactorStatus::Code::zero_pivot, i, d};
-    if (d < 0.0) return {FactorStatus::Code::not_positive, i, d};
+    if (!std::isfinite(d)) return {FactorStatus::Code::not_finite, i, d, st.min_ratio, st.min_row};
+    if constexpr (Drop) {
+      if (aii == 0.0 || std::abs(d) <= zero) {
+        dropped->push_back(i);
+        multipliers->emplace_back(row_i, row_i + (i - fi));
+        std::fill(row_i, row_i + (i - fi), 0.0);
+        row_i[i - fi] = 1.0;
+        gone[i] = 1;
+        continue;
+      }
+    } else {
+      if (std::abs(d) <= zero) return {FactorStatus::Code::zero_pivot, i, d, 0.0, i};
+    }
+    if (d < 0.0) return {FactorStatus::Code::not_positive, i, d, st.min_ratio, st.min_row};
+    // d / aii < min_d / min_a without a division (aii > 0 here, as d > 0)
+    if (d * min_a < min_d * aii) {
+      min_d = d;
+      min_a = aii;
+      st.min_row = i;
+    }
     row_i[i - fi] = d;
   }
+  st.min_ratio = min_d / min_a;
   factorized_ = true;
-  return {};
+  return st;
+}
+
+template FactorStatus SkylineMatrix::factor<false>(double, std::vector<int>*, std::vector<std::vector<double>>*);
+template FactorStatus SkylineMatrix::factor<true>(double, std::vector<int>*, std::vector<std::vector<double>>*);
+
+void SkylineMatrix::dependency(int i, const std::vector<double>& multipliers, std::vector<double>& c) const {
+  c.assign(static_cast<std::size_t>(n_), 0.0);
+  const int fi = first_[i];
+  for (int k = fi; k < i; ++k) c[k] = multipliers[k - fi];
+  // x = L^-T c over the rows before i (rows from i on hold zero and stay so)
+  const double* a = values_.data();
+  for (int r = i - 1; r > 0; --r) {
+    const int fr = first_[r];
+    const double* row_r = a + diag_[r] - (r - fr);
+    const double xr = c[r];
+    if (xr == 0.0) continue;
+    for (int k = fr; k < r; ++k) c[k] -= row_r[k - fr] * xr;
+  }
 }
 
 void SkylineMatrix::solveInPlace(double* b) const {

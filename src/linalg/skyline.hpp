@@ -19,6 +19,11 @@ struct FactorStatus {
   Code code = Code::ok;
   int pivot = -1;        ///< row of the failed pivot, -1 when ok
   double value = 0.0;    ///< the failed pivot's value
+  /// Smallest pivot relative to its row's diagonal, d_i / A(i,i), over the rows factorised, and
+  /// its row: for a Gram matrix such as C it is sin^2 of the angle between that constraint row
+  /// and the span of the rows before it, so it says how close the matrix is to singular.
+  double min_ratio = 1.0;
+  int min_row = -1;
   bool ok() const { return code == Code::ok; }
   std::string message() const;
 };
@@ -52,6 +57,18 @@ class SkylineMatrix {
   /// In-place LDL^T. pivot_tol: a pivot with |d_i| <= pivot_tol * |A(i,i)| is zero.
   /// Allocates nothing.
   FactorStatus factorize(double pivot_tol = 1e-13);
+  /// LDL^T that drops dependent rows, for a positive semidefinite (Gram) matrix: a row whose
+  /// pivot is |d_i| <= tol * A(i,i) (or whose diagonal is 0) is linearly dependent on the rows
+  /// before it; it is listed in dropped (ascending) and factorised as an identity row (L row 0,
+  /// D = 1, and L(k, i) = 0 below it), so the rest factorises as if it were absent. The
+  /// multipliers L(i, first(i)..i-1) it had are kept in dropped_multipliers (one vector per
+  /// dropped row): dependency() recovers the combination of earlier rows it equals.
+  /// Returns not_finite or not_positive (d_i < -tol A(i,i)) as factorize() does.
+  FactorStatus factorizeDroppingDependent(double tol, std::vector<int>& dropped,
+                                          std::vector<std::vector<double>>& dropped_multipliers);
+  /// After factorizeDroppingDependent: c with row i = sum_k c_k row k (k < i) in the Gram
+  /// sense, from the multipliers of dropped row i (c = L^-T l over the rows before i). c: (n).
+  void dependency(int i, const std::vector<double>& multipliers, std::vector<double>& c) const;
   /// Solves A x = b in place (b becomes x) using the factors: forward, diagonal, backward.
   /// Allocates nothing.
   void solveInPlace(double* b) const;
@@ -77,6 +94,8 @@ class SkylineMatrix {
   std::vector<std::size_t> diag_;   // (n) position of the diagonal of each row in values_
   std::vector<double> values_;      // (profile) the rows' envelope, row after row
   bool factorized_ = false;
+  template <bool Drop>
+  FactorStatus factor(double tol, std::vector<int>* dropped, std::vector<std::vector<double>>* multipliers);
 };
 
 }  // namespace skymbd::linalg

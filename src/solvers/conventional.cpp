@@ -45,17 +45,31 @@ linalg::FactorStatus ConventionalSolver::factorize(const System& sys, const Eval
         K(kC * e.body + c, r0 + r) = J[kC * r + c];
       }
   }
+  // rows removed as redundant have a zero Jacobian row: -1 on their diagonal gives y = -r2
+  for (int r : sys.removedRows()) K(nq + r, nq + r) = -1.0;
   impl_->lu.compute(K);
   // a zero (or non-finite) pivot of U means the augmented matrix is singular
   // each pivot against the largest entry of its row of U, so that scale elsewhere does not matter
+  // (rows of U are rows of K permuted: P K = L U)
   const auto& LU = impl_->lu.matrixLU();
+  const auto& perm = impl_->lu.permutationP().indices();
+  auto rowOfK = [&](int i) {
+    for (int k = 0; k < n_; ++k)
+      if (perm[k] == i) return k;
+    return i;
+  };
+  linalg::FactorStatus st;
   for (int i = 0; i < n_; ++i) {
     const double d = LU(i, i);
-    if (!std::isfinite(d)) return {linalg::FactorStatus::Code::not_finite, i, d};
+    if (!std::isfinite(d)) return {linalg::FactorStatus::Code::not_finite, rowOfK(i), d};
     const double umax = LU.row(i).tail(n_ - i).cwiseAbs().maxCoeff();
-    if (std::abs(d) <= 1e-13 * umax || umax == 0.0) return {linalg::FactorStatus::Code::zero_pivot, i, d};
+    if (std::abs(d) <= 1e-13 * umax || umax == 0.0) return {linalg::FactorStatus::Code::zero_pivot, rowOfK(i), d};
+    // |u_ii| / max |u_i.|: not C's sin^2, but as small where the matrix is near singular
+    const double ratio = std::abs(d) / umax;
+    if (ratio < st.min_ratio) st.min_ratio = ratio, st.min_row = i;
   }
-  return {};
+  if (st.min_row >= 0) st.min_row = rowOfK(st.min_row);
+  return st;
 }
 
 void ConventionalSolver::solve(const System& sys, const Evaluation&, const double* r1, const double* r2, double* x,

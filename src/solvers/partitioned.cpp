@@ -70,6 +70,10 @@ void PartitionedSolver::analyze(const System& sys) {
   int next = 0;
   for (int k = 0; k < nfj; ++k)
     for (int r = 0; r < block[order[k]]; ++r) srow_[irow0[order[k]] + r] = next++;
+  // interface rows removed as redundant: an identity row of S
+  removed_diag_.clear();
+  for (int k = 0; k < nf; ++k)
+    if (sys.rowRemoved(frow_[k])) removed_diag_.push_back(srow_[k]);
 
   // subsystems: bodies, inboard joints, the interface rows that touch them
   std::vector<std::vector<int>> bodies(static_cast<std::size_t>(K));
@@ -138,8 +142,14 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
       for (std::size_t b = 0; b < n; ++b) sub.s_local[a * n + b] = interfaceRowDot(sub, ev, sub.irows[b], tx_.data());
     }
   });
-  for (int s = 0; s < K; ++s)
+  // the closest to singular over the subsystems and S (each a Gram matrix, rows as model rows)
+  double min_ratio = 1.0;
+  int min_row = -1;
+  for (int s = 0; s < K; ++s) {
     if (!subs_[s].status.ok()) return subs_[s].status;
+    if (subs_[s].status.min_row >= 0 && subs_[s].status.min_ratio < min_ratio)
+      min_ratio = subs_[s].status.min_ratio, min_row = subs_[s].status.min_row;
+  }
   // S: the subsystems' shares added in subsystem order
   S_.setZero();
   for (int s = 0; s < K; ++s) {
@@ -151,13 +161,19 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
         if (i >= j) S_.at(i, j) += sub.s_local[a * n + b];
       }
   }
+  for (int i : removed_diag_) S_.at(i, i) = 1.0;
   linalg::FactorStatus st = S_.factorize();
-  if (!st.ok() && st.pivot >= 0) {
+  // S rows as model rows
+  auto modelRow = [&](int srow) {
     for (std::size_t k = 0; k < srow_.size(); ++k)
-      if (srow_[k] == st.pivot) {
-        st.pivot = frow_[k];
-        break;
-      }
+      if (srow_[k] == srow) return frow_[k];
+    return -1;
+  };
+  if (!st.ok() && st.pivot >= 0) st.pivot = modelRow(st.pivot);
+  if (st.ok()) {
+    if (st.min_row >= 0 && st.min_ratio < min_ratio) min_ratio = st.min_ratio, min_row = modelRow(st.min_row);
+    st.min_ratio = min_ratio;
+    st.min_row = min_row;
   }
   return st;
 }

@@ -60,6 +60,7 @@ class PartitionedSolver final : public LinearSolver {
   std::vector<Sub> subs_;
   std::vector<int> frow_;     // (nf) model row of each interface row
   std::vector<int> srow_;     // (nf) S row of each interface row
+  std::vector<int> removed_diag_;  // S rows of interface rows removed as redundant
   linalg::SkylineMatrix S_;
   std::vector<double> g_;     // (nf) interface right-hand side / lambda_FJ, S order
   std::vector<double> t1_, tx_;  // (nq) workspace, each subsystem touches its bodies only

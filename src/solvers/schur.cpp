@@ -107,6 +107,10 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     crow0[a] = static_cast<int>(c2m_.size());
     for (int r = 0; r < block[a]; ++r) c2m_.push_back(sys.rowStart(joints[a]) + r);
   }
+  // rows removed as redundant: zero in W and Phi_q, an identity row in C (their y is -r2)
+  removed_diag_.clear();
+  for (std::size_t c = 0; c < c2m_.size(); ++c)
+    if (sys.rowRemoved(c2m_[c])) removed_diag_.push_back(C_.pos(static_cast<int>(c), static_cast<int>(c)));
 
   // ends with their own W blocks; per body, the ends on it
   ends_.clear();
@@ -189,6 +193,7 @@ void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
         break;
     }
   }
+  for (std::size_t p : removed_diag_) Cv[p] = 1.0;
 }
 
 linalg::FactorStatus SchurComplement::factorize(const Evaluation& ev, const double* m_inv) {
@@ -196,6 +201,7 @@ linalg::FactorStatus SchurComplement::factorize(const Evaluation& ev, const doub
   // STEP 6 (factor part): skyline LDL^T
   linalg::FactorStatus st = C_.factorize();
   if (!st.ok() && st.pivot >= 0) st.pivot = c2m_[st.pivot];
+  if (st.min_row >= 0) st.min_row = c2m_[st.min_row];
   return st;
 }
 

@@ -50,6 +50,8 @@ class SchurComplement {
   const std::vector<int>& tailBodies() const { return tail_bodies_; }
 
   const linalg::SkylineMatrix& matrix() const { return C_; }
+  /// C as assembled, to be factorised some other way (analysis/redundancy.cpp).
+  linalg::SkylineMatrix& matrix() { return C_; }
   /// Model row of each C row.
   const std::vector<int>& modelRowOfRow() const { return c2m_; }
   /// Model joints in C order.
@@ -91,6 +93,7 @@ class SchurComplement {
   std::vector<Product> products_;
   std::vector<double> W_;       // Phi_q M^-1 per end (STEP 2)
   std::vector<double> rhs_;     // (rows)
+  std::vector<std::size_t> removed_diag_;  // C positions of the diagonals of removed rows
   linalg::SkylineMatrix C_;
 };
 
