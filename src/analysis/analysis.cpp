@@ -158,17 +158,23 @@ std::string Analyzer::zeroPivotCause() const {
   if (!m.empty() && hi > 1e12 * lo) {
     std::ostringstream os;
     os << "masses and inertias span " << hi / lo << " (" << lo << " to " << hi
-       << "): beyond what double precision separates, or redundant or locked joints";
+       << "): beyond what double precision separates, or a singular configuration or redundant joints";
     return os.str();
   }
-  return "redundant or locked joints";
+  return "a singular configuration (links in line: a locked, dead-centre or change point) or redundant joints";
+}
+
+int Analyzer::constraintRow(int solver_row) const {
+  // rows of the augmented matrix past nq are constraint rows
+  int row = solver_row;
+  if (solver_.matrixSize() == sys_.nq() + sys_.nc()) row -= sys_.nq();
+  return row >= 0 && row < sys_.nc() ? row : -1;
 }
 
 std::string Analyzer::describeJointOfRow(const linalg::FactorStatus& st) const {
-  // the joint owning the failed row (rows of the augmented matrix past nq are constraint rows)
-  int row = st.pivot;
-  if (solver_.matrixSize() == sys_.nq() + sys_.nc()) row -= sys_.nq();
-  if (row < 0 || row >= sys_.nc()) return {};
+  // the joint owning the failed row
+  const int row = constraintRow(st.pivot);
+  if (row < 0) return {};
   for (int j = 0; j < sys_.numJoints(); ++j)
     if (row >= sys_.rowStart(j) && row < sys_.rowStart(j + 1))
       return ", at joint '" + sys_.jointName(j) + "' (" + sys_.jointTypeName(j) + ")";

@@ -54,8 +54,11 @@ class Analyzer {
   std::string describeFailure(const NewtonResult& r) const;
   /// A factorisation failure with the joint that owns the failed row, when it names one.
   std::string describeFailure(const linalg::FactorStatus& st) const;
-  /// The likely cause of a zero pivot: redundant or locked joints, or a mass ratio too large.
+  /// The likely cause of a zero pivot: a singular configuration, redundant joints, or a mass ratio too large.
   std::string zeroPivotCause() const;
+  /// The constraint (model) row of a row of the solver's matrix (a FactorStatus pivot or
+  /// min_row), or -1 (a row of the augmented matrix's mass block, or none).
+  int constraintRow(int solver_row) const;
   /// ", at joint 'name' (type)" for the row of a failed pivot, or nothing.
   std::string describeJointOfRow(const linalg::FactorStatus& st) const;
 

@@ -45,21 +45,47 @@ std::string quoted(const System& sys, int j) {
 
 }  // namespace
 
-std::vector<RedundantRow> findDependentRows(const System& sys, double t, const double* q, double tol) {
-  std::vector<RedundantRow> out;
-  if (sys.nc() == 0) return out;
+namespace {
+
+// C at (t, q) over every joint and body, in model order (so that the later of two dependent rows
+// is the one found: the pin given second), or Sloan's where model order would make the profile
+// far larger
+void assembleC(const System& sys, double t, const double* q, SchurComplement& sc) {
   std::vector<int> joints(static_cast<std::size_t>(sys.numJoints())), bodies(static_cast<std::size_t>(sys.numBodies()));
   std::iota(joints.begin(), joints.end(), 0);
   std::iota(bodies.begin(), bodies.end(), 0);
-  // model order, so that the later of two dependent rows is the one found (the pin given
-  // second); Sloan's order where model order would make the profile far larger
-  SchurComplement sc;
   sc.analyze(sys, joints, bodies, "sloan");
   if (naturalProfile(sys) <= 4.0 * static_cast<double>(sc.matrix().profile()) + 1e6)
     sc.analyze(sys, joints, bodies, "natural");
   Evaluation ev = sys.makeEvaluation();
   sys.evaluate(t, q, nullptr, System::kJacobian, ev);
   sc.assemble(ev, sys.massInvDiag().data());
+}
+
+}  // namespace
+
+double minPivotRatio(const System& sys, double t, const double* q, int* row) {
+  if (row) *row = -1;
+  if (sys.nc() == 0) return 1.0;
+  SchurComplement sc;
+  assembleC(sys, t, q, sc);
+  std::vector<int> dropped;
+  std::vector<std::vector<double>> multipliers;
+  const linalg::FactorStatus st = sc.matrix().factorizeDroppingDependent(0.0, dropped, multipliers);
+  if (!dropped.empty()) {  // a pivot exactly 0 (or a zero row)
+    if (row) *row = sc.modelRowOfRow()[dropped.front()];
+    return 0.0;
+  }
+  if (!st.ok()) return 0.0;
+  if (row && st.min_row >= 0) *row = sc.modelRowOfRow()[st.min_row];
+  return st.min_ratio;
+}
+
+std::vector<RedundantRow> findDependentRows(const System& sys, double t, const double* q, double tol) {
+  std::vector<RedundantRow> out;
+  if (sys.nc() == 0) return out;
+  SchurComplement sc;
+  assembleC(sys, t, q, sc);
   linalg::SkylineMatrix& C = sc.matrix();
   const int n = C.size();
   std::vector<double> diag(static_cast<std::size_t>(n));

@@ -32,6 +32,12 @@ struct RedundantRow {
 /// removed already are skipped (they are zero). tol: on d_i / C_ii.
 std::vector<RedundantRow> findDependentRows(const System& sys, double t, const double* q, double tol = 1e-10);
 
+/// How close Phi_q at (t, q) is to losing rank: the smallest pivot ratio d_i / C_ii of C's
+/// LDL^T (sin^2 of the angle between a row and the rows before it; 0 when some row depends on
+/// the others) and its model row (-1 when there are no rows). Any solver's state can be
+/// measured this way (the conventional solver's own factorisation gives no such ratio).
+double minPivotRatio(const System& sys, double t, const double* q, int* row = nullptr);
+
 struct RedundancyOptions {
   double tol = 1e-10;           ///< on d_i / C_ii (sin^2 of the angle to the earlier rows)
   double assembly_tol = 1e-10;  ///< position tolerance of the assembly, times max(1, |q|_inf)

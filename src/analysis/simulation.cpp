@@ -1,5 +1,7 @@
 #include "analysis/simulation.hpp"
 
+#include "analysis/redundancy.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -59,6 +61,24 @@ int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& 
   return iterations;
 }
 
+void Simulation::watch(const linalg::FactorStatus& st, double t) {
+  if (st.min_row < 0 && st.ok()) return;
+  const double ratio = st.ok() ? st.min_ratio : 0.0;
+  const int row = an_.constraintRow(st.ok() ? st.min_row : st.pivot);
+  const int joint = row >= 0 ? sys_.jointOfRow(row) : -1;
+  for (PivotWatch* w : {&recent_, &overall_})
+    if (ratio < w->ratio) *w = {ratio, t, joint};
+}
+
+std::string Simulation::singularity(const PivotWatch& w) const {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%s singular configuration at t = %.9g s (pivot ratio %.3g",
+                w.ratio < kSingularPivotRatio ? "a" : "near a", w.t, w.ratio);
+  std::string s = buf;
+  if (w.joint >= 0) s += ", " + std::string(w.joint < sys_.numModelJoints() ? "joint '" : "driver '") + sys_.jointName(w.joint) + "'";
+  return s + "): the constraint rows are dependent there (links in line: a locked, dead-centre or change point)";
+}
+
 StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
   const int nq = sys_.nq();
   if (opt_.interrupt && *opt_.interrupt) {
@@ -66,6 +86,7 @@ StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
     return StepStatus::fatal;
   }
   const linalg::FactorStatus st = an_.acceleration(t, y, y + nq, ydot + nq, lambda_.data());
+  watch(st, t);
   if (!st.ok()) {
     last_error_ = "acceleration analysis: " + an_.describeFailure(st);
     return StepStatus::recoverable;
@@ -112,11 +133,17 @@ SimulationResult Simulation::runKinematic(const Sink& sink, std::vector<double>&
     double scale = 1.0;
     for (double v : x) scale = std::max(scale, std::abs(v));
     const std::string at = "kinematic analysis at t = " + std::to_string(t) + " s: ";
+    recent_ = {};
     const NewtonResult r = an_.position(t, x.data(), opt_.assembly_tol * scale, opt_.assembly_max_iter);
-    if (!r.ok()) return at + an_.describeFailure(r);
+    if (r.iterations > 0 || !r.ok()) watch(r.factor, t);
+    // near a singular configuration Newton fails to converge before a pivot is exactly zero
+    const std::string near = recent_.ratio < kNearSingularPivotRatio ? singularity(recent_) + ": " : std::string();
+    if (!r.ok()) return at + near + an_.describeFailure(r);
     linalg::FactorStatus st = an_.velocity(t, x.data(), xd.data());
+    watch(st, t);
     if (!st.ok()) return at + "velocity analysis: " + an_.describeFailure(st);
     st = an_.acceleration(t, x.data(), xd.data(), xdd.data(), lambda_.data());
+    watch(st, t);
     if (!st.ok()) return at + "acceleration analysis: " + an_.describeFailure(st);
     return std::string();
   };
@@ -171,6 +198,9 @@ SimulationResult Simulation::runKinematic(const Sink& sink, std::vector<double>&
     if (!sink(t, q.data(), qd.data(), qdd.data(), lambda_.data())) break;
   }
   extra_ = nullptr;
+  res.min_pivot_ratio = overall_.ratio;
+  res.min_pivot_t = overall_.t;
+  res.min_pivot_joint = overall_.joint;
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;
 }
@@ -178,15 +208,18 @@ SimulationResult Simulation::runKinematic(const Sink& sink, std::vector<double>&
 StepStatus Simulation::project(double t, double* y) {
   const int nq = sys_.nq();
   const NewtonResult r = an_.position(t, y, opt_.nr_tol, opt_.nr_max_iter);
+  if (r.iterations > 0 || !r.ok()) watch(r.factor, t);
   if (!r.ok()) {
     last_error_ = an_.describeFailure(r);
     return StepStatus::recoverable;
   }
   const linalg::FactorStatus st = an_.velocity(t, y, y + nq);
+  watch(st, t);
   if (!st.ok()) {
     last_error_ = "velocity analysis: " + an_.describeFailure(st);
     return StepStatus::recoverable;
   }
+  recent_ = {};  // a step accepted and projected: what comes is measured afresh
   return StepStatus::ok;
 }
 
@@ -196,6 +229,7 @@ SimulationResult Simulation::run(const Sink& sink) {
   const int nq = sys_.nq();
   std::vector<double> q, qd;
   sys_.initialState(q, qd);
+  recent_ = overall_ = {};
   res.assembly_iterations = assemble(0.0, q, qd);
   res.energy_initial = sys_.energy(0.0, q.data(), qd.data());
   if (degreesOfFreedom() == 0 && sys_.nc() > 0) return runKinematic(sink, q, qd, res, start);
@@ -247,10 +281,36 @@ SimulationResult Simulation::run(const Sink& sink) {
   if (!ok) {
     res.ok = false;
     res.error = rk.error();
+    // the steps that failed met a (nearly) singular matrix: say that, with the residual where
+    // the run stands. Measured on C at the last state too (any solver), and as the solver saw it
+    int row = -1;
+    const double t_y = rk.stats().t_last;
+    const double ratio = minPivotRatio(sys_, t_y, y.data(), &row);
+    if (ratio < recent_.ratio) recent_ = {ratio, t_y, row >= 0 ? sys_.jointOfRow(row) : -1};
+    if (recent_.ratio < kNearSingularPivotRatio) {
+      double pr = 0.0, vr = 0.0;
+      an_.residuals(t_y, y.data(), y.data() + nq, pr, vr);
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "; |Phi| = %.3g at the last step", pr);
+      // the rows (nearly) dependent there and the joints they depend on
+      std::string which;
+      for (const RedundantRow& d : findDependentRows(sys_, t_y, y.data(), kNearSingularPivotRatio)) {
+        which += which.empty() ? "; " : ", and ";
+        which += (d.joint < sys_.numModelJoints() ? "joint '" : "driver '") + sys_.jointName(d.joint) + "'";
+        if (d.partners.empty()) continue;
+        which += " depends on";
+        for (std::size_t p = 0; p < d.partners.size(); ++p)
+          which += (p ? ", '" : " '") + sys_.jointName(d.partners[p]) + "'";
+      }
+      res.error = singularity(recent_) + which + ": " + res.error + buf;
+    }
   } else if (sink_failed) {
     res.ok = false;
     res.error = last_error_;
   }
+  res.min_pivot_ratio = overall_.ratio;
+  res.min_pivot_t = overall_.t;
+  res.min_pivot_joint = overall_.joint;
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;
 }

@@ -50,7 +50,19 @@ struct SimulationResult {
   double wall_seconds = 0.0;
   int assembly_iterations = 0;
   bool kinematic = false;              ///< no degrees of freedom: solved by kinematic analysis, not integrated
+  /// The factorisation closest to singular over the run: its smallest pivot ratio d_i / C_ii
+  /// (sin^2 of the angle between a constraint row and the rest; 0 at a singular configuration),
+  /// the time and the constraint element of that row (-1 when unknown).
+  double min_pivot_ratio = 1.0;
+  double min_pivot_t = 0.0;
+  int min_pivot_joint = -1;
 };
+
+/// Pivot ratios of the mechanisms in examples/ stay above 1e-3 over their runs. A run that
+/// fails after a ratio below kNearSingularPivotRatio is reported as near a singular
+/// configuration; a run that passes a ratio below kSingularPivotRatio is warned about.
+inline constexpr double kNearSingularPivotRatio = 1e-5;
+inline constexpr double kSingularPivotRatio = 1e-8;
 
 class Simulation final : public Integrable {
  public:
@@ -91,6 +103,14 @@ class Simulation final : public Integrable {
   SimulationResult runKinematic(const Sink& sink, std::vector<double>& q, std::vector<double>& qd, SimulationResult res,
                                 std::chrono::steady_clock::time_point start);
   std::vector<double> reportTimes() const;
+  // the smallest pivot ratio seen: since the last accepted step, and over the run
+  struct PivotWatch {
+    double ratio = 1.0, t = 0.0;
+    int joint = -1;
+  };
+  void watch(const linalg::FactorStatus& st, double t);
+  std::string singularity(const PivotWatch& w) const;
+  PivotWatch recent_, overall_;
   std::vector<double> qdd_, lambda_;
   Evaluation ev_t_;                 // Phi_t for the drivers' power
   const double* extra_ = nullptr;   // energy integrals of the state being reported

@@ -72,6 +72,7 @@ StaticsResult solveStatics(const System& sys, double t, std::vector<double>& q, 
     sys.addJacobianTranspose(ev, lam.data(), out.data());
     for (int i = 0; i < nq; ++i) out[i] -= ev.Q[i];
     for (int i = 0; i < nc; ++i) out[nq + i] = ev.Phi[i];
+    for (int r : sys.removedRows()) out[nq + r] = 0.0;  // checked on their own at the end
   };
   // lambda to start from: the least-squares balance of the loads at q, C lambda = Phi_q M^-1 Q (the
   // acceleration analysis at rest without gamma); from lambda = 0 the constraint curvature would
@@ -110,6 +111,16 @@ StaticsResult solveStatics(const System& sys, double t, std::vector<double>& q, 
       return res;
     }
     if (m0 <= opt.tol) {
+      // rows removed as redundant must hold with the rest
+      for (int r : sys.removedRows())
+        if (!(std::abs(ev.Phi[r]) / length_scale <= opt.tol)) {
+          std::ostringstream os;
+          os << "statics: the joints cannot all close (|Phi| = " << std::abs(ev.Phi[r])
+             << " at a row removed as redundant, joint '" << sys.jointName(sys.jointOfRow(r))
+             << "'): the over-constraint is not consistent";
+          res.error = os.str();
+          return res;
+        }
       res.ok = true;
       return res;
     }
@@ -127,6 +138,8 @@ StaticsResult solveStatics(const System& sys, double t, std::vector<double>& q, 
           trip.emplace_back(kC * e.body + c, r0 + r, v);
         }
     }
+    // rows removed as redundant: zero in Phi_q, an identity row here (their lambda stays 0)
+    for (int r : sys.removedRows()) trip.emplace_back(nq + r, nq + r, 1.0);
     // -dQ/dq of every load on its bodies
     for (std::size_t l = 0; l < sys.model().loads.size(); ++l) {
       const Load& ld = sys.model().loads[l];

@@ -92,6 +92,7 @@ bool Rkf45::integrate(const std::vector<double>& times, std::vector<double>& yv,
   if (times.empty()) return true;
   double* y = yv.data();
   double t = times.front();
+  stats_.t_last = t;
   const double t_end = times.back();
   if (!report(t, y)) return true;
   if (times.size() == 1) return true;
@@ -199,6 +200,7 @@ bool Rkf45::integrate(const std::vector<double>& times, std::vector<double>& yv,
     t = t_new;
     ++stats_.steps;
     stats_.h_last = h;
+    stats_.t_last = t;
     const double grow = err == 0.0 ? kGrowMax : std::min(kGrowMax, std::max(kShrinkMin, kSafety * std::pow(err, -order_exp_)));
     h *= grow;
     if (opt_.h_max > 0.0) h = std::min(h, opt_.h_max);

@@ -52,6 +52,7 @@ struct Rkf45Stats {
   long failed = 0;           ///< recoverable failures (rhs or projection), each halving h
   long rhs_evals = 0;
   double h_last = 0.0;
+  double t_last = 0.0;       ///< time of the last accepted step (of y after a failure)
 };
 
 class Rkf45 {

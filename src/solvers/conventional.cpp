@@ -63,13 +63,10 @@ linalg::FactorStatus ConventionalSolver::factorize(const System& sys, const Eval
     const double d = LU(i, i);
     if (!std::isfinite(d)) return {linalg::FactorStatus::Code::not_finite, rowOfK(i), d};
     const double umax = LU.row(i).tail(n_ - i).cwiseAbs().maxCoeff();
-    if (std::abs(d) <= 1e-13 * umax || umax == 0.0) return {linalg::FactorStatus::Code::zero_pivot, rowOfK(i), d};
-    // |u_ii| / max |u_i.|: not C's sin^2, but as small where the matrix is near singular
-    const double ratio = std::abs(d) / umax;
-    if (ratio < st.min_ratio) st.min_ratio = ratio, st.min_row = i;
+    if (std::abs(d) <= 1e-13 * umax || umax == 0.0)
+      return {linalg::FactorStatus::Code::zero_pivot, rowOfK(i), d, 0.0, rowOfK(i)};
   }
-  if (st.min_row >= 0) st.min_row = rowOfK(st.min_row);
-  return st;
+  return st;  // no pivot ratio: LU pivots of the augmented matrix do not measure C's (min_row -1)
 }
 
 void ConventionalSolver::solve(const System& sys, const Evaluation&, const double* r1, const double* r2, double* x,

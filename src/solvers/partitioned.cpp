@@ -169,7 +169,7 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
       if (srow_[k] == srow) return frow_[k];
     return -1;
   };
-  if (!st.ok() && st.pivot >= 0) st.pivot = modelRow(st.pivot);
+  if (!st.ok() && st.pivot >= 0) st.pivot = st.min_row = modelRow(st.pivot);
   if (st.ok()) {
     if (st.min_row >= 0 && st.min_ratio < min_ratio) min_ratio = st.min_ratio, min_row = modelRow(st.min_row);
     st.min_ratio = min_ratio;

@@ -201,6 +201,8 @@ TEST(Redundancy, AParallelogramWithAThirdLinkLosesOneRowAndMovesAsWithout) {
     return true;
   });
   ASSERT_TRUE(r.ok) << r.error;
+  // on the way it passes its change point (all links level, where C is nearly singular)
+  EXPECT_LT(r.min_pivot_ratio, 1e-4);
   EXPECT_LT(worst_angle, 1e-6);
   EXPECT_LT(worst_crank, 1e-6);
   EXPECT_LT(r.max_energy_change, 1e-5 * 30.0);
@@ -293,6 +295,71 @@ TEST(Redundancy, ALockedTriangleThatCannotCloseFailsInEverySolverNamingItsJoints
       EXPECT_NE(what.find("joint '"), std::string::npos) << what;
     }
   }
+}
+
+// a non-Grashof four-bar (ground 2, crank 1.5, coupler 1, follower 1) whose crank is driven at
+// 1 rad/s from 60 degrees: coupler and follower come in line when cos(crank) = 3/8, at
+// t = acos(3/8) - pi/3 = 0.13918 s, and the mechanism locks there. A free pendulum keeps a
+// degree of freedom, so it is integrated
+const char* kToggle = R"(name: toggle
+gravity: [0, -9.81]
+bodies:
+  - {name: crank, mass: 1.5, inertia: 0.28125, position: [0.3750000000000001, 0.649519052838329], angle: 1.0471975511965976}
+  - {name: coupler, mass: 1, inertia: 0.08333333333333333, position: [1.218509430188346, 1.1243987234497628], angle: -0.35680128017218}
+  - {name: follower, mass: 1, inertia: 0.08333333333333333, position: [1.843509430188346, 0.4748796706114337], angle: -1.252466074030045}
+  - {name: pend, mass: 1, inertia: 0.1, position: [5, -0.5], angle: -1.5707963267948966}
+joints:
+  - {name: A, type: revolute, body_i: ground, body_j: crank, point_i: [0, 0], point_j: [-0.75, 0]}
+  - {name: B, type: revolute, body_i: crank, body_j: coupler, point_i: [0.75, 0], point_j: [-0.5, 0]}
+  - {name: C, type: revolute, body_i: coupler, body_j: follower, point_i: [0.5, 0], point_j: [-0.5, 0]}
+  - {name: D, type: revolute, body_i: follower, body_j: ground, point_i: [0.5, 0], point_j: [2, 0]}
+  - {name: P, type: revolute, body_i: ground, body_j: pend, point_i: [5, 0], point_j: [-0.5, 0]}
+drivers:
+  - {name: motor, type: joint, joint: A, position: "1.0471975511965976 + t"}
+simulation: {t_end: 0.5, report_step: 0.01}
+)";
+
+TEST(Singular, ADrivenFourBarThatLocksStopsAtTheLockNamingItsJointsInEverySolver) {
+  const double t_lock = std::acos(0.375) - std::acos(0.5);
+  for (const std::string name : {"proposed", "conventional", "partitioned"}) {
+    SCOPED_TRACE(name);
+    System sys(io::readModelString(kToggle));
+    ASSERT_TRUE(removeRedundantConstraints(sys).removed.empty());
+    auto s = solverNamed(name, sys.model());
+    s->analyze(sys);
+    Simulation sim(sys, *s, SimulationOptions::fromSettings(sys.model().settings));
+    double t_last = -1.0;
+    bool finite = true;
+    const SimulationResult r = sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double*) {
+      t_last = t;
+      for (int i = 0; i < sys.nq(); ++i) finite = finite && std::isfinite(q[i]) && std::isfinite(qd[i]) && std::isfinite(qdd[i]);
+      return true;
+    });
+    EXPECT_FALSE(r.ok);
+    EXPECT_TRUE(finite);
+    // every report before the lock was made
+    EXPECT_NEAR(t_last, 0.13, 1e-12);
+    EXPECT_NE(r.error.find("singular configuration at t = 0.139"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("driver 'motor' depends on 'A', 'B', 'C', 'D'"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("|Phi| = "), std::string::npos) << r.error;
+    // the lock is where it must be
+    const std::size_t at = r.error.find("t = 0.139");
+    ASSERT_NE(at, std::string::npos);
+    EXPECT_NEAR(std::stod(r.error.substr(at + 4)), t_lock, 1e-4);
+  }
+}
+
+TEST(Singular, MinPivotRatioMeasuresTheAngleToTheOtherRows) {
+  // the toggle at its start: healthy; the flat parallelogram: exactly singular
+  System sys(io::readModelString(kToggle));
+  std::vector<double> q, qd;
+  sys.initialState(q, qd);
+  int row = -1;
+  EXPECT_GT(minPivotRatio(sys, 0.0, q.data(), &row), 1e-3);
+  System flat(io::readModelString(parallelogram(1.0, 0.0, 0.0)));
+  flat.initialState(q, qd);
+  EXPECT_EQ(minPivotRatio(flat, 0.0, q.data(), &row), 0.0);
+  EXPECT_GE(row, 0);
 }
 
 TEST(Redundancy, ChainsAndLaddersHaveNone) {

@@ -823,7 +823,7 @@ TEST_F(Cli, FailureMessagesNameTheirCause) {
   const std::string twice = write("pin_twice.yaml", text);
   const Outcome c = run("run " + quote(twice) + " -q -o " + quote(path("twice.csv").string()));
   EXPECT_EQ(c.code, 3) << c.err;
-  EXPECT_NE(c.err.find("redundant or locked joints, at joint 'A"), std::string::npos) << c.err;  // A or A2
+  EXPECT_NE(c.err.find("or redundant joints, at joint 'A"), std::string::npos) << c.err;  // A or A2
   EXPECT_EQ(c.err.find("worst joint"), std::string::npos) << c.err;
 }
 
