@@ -71,7 +71,8 @@ double minPivotRatio(const System& sys, double t, const double* q, int* row) {
   assembleC(sys, t, q, sc);
   std::vector<int> dropped;
   std::vector<std::vector<double>> multipliers;
-  const linalg::FactorStatus st = sc.matrix().factorizeDroppingDependent(0.0, dropped, multipliers);
+  // (a tolerance of 1e-100: a pivot exactly 0, as far as double precision tells)
+  const linalg::FactorStatus st = sc.matrix().factorizeDroppingDependent(1e-100, dropped, multipliers);
   if (!dropped.empty()) {  // a pivot exactly 0 (or a zero row)
     if (row) *row = sc.modelRowOfRow()[dropped.front()];
     return 0.0;

@@ -57,8 +57,10 @@ FactorStatus SkylineMatrix::factor(double pivot_tol, std::vector<int>* dropped,
   double* a = values_.data();
   std::vector<unsigned char> gone;  // Drop: rows dropped so far
   if constexpr (Drop) gone.assign(static_cast<std::size_t>(n_), 0);
-  FactorStatus st;
-  double min_d = 1.0, min_a = 1.0;  // the smallest ratio d / A(i,i) so far, as a fraction
+  // the smallest ratio d / A(i,i) so far, kept as m = min d / zero with zero = pivot_tol |A(i,i)|
+  // (already at hand): a multiply and a compare per row, a division only when it falls
+  double m = 1.0 / pivot_tol;
+  int min_row = -1;
   for (int i = 0; i < n_; ++i) {
     const int fi = first_[i];
     double* row_i = a + diag_[i] - (i - fi);  // row_i[k - fi] = A(i, k)
@@ -72,8 +74,8 @@ FactorStatus SkylineMatrix::factor(double pivot_tol, std::vector<int>* dropped,
       row_i[j - fi] -= s;
     }
     // L(i,j) = g(i,j) / D(j); D(i) = A(i,i) - sum_j g(i,j) L(i,j)
-    const double aii = row_i[i - fi];
-    double d = aii;
+    double d = row_i[i - fi];
+    const bool zero_diagonal = d == 0.0;
     // zero relative to the row's own diagonal, so that scale elsewhere does not matter
     const double zero = pivot_tol * (d != 0.0 ? std::abs(d) : 1.0);
     for (int j = fi; j < i; ++j) {
@@ -85,9 +87,9 @@ FactorStatus SkylineMatrix::factor(double pivot_tol, std::vector<int>* dropped,
       row_i[j - fi] = l;
       d -= g * l;
     }
-    if (!std::isfinite(d)) return {FactorStatus::Code::not_finite, i, d, st.min_ratio, st.min_row};
+    if (!std::isfinite(d)) return {FactorStatus::Code::not_finite, i, d, m * pivot_tol, min_row};
     if constexpr (Drop) {
-      if (aii == 0.0 || std::abs(d) <= zero) {
+      if (zero_diagonal || std::abs(d) <= zero) {
         dropped->push_back(i);
         multipliers->emplace_back(row_i, row_i + (i - fi));
         std::fill(row_i, row_i + (i - fi), 0.0);
@@ -98,17 +100,18 @@ FactorStatus SkylineMatrix::factor(double pivot_tol, std::vector<int>* dropped,
     } else {
       if (std::abs(d) <= zero) return {FactorStatus::Code::zero_pivot, i, d, 0.0, i};
     }
-    if (d < 0.0) return {FactorStatus::Code::not_positive, i, d, st.min_ratio, st.min_row};
-    // d / aii < min_d / min_a without a division (aii > 0 here, as d > 0)
-    if (d * min_a < min_d * aii) {
-      min_d = d;
-      min_a = aii;
-      st.min_row = i;
+    if (d < 0.0) return {FactorStatus::Code::not_positive, i, d, m * pivot_tol, min_row};
+    // d / zero < m without a division (zero > 0)
+    if (d < m * zero) {
+      m = d / zero;
+      min_row = i;
     }
     row_i[i - fi] = d;
   }
-  st.min_ratio = min_d / min_a;
   factorized_ = true;
+  FactorStatus st;
+  st.min_ratio = m * pivot_tol;
+  st.min_row = min_row;
   return st;
 }
 

@@ -54,10 +54,10 @@ class SkylineMatrix {
   const double* data() const { return values_.data(); }
   void setZero();
 
-  /// In-place LDL^T. pivot_tol: a pivot with |d_i| <= pivot_tol * |A(i,i)| is zero.
+  /// In-place LDL^T. pivot_tol (> 0): a pivot with |d_i| <= pivot_tol * |A(i,i)| is zero.
   /// Allocates nothing.
   FactorStatus factorize(double pivot_tol = 1e-13);
-  /// LDL^T that drops dependent rows, for a positive semidefinite (Gram) matrix: a row whose
+  /// LDL^T that drops dependent rows, for a positive semidefinite (Gram) matrix (tol > 0): a row whose
   /// pivot is |d_i| <= tol * A(i,i) (or whose diagonal is 0) is linearly dependent on the rows
   /// before it; it is listed in dropped (ascending) and factorised as an identity row (L row 0,
   /// D = 1, and L(k, i) = 0 below it), so the rest factorises as if it were absent. The

@@ -51,6 +51,12 @@ CsvWriter::~CsvWriter() {
   if (f_) std::fclose(f_);
 }
 
+void CsvWriter::setBlankColumns(std::vector<bool> blank) {
+  if (!blank.empty() && static_cast<int>(blank.size()) != nextra_)
+    throw std::invalid_argument("CsvWriter::setBlankColumns: one flag per extra column");
+  blank_ = std::move(blank);
+}
+
 void CsvWriter::row(double t, const double* q, const double* qd, const double* qdd, const double* extra) {
   std::fprintf(f_, "%.17g", t);
   for (int b = 0; b < nb_; ++b) {
@@ -58,7 +64,10 @@ void CsvWriter::row(double t, const double* q, const double* qd, const double* q
     std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", q[i], q[i + 1], q[i + 2], qd[i],
                  qd[i + 1], qd[i + 2], qdd[i], qdd[i + 1], qdd[i + 2]);
   }
-  for (int k = 0; k < nextra_; ++k) std::fprintf(f_, ",%.17g", extra[k]);
+  for (int k = 0; k < nextra_; ++k) {
+    if (!blank_.empty() && blank_[k]) std::fputc(',', f_);
+    else std::fprintf(f_, ",%.17g", extra[k]);
+  }
   std::fputc('\n', f_);
   if (std::fflush(f_) != 0 || std::ferror(f_))
     throw std::runtime_error(path_ + ": write error after " + std::to_string(rows_) + " rows: " + std::strerror(errno));

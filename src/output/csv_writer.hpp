@@ -24,6 +24,9 @@ class CsvWriter {
   /// extra: one value per extra column (may be nullptr when there are none).
   void row(double t, const double* q, const double* qd, const double* qdd, const double* extra = nullptr);
   int rows() const { return rows_; }
+  /// Extra columns to leave empty in every row from now on (a value that is not determined,
+  /// e.g. the reactions of a joint with rows removed as redundant): one flag per extra column.
+  void setBlankColumns(std::vector<bool> blank);
 
  private:
   std::FILE* f_ = nullptr;
@@ -31,6 +34,7 @@ class CsvWriter {
   int nextra_ = 0;
   int rows_ = 0;
   std::string path_;
+  std::vector<bool> blank_;
 };
 
 /// The CSV header for a model (and extra columns after the bodies').
