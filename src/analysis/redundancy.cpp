@@ -47,19 +47,35 @@ std::string quoted(const System& sys, int j) {
 
 namespace {
 
-// C at (t, q) over every joint and body, in model order (so that the later of two dependent rows
-// is the one found: the pin given second), or Sloan's where model order would make the profile
-// far larger
-void assembleC(const System& sys, double t, const double* q, SchurComplement& sc) {
+// The size of the mechanism at q: the largest distance of a body from their centroid (1 when
+// they all coincide).
+double sizeOf(const System& sys, const double* q) {
+  const int nb = sys.numBodies();
+  double size = 0.0, cx = 0.0, cy = 0.0;
+  for (int b = 0; b < nb; ++b) cx += q[kC * b] / nb, cy += q[kC * b + 1] / nb;
+  for (int b = 0; b < nb; ++b) size = std::max(size, std::hypot(q[kC * b] - cx, q[kC * b + 1] - cy));
+  return size > 0.0 ? size : 1.0;
+}
+
+// Phi_q W Phi_q^T at (t, q) over every joint and body, W = diag(1, 1, 1/L^2) per body (L the
+// mechanism's size): the rank of Phi_q does not depend on the metric, and this one leaves the
+// masses out (a mass ratio of 1e18 makes C = Phi_q M^-1 Phi_q^T singular in double precision
+// without any dependent row). In model order, so that the later of two dependent rows is the
+// one found (the pin given second), or Sloan's where model order would make the profile far
+// larger.
+void assembleGram(const System& sys, double t, const double* q, SchurComplement& sc) {
   std::vector<int> joints(static_cast<std::size_t>(sys.numJoints())), bodies(static_cast<std::size_t>(sys.numBodies()));
   std::iota(joints.begin(), joints.end(), 0);
   std::iota(bodies.begin(), bodies.end(), 0);
   sc.analyze(sys, joints, bodies, "sloan");
   if (naturalProfile(sys) <= 4.0 * static_cast<double>(sc.matrix().profile()) + 1e6)
     sc.analyze(sys, joints, bodies, "natural");
+  const double L = sizeOf(sys, q);
+  std::vector<double> w(static_cast<std::size_t>(sys.nq()), 1.0);
+  for (int b = 0; b < sys.numBodies(); ++b) w[kC * b + 2] = 1.0 / (L * L);
   Evaluation ev = sys.makeEvaluation();
   sys.evaluate(t, q, nullptr, System::kJacobian, ev);
-  sc.assemble(ev, sys.massInvDiag().data());
+  sc.assemble(ev, w.data());
 }
 
 }  // namespace
@@ -68,7 +84,7 @@ double minPivotRatio(const System& sys, double t, const double* q, int* row) {
   if (row) *row = -1;
   if (sys.nc() == 0) return 1.0;
   SchurComplement sc;
-  assembleC(sys, t, q, sc);
+  assembleGram(sys, t, q, sc);
   std::vector<int> dropped;
   std::vector<std::vector<double>> multipliers;
   // (a tolerance of 1e-100: a pivot exactly 0, as far as double precision tells)
@@ -86,7 +102,7 @@ std::vector<RedundantRow> findDependentRows(const System& sys, double t, const d
   std::vector<RedundantRow> out;
   if (sys.nc() == 0) return out;
   SchurComplement sc;
-  assembleC(sys, t, q, sc);
+  assembleGram(sys, t, q, sc);
   linalg::SkylineMatrix& C = sc.matrix();
   const int n = C.size();
   std::vector<double> diag(static_cast<std::size_t>(n));
@@ -102,7 +118,7 @@ std::vector<RedundantRow> findDependentRows(const System& sys, double t, const d
     rr.row = c2m[i];
     rr.joint = sys.jointOfRow(rr.row);
     rr.local_row = rr.row - sys.rowStart(rr.joint);
-    // the rows it is a combination of, each weighed by its length (in the M^-1 metric)
+    // the rows it is a combination of, each weighed by its length (in that metric)
     C.dependency(i, multipliers[k], c);
     for (int r = 0; r < i; ++r)
       if (c[r] != 0.0 && std::abs(c[r]) * std::sqrt(diag[r]) > 1e-8 * std::sqrt(diag[i]))
@@ -159,11 +175,7 @@ RedundancyReport removeRedundantConstraints(System& sys, const RedundancyOptions
     // assembled the same way with those rows removed. Where they are redundant, that is the
     // manifold again and they are dependent there too; rows dependent here but not there were
     // dependent at this state only: a singular configuration, not redundancy
-    double size = 0.0, cx = 0.0, cy = 0.0;
-    const int nb = sys.numBodies();
-    for (int b = 0; b < nb; ++b) cx += q[kC * b] / nb, cy += q[kC * b + 1] / nb;
-    for (int b = 0; b < nb; ++b) size = std::max(size, std::hypot(q[kC * b] - cx, q[kC * b + 1] - cy));
-    if (!(size > 0.0)) size = 1.0;
+    const double size = sizeOf(sys, q.data());
     std::vector<double> qn = q;
     std::uint64_t seed = 0x9e3779b97f4a7c15ull;
     for (std::size_t i = 0; i < qn.size(); ++i) {
@@ -201,7 +213,7 @@ RedundancyReport removeRedundantConstraints(System& sys, const RedundancyOptions
   return rep;
 }
 
-std::vector<std::string> describeRedundancy(const System& sys, const RedundancyReport& report) {
+std::vector<std::string> describeRedundancy(const System& sys, const RedundancyReport& report, bool removed) {
   std::vector<std::string> lines;
   for (std::size_t k = 0; k < report.removed.size();) {
     const int j = report.removed[k].joint;
@@ -215,7 +227,7 @@ std::vector<std::string> describeRedundancy(const System& sys, const RedundancyR
     std::ostringstream os;
     os << quoted(sys, j) << " (" << sys.jointTypeName(j) << "): row" << (rows.size() > 1 ? "s " : " ");
     for (std::size_t r = 0; r < rows.size(); ++r) os << (r ? ", " : "") << rows[r];
-    os << " of " << sys.jointRows(j) << " removed as redundant";
+    os << " of " << sys.jointRows(j) << (removed ? " removed as redundant" : " redundant");
     if (partners.empty()) {
       os << " (it constrains nothing at the initial state)";
     } else {
@@ -223,8 +235,7 @@ std::vector<std::string> describeRedundancy(const System& sys, const RedundancyR
       for (std::size_t p = 0; p < partners.size(); ++p) os << (p ? ", " : " ") << quoted(sys, partners[p]);
       os << ")";
     }
-    if (j < sys.numModelJoints()) os << "; its reactions are not determined";
-    else os << "; its effort is not determined";
+    if (removed) os << (j < sys.numModelJoints() ? "; its reactions are not determined" : "; its effort is not determined");
     lines.push_back(os.str());
   }
   return lines;

@@ -1,11 +1,12 @@
 // Redundant constraints, found and removed the way ADAMS does at its initial-conditions
 // analysis: a constraint row of Phi_q that is a linear combination of the rows before it (in
 // model order: joints, then drivers) adds nothing to the constraint manifold but makes
-// C = Phi_q M^-1 Phi_q^T singular. Such rows are found exactly by a rank-revealing LDL^T of C
-// (SkylineMatrix::factorizeDroppingDependent: C is the Gram matrix of the rows in the M^-1
-// metric, its pivot d_i / C_ii is sin^2 of the angle between row i and the span of the rows
-// before it), removed from the System (System::removeRows), and reported with the joints they
-// depend on. The removed rows' Phi is still evaluated, so a redundancy that is not consistent
+// C = Phi_q M^-1 Phi_q^T singular. Such rows are found exactly by a rank-revealing LDL^T
+// (SkylineMatrix::factorizeDroppingDependent) of G = Phi_q W Phi_q^T, the Gram matrix of the
+// rows in the metric W = diag(1, 1, 1/L^2) per body (L the mechanism's size; the masses left
+// out, so that extreme mass ratios do not pass for dependence): its pivot d_i / G_ii is sin^2
+// of the angle between row i and the span of the rows before it. They are removed from the
+// System (System::removeRows) and reported with the joints they depend on. The removed rows' Phi is still evaluated, so a redundancy that is not consistent
 // (a loop that cannot close with the row removed) still fails the residual checks.
 //
 // A configuration where rows are dependent only at that point (a change point: a
@@ -29,17 +30,17 @@ struct RedundantRow {
 };
 
 /// Rows of Phi_q at (t, q) that depend on earlier rows, in model order; rows the System has
-/// removed already are skipped (they are zero). tol: on d_i / C_ii.
+/// removed already are skipped (they are zero). tol: on d_i / G_ii.
 std::vector<RedundantRow> findDependentRows(const System& sys, double t, const double* q, double tol = 1e-10);
 
-/// How close Phi_q at (t, q) is to losing rank: the smallest pivot ratio d_i / C_ii of C's
+/// How close Phi_q at (t, q) is to losing rank: the smallest pivot ratio d_i / G_ii of G's
 /// LDL^T (sin^2 of the angle between a row and the rows before it; 0 when some row depends on
 /// the others) and its model row (-1 when there are no rows). Any solver's state can be
 /// measured this way (the conventional solver's own factorisation gives no such ratio).
 double minPivotRatio(const System& sys, double t, const double* q, int* row = nullptr);
 
 struct RedundancyOptions {
-  double tol = 1e-10;           ///< on d_i / C_ii (sin^2 of the angle to the earlier rows)
+  double tol = 1e-10;           ///< on d_i / G_ii (sin^2 of the angle to the earlier rows)
   double assembly_tol = 1e-10;  ///< position tolerance of the assembly, times max(1, |q|_inf)
   int assembly_max_iter = 200;
 };
@@ -58,9 +59,10 @@ struct RedundancyReport {
 /// analyses to report.
 RedundancyReport removeRedundantConstraints(System& sys, const RedundancyOptions& options = {});
 
-/// One line per removed row group, e.g. "joint 'pin2' (revolute): rows 1, 2 of 2 removed as
-/// redundant (dependent on joint 'pin1')".
-std::vector<std::string> describeRedundancy(const System& sys, const RedundancyReport& report);
+/// One line per element with redundant rows, e.g. "joint 'pin2' (revolute): rows 1, 2 of 2
+/// removed as redundant (dependent on joint 'pin1'); its reactions are not determined"
+/// (removed), or "... rows 1, 2 of 2 redundant (dependent on joint 'pin1')" (not removed).
+std::vector<std::string> describeRedundancy(const System& sys, const RedundancyReport& report, bool removed = true);
 
 /// Reaction columns (reactionColumns order) that the removal leaves undetermined: every column
 /// of an element with a removed row. (The elements it depends on carry its share.)

@@ -61,6 +61,24 @@ int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& 
   return iterations;
 }
 
+std::string Simulation::violated(double t, double residual, double scale, int worst, double tol) const {
+  char buf[240];
+  if (tol > 0.0)
+    std::snprintf(buf, sizeof buf,
+                  "the constraints are violated at t = %.9g s: |Phi| = %.3g > nr_tol %.3g (coordinates up to %.3g: "
+                  "double precision resolves %.3g there)",
+                  t, residual, tol, scale, 4 * 2.220446049250313e-16 * scale);
+  else
+    std::snprintf(buf, sizeof buf, "the constraints are violated at t = %.9g s: |Phi| = %.3g", t, residual);
+  std::string s = buf;
+  if (worst >= 0) {
+    s += std::string(", at ") + (worst < sys_.numModelJoints() ? "joint '" : "driver '") + sys_.jointName(worst) + "'";
+    if (sys_.removedRows().size() && sys_.rowRemoved(sys_.rowStart(worst)))
+      s += " (removed as redundant at t = 0: it does not hold with the others later)";
+  }
+  return s;
+}
+
 void Simulation::watch(const linalg::FactorStatus& st, double t) {
   if (st.min_row < 0 && st.ok()) return;
   const double ratio = st.ok() ? st.min_ratio : 0.0;
@@ -190,10 +208,19 @@ SimulationResult Simulation::runKinematic(const Sink& sink, std::vector<double>&
       break;
     }
     double pr = 0.0, vr = 0.0;
-    an_.residuals(t, q.data(), qd.data(), pr, vr);
+    int worst = -1;
+    an_.residuals(t, q.data(), qd.data(), pr, vr, &worst);
     res.max_position_residual = std::max(res.max_position_residual, pr);
     res.max_velocity_residual = std::max(res.max_velocity_residual, vr);
     res.max_energy_change = std::max(res.max_energy_change, std::abs(sys_.energy(t, q.data(), qd.data()) - res.energy_initial));
+    // every row must hold, those removed as redundant too (two drivers that agree at t = 0 only)
+    double scale = 1.0;
+    for (double v : q) scale = std::max(scale, std::abs(v));
+    if (!(pr <= opt_.assembly_tol * scale * 10.0)) {
+      res.ok = false;
+      res.error = violated(t, pr, scale, worst);
+      break;
+    }
     ++res.reports;
     if (!sink(t, q.data(), qd.data(), qdd.data(), lambda_.data())) break;
   }
@@ -262,12 +289,7 @@ SimulationResult Simulation::run(const Sink& sink) {
     res.max_energy_change = std::max(res.max_energy_change, std::abs(sys_.energy(t, qs, vs) - res.energy_initial));
     // a state that does not satisfy the constraints to the projection's tolerance is no answer
     if (!(pr <= opt_.nr_tol)) {
-      char buf[240];
-      std::snprintf(buf, sizeof buf,
-                    "the constraints are violated at t = %.9g s: |Phi| = %.3g > nr_tol %.3g (coordinates up to %.3g: "
-                    "double precision resolves %.3g there)",
-                    t, pr, opt_.nr_tol, scale, 4 * 2.220446049250313e-16 * scale);
-      last_error_ = buf + (worst >= 0 ? ", at joint '" + sys_.jointName(worst) + "'" : std::string());
+      last_error_ = violated(t, pr, scale, worst, opt_.nr_tol);
       sink_failed = true;
       return false;
     }

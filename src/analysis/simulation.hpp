@@ -60,7 +60,8 @@ struct SimulationResult {
 
 /// Pivot ratios of the mechanisms in examples/ stay above 1e-3 over their runs. A run that
 /// fails after a ratio below kNearSingularPivotRatio is reported as near a singular
-/// configuration; a run that passes a ratio below kSingularPivotRatio is warned about.
+/// configuration (and the CLI warns of a run that passes one); below kSingularPivotRatio it is
+/// called singular.
 inline constexpr double kNearSingularPivotRatio = 1e-5;
 inline constexpr double kSingularPivotRatio = 1e-8;
 
@@ -109,6 +110,9 @@ class Simulation final : public Integrable {
     int joint = -1;
   };
   void watch(const linalg::FactorStatus& st, double t);
+  /// "the constraints are violated at t = ..." with the joint of the largest residual; tol > 0:
+  /// the tolerance it exceeds, with the precision available at that scale.
+  std::string violated(double t, double residual, double scale, int worst, double tol = 0.0) const;
   std::string singularity(const PivotWatch& w) const;
   PivotWatch recent_, overall_;
   std::vector<double> qdd_, lambda_;

@@ -2,8 +2,10 @@
 // Exit codes: 0 success, 1 usage error, 2 bad model file or option value, 3 the analysis failed,
 // 130 / 143 stopped by SIGINT / SIGTERM.
 #include "analysis/reactions.hpp"
+#include "analysis/redundancy.hpp"
 #include "analysis/simulation.hpp"
 #include "analysis/statics.hpp"
+#include "cli/options.hpp"
 #include "cli/pattern.hpp"
 #include "io/ladder.hpp"
 #include "io/model_io.hpp"
@@ -14,9 +16,6 @@
 #include "output/csv_writer.hpp"
 #include "output/matrix_market.hpp"
 
-#include <CLI/CLI.hpp>
-
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -25,83 +24,21 @@
 #include <iostream>
 #include <new>
 #include <optional>
-#include <string_view>
 
 namespace {
 
 using namespace skymbd;
 
-constexpr int kExitUsage = 1;
-constexpr int kExitBadInput = 2;
-constexpr int kExitFailed = 3;
+using cli::kExitBadInput;
+using cli::kExitFailed;
+using cli::oneLine;
+using cli::RunArgs;
+
 // the signal that asked a run to stop (SIGINT, SIGTERM), 0 while none has
 volatile std::sig_atomic_t g_signal = 0;
 constexpr double kMaxReports = Settings::kMaxReports;
 
-// one printable line: an error message never spans lines
-std::string oneLine(const std::string& s) { return printable(s, std::string::npos, true); }
-
 void printError(const std::string& message) { std::fprintf(stderr, "skymbd: %s\n", oneLine(message).c_str()); }
-
-// the whole text as a double, or nothing
-std::optional<double> parseDouble(const std::string& s) {
-  double v = 0.0;
-  const char* b = s.data();
-  const char* e = s.data() + s.size();
-  if (b != e && *b == '+') ++b;
-  const auto r = std::from_chars(b, e, v);
-  if (r.ec != std::errc() || r.ptr != e) return std::nullopt;
-  return v;
-}
-
-// option checks, so that a bad value is reported against the option that carries it
-CLI::Validator positiveFinite() {
-  return CLI::Validator(
-      [](std::string& s) -> std::string {
-        const auto v = parseDouble(s);
-        if (!v || !std::isfinite(*v) || !(*v > 0.0)) return "must be a positive number, got '" + s + "'";
-        return {};
-      },
-      "POSITIVE", "positive");
-}
-CLI::Validator openUnit() {
-  return CLI::Validator(
-      [](std::string& s) -> std::string {
-        const auto v = parseDouble(s);
-        if (!v || !(*v > 0.0 && *v < 1.0)) return "must be a number between 0 and 1 (both excluded), got '" + s + "'";
-        if (*v < Settings::kMinTol) {
-          char buf[160];
-          std::snprintf(buf, sizeof buf, "%s is below what double precision can reach: at least %.3g (100 epsilon)",
-                        s.c_str(), Settings::kMinTol);
-          return buf;
-        }
-        return {};
-      },
-      "IN (0,1)", "open_unit");
-}
-CLI::Validator positiveCount(long max) {
-  return CLI::Validator(
-      [max](std::string& s) -> std::string {
-        long v = 0;
-        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-        if (r.ec != std::errc() || r.ptr != s.data() + s.size() || v < 1 || v > max)
-          return "must be a whole number from 1 to " + std::to_string(max) + ", got '" + s + "'";
-        s = std::to_string(v);  // decimal: CLI11 would read a leading 0 as octal ("010" = 8)
-        return {};
-      },
-      max >= 1000000000L ? std::string("POSITIVE") : "1.." + std::to_string(max), "count");
-}
-
-struct RunArgs {
-  std::string model, out;
-  std::optional<std::string> solver, ordering;
-  std::optional<double> t_end, report_step, tol, nr_tol;
-  std::optional<long> max_steps;
-  std::optional<int> partition, threads;
-  bool quiet = false;
-  bool reactions = false;
-  bool energy = false;
-};
 
 // the solver the settings name; for partitioned, the partition is printed and the
 // evaluation gets the same threads
@@ -151,7 +88,7 @@ std::string nonFinite(const Model& m, const double* q, const double* qd, const d
       const double* v = k < 3 ? q : k < 6 ? qd : qdd;
       const double x = v[3 * b + static_cast<std::size_t>(k % 3)];
       if (!std::isfinite(x))
-        return m.bodies[b].name + "." + names[k] + " = " + (std::isnan(x) ? "nan" : x > 0 ? "inf" : "-inf");
+        return m.bodies[b].name + "." + names[k] + (std::isnan(x) ? " is not a number" : x > 0 ? " is +infinite" : " is -infinite");
     }
   return {};
 }
@@ -163,12 +100,31 @@ void checkPartitionOptions(const Settings& s, std::optional<int> partition, std:
                                 " applies to the partitioned solver only (add --solver partitioned)");
 }
 
+// Redundant constraints at the initial state: removed, each element named in a warning (as ADAMS
+// does), or an error with --redundant error. 0 to go on, else the exit code (the message
+// printed). A singular initial state throws AssemblyError (exit 3).
+int handleRedundancy(System& sys, const std::string& path, const std::string& policy) {
+  const RedundancyReport rep = removeRedundantConstraints(sys);
+  if (!rep.singular.empty()) throw AssemblyError("initial conditions: " + rep.singular);
+  if (rep.removed.empty()) return 0;
+  const std::vector<std::string> lines = describeRedundancy(sys, rep, policy != "error");
+  if (policy == "error") {
+    std::string all;
+    for (const std::string& l : lines) all += (all.empty() ? "" : "; ") + l;
+    printError(path + ": redundant constraints (--redundant error; the default removes them): " + all);
+    return kExitBadInput;
+  }
+  for (const std::string& l : lines) printError("warning: " + path + ": " + l);
+  return 0;
+}
+
 int cmdRun(const RunArgs& a) {
   Model model = io::readModelFile(a.model);
   applyOverrides(model, a);
   checkPartitionOptions(model.settings, a.partition, a.threads);
   cli::refuseOverwritingModel(a.model, a.out);
   System sys(model);
+  if (const int code = handleRedundancy(sys, a.model, a.redundant)) return code;
   auto solver = makeSolver(sys, model.settings, a.partition, a.threads, !a.quiet);
   SimulationOptions so = SimulationOptions::fromSettings(model.settings);
   so.track_energy = a.energy;
@@ -188,9 +144,15 @@ int cmdRun(const RunArgs& a) {
     throw std::invalid_argument(e.what());
   }
   output::CsvWriter& csv = *csv_file;
-  if (!a.quiet && sim.degreesOfFreedom() == 0 && sys.nc() > 0)
+  const int removed = static_cast<int>(sys.removedRows().size());
+  if (a.reactions && removed > 0) {  // the reactions the removal leaves undetermined: empty cells
+    std::vector<bool> blank = undeterminedReactions(sys);
+    blank.resize(extra_names.size(), false);
+    csv.setBlankColumns(blank);
+  }
+  if (!a.quiet && sim.degreesOfFreedom() == 0 && sys.nc() > removed)
     std::printf("no degrees of freedom (%d coordinates, %d constraints): kinematic analysis at each report time\n",
-                sys.nq(), sys.nc());
+                sys.nq(), sys.nc() - removed);
   std::string overflow;  // set when a state is not finite: the row is not written and the run stops
   double balance0 = 0.0, balance_drift = 0.0;  // kinetic + potential + dissipated - input (--energy)
   // SIGINT / SIGTERM: the run stops at the next report, its rows complete and flushed
@@ -237,18 +199,27 @@ int cmdRun(const RunArgs& a) {
     r.error = overflow;
   }
   if (!a.quiet || !r.ok) {
-    std::printf("model %s: %d bodies, %d joints, %d drivers, %d loads, nc = %d, solver %s (matrix %d x %d)\n",
+    std::printf("model %s: %d bodies, %d joints, %d drivers, %d loads, nc = %d%s, solver %s (matrix %d x %d)\n",
                 model.name.c_str(), sys.numBodies(), sys.numModelJoints(), sys.numJoints() - sys.numModelJoints(),
-                static_cast<int>(model.loads.size()), sys.nc(), solver->name().c_str(), solver->matrixSize(),
-                solver->matrixSize());
+                static_cast<int>(model.loads.size()), sys.nc(),
+                removed ? (" (" + std::to_string(removed) + " removed as redundant)").c_str() : "", solver->name().c_str(),
+                solver->matrixSize(), solver->matrixSize());
     std::printf("steps %ld accepted, %ld rejected, %ld failed, %ld evaluations; wall %.6f s\n", r.stats.steps,
                 r.stats.rejected, r.stats.failed, r.stats.rhs_evals, r.wall_seconds);
-    std::printf("largest constraint residual %.3e (position), %.3e (velocity); energy change %.3e of %.6g%s\n",
-                r.max_position_residual, r.max_velocity_residual, r.max_energy_change, r.energy_initial,
+    // a failed run's figures may have overflowed: said in words, never printed as nan or inf
+    const auto num = [](double x, const char* format) {
+      if (!std::isfinite(x)) return std::string("(not finite)");
+      char b[32];
+      std::snprintf(b, sizeof b, format, x);
+      return std::string(b);
+    };
+    std::printf("largest constraint residual %s (position), %s (velocity); energy change %s of %s%s\n",
+                num(r.max_position_residual, "%.3e").c_str(), num(r.max_velocity_residual, "%.3e").c_str(),
+                num(r.max_energy_change, "%.3e").c_str(), num(r.energy_initial, "%.6g").c_str(),
                 sys.hasUncountedWork() ? " (not conserved: dampers, drivers, actuators or follower and time-varying loads do work)" : "");
     if (a.energy)
-      std::printf("energy balance: kinetic + potential + dissipated - input = %.6g, drift %.3e\n", balance0,
-                  balance_drift);
+      std::printf("energy balance: kinetic + potential + dissipated - input = %s, drift %s\n", num(balance0, "%.6g").c_str(),
+                  num(balance_drift, "%.3e").c_str());
     std::printf("wrote %d rows to %s\n", csv.rows(), a.out.c_str());
   }
   const int stopped_by = static_cast<int>(g_signal);  // read once: a signal after the run does not count
@@ -265,16 +236,24 @@ int cmdRun(const RunArgs& a) {
     printError(a.model + ": " + r.error);
     return kExitFailed;
   }
+  if (r.min_pivot_ratio < kNearSingularPivotRatio) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "passed near a singular configuration at t = %.9g s (pivot ratio %.3g%s", r.min_pivot_t,
+                  r.min_pivot_ratio, r.min_pivot_joint >= 0 ? ", at '" : "");
+    printError("warning: " + a.model + ": " + buf + (r.min_pivot_joint >= 0 ? sys.jointName(r.min_pivot_joint) + "'" : "") +
+               "): the results near it are only as accurate as that matrix allows");
+  }
   return 0;
 }
 
 // static equilibrium from the model's initial position: one row with reactions and efforts
-int cmdStatics(const std::string& path, const std::string& out, bool quiet) {
+int cmdStatics(const std::string& path, const std::string& out, bool quiet, const std::string& redundant) {
   Model model = io::readModelFile(path);
-  const System sys(model);
+  System sys(model);
+  cli::refuseOverwritingModel(path, out);
+  if (const int code = handleRedundancy(sys, path, redundant)) return code;
   std::vector<double> q, qd, lambda;
   sys.initialState(q, qd);
-  cli::refuseOverwritingModel(path, out);
   const StaticsResult r = solveStatics(sys, 0.0, q, lambda);
   if (!r.ok) {
     printError(path + ": " + r.error);
@@ -298,6 +277,7 @@ int cmdStatics(const std::string& path, const std::string& out, bool quiet) {
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(e.what());
   }
+  if (!sys.removedRows().empty()) csv->setBlankColumns(undeterminedReactions(sys));
   csv->row(0.0, q.data(), zero.data(), zero.data(), extra.data());
   if (!quiet)
     std::printf("static equilibrium of %s after %d Newton iterations: |Phi_q^T lambda - Q| = %.3e, |Phi| = %.3e -> %s\n",
@@ -368,134 +348,44 @@ int main(int argc, char** argv) {
 namespace {
 
 int runCli(int argc, char** argv) {
-  CLI::App app{"skymbd: dynamic analysis of planar constrained multibody systems\n"
-               "(Cartesian coordinates, local parametrization, skyline solver)\n"
-               "exit codes: 0 success, 1 usage, 2 bad model file or option value, 3 the analysis failed,\n"
-               "130/143 stopped by SIGINT/SIGTERM",
-               "skymbd"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", "skymbd 0.1");
-  app.set_help_all_flag("--help-all", "Print the help of every command and option and exit");
-
-  const auto solvers = CLI::IsMember({"proposed", "conventional", "partitioned"});
-  const auto orderings = CLI::IsMember({"natural", "sloan", "rcm", "shuffled"});
-
-  RunArgs ra;
-  auto* run = app.add_subcommand("run", "simulate a model with RKF45 and write the report times as CSV");
-  run->add_option("model", ra.model, "model file (YAML or JSON, see docs/model-format.md)")->required();
-  run->add_option("-o,--output", ra.out, "result CSV: t, then per body x,y,phi,vx,vy,w,ax,ay,alpha")->required();
-  run->add_option("--solver", ra.solver, "linear solver: proposed (default), conventional or partitioned")->check(solvers);
-  run->add_option("--partition", ra.partition,
-                  "partitioned: split automatically into K subsystems (METIS) instead of the model's subsystems")
-      ->transform(positiveCount(100000));
-  run->add_option("--threads", ra.threads, "partitioned: threads (default: all cores)")->transform(positiveCount(1024));
-  run->add_option("--order", ra.ordering, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled")
-      ->check(orderings);
-  run->add_option("--t-end", ra.t_end, "end time [s] (default 5 or the model's)")->check(positiveFinite());
-  run->add_option("--report-step", ra.report_step, "report interval [s] (default 0.05 or the model's)")
-      ->check(positiveFinite());
-  run->add_option("--tol", ra.tol, "RKF45 error tolerance, in (0, 1) (default 1e-4 or the model's)")->check(openUnit());
-  run->add_option("--nr-tol", ra.nr_tol,
-                  "Newton-Raphson tolerance of the position projection, in (0, 1) (default 1e-3 or the model's)")
-      ->check(openUnit());
-  run->add_option("--max-steps", ra.max_steps, "stop after this many steps (default 1e7)")
-      ->transform(positiveCount(1000000000000L));
-  run->add_flag("-q,--quiet", ra.quiet, "print nothing on success");
-  run->add_flag("--reactions", ra.reactions,
-                "add <joint>.fx,.fy,.tz (force and moment on body_j, moment about point_j) and <driver>.effort columns");
-  run->add_flag("--energy", ra.energy,
-                "add energy.kinetic,.potential,.dissipated,.input columns (kinetic + potential + dissipated - input is "
-                "constant)");
-
-  std::string mpath, mout, morder = "sloan";
-  auto* matrix = app.add_subcommand("matrix", "write C = Phi_q M^-1 Phi_q^T at the initial state (Matrix Market)");
-  matrix->add_option("model", mpath, "model file")->required();
-  matrix->add_option("-o,--output", mout, "Matrix Market file")->required();
-  matrix->add_option("--order", morder, "joint ordering: natural, sloan (default), rcm, shuffled")->check(orderings);
-
-  cli::PatternArgs pa;
-  auto* pattern =
-      app.add_subcommand("pattern", "draw the pattern of C with its skyline (PNG) and print size, profile, bandwidth");
-  pattern->add_option("model", pa.model, "model file")->required();
-  pattern->add_option("-o,--output", pa.out, "PNG file")->required();
-  pattern->add_option("--order", pa.order, "joint ordering: natural, sloan (default), rcm, shuffled")->check(orderings);
-  pattern->add_option("--cell", pa.cell, "pixels per matrix entry, 1 to 64 (default: 720 / rows, from 1 to 48)")
-      ->transform(positiveCount(64));
-
-  std::string spath, sout;
-  bool squiet = false;
-  auto* statics = app.add_subcommand(
-      "statics", "static equilibrium from the model's initial position (drivers held at t = 0): one CSV row with reactions");
-  statics->add_option("model", spath, "model file")->required();
-  statics->add_option("-o,--output", sout, "result CSV: the usual columns (velocities 0), reactions and efforts")->required();
-  statics->add_flag("-q,--quiet", squiet, "print nothing on success");
-
-  std::string gkind;
-  int gn = 7;
-  auto* gen = app.add_subcommand("gen", "print a canonical mechanism as a model file");
-  gen->add_option("kind", gkind, "chain, fourbar, chain6-split (chain6 in two subsystems, J4 the interface) or ladder")
-      ->required()
-      ->check(CLI::IsMember({"chain", "fourbar", "chain6-split", "ladder"}));
-  gen->add_option("N", gn, "links of the chain or of each ladder rail, 1 to 100000 (default 7)")->transform(positiveCount(100000));
-
-  std::string bpath, bsolver = "proposed", border = "sloan";
-  long bevals = 1000;
-  auto* bench = app.add_subcommand("bench", "time one acceleration analysis: prints us_per_eval");
-  bench->add_option("model", bpath, "model file")->required();
-  std::optional<int> bpartition, bthreads;
-  bench->add_option("--solver", bsolver, "proposed (default), conventional or partitioned")->check(solvers);
-  bench->add_option("--partition", bpartition, "partitioned: K subsystems (default: the model's, else 2)")
-      ->transform(positiveCount(100000));
-  bench->add_option("--threads", bthreads, "partitioned: threads (default: all cores)")->transform(positiveCount(1024));
-  bench->add_option("--order", border, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled")
-      ->check(orderings);
-  bench->add_option("--evals", bevals, "number of evaluations timed (default 1000)")
-      ->transform(positiveCount(1000000000000L));
-
-  // no command, or an unknown one: said plainly (CLI11 says "A subcommand is required")
-  if (argc < 2) {
-    printError("a command is required: run, statics, matrix, pattern, gen or bench (see skymbd --help)");
-    return kExitUsage;
+  const cli::ParseOutcome p = cli::parseCommandLine(argc, argv);
+  if (!p.parsed) {
+    std::cout << p.out;  // --help, --help-all, --version
+    if (!p.error.empty()) printError(p.error);
+    return p.exit_code;
   }
-  const std::string_view first = argv[1];
-  if (!first.empty() && first[0] != '-' && first != "run" && first != "statics" && first != "matrix" && first != "pattern" &&
-      first != "gen" && first != "bench") {
-    printError(std::string("unknown command '") + argv[1] + "' (run, statics, matrix, pattern, gen, bench; see skymbd --help)");
-    return kExitUsage;
-  }
+  const cli::Options& o = p.options;
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::Success& e) {
-    return app.exit(e);  // --help, --help-all, --version: printed on stdout, exit 0
-  } catch (const CLI::ParseError& e) {
-    std::string help = "skymbd";
-    for (const CLI::App* sub : app.get_subcommands()) help += " " + sub->get_name();
-    printError(std::string(e.what()) + " (see " + help + " --help)");
-    const bool bad_value = dynamic_cast<const CLI::ValidationError*>(&e) || dynamic_cast<const CLI::ConversionError*>(&e);
-    return bad_value ? kExitBadInput : kExitUsage;
-  }
-  try {
-    if (*run) return cmdRun(ra);
-    if (*statics) return cmdStatics(spath, sout, squiet);
-    if (*matrix) return cmdMatrix(mpath, mout, morder);
-    if (*pattern) return cli::cmdPattern(pa);
-    if (*gen) {
-      const Model g = gkind == "chain"          ? io::makeChain(gn)
-                      : gkind == "chain6-split" ? io::makeChain6Split()
-                      : gkind == "ladder"       ? io::makeLadder(gn, 3)
-                                                : io::makeFourbar();
-      std::cout << io::writeModelYaml(g);
-      return 0;
+    switch (o.command) {
+      case cli::Command::run: return cmdRun(o.run);
+      case cli::Command::statics: return cmdStatics(o.statics.model, o.statics.out, o.statics.quiet, o.statics.redundant);
+      case cli::Command::matrix: return cmdMatrix(o.matrix.model, o.matrix.out, o.matrix.order);
+      case cli::Command::pattern: return cli::cmdPattern(o.pattern);
+      case cli::Command::gen: {
+        const cli::GenArgs& g = o.gen;
+        const Model m = g.kind == "chain"          ? io::makeChain(g.n)
+                        : g.kind == "chain6-split" ? io::makeChain6Split()
+                        : g.kind == "ladder"       ? io::makeLadder(g.n, 3)
+                                                   : io::makeFourbar();
+        std::cout << io::writeModelYaml(m);
+        return 0;
+      }
+      case cli::Command::bench: {
+        const cli::BenchArgs& b = o.bench;
+        return cmdBench(b.model, b.solver, b.order, b.evals, b.partition, b.threads);
+      }
+      case cli::Command::none: break;
     }
-    if (*bench) return cmdBench(bpath, bsolver, border, bevals, bpartition, bthreads);
   } catch (const ModelError& e) {
     printError(e.what());
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
-    printError(e.what());
+    // a bad option value or output path for this model: said against the model file
+    const std::string what = e.what(), model = o.modelPath();
+    printError(model.empty() || what.rfind(model, 0) == 0 ? what : model + ": " + what);
     return kExitBadInput;
   } catch (const AssemblyError& e) {
-    printError((*run ? ra.model : *statics ? spath : *matrix ? mpath : *pattern ? pa.model : bpath) + ": " + e.what());
+    printError(o.modelPath() + ": " + e.what());
     return kExitFailed;
   } catch (const std::bad_alloc&) {
     printError("out of memory");

@@ -821,10 +821,87 @@ TEST_F(Cli, FailureMessagesNameTheirCause) {
   text.insert(text.find("simulation:"),
               "  - {name: A2, type: revolute, body_i: ground, body_j: crank, point_i: [0, 0], point_j: [-0.5, 0]}\n");
   const std::string twice = write("pin_twice.yaml", text);
-  const Outcome c = run("run " + quote(twice) + " -q -o " + quote(path("twice.csv").string()));
-  EXPECT_EQ(c.code, 3) << c.err;
-  EXPECT_NE(c.err.find("or redundant joints, at joint 'A"), std::string::npos) << c.err;  // A or A2
-  EXPECT_EQ(c.err.find("worst joint"), std::string::npos) << c.err;
+  // a pin given twice is redundant: removed with a warning naming both pins, as ADAMS does; the
+  // duplicate's reactions are left empty; --redundant error makes it an error
+  const Outcome c = run("run " + quote(twice) + " -q --reactions --t-end 0.1 -o " + quote(path("twice.csv").string()));
+  EXPECT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.err.find("skymbd: warning: " + twice +
+                       ": joint 'A2' (revolute): rows 1, 2 of 2 removed as redundant (dependent on joint 'A'); its "
+                       "reactions are not determined\n"),
+            std::string::npos)
+      << c.err;
+  const std::string csv = slurp(path("twice.csv").string());
+  const std::string row = csv.substr(csv.find('\n') + 1, csv.find('\n', csv.find('\n') + 1) - csv.find('\n') - 1);
+  EXPECT_EQ(row.substr(row.size() - 3), ",,,") << row;  // A2.fx, A2.fy, A2.tz
+  EXPECT_EQ(row.find("nan"), std::string::npos) << row;
+  const Outcome e = run("run " + quote(twice) + " -q --redundant error -o " + quote(path("twice2.csv").string()));
+  EXPECT_EQ(e.code, 2) << e.err;
+  EXPECT_NE(e.err.find("redundant constraints (--redundant error"), std::string::npos) << e.err;
+  EXPECT_NE(e.err.find("joint 'A2' (revolute): rows 1, 2 of 2 redundant (dependent on joint 'A')"), std::string::npos)
+      << e.err;
+  const Outcome f = run("statics " + quote(twice) + " -q --redundant error -o " + quote(path("twice3.csv").string()));
+  EXPECT_EQ(f.code, 2) << f.err;
+  const Outcome g = run("run " + quote(twice) + " -q --redundant maybe -o " + quote(path("twice4.csv").string()));
+  EXPECT_EQ(g.code, 2) << g.err;
+  EXPECT_NE(g.err.find("--redundant"), std::string::npos) << g.err;
+}
+
+TEST_F(Cli, LockedMechanismsAreNamedWithTheirTimeAndJoints) {
+  // a triangle of bars pinned to the ground at two corners that are 2.2 apart, its side 2: the
+  // redundant support cannot close
+  const std::string triangle = write("triangle.yaml", R"(name: triangle
+bodies:
+  - {name: ab, mass: 1, inertia: 0.1, position: [0.5, 0.8660254037844386], angle: 1.0471975511965976}
+  - {name: bc, mass: 1, inertia: 0.1, position: [1.5, 0.8660254037844386], angle: -1.0471975511965976}
+  - {name: ca, mass: 1, inertia: 0.1, position: [1, 0], angle: 0}
+joints:
+  - {name: A, type: revolute, body_i: ab, body_j: ca, point_i: [-1, 0], point_j: [-1, 0]}
+  - {name: B, type: revolute, body_i: ab, body_j: bc, point_i: [1, 0], point_j: [-1, 0]}
+  - {name: C, type: revolute, body_i: bc, body_j: ca, point_i: [1, 0], point_j: [1, 0]}
+  - {name: GA, type: revolute, body_i: ground, body_j: ab, point_i: [0, 0], point_j: [-1, 0]}
+  - {name: GC, type: revolute, body_i: ground, body_j: bc, point_i: [2.2, 0], point_j: [1, 0]}
+)");
+  for (const char* solver : {"proposed", "conventional", "partitioned"}) {
+    const Outcome t = run("run " + quote(triangle) + " -q --solver " + solver + " -o " + quote(path("tri.csv").string()));
+    EXPECT_EQ(t.code, 3) << solver << ": " << t.err;
+    // the warning names the loop, the error the support that cannot close
+    EXPECT_NE(t.err.find("joint 'GC' (revolute): row 1 of 2 removed as redundant (dependent on joint 'A', joint 'C', "
+                         "joint 'GA')"),
+              std::string::npos)
+        << t.err;
+    EXPECT_NE(t.err.find("initial conditions: the joints cannot all close (|Phi| = 0.2 at a row removed as redundant, "
+                         "joint 'GC'): the over-constraint is not consistent\n"),
+              std::string::npos)
+        << t.err;
+    EXPECT_EQ(std::count(t.err.begin(), t.err.end(), '\n'), 2) << t.err;
+  }
+  // a driven non-Grashof four-bar locks at t = acos(3/8) - pi/3 = 0.13918 s: stopped there with
+  // the time and the joints, every row before it kept
+  const std::string toggle = write("toggle.yaml", R"(name: toggle
+bodies:
+  - {name: crank, mass: 1.5, inertia: 0.28125, position: [0.375, 0.649519052838329], angle: 1.0471975511965976}
+  - {name: coupler, mass: 1, inertia: 0.0833, position: [1.218509430188346, 1.1243987234497628], angle: -0.35680128017218}
+  - {name: follower, mass: 1, inertia: 0.0833, position: [1.843509430188346, 0.4748796706114337], angle: -1.252466074030045}
+  - {name: pend, mass: 1, inertia: 0.1, position: [5, -0.5], angle: -1.5707963267948966}
+joints:
+  - {name: A, type: revolute, body_i: ground, body_j: crank, point_i: [0, 0], point_j: [-0.75, 0]}
+  - {name: B, type: revolute, body_i: crank, body_j: coupler, point_i: [0.75, 0], point_j: [-0.5, 0]}
+  - {name: C, type: revolute, body_i: coupler, body_j: follower, point_i: [0.5, 0], point_j: [-0.5, 0]}
+  - {name: D, type: revolute, body_i: follower, body_j: ground, point_i: [0.5, 0], point_j: [2, 0]}
+  - {name: P, type: revolute, body_i: ground, body_j: pend, point_i: [5, 0], point_j: [-0.5, 0]}
+drivers:
+  - {name: motor, type: joint, joint: A, position: "1.0471975511965976 + t"}
+simulation: {t_end: 0.5, report_step: 0.01}
+)");
+  for (const char* solver : {"proposed", "conventional"}) {
+    const Outcome t = run("run " + quote(toggle) + " -q --solver " + solver + " -o " + quote(path("tog.csv").string()));
+    EXPECT_EQ(t.code, 3) << solver << ": " << t.err;
+    EXPECT_NE(t.err.find("singular configuration at t = 0.1392"), std::string::npos) << t.err;
+    EXPECT_NE(t.err.find("driver 'motor' depends on 'A', 'B', 'C', 'D'"), std::string::npos) << t.err;
+    const std::string csv = slurp(path("tog.csv").string());
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 15) << csv;  // the header, t = 0 ... 0.13
+    EXPECT_EQ(csv.find("nan"), std::string::npos);
+  }
 }
 
 }  // namespace

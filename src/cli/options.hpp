@@ -1,0 +1,307 @@
+// The skymbd command line's options: the CLI11 app of every command, parsed into plain structs
+// without running anything. src/cli/main.cpp runs what it parses; fuzz/cli_options_fuzz.cpp
+// and tests/fuzz_regression_test.cpp parse only. Header-only (CLI11 is too).
+//
+// To add an option: a field in the command's *Args struct and one line in its add*Options
+// function below; main.cpp reads the field.
+#pragma once
+
+#include "cli/pattern.hpp"
+#include "model/model.hpp"
+#include "model/text.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+
+namespace skymbd::cli {
+
+inline constexpr int kExitUsage = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitFailed = 3;
+
+/// One printable line: an error message never spans lines.
+inline std::string oneLine(const std::string& s) { return printable(s, std::string::npos, true); }
+
+/// The whole text as a double, or nothing.
+inline std::optional<double> parseDouble(const std::string& s) {
+  double v = 0.0;
+  const char* b = s.data();
+  const char* e = s.data() + s.size();
+  if (b != e && *b == '+') ++b;
+  const auto r = std::from_chars(b, e, v);
+  if (r.ec != std::errc() || r.ptr != e) return std::nullopt;
+  return v;
+}
+
+// option checks, so that a bad value is reported against the option that carries it
+inline CLI::Validator positiveFinite() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const auto v = parseDouble(s);
+        if (!v || !std::isfinite(*v) || !(*v > 0.0)) return "must be a positive number, got '" + s + "'";
+        return {};
+      },
+      "POSITIVE", "positive");
+}
+inline CLI::Validator openUnit() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        const auto v = parseDouble(s);
+        if (!v || !(*v > 0.0 && *v < 1.0)) return "must be a number between 0 and 1 (both excluded), got '" + s + "'";
+        if (*v < Settings::kMinTol) {
+          char buf[160];
+          std::snprintf(buf, sizeof buf, "%s is below what double precision can reach: at least %.3g (100 epsilon)",
+                        s.c_str(), Settings::kMinTol);
+          return buf;
+        }
+        return {};
+      },
+      "IN (0,1)", "open_unit");
+}
+inline CLI::Validator positiveCount(long max) {
+  return CLI::Validator(
+      [max](std::string& s) -> std::string {
+        long v = 0;
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (r.ec != std::errc() || r.ptr != s.data() + s.size() || v < 1 || v > max)
+          return "must be a whole number from 1 to " + std::to_string(max) + ", got '" + s + "'";
+        s = std::to_string(v);  // decimal: CLI11 would read a leading 0 as octal ("010" = 8)
+        return {};
+      },
+      max >= 1000000000L ? std::string("POSITIVE") : "1.." + std::to_string(max), "count");
+}
+
+/// The commands, and the limits their count options take.
+enum class Command { none, run, statics, matrix, pattern, gen, bench };
+inline constexpr long kMaxPartition = 100000;
+inline constexpr long kMaxThreads = 1024;
+inline constexpr long kMaxCell = 64;
+inline constexpr long kMaxGenN = 100000;
+inline constexpr long kMaxSteps = 1000000000000L;
+inline constexpr long kMaxEvals = 1000000000000L;
+
+struct RunArgs {
+  std::string model, out;
+  std::optional<std::string> solver, ordering;
+  std::optional<double> t_end, report_step, tol, nr_tol;
+  std::optional<long> max_steps;
+  std::optional<int> partition, threads;
+  bool quiet = false;
+  bool reactions = false;
+  bool energy = false;
+  std::string redundant = "remove";
+};
+struct StaticsArgs {
+  std::string model, out;
+  bool quiet = false;
+  std::string redundant = "remove";
+};
+struct MatrixArgs {
+  std::string model, out, order = "sloan";
+};
+// PatternArgs: cli/pattern.hpp
+struct GenArgs {
+  std::string kind;
+  int n = 7;
+};
+struct BenchArgs {
+  std::string model, solver = "proposed", order = "sloan";
+  long evals = 1000;
+  std::optional<int> partition, threads;
+};
+
+/// A parsed command line: the command and its arguments (the other commands' stay at their defaults).
+struct Options {
+  Command command = Command::none;
+  RunArgs run;
+  StaticsArgs statics;
+  MatrixArgs matrix;
+  PatternArgs pattern;
+  GenArgs gen;
+  BenchArgs bench;
+
+  /// The model file the command reads (empty for gen).
+  std::string modelPath() const {
+    switch (command) {
+      case Command::run: return run.model;
+      case Command::statics: return statics.model;
+      case Command::matrix: return matrix.model;
+      case Command::pattern: return pattern.model;
+      case Command::bench: return bench.model;
+      default: return {};
+    }
+  }
+};
+
+/// What the command line asks for: a command to run (parsed), or an exit now with exit_code,
+/// after writing out on standard output (--help, --help-all, --version; exit code 0) or error
+/// as one line "skymbd: <error>" on standard error (a usage error, 1, or a bad option value, 2).
+struct ParseOutcome {
+  bool parsed = false;
+  int exit_code = 0;
+  std::string out;
+  std::string error;
+  Options options;
+};
+
+// the names a choice takes
+inline CLI::Validator solverNames() { return CLI::IsMember({"proposed", "conventional", "partitioned"}); }
+inline CLI::Validator orderingNames() { return CLI::IsMember({"natural", "sloan", "rcm", "shuffled"}); }
+inline CLI::Validator genKinds() { return CLI::IsMember({"chain", "fourbar", "chain6-split", "ladder"}); }
+
+// each command's options, bound to its struct (which must outlive the app's parse)
+inline void addRedundantOption(CLI::App& cmd, std::string& value) {
+  cmd.add_option("--redundant", value,
+                 "redundant constraints: remove (default: removed at the initial state with a warning naming each, as "
+                 "ADAMS does) or error (exit 2)")
+      ->check(CLI::IsMember({"remove", "error"}));
+}
+
+inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
+  auto* run = app.add_subcommand("run", "simulate a model with RKF45 and write the report times as CSV");
+  run->add_option("model", a.model, "model file (YAML or JSON, see docs/model-format.md)")->required();
+  run->add_option("-o,--output", a.out, "result CSV: t, then per body x,y,phi,vx,vy,w,ax,ay,alpha")->required();
+  run->add_option("--solver", a.solver, "linear solver: proposed (default), conventional or partitioned")
+      ->check(solverNames());
+  run->add_option("--partition", a.partition,
+                  "partitioned: split automatically into K subsystems (METIS) instead of the model's subsystems")
+      ->transform(positiveCount(kMaxPartition));
+  run->add_option("--threads", a.threads, "partitioned: threads (default: all cores)")->transform(positiveCount(kMaxThreads));
+  run->add_option("--order", a.ordering, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled")
+      ->check(orderingNames());
+  run->add_option("--t-end", a.t_end, "end time [s] (default 5 or the model's)")->check(positiveFinite());
+  run->add_option("--report-step", a.report_step, "report interval [s] (default 0.05 or the model's)")
+      ->check(positiveFinite());
+  run->add_option("--tol", a.tol, "RKF45 error tolerance, in (0, 1) (default 1e-4 or the model's)")->check(openUnit());
+  run->add_option("--nr-tol", a.nr_tol,
+                  "Newton-Raphson tolerance of the position projection, in (0, 1) (default 1e-3 or the model's)")
+      ->check(openUnit());
+  run->add_option("--max-steps", a.max_steps, "stop after this many steps (default 1e7)")
+      ->transform(positiveCount(kMaxSteps));
+  run->add_flag("-q,--quiet", a.quiet, "print nothing on success (warnings still go to stderr)");
+  addRedundantOption(*run, a.redundant);
+  run->add_flag("--reactions", a.reactions,
+                "add <joint>.fx,.fy,.tz (force and moment on body_j, moment about point_j) and <driver>.effort columns");
+  run->add_flag("--energy", a.energy,
+                "add energy.kinetic,.potential,.dissipated,.input columns (kinetic + potential + dissipated - input is "
+                "constant)");
+  return run;
+}
+
+inline CLI::App* addMatrixOptions(CLI::App& app, MatrixArgs& a) {
+  auto* matrix = app.add_subcommand("matrix", "write C = Phi_q M^-1 Phi_q^T at the initial state (Matrix Market)");
+  matrix->add_option("model", a.model, "model file")->required();
+  matrix->add_option("-o,--output", a.out, "Matrix Market file")->required();
+  matrix->add_option("--order", a.order, "joint ordering: natural, sloan (default), rcm, shuffled")
+      ->check(orderingNames());
+  return matrix;
+}
+
+inline CLI::App* addPatternOptions(CLI::App& app, PatternArgs& a) {
+  auto* pattern =
+      app.add_subcommand("pattern", "draw the pattern of C with its skyline (PNG) and print size, profile, bandwidth");
+  pattern->add_option("model", a.model, "model file")->required();
+  pattern->add_option("-o,--output", a.out, "PNG file")->required();
+  pattern->add_option("--order", a.order, "joint ordering: natural, sloan (default), rcm, shuffled")
+      ->check(orderingNames());
+  pattern->add_option("--cell", a.cell, "pixels per matrix entry, 1 to 64 (default: 720 / rows, from 1 to 48)")
+      ->transform(positiveCount(kMaxCell));
+  return pattern;
+}
+
+inline CLI::App* addStaticsOptions(CLI::App& app, StaticsArgs& a) {
+  auto* statics = app.add_subcommand(
+      "statics", "static equilibrium from the model's initial position (drivers held at t = 0): one CSV row with reactions");
+  statics->add_option("model", a.model, "model file")->required();
+  statics->add_option("-o,--output", a.out, "result CSV: the usual columns (velocities 0), reactions and efforts")->required();
+  statics->add_flag("-q,--quiet", a.quiet, "print nothing on success (warnings still go to stderr)");
+  addRedundantOption(*statics, a.redundant);
+  return statics;
+}
+
+inline CLI::App* addGenOptions(CLI::App& app, GenArgs& a) {
+  auto* gen = app.add_subcommand("gen", "print a canonical mechanism as a model file");
+  gen->add_option("kind", a.kind, "chain, fourbar, chain6-split (chain6 in two subsystems, J4 the interface) or ladder")
+      ->required()
+      ->check(genKinds());
+  gen->add_option("N", a.n, "links of the chain or of each ladder rail, 1 to 100000 (default 7)")
+      ->transform(positiveCount(kMaxGenN));
+  return gen;
+}
+
+inline CLI::App* addBenchOptions(CLI::App& app, BenchArgs& a) {
+  auto* bench = app.add_subcommand("bench", "time one acceleration analysis: prints us_per_eval");
+  bench->add_option("model", a.model, "model file")->required();
+  bench->add_option("--solver", a.solver, "proposed (default), conventional or partitioned")
+      ->check(solverNames());
+  bench->add_option("--partition", a.partition, "partitioned: K subsystems (default: the model's, else 2)")
+      ->transform(positiveCount(kMaxPartition));
+  bench->add_option("--threads", a.threads, "partitioned: threads (default: all cores)")->transform(positiveCount(kMaxThreads));
+  bench->add_option("--order", a.order, "joint ordering of the proposed solver: sloan (default), natural, rcm, shuffled")
+      ->check(orderingNames());
+  bench->add_option("--evals", a.evals, "number of evaluations timed (default 1000)")->transform(positiveCount(kMaxEvals));
+  return bench;
+}
+
+/// Parses argv (argv[0] the program) into the command and its arguments; runs nothing, prints nothing.
+inline ParseOutcome parseCommandLine(int argc, const char* const* argv) {
+  ParseOutcome r;
+  Options& o = r.options;
+  CLI::App app{"skymbd: dynamic analysis of planar constrained multibody systems\n"
+               "(Cartesian coordinates, local parametrization, skyline solver)\n"
+               "exit codes: 0 success, 1 usage, 2 bad model file or option value, 3 the analysis failed,\n"
+               "130/143 stopped by SIGINT/SIGTERM",
+               "skymbd"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "skymbd 0.1");
+  app.set_help_all_flag("--help-all", "Print the help of every command and option and exit");
+
+  const std::pair<Command, CLI::App*> commands[] = {
+      {Command::run, addRunOptions(app, o.run)},
+      {Command::matrix, addMatrixOptions(app, o.matrix)},
+      {Command::pattern, addPatternOptions(app, o.pattern)},
+      {Command::statics, addStaticsOptions(app, o.statics)},
+      {Command::gen, addGenOptions(app, o.gen)},
+      {Command::bench, addBenchOptions(app, o.bench)},
+  };
+
+  const auto fail = [&r](int code, std::string message) {
+    r.exit_code = code;
+    r.error = std::move(message);
+    return std::move(r);
+  };
+  // no command, or an unknown one: said plainly (CLI11 says "A subcommand is required")
+  if (argc < 2) return fail(kExitUsage, "a command is required: run, statics, matrix, pattern, gen or bench (see skymbd --help)");
+  const std::string_view first = argv[1];
+  if (!first.empty() && first[0] != '-' && first != "run" && first != "statics" && first != "matrix" && first != "pattern" &&
+      first != "gen" && first != "bench")
+    return fail(kExitUsage,
+                std::string("unknown command '") + argv[1] + "' (run, statics, matrix, pattern, gen, bench; see skymbd --help)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    // --help, --help-all, --version: printed on stdout, exit 0
+    std::ostringstream out, err;
+    r.exit_code = app.exit(e, out, err);
+    r.out = out.str();
+    return r;
+  } catch (const CLI::ParseError& e) {
+    std::string help = "skymbd";
+    for (const CLI::App* sub : app.get_subcommands()) help += " " + sub->get_name();
+    const bool bad_value = dynamic_cast<const CLI::ValidationError*>(&e) || dynamic_cast<const CLI::ConversionError*>(&e);
+    return fail(bad_value ? kExitBadInput : kExitUsage, std::string(e.what()) + " (see " + help + " --help)");
+  }
+  for (const auto& [command, sub] : commands)
+    if (*sub) o.command = command;
+  r.parsed = true;
+  return r;
+}
+
+}  // namespace skymbd::cli
