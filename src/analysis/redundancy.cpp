@@ -67,9 +67,14 @@ void assembleGram(const System& sys, double t, const double* q, SchurComplement&
   std::vector<int> joints(static_cast<std::size_t>(sys.numJoints())), bodies(static_cast<std::size_t>(sys.numBodies()));
   std::iota(joints.begin(), joints.end(), 0);
   std::iota(bodies.begin(), bodies.end(), 0);
-  sc.analyze(sys, joints, bodies, "sloan");
-  if (naturalProfile(sys) <= 4.0 * static_cast<double>(sc.matrix().profile()) + 1e6)
-    sc.analyze(sys, joints, bodies, "natural");
+  // (a natural profile within 64 entries a row is banded enough without asking Sloan)
+  const double natural = naturalProfile(sys);
+  bool sloan = false;
+  if (natural > 64.0 * sys.nc()) {
+    sc.analyze(sys, joints, bodies, "sloan");
+    sloan = natural > 4.0 * static_cast<double>(sc.matrix().profile()) + 1e6;
+  }
+  if (!sloan) sc.analyze(sys, joints, bodies, "natural");
   const double L = sizeOf(sys, q);
   std::vector<double> w(static_cast<std::size_t>(sys.nq()), 1.0);
   for (int b = 0; b < sys.numBodies(); ++b) w[kC * b + 2] = 1.0 / (L * L);

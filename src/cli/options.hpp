@@ -284,6 +284,27 @@ inline ParseOutcome parseCommandLine(int argc, const char* const* argv) {
       first != "gen" && first != "bench")
     return fail(kExitUsage,
                 std::string("unknown command '") + argv[1] + "' (run, statics, matrix, pattern, gen, bench; see skymbd --help)");
+  // an option that takes a value, followed by another option: CLI11 takes the option as the
+  // value and then reports it as a bad value ("--order: --quiet not in {...}")
+  for (const auto& [command, sub] : commands) {
+    if (argc < 2 || sub->get_name() != argv[1]) continue;
+    auto optionNamed = [sub](std::string_view w) -> const CLI::Option* {
+      for (const CLI::Option* opt : sub->get_options()) {
+        for (const std::string& n : opt->get_lnames())
+          if (w == "--" + n) return opt;
+        for (const std::string& n : opt->get_snames())
+          if (w == "-" + n) return opt;
+      }
+      return nullptr;
+    };
+    for (int k = 2; k + 1 < argc; ++k) {
+      const CLI::Option* opt = optionNamed(argv[k]);
+      const std::string_view next = argv[k + 1];
+      if (opt && opt->get_items_expected_min() > 0 && (optionNamed(next) || next == "--help" || next == "-h"))
+        return fail(kExitUsage, std::string(argv[k]) + " needs a value, but '" + std::string(next) +
+                                    "' follows it, an option (see skymbd " + argv[1] + " --help)");
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -330,6 +330,18 @@ TEST_F(Cli, UsageErrorsExit1WithOneLine) {
     EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
     EXPECT_EQ(o.err.rfind("skymbd: ", 0), 0u) << o.err;
   }
+  // an option without its value, another option after it: said so, not "--quiet not in {...}"
+  const std::string chain7 = quote(kSource + "/examples/chain7.yaml");
+  for (const auto& [args, said] :
+       {std::pair<std::string, std::string>{"run " + chain7 + " -o x.csv --order --quiet", "--order needs a value, but '--quiet' follows it"},
+        {"run " + chain7 + " --t-end -o x.csv", "--t-end needs a value, but '-o' follows it"},
+        {"statics " + chain7 + " -o --quiet", "-o needs a value, but '--quiet' follows it"},
+        {"bench " + chain7 + " --evals --order natural", "--evals needs a value, but '--order' follows it"}}) {
+    const Outcome o = run(args);
+    EXPECT_EQ(o.code, 1) << args << ": " << o.err;
+    EXPECT_NE(o.err.find(said), std::string::npos) << o.err;
+    EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
+  }
 }
 
 TEST_F(Cli, FourbarThatCannotCloseExit3NamingResidualAndJoint) {
