@@ -188,6 +188,16 @@ StaticsResult solveStatics(const System& sys, double t, std::vector<double>& q, 
       }
     A.setFromTriplets(trip.begin(), trip.end());
     lu.compute(A);
+    // where the mechanism has no stiffness against the load in the direction it can move (a
+    // pendulum held level: gravity's curvature is 0 there) the matrix is singular. A
+    // Levenberg-Marquardt term mu on the coordinates' diagonal then turns the step along the
+    // load (dq = Q / mu along the free motion), mu growing tenfold until it factorises
+    const double mu_unit = force_scale / length_scale;
+    for (double mu = 1e-3 * mu_unit; lu.info() != Eigen::Success && mu <= 1e3 * mu_unit; mu *= 10.0) {
+      Eigen::SparseMatrix<double> Areg = A;
+      for (int i = 0; i < nq; ++i) Areg.coeffRef(i, i) += mu;
+      lu.compute(Areg);
+    }
     if (lu.info() != Eigen::Success) {
       res.error = "statics: the Newton matrix is singular (redundant constraints, or a mechanism without stiffness "
                   "against a load)";

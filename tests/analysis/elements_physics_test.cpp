@@ -453,4 +453,21 @@ TEST(Elements, StaticsWhereGravityIsTheOnlyLoad) {
   EXPECT_NEAR(q[0], 0.0, 1e-10);
 }
 
+TEST(Elements, StaticsFromALevelPendulumWhereGravityHasNoCurvature) {
+  // held level, the pendulum's potential has no curvature along its motion: the Newton matrix
+  // is singular there, and the regularised step turns it along gravity, to hang down
+  Model p;
+  p.bodies = {rod("rod", 1.0, {0.5, 0.0}, 0.0)};
+  p.joints = {joint("O", JointType::revolute, kGround, {0.0, 0.0}, 0, {-0.5, 0.0})};
+  const System sys(p);
+  std::vector<double> q, qd, lambda;
+  sys.initialState(q, qd);
+  const StaticsResult st = solveStatics(sys, 0.0, q, lambda);
+  ASSERT_TRUE(st.ok) << st.error;
+  EXPECT_NEAR(q[0], 0.0, 1e-10);
+  EXPECT_NEAR(q[1], -0.5, 1e-10);
+  EXPECT_NEAR(std::sin(q[2]), -1.0, 1e-10);
+  EXPECT_NEAR(lambda[1] * lambda[1] + lambda[0] * lambda[0], 9.81 * 9.81, 1e-8);  // the pin carries the weight
+}
+
 }  // namespace
