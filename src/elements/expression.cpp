@@ -817,6 +817,15 @@ TimeFunction TimeFunction::parse(const std::string& text) {
     tf.constant_ = slots.value[0];
     return tf;
   }
+  // muparser takes expressions of up to MaxLenExpression characters; the derivatives of deeply
+  // nested functions grow past that (those of 50 nested sines are products of 50 cosines)
+  for (int k = 0; k < 3; ++k)
+    if (slots.src[k].size() >= static_cast<std::size_t>(mu::MaxLenExpression))
+      throw ExpressionError("expression " + quoted(text) + (k == 0 ? "" : k == 1 ? ": its derivative" : ": its second derivative") +
+                                " is too long to evaluate (" + std::to_string(slots.src[k].size()) +
+                                " characters written out, at most " + std::to_string(mu::MaxLenExpression - 1) +
+                                "): nest fewer functions",
+                            1);
   try {
     tf.compiled_ = std::make_unique<Compiled>(slots);
   } catch (const mu::Parser::exception_type& e) {

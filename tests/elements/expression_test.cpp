@@ -430,6 +430,13 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"I*t", "unknown variable 'I'", 1},
         Bad{"SIN(t)", "unknown function 'SIN'", 1},  // case-sensitive
         Bad{"t(2)", "'t' is not a function", 1},
+        // 50 nested sines: f'' is written out in 328801 characters, past muparser's 20000
+        Bad{[] {
+              std::string s = "t";
+              for (int k = 0; k < 50; ++k) s = "sin(" + s + ")";
+              return s;
+            }(),
+            "its second derivative is too long to evaluate (328801 characters written out, at most 19999)", 1},
         Bad{"sin*t", "function 'sin' without its arguments", 1},
         Bad{"5*sin(", "expression '5*sin(' does not parse: '(' at column 6 is not closed", 6},
         Bad{"(t + (1 - t)", "'(' at column 1 is not closed", 1},
