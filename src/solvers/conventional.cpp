@@ -7,6 +7,10 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include <unistd.h>
 
 namespace skymbd {
 
@@ -25,6 +29,17 @@ ConventionalSolver::~ConventionalSolver() = default;
 
 void ConventionalSolver::analyze(const System& sys) {
   n_ = sys.nq() + sys.nc();
+  // the matrix and its LU factors, dense: refused before allocating where they cannot fit
+  const double bytes = 2.0 * 8.0 * static_cast<double>(n_) * static_cast<double>(n_);
+  const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  if (ram > 0.0 && bytes > ram) {
+    char buf[240];
+    std::snprintf(buf, sizeof buf,
+                  "the conventional solver needs two dense %d x %d matrices (%.3g GB), more than this machine's %.3g GB: "
+                  "use the proposed solver",
+                  n_, n_, bytes / 1e9, ram / 1e9);
+    throw std::invalid_argument(buf);
+  }
   impl_->K.setZero(n_, n_);
   impl_->lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n_);
   impl_->rhs.setZero(n_);

@@ -3,6 +3,7 @@
 // no CSV with NaN. Bad option values: non-zero, one line naming the option. A model that
 // cannot be assembled: exit code 3 naming the residual and a joint.
 #include "assembly/system.hpp"
+#include "io/ladder.hpp"
 #include "io/model_io.hpp"
 #include "output/csv_writer.hpp"
 
@@ -387,6 +388,17 @@ TEST_F(Cli, UnwritableOutputExit2) {
   EXPECT_EQ(o.code, 2) << o.err;
   EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
   EXPECT_NE(o.err.find("cannot write"), std::string::npos) << o.err;
+}
+
+TEST_F(Cli, AConventionalSolveThatCannotFitIsRefusedBeforeAllocating) {
+  // 12000 links: the augmented matrix is 60000 x 60000, two dense copies 57.6 GB
+  const std::string model = write("c12k.yaml", io::writeModelYaml(io::makeChain(12000)));
+  const Outcome o = run("run " + quote(model) + " --solver conventional -q -o " +
+                        quote(path("c12k.csv").string()));
+  EXPECT_EQ(o.code, 2) << o.err;
+  EXPECT_NE(o.err.find("the conventional solver needs two dense 60000 x 60000 matrices (57.6 GB)"), std::string::npos)
+      << o.err;
+  EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
 }
 
 TEST_F(Cli, HelpListsEveryOption) {
