@@ -137,8 +137,11 @@ std::string Analyzer::describeFailure(const NewtonResult& r) const {
          << " iterations";
       break;
     case NewtonResult::Flag::singular:
-      os << "position analysis hit a singular constraint matrix (" << r.factor.message()
-         << "): " << zeroPivotCause();
+      if (r.factor.code == linalg::FactorStatus::Code::not_finite)
+        os << "position analysis: the constraint matrix is not finite (" << r.factor.message()
+           << "): the model's numbers overflow";
+      else
+        os << "position analysis hit a singular constraint matrix (" << r.factor.message() << "): " << zeroPivotCause();
       break;
   }
   // the joint of the largest residual says where a non-converged analysis stands; for a singular
@@ -184,6 +187,7 @@ std::string Analyzer::describeJointOfRow(const linalg::FactorStatus& st) const {
 std::string Analyzer::describeFailure(const linalg::FactorStatus& st) const {
   std::string s = st.message();
   if (st.code == linalg::FactorStatus::Code::zero_pivot) s += ": " + zeroPivotCause();
+  if (st.code == linalg::FactorStatus::Code::not_finite) s += ": the model's numbers overflow";
   return s + describeJointOfRow(st);
 }
 

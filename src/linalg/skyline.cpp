@@ -13,7 +13,7 @@ std::string FactorStatus::message() const {
     case Code::ok: return "ok";
     case Code::zero_pivot: os << "zero pivot"; break;
     case Code::not_positive: os << "negative pivot (matrix not positive definite)"; break;
-    case Code::not_finite: os << "non-finite pivot"; break;
+    case Code::not_finite: return "a pivot that is not finite at row " + std::to_string(pivot);
   }
   os << " at row " << pivot << " (d = " << value << ")";
   return os.str();

@@ -380,6 +380,20 @@ TEST_F(Cli, OverflowingModelExit3WithoutNanInCsv) {
   EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
   EXPECT_NE(o.err.find("not finite"), std::string::npos) << o.err;
   expectNoNanCsv(csv);
+  // overflow while assembling: said to be one, at its joint, without a nan
+  const std::string far = write("overflow2.yaml", R"(bodies:
+  - {name: a, mass: 1, inertia: 1, position: [1e300, 1e300], angle: 0}
+  - {name: b, mass: 1, inertia: 1, position: [1, 0], angle: 1e300}
+joints:
+  - {name: J, type: revolute, body_i: ground, body_j: a, point_i: [0, 0], point_j: [-0.5, 0]}
+  - {name: K, type: revolute, body_i: a, body_j: b, point_i: [1e300, 0], point_j: [-0.5, 0]}
+)");
+  const Outcome a = run("run " + quote(far) + " -q -o " + quote(path("overflow2.csv").string()));
+  EXPECT_EQ(a.code, 3) << a.err;
+  EXPECT_NE(a.err.find("initial conditions: position analysis: the constraint matrix is not finite"), std::string::npos)
+      << a.err;
+  EXPECT_NE(a.err.find("the model's numbers overflow, at joint 'K'"), std::string::npos) << a.err;
+  EXPECT_EQ(a.err.find("nan"), std::string::npos) << a.err;
 }
 
 TEST_F(Cli, UnwritableOutputExit2) {
