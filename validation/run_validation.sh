@@ -1,11 +1,12 @@
 #!/bin/sh
 # Builds simbody_ref (standalone, never part of the main build), runs every reference case at
-# accuracy 1e-10 and 1e-12, compares with ../shared/reference (compare.py), and measures the
+# accuracy 1e-10 and 1e-12, compares with tests/reference/data (scripts/compare_reference.py), and measures the
 # chain7 agreement window of the two Simbody runs. Outputs in validation/out/.
 #     sh validation/run_validation.sh          (from /work/main, or from anywhere)
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
-ref=$(cd "$here/../../shared/reference" && pwd)
+ref=$(cd "$here/../tests/reference/data" && pwd)
+compare="$here/../scripts/compare_reference.py"
 cmake -S "$here" -B "$here/build" >/dev/null
 cmake --build "$here/build" >/dev/null
 bin="$here/build/simbody_ref"
@@ -23,10 +24,10 @@ for acc in 1e-10 1e-12; do
     "$bin" $mech -o "$out/${case}_$acc.csv" --accuracy "$acc" 2>"$out/${case}_$acc.log" |
       grep -E '^(wall_s|cpu_s|steps)='
     grep -i closure "$out/${case}_$acc.log" || true
-    r=$(/usr/bin/python3 "$ref/compare.py" "$out/${case}_$acc.csv" "$ref/$case.csv" \
+    r=$(/usr/bin/python3 "$compare" "$out/${case}_$acc.csv" "$ref/$case.csv" \
       --tol 1e-7 --tol-acc 1e-5) || status=1
     echo "$r" | tail -1
-    /usr/bin/python3 "$ref/compare.py" "$out/${case}_$acc.csv" "$ref/$case.csv" \
+    /usr/bin/python3 "$compare" "$out/${case}_$acc.csv" "$ref/$case.csv" \
       --tol 1e-7 --tol-acc 1e-5 --T 5 | tail -1 | sed 's/^/  full [0,5] s: /' || true
   done
 done
