@@ -284,9 +284,14 @@ inline ParseOutcome parseCommandLine(int argc, const char* const* argv) {
       first != "gen" && first != "bench")
     return fail(kExitUsage,
                 std::string("unknown command '") + argv[1] + "' (run, statics, matrix, pattern, gen, bench; see skymbd --help)");
+  if (!first.empty() && first[0] == '-' && first != "--help" && first != "-h" && first != "--help-all" && first != "--version")
+    return fail(kExitUsage, std::string("unknown option '") + argv[1] +
+                                "' before the command (a command comes first: run, statics, matrix, pattern, gen or bench; "
+                                "see skymbd --help)");
   // an option that takes a value, followed by another option: CLI11 takes the option as the
   // value and then reports it as a bad value ("--order: --quiet not in {...}")
-  for (const auto& [command, sub] : commands) {
+  for (const auto& entry : commands) {
+    const CLI::App* sub = entry.second;  // (clang 14 cannot capture a structured binding)
     if (argc < 2 || sub->get_name() != argv[1]) continue;
     auto optionNamed = [sub](std::string_view w) -> const CLI::Option* {
       for (const CLI::Option* opt : sub->get_options()) {

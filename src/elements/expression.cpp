@@ -367,6 +367,8 @@ class Reader {
       const numeric& x = GiNaC::ex_to<numeric>(exponent);
       if (b.is_zero() && x.is_real() && x.is_negative())
         message("division by zero at column " + std::to_string(col(pos)), pos);
+      // (said here: GiNaC throws for 0^0 and leaks the product it was building)
+      if (b.is_zero() && x.is_zero()) message("0^0 is not defined, at column " + std::to_string(col(pos)), pos);
       if (b.is_rational() && x.is_integer()) {
         const double bits = std::max(1.0, static_cast<double>(b.numer().int_length() + b.denom().int_length()));
         if (bits * std::fabs(x.to_double()) > 4e6) {

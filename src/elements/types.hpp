@@ -31,7 +31,7 @@ using ForceTypes = std::tuple<PointForce, Torque, SpringDamper, RotationalSpring
 template <class List, class F>
 inline void withType(std::size_t index, F&& f) {
   [&]<std::size_t... I>(std::index_sequence<I...>) {
-    ((index == I ? (f(static_cast<std::tuple_element_t<I, List>*>(nullptr)), true) : false) || ...);
+    (void)((index == I ? (f(static_cast<std::tuple_element_t<I, List>*>(nullptr)), true) : false) || ...);
   }(std::make_index_sequence<std::tuple_size_v<List>>{});
 }
 

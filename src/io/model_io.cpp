@@ -31,6 +31,9 @@ namespace {
 const char* const kSolvers[] = {"proposed", "conventional", "partitioned"};
 const char* const kOrderings[] = {"natural", "sloan", "rcm", "shuffled"};
 constexpr double kMaxReports = Settings::kMaxReports;
+const char* const kStrTag = "tag:yaml.org,2002:str";  // !!str
+
+std::string num(double v);  // shortest text that reads back to the same double (below)
 
 // user text inside a message: one line, printable, not too long
 std::string shown(const std::string& s, std::size_t max_len = 60) { return printable(s, max_len); }
@@ -136,8 +139,10 @@ class Reader {
   double number(const YAML::Node& n, const std::string& what, const YAML::Node& place) const {
     if (n.IsNull()) fail(place, what + " has no value (a number is expected)");
     if (!n.IsScalar()) fail(n, what + " must be a number, got " + kindOf(n));
-    // a quoted scalar is a string (yaml-cpp tags it "!"), as the documentation says
+    // a quoted scalar is a string (yaml-cpp tags it "!"), as the documentation says, and so is
+    // one tagged !!str
     if (n.Tag() == "!") fail(n, what + " must be a plain number, got the quoted text '" + shown(n.Scalar()) + "'");
+    if (n.Tag() == kStrTag) fail(n, what + " must be a plain number, got the text (tagged !!str) '" + shown(n.Scalar()) + "'");
     // plain decimal numbers without yaml-cpp's stream conversion (an istringstream per value);
     // anything else (+1, .inf, 0x10, errors) takes that conversion and its messages
     const std::string& t = n.Scalar();
@@ -202,6 +207,13 @@ class Reader {
                          "expected one of: " + listOf(names) + ")");
     return v;
   }
+  // a section given with no value ("joints:", "joints: ~"): an error, as every field without a
+  // value is (an empty section is written [] or {})
+  [[noreturn]] void emptySection(const YAML::Node& root, const char* key) const {
+    const bool map = std::strcmp(key, "simulation") == 0;
+    fail(keyOf(root, key), std::string("'") + key + "' has no value (" + (map ? "a mapping" : "a list") +
+                               " is expected; write " + (map ? "{}" : "[]") + " for none, or leave the section out)");
+  }
   using BodyIndex = std::unordered_map<std::string, int>;  // body name -> index (not the ground)
   static int findBody(const BodyIndex& index, const std::string& name) {
     if (name == "ground") return kGround;
@@ -229,7 +241,11 @@ class Reader {
     const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
     if (ec == std::errc() && end == t.data() + t.size() && !t.empty() && std::isfinite(v)) return TimeFunction(v);
     try {
-      return TimeFunction::parse(t);
+      TimeFunction f = TimeFunction::parse(t);
+      // a constant that is exact for GiNaC but too large for a double (10^400, exp(1000))
+      if (f.isConstant() && !std::isfinite(f.value(0.0)))
+        fail(n, what + ": expression '" + shown(t) + "' is a constant too large for a double");
+      return f;
     } catch (const ExpressionError& e) {
       // the column inside the text, when the scalar sits on one line as written
       SourceMark mk = markOf(n);
@@ -363,7 +379,8 @@ class Reader {
     }
 
     const YAML::Node joints = root["joints"];
-    if (joints && !joints.IsNull() && !joints.IsSequence())
+    if (joints && joints.IsNull()) emptySection(root, "joints");
+    if (joints && !joints.IsSequence())
       fail(joints, std::string("'joints' must be a list, got ") + kindOf(joints));
     std::unordered_map<std::string, int> jindex;  // joint and driver names (one name space)
     std::vector<const char*> joint_names, all_joint_fields;
@@ -400,7 +417,8 @@ class Reader {
       }
 
     const YAML::Node drivers = root["drivers"];
-    if (drivers && !drivers.IsNull() && !drivers.IsSequence())
+    if (drivers && drivers.IsNull()) emptySection(root, "drivers");
+    if (drivers && !drivers.IsSequence())
       fail(drivers, std::string("'drivers' must be a list, got ") + kindOf(drivers));
     if (drivers && drivers.IsSequence()) {
       std::vector<const char*> driver_names, all_driver_fields;
@@ -438,7 +456,8 @@ class Reader {
     }
 
     const YAML::Node forces = root["forces"];
-    if (forces && !forces.IsNull() && !forces.IsSequence())
+    if (forces && forces.IsNull()) emptySection(root, "forces");
+    if (forces && !forces.IsSequence())
       fail(forces, std::string("'forces' must be a list, got ") + kindOf(forces));
     if (forces && forces.IsSequence()) {
       std::vector<const char*> force_names, all_force_fields;
@@ -468,7 +487,8 @@ class Reader {
     }
 
     const YAML::Node subs = root["subsystems"];
-    if (subs && !subs.IsNull()) {
+    if (subs && subs.IsNull()) emptySection(root, "subsystems");
+    if (subs) {
       if (!subs.IsSequence()) fail(at(root, "subsystems"), std::string("'subsystems' must be a list, got ") + kindOf(subs));
       std::vector<int> owner(m.bodies.size(), -1);
       std::set<std::string> snames;
@@ -504,7 +524,8 @@ class Reader {
     }
 
     const YAML::Node sim = root["simulation"];
-    if (sim && !sim.IsNull()) {
+    if (sim && sim.IsNull()) emptySection(root, "simulation");
+    if (sim) {
       if (!sim.IsMap()) fail(sim, std::string("'simulation' must be a mapping, got ") + kindOf(sim));
       static const char* const fields[] = {"t_end", "report_step", "tol", "nr_tol", "solver", "ordering"};
       checkFields(sim, "simulation", fields);
@@ -521,7 +542,8 @@ class Reader {
       if (!(s.nr_tol > 0.0 && s.nr_tol < 1.0)) fail(sim["nr_tol"], "simulation: nr_tol must lie in (0, 1)");
       for (const char* k : {"tol", "nr_tol"})
         if ((k[0] == 't' ? s.tol : s.nr_tol) < Settings::kMinTol)
-          fail(sim[k], std::string("simulation: ") + k + " is below what double precision can reach: at least 2.2e-14 (100 epsilon)");
+          fail(sim[k], std::string("simulation: ") + k + " is below what double precision can reach: at least " +
+                           num(Settings::kMinTol) + " (100 epsilon), got " + shown(sim[k].Scalar()));
       if (s.t_end / s.report_step > kMaxReports)
         fail(sim["report_step"] ? sim["report_step"] : sim["t_end"],
              "simulation: t_end / report_step exceeds 1e7 report times; raise report_step");
@@ -760,10 +782,35 @@ void checkAliases(const std::string& text, const std::string& name) {
   }
 }
 
+// The length of the UTF-8 sequence at text[i] (RFC 3629: no overlong forms, no surrogates, nothing
+// above U+10FFFF), 0 when it is not one
+std::size_t utf8Length(const std::string& text, std::size_t i) {
+  const auto at = [&](std::size_t k) { return i + k < text.size() ? static_cast<unsigned char>(text[i + k]) : 0u; };
+  const unsigned c = at(0);
+  const auto tail = [&](std::size_t k) { return (at(k) & 0xc0u) == 0x80u; };
+  if (c < 0x80) return 1;
+  if (c >= 0xc2 && c <= 0xdf) return tail(1) ? 2 : 0;
+  if (c >= 0xe0 && c <= 0xef) {
+    const unsigned lo = c == 0xe0 ? 0xa0 : 0x80, hi = c == 0xed ? 0x9f : 0xbf;
+    return at(1) >= lo && at(1) <= hi && tail(2) ? 3 : 0;
+  }
+  if (c >= 0xf0 && c <= 0xf4) {
+    const unsigned lo = c == 0xf0 ? 0x90 : 0x80, hi = c == 0xf4 ? 0x8f : 0xbf;
+    return at(1) >= lo && at(1) <= hi && tail(2) && tail(3) ? 4 : 0;
+  }
+  return 0;
+}
+
 // YAML text holds no control characters but tab, line feed and carriage return: the first
 // other one (a NUL byte of a binary file, an escape code) is reported where it is (yaml-cpp
-// reports a NUL a line later, as an unknown escape)
+// reports a NUL a line later, as an unknown escape). And the text is UTF-8: a byte that is not
+// (a Latin-1 letter, a damaged file) is reported where it is too (yaml-cpp takes it into names,
+// messages and CSV headers as it is); a UTF-16 or UTF-32 file is named as such.
 void checkControlCharacters(const std::string& text, const std::string& name) {
+  if (text.compare(0, 2, "\xff\xfe") == 0 || text.compare(0, 2, "\xfe\xff") == 0 ||
+      text.compare(0, 4, std::string("\0\0\xfe\xff", 4)) == 0)
+    throw ModelError({name, 1, 1}, "the file is UTF-16 or UTF-32 text (it starts with that byte order mark): "
+                                   "save it as UTF-8");
   int line = 1, column = 1;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
@@ -772,6 +819,18 @@ void checkControlCharacters(const std::string& text, const std::string& name) {
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
       throw ModelError({name, line, column}, std::string("control character ") + buf +
                                                  (c == 0 ? " (a NUL byte: a binary file, not YAML)" : " (not YAML text)"));
+    }
+    if (c >= 0x80) {
+      const std::size_t n = utf8Length(text, i);
+      if (n == 0) {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\x%02x", c);
+        throw ModelError({name, line, column}, std::string("byte ") + buf +
+                                                   " is not UTF-8 text (a model file is UTF-8: save it as such)");
+      }
+      i += n - 1;
+      column += static_cast<int>(n);
+      continue;
     }
     // a line ends at LF, CR LF or a lone CR (YAML's line breaks); columns count bytes, as yaml-cpp's
     if (c == '\n' || (c == '\r' && (i + 1 == text.size() || text[i + 1] != '\n'))) ++line, column = 1;
@@ -905,7 +964,7 @@ std::string writeModelYaml(const Model& m) {
     if (b.angular_velocity != 0.0) os << ", angular_velocity: " << num(b.angular_velocity);
     os << "}\n";
   }
-  os << "joints:\n";
+  os << (m.joints.empty() ? "joints: []\n" : "joints:\n");  // "joints:" alone has no value: an error
   for (const Joint& j : m.joints) {
     os << "  - {name: " << yamlName(j.name) << ", type: " << elements::jointType(j.type).name
        << ", body_i: " << yamlName(m.bodyName(j.body_i)) << ", body_j: " << yamlName(m.bodyName(j.body_j));

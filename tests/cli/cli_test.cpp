@@ -324,7 +324,7 @@ TEST_F(Cli, BadOptionValuesExitNonZeroWithOneLine) {
 TEST_F(Cli, UsageErrorsExit1WithOneLine) {
   for (const std::string& args : {std::string(""), std::string("frobnicate"), std::string("run"),
                                   "run " + quote(kSource + "/examples/chain7.yaml"),
-                                  "run " + quote(kSource + "/examples/chain7.yaml") + " -o x.csv --bogus"}) {
+                                  "run " + quote(kSource + "/examples/chain7.yaml") + " -o x.csv --bogus", std::string("--bogus")}) {
     SCOPED_TRACE(args);
     const Outcome o = run(args);
     EXPECT_EQ(o.code, 1) << o.err;

@@ -430,6 +430,7 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"I*t", "unknown variable 'I'", 1},
         Bad{"SIN(t)", "unknown function 'SIN'", 1},  // case-sensitive
         Bad{"t(2)", "'t' is not a function", 1},
+        Bad{"0^0 + t", "0^0 is not defined, at column 2", 2},
         // 50 nested sines: f'' is written out in 328801 characters, past muparser's 20000
         Bad{[] {
               std::string s = "t";

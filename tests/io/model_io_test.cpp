@@ -757,3 +757,125 @@ TEST(ModelFile, StrayCommaAfterAnAnchorIsASyntaxError) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// A section given with no value ("joints:", "forces: ~") is an error, as every field without a
+// value is; an empty list or mapping is not (found by tests/hostile: accepted silently before)
+TEST(ModelFile, SectionsWithoutAValueAreErrors) {
+  const std::string body = "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n";
+  for (const char* section : {"joints", "drivers", "forces", "subsystems", "simulation"})
+    for (const char* value : {"", " ~", " null"}) {
+      SCOPED_TRACE(std::string(section) + ":" + value);
+      try {
+        io::readModelString(body + section + ":" + value + "\n", "bad.yaml");
+        ADD_FAILURE() << "accepted";
+      } catch (const ModelError& e) {
+        EXPECT_EQ(e.mark().line, 3) << e.what();
+        EXPECT_EQ(e.mark().column, 1) << e.what();
+        EXPECT_NE(e.detail().find("'" + std::string(section) + "' has no value"), std::string::npos) << e.what();
+      }
+    }
+  EXPECT_NO_THROW(io::readModelString(body + "joints: []\ndrivers: []\nforces: []\nsimulation: {}\n", "ok.yaml"));
+  // a model without joints is written with "joints: []", and reads back
+  const Model free = io::readModelString(body, "free.yaml");
+  const std::string text = io::writeModelYaml(free);
+  EXPECT_NE(text.find("joints: []\n"), std::string::npos) << text;
+  EXPECT_EQ(io::readModelString(text, "written.yaml").bodies.size(), 1u);
+}
+
+// A scalar tagged !!str is text, as a quoted one is: not a number (it was read as one)
+TEST(ModelFile, StrTaggedScalarsAreNotNumbers) {
+  for (const char* fields : {"mass: !!str 1, inertia: 1", "mass: 1, inertia: 1, angle: !!str 0"}) {
+    SCOPED_TRACE(fields);
+    try {
+      io::readModelString(std::string("bodies:\n  - {name: a, position: [0, 0], ") + fields + "}\n", "bad.yaml");
+      ADD_FAILURE() << "accepted";
+    } catch (const ModelError& e) {
+      EXPECT_EQ(e.mark().line, 2) << e.what();
+      EXPECT_NE(e.detail().find("must be a plain number"), std::string::npos) << e.what();
+      EXPECT_NE(e.detail().find("!!str"), std::string::npos) << e.what();
+    }
+  }
+  // where a field takes an expression, the text is one
+  const Model m = io::readModelString(
+      "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0], angle: !!float 0}\n"
+      "forces:\n  - {name: t, type: torque, body: a, torque: !!str 2}\n",
+      "ok.yaml");
+  EXPECT_EQ(m.loads[0].torque.value(0.0), 2.0);
+}
+
+// An expression without t whose value does not fit a double (GiNaC holds 10^400 exactly) is an
+// error where it is read, as 1e400 is (it failed the run instead, with exit code 3)
+TEST(ModelFile, ConstantExpressionsTooLargeForADoubleAreErrors) {
+  for (const char* expr : {"10^400", "exp(1000)", "1e308*10", "-2^1100"}) {
+    SCOPED_TRACE(expr);
+    for (const std::string& element :
+         {"forces:\n  - {name: t, type: torque, body: a, torque: \"" + std::string(expr) + "\"}\n",
+          "drivers:\n  - {name: d, type: coordinate, body: a, coordinate: x, position: \"" + std::string(expr) + "\"}\n"}) {
+      try {
+        io::readModelString("bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n" + element, "bad.yaml");
+        ADD_FAILURE() << "accepted";
+      } catch (const ModelError& e) {
+        EXPECT_EQ(e.mark().line, 4) << e.what();
+        EXPECT_NE(e.detail().find("too large for a double"), std::string::npos) << e.what();
+      }
+    }
+  }
+  EXPECT_NO_THROW(io::readModelString("bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n"
+                                      "forces:\n  - {name: t, type: torque, body: a, torque: \"10^300 * 1e-300\"}\n",
+                                      "ok.yaml"));
+}
+
+// The tolerance limit is given exactly: 2.2e-14 (the rounded value) is below it, and the message
+// no longer says "at least 2.2e-14" to a file that gives 2.2e-14
+TEST(ModelFile, ToleranceBelowTheLimitNamesTheExactLimit) {
+  const std::string body = "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n";
+  try {
+    io::readModelString(body + "simulation: {tol: 2.2e-14}\n", "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const ModelError& e) {
+    EXPECT_NE(e.detail().find("at least 2.220446049250313e-14 (100 epsilon), got 2.2e-14"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(io::readModelString(body + "simulation: {tol: 2.220446049250313e-14, nr_tol: 2.220446049250313e-14}\n",
+                                      "ok.yaml"));
+}
+
+// The text is UTF-8: another byte (a Latin-1 letter, a damaged file) is reported where it is, and
+// a UTF-16 or UTF-32 file is named as such (invalid bytes went into names and CSV headers)
+TEST(ModelFile, TextThatIsNotUtf8IsReportedWhereItIs) {
+  const std::string body = "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n";
+  for (const auto& [text, line, column] :
+       {std::tuple{std::string("bodies:\n  - {name: a\xff, mass: 1, inertia: 1, position: [0, 0]}\n"), 2, 13},
+        std::tuple{body + "# caf\xe9\n", 3, 6}, std::tuple{body + "# \xc0\xaf\n", 3, 3},
+        std::tuple{body + "# \xed\xa0\x80\n", 3, 3}, std::tuple{body + "# \xf4\x90\x80\x80\n", 3, 3},
+        std::tuple{body + "# \xe2\x82\n", 3, 3}, std::tuple{body + "# \xc3", 3, 3}}) {
+    SCOPED_TRACE(text.substr(text.size() > 8 ? text.size() - 8 : 0));
+    try {
+      io::readModelString(text, "bad.yaml");
+      ADD_FAILURE() << "accepted";
+    } catch (const ModelError& e) {
+      EXPECT_EQ(e.mark().line, line) << e.what();
+      EXPECT_EQ(e.mark().column, column) << e.what();
+      EXPECT_NE(e.detail().find("is not UTF-8 text"), std::string::npos) << e.what();
+      for (unsigned char c : std::string(e.what())) EXPECT_LT(c, 0x80) << e.what();
+    }
+  }
+  for (const std::string& bom : {std::string("\xff\xfe"), std::string("\xfe\xff"), std::string("\0\0\xfe\xff", 4)}) {
+    try {
+      io::readModelString(bom + "b\0o\0", "bad.yaml");
+      ADD_FAILURE() << "accepted";
+    } catch (const ModelError& e) {
+      EXPECT_NE(e.detail().find("UTF-16 or UTF-32"), std::string::npos) << e.what();
+    }
+  }
+  // UTF-8 proper (two-, three- and four-byte letters, a leading byte order mark) reads
+  const Model m = io::readModelString("\xef\xbb\xbf" "bodies:\n  - {name: \"\xc3\xa9\xe4\xb8\xad\xf0\x9f\x98\x80\", mass: 1, "
+                                      "inertia: 1, position: [0, 0]}  # \xce\xb8\n",
+                                      "ok.yaml");
+  EXPECT_EQ(m.bodies[0].name, "\xc3\xa9\xe4\xb8\xad\xf0\x9f\x98\x80");
+}
+
+}  // namespace
+}  // namespace skymbd

@@ -1,0 +1,12 @@
+# skymbd model (schema: docs/model-format.md)
+name: chain3
+gravity: [0, -9.81]
+bodies:
+  - {name: link1, mass: 1, inertia: 0.08333333333333333, position: [0.5, 0], angle: 0}
+  - {name: link2, mass: 1, inertia: 0.08333333333333333, position: [1.5, 0], angle: 0}
+  - {name: link3, mass: 1, inertia: 0.08333333333333333, position: [2.5, 0], angle: 0}
+joints:
+  - {name: J1, type: revolute, body_i: ground, point_i: [0, 0], body_j: link1, point_j: [-0.5, 0]}
+  - {name: J2, type: revolute, body_i: link1, point_i: [0.5, 0], body_j: link2, point_j: [-0.5, 0]}
+  - {name: J3, type: revolute, body_i: link2, point_i: [0.5, 0], body_j: link3, point_j: [-0.5, 0]}
+simulation: {t_end: 5, report_step: 0.05, tol: 1e-04, nr_tol: 0.001}

@@ -1,0 +1,2 @@
+- bodies
+- joints

@@ -1,0 +1,3 @@
+bodies:
+  - {name: a, mass: 1, inertia: 1, position: [0, 0]}
+  - b

@@ -1,0 +1,2 @@
+forces:
+  - {type: torque, body: ground, torque: 1}

@@ -1,0 +1,2 @@
+forces:
+  - {type: spring, body: a}

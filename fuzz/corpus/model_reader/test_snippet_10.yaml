@@ -1,0 +1,2 @@
+forces:
+  - {type: force, body: a, force: [1, 0], frame: local}

@@ -1,0 +1,2 @@
+forces:
+  - {type: torque, body: a, torque: 1, point: [0, 0]}

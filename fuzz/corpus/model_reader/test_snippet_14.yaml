@@ -1,0 +1,3 @@
+subsystems:
+  - {name: S1, bodies: [a, b]}
+  - {name: S2, bodies: [b]}

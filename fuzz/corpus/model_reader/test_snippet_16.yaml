@@ -1,0 +1,2 @@
+subsystems:
+  - {name: S1, bodies: [a, b, ground]}

@@ -1,0 +1,3 @@
+subsystems:
+  - {name: S1, bodies: [a]}
+  - {name: S1, bodies: [b]}

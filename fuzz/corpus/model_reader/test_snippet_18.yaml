@@ -1,0 +1,1 @@
+simulation: {t_end: 1, solver: "proposed"}  # quoted, in a flow map

@@ -1,0 +1,2 @@
+forces:
+  - {name: 'it''s', type: torque, body: b, torque: 2}

@@ -1,0 +1,2 @@
+forces:
+  - {name: "say \"hi\"", type: torque, body: b, torque: 2}

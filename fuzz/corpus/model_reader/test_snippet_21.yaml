@@ -1,0 +1,5 @@
+forces:
+  - name: t
+    type: torque
+    body: b
+    torque: 2

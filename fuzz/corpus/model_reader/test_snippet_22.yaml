@@ -1,0 +1,3 @@
+forces:
+  - {name: "t", type: torque, body: b, torque: 2}
+,

@@ -1,0 +1,2 @@
+simulation: {t_end: 1, solver: 'proposed'}
+  ,

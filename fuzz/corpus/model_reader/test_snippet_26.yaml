@@ -1,0 +1,2 @@
+forces:
+  - {type: torque, body: "x\ny", torque: 1}

@@ -1,0 +1,2 @@
+forces:
+  - {name: f, type: torque, body: a, torque: "5*sin("}

@@ -1,0 +1,2 @@
+forces:
+  - {name: f, type: torque, body: a, torque: "x*t"}

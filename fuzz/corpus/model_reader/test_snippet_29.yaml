@@ -1,0 +1,2 @@
+forces:
+  - {name: f, type: force, body: a, force: [0, "2*q"]}

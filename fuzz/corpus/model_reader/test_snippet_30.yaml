@@ -1,0 +1,2 @@
+drivers:
+  - {name: d, type: joint, joint: J1, position: "sin(t"}

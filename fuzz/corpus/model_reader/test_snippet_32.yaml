@@ -1,0 +1,2 @@
+drivers:
+  - {name: d, type: joint, joint: J9, position: "t"}

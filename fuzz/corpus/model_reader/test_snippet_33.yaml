@@ -1,0 +1,3 @@
+drivers:
+  - {name: d1, type: joint, joint: J1, position: "t"}
+  - {name: d2, type: joint, joint: J1, position: "2*t"}

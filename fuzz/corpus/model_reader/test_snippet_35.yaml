@@ -1,0 +1,2 @@
+drivers:
+  - {name: J1, type: joint, joint: J1, position: "t"}

@@ -1,0 +1,2 @@
+drivers:
+  - {name: d, type: coordinate, body: a, coordinate: z, position: 0}

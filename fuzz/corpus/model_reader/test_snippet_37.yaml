@@ -1,0 +1,2 @@
+drivers:
+  - {name: d, type: motor, joint: J1, position: 0}

@@ -1,0 +1,1 @@
+  - {name: G, type: gear, body_i: a, body_j: b, ratio: -2}

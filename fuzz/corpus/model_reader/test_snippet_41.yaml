@@ -1,0 +1,1 @@
+  - {name: D, type: distance, body_i: a, body_j: b, point_i: [0, 0], point_j: [0, 0], distance: 0}

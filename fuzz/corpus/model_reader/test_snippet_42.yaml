@@ -1,0 +1,1 @@
+  - {name: R, type: rack_pinion, body_i: a, body_j: b, point_i: [0, 0], axis: [1, 0]}

@@ -1,0 +1,2 @@
+forces:
+  - {name: s, type: spring_damper, body_i: a, body_j: a, stiffness: 1}

@@ -1,0 +1,2 @@
+  - {name: J3, type: distance, body_i: ground, point_i: &p [0, 1], body_j: b, point_j: [0, 0]}
+  - {name: J4, type: distance, body_i: ground, point_i: *p, body_j: a, point_j: [0, 0]}

@@ -1,0 +1,2 @@
+bodies:
+  - {name: a, mass: 
