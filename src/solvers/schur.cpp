@@ -1,5 +1,10 @@
 #include "solvers/schur.hpp"
 
+#include <cstdio>
+#include <string>
+
+#include <unistd.h>
+
 #include "linalg/ordering.hpp"
 
 #include <algorithm>
@@ -95,7 +100,23 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   linalg::Ordering order = ordering == "sloan" && !tail_joints.empty() ? linalg::sloanOrdering(g, tail_joints)
                                                                         : linalg::orderingByName(ordering, g);
   if (!tail_joints.empty()) order = linalg::withNodesLast(g, order, on_tail, block);
-  C_ = linalg::SkylineMatrix(linalg::envelopeFirstColumns(g, order, block));
+  const std::vector<int> first = linalg::envelopeFirstColumns(g, order, block);
+  {
+    // the profile this ordering gives, refused before allocating where it cannot fit (a model
+    // written in a scattered order with --order natural or shuffled: up to n^2 / 2 entries)
+    double entries = 0.0;
+    for (std::size_t i = 0; i < first.size(); ++i) entries += static_cast<double>(i) - first[i] + 1.0;
+    const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+    if (ram > 0.0 && 8.0 * entries > ram) {
+      char buf[240];
+      std::snprintf(buf, sizeof buf,
+                    "joint ordering '%.20s' gives C a profile of %.3g entries (%.3g GB), more than this machine's %.3g GB: "
+                    "use sloan",
+                    std::string(ordering).c_str(), entries, 8.0 * entries / 1e9, ram / 1e9);
+      throw std::invalid_argument(buf);
+    }
+  }
+  C_ = linalg::SkylineMatrix(first);
 
   // rows: the k-th joint in order takes the next block of C rows
   joint_order_.clear();

@@ -1,6 +1,7 @@
 // The proposed solver against the conventional one and against dense algebra written here:
 // the same KKT solution for every right-hand side, the same C whatever the joint order.
 #include "analysis/simulation.hpp"
+#include "io/ladder.hpp"
 #include "io/model_io.hpp"
 #include "solvers/linear_solver.hpp"
 #include "test_models.hpp"
@@ -9,6 +10,8 @@
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include <unistd.h>
 
 namespace {
 
@@ -168,3 +171,26 @@ TEST(Solvers, UnknownNamesAreRejected) {
 }
 
 }  // namespace
+
+namespace skymbd {
+namespace {
+
+TEST(Solvers, AnOrderingWhoseProfileCannotFitIsRefusedBeforeAllocating) {
+  // a shuffled order of a 100000-link chain: C's profile is about n^2 / 2 = 1e10 entries (80 GB)
+  const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  if (!(ram < 60e9)) GTEST_SKIP() << "this machine could hold the profile: " << ram / 1e9 << " GB";
+  const System sys(io::makeChain(100000));
+  ProposedSolver shuffled("shuffled");
+  try {
+    shuffled.analyze(sys);
+    ADD_FAILURE() << "analysed";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("joint ordering 'shuffled' gives C a profile of"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("use sloan"), std::string::npos) << e.what();
+  }
+  ProposedSolver sloan("sloan");
+  EXPECT_NO_THROW(sloan.analyze(sys));
+}
+
+}  // namespace
+}  // namespace skymbd
