@@ -915,22 +915,8 @@ joints:
   }
   // a driven non-Grashof four-bar locks at t = acos(3/8) - pi/3 = 0.13918 s: stopped there with
   // the time and the joints, every row before it kept
-  const std::string toggle = write("toggle.yaml", R"(name: toggle
-bodies:
-  - {name: crank, mass: 1.5, inertia: 0.28125, position: [0.375, 0.649519052838329], angle: 1.0471975511965976}
-  - {name: coupler, mass: 1, inertia: 0.0833, position: [1.218509430188346, 1.1243987234497628], angle: -0.35680128017218}
-  - {name: follower, mass: 1, inertia: 0.0833, position: [1.843509430188346, 0.4748796706114337], angle: -1.252466074030045}
-  - {name: pend, mass: 1, inertia: 0.1, position: [5, -0.5], angle: -1.5707963267948966}
-joints:
-  - {name: A, type: revolute, body_i: ground, body_j: crank, point_i: [0, 0], point_j: [-0.75, 0]}
-  - {name: B, type: revolute, body_i: crank, body_j: coupler, point_i: [0.75, 0], point_j: [-0.5, 0]}
-  - {name: C, type: revolute, body_i: coupler, body_j: follower, point_i: [0.5, 0], point_j: [-0.5, 0]}
-  - {name: D, type: revolute, body_i: follower, body_j: ground, point_i: [0.5, 0], point_j: [2, 0]}
-  - {name: P, type: revolute, body_i: ground, body_j: pend, point_i: [5, 0], point_j: [-0.5, 0]}
-drivers:
-  - {name: motor, type: joint, joint: A, position: "1.0471975511965976 + t"}
-simulation: {t_end: 0.5, report_step: 0.01}
-)");
+  const std::string toggle = kSource + "/tests/models/toggle_lock.yaml";
+
   for (const char* solver : {"proposed", "conventional"}) {
     const Outcome t = run("run " + quote(toggle) + " -q --solver " + solver + " -o " + quote(path("tog.csv").string()));
     EXPECT_EQ(t.code, 3) << solver << ": " << t.err;
