@@ -169,7 +169,14 @@ struct Token {
   char c = 0;           // op: + - * / ^ ( ) ,
 };
 
-std::string quoted(const std::string& text) { return "'" + printable(text, 120, true) + "'"; }
+std::string quoted(const std::string& text) {
+  // appended, not "'" + ...: GCC 12 warns of an overlapping memcpy in that form where it is
+  // inlined (-Wrestrict, a false positive: GCC bug 105329)
+  std::string s(1, '\'');
+  s += printable(text, 120, true);
+  s += '\'';
+  return s;
+}
 
 class Reader {
  public:
@@ -695,6 +702,7 @@ double muStep3(double x, double x0, double x1) {
 struct Slots {
   std::string src[3];
   double value[3] = {0.0, 0.0, 0.0};
+  std::string too_long;  // why f' or f'' is not compiled (too long for muparser), or empty
 };
 
 }  // namespace
@@ -820,14 +828,20 @@ TimeFunction TimeFunction::parse(const std::string& text) {
     return tf;
   }
   // muparser takes expressions of up to MaxLenExpression characters; the derivatives of deeply
-  // nested functions grow past that (those of 50 nested sines are products of 50 cosines)
+  // nested functions grow past that (those of 50 nested sines are products of 50 cosines). f
+  // must fit; a derivative that does not is left out (NaN), for the callers that need it to refuse
   for (int k = 0; k < 3; ++k)
-    if (slots.src[k].size() >= static_cast<std::size_t>(mu::MaxLenExpression))
-      throw ExpressionError("expression " + quoted(text) + (k == 0 ? "" : k == 1 ? ": its derivative" : ": its second derivative") +
-                                " is too long to evaluate (" + std::to_string(slots.src[k].size()) +
-                                " characters written out, at most " + std::to_string(mu::MaxLenExpression - 1) +
-                                "): nest fewer functions",
-                            1);
+    if (slots.src[k].size() >= static_cast<std::size_t>(mu::MaxLenExpression)) {
+      const std::string why = "expression " + quoted(text) +
+                              (k == 0 ? "" : k == 1 ? ": its derivative" : ": its second derivative") +
+                              " is too long to evaluate (" + std::to_string(slots.src[k].size()) +
+                              " characters written out, at most " + std::to_string(mu::MaxLenExpression - 1) +
+                              "): nest fewer functions";
+      if (k == 0) throw ExpressionError(why, 1);
+      if (slots.too_long.empty()) slots.too_long = why;
+      slots.src[k].clear();
+      slots.value[k] = std::numeric_limits<double>::quiet_NaN();
+    }
   try {
     tf.compiled_ = std::make_unique<Compiled>(slots);
   } catch (const mu::Parser::exception_type& e) {
@@ -871,6 +885,8 @@ void TimeFunction::evalCompiled(double t, double& f, double& fd, double& fdd) co
   fd = c.program[1] ? c.program[1]->Eval() : c.slots.value[1];
   fdd = c.program[2] ? c.program[2]->Eval() : c.slots.value[2];
 }
+
+std::string TimeFunction::derivativesError() const { return compiled_ ? compiled_->slots.too_long : std::string(); }
 
 double TimeFunction::valueCompiled(double t) const {
   Compiled& c = *compiled_;

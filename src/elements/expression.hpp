@@ -53,7 +53,9 @@ class TimeFunction {
  public:
   TimeFunction();                          // f = 0
   explicit TimeFunction(double constant);  // f = constant
-  /// Parses, differentiates twice and compiles; throws ExpressionError.
+  /// Parses, differentiates twice and compiles; throws ExpressionError. A derivative too long
+  /// for the evaluator (muparser's 20000 characters) is not compiled: eval() gives NaN for it
+  /// and derivativesError() says why; f itself must fit.
   static TimeFunction parse(const std::string& text);
 
   TimeFunction(const TimeFunction& other);
@@ -69,6 +71,8 @@ class TimeFunction {
   /// f, f', f'' in the form they are evaluated (muparser syntax; "" for a constant); for
   /// diagnostics
   std::string compiledText(int derivative) const;
+  /// Empty when f' and f'' can be evaluated; else why not (for those that need them: drivers).
+  std::string derivativesError() const;
 
   /// f(t) alone (the derivatives are not evaluated). Allocates nothing.
   double value(double t) const { return compiled_ ? valueCompiled(t) : constant_; }

@@ -187,6 +187,8 @@ void CoordinateDriver::read(const FieldSource& src, Driver& d) {
   static const char* const words[] = {"x", "y", "phi", nullptr};
   d.coordinate = src.choice("coordinate", true, 0, words);
   d.position = src.function("position", true, 0.0);
+  // a driver needs f' and f'' (Phi_t, gamma)
+  if (const std::string why = d.position.derivativesError(); !why.empty()) src.fail("position", why);
 }
 void CoordinateDriver::write(const Driver& d, FieldSink& out) {
   static const char* const words[] = {"x", "y", "phi"};
@@ -205,6 +207,8 @@ void JointDriver::read(const FieldSource& src, Driver& d) {
     src.fail("joint", "a joint driver needs a revolute or translational joint, and '" + j.name + "' is " +
                           jointType(j.type).name);
   d.position = src.function("position", true, 0.0);
+  // a driver needs f' and f'' (Phi_t, gamma)
+  if (const std::string why = d.position.derivativesError(); !why.empty()) src.fail("position", why);
 }
 void JointDriver::write(const Driver& d, FieldSink& out) {
   out.joint("joint", d.joint);

@@ -66,6 +66,27 @@ TEST(TimeFunction, Polynomials) {
 }
 
 // numbers are the doubles they denote, and GiNaC's arithmetic on them is exact
+TEST(TimeFunction, DerivativesTooLongToEvaluateAreLeftOutAndSaidWhy) {
+  // 50 nested sines: f fits, f'' is written out in 328801 characters, past muparser's 20000
+  std::string s = "t";
+  for (int k = 0; k < 50; ++k) s = "sin(" + s + ")";
+  const TimeFunction f = TimeFunction::parse(s);
+  double x = 0.3;
+  for (int k = 0; k < 50; ++k) x = std::sin(x);
+  EXPECT_NEAR(f.value(0.3), x, 1e-15);
+  EXPECT_NE(f.derivativesError().find("its second derivative is too long to evaluate (328801 characters written out, at "
+                                      "most 19999)"),
+            std::string::npos)
+      << f.derivativesError();
+  double v = 0.0, vd = 0.0, vdd = 0.0;
+  f.eval(0.3, v, vd, vdd);
+  EXPECT_NEAR(v, x, 1e-15);
+  EXPECT_TRUE(std::isnan(vdd));
+  EXPECT_EQ(TimeFunction::parse("sin(sin(t))").derivativesError(), "");
+  const TimeFunction copy = f;  // the reason goes with a copy
+  EXPECT_EQ(copy.derivativesError(), f.derivativesError());
+}
+
 TEST(TimeFunction, HalfTSquaredIsExact) {
   const TimeFunction tf = TimeFunction::parse("0.5*t^2");
   for (double t : kAll) {
@@ -431,13 +452,6 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"SIN(t)", "unknown function 'SIN'", 1},  // case-sensitive
         Bad{"t(2)", "'t' is not a function", 1},
         Bad{"0^0 + t", "0^0 is not defined, at column 2", 2},
-        // 50 nested sines: f'' is written out in 328801 characters, past muparser's 20000
-        Bad{[] {
-              std::string s = "t";
-              for (int k = 0; k < 50; ++k) s = "sin(" + s + ")";
-              return s;
-            }(),
-            "its second derivative is too long to evaluate (328801 characters written out, at most 19999)", 1},
         Bad{"sin*t", "function 'sin' without its arguments", 1},
         Bad{"5*sin(", "expression '5*sin(' does not parse: '(' at column 6 is not closed", 6},
         Bad{"(t + (1 - t)", "'(' at column 1 is not closed", 1},

@@ -642,8 +642,11 @@ namespace {
 TEST(ModelFile, RecursiveAliasesAndAliasBombsAreErrors) {
   std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n";
   for (int i = 1; i < 10; ++i) {
-    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
-    for (int k = 0; k < 9; ++k) bomb += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    // appended piece by piece: "a" + std::to_string(i) makes GCC 12 warn of an overlapping memcpy
+    // (-Wrestrict, a false positive: GCC bug 105329)
+    const std::string n = std::to_string(i), prev = std::to_string(i - 1);
+    bomb.append("a").append(n).append(": &a").append(n).append(" [");
+    for (int k = 0; k < 9; ++k) bomb.append(k ? ", *a" : "*a").append(prev);
     bomb += "]\n";
   }
   const std::string body = "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n";
@@ -875,6 +878,31 @@ TEST(ModelFile, TextThatIsNotUtf8IsReportedWhereItIs) {
                                       "inertia: 1, position: [0, 0]}  # \xce\xb8\n",
                                       "ok.yaml");
   EXPECT_EQ(m.bodies[0].name, "\xc3\xa9\xe4\xb8\xad\xf0\x9f\x98\x80");
+}
+
+}  // namespace
+}  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// 50 nested sines: f is short, f'' is written out in 328801 characters, more than muparser takes.
+// A load needs f only and takes it; a driver needs f' and f'' and refuses it at its field
+TEST(ModelFile, ExpressionsWhoseDerivativesCannotBeEvaluatedAreRefusedByDriversOnly) {
+  std::string nested = "t";
+  for (int k = 0; k < 50; ++k) nested = "sin(" + nested + ")";
+  const std::string head = "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0.5, 0]}\n"
+                           "joints:\n  - {name: O, type: revolute, body_i: ground, body_j: a, point_i: [0, 0], point_j: [-0.5, 0]}\n";
+  const Model loaded = io::readModelString(head + "forces:\n  - {name: m, type: torque, body: a, torque: \"" + nested + "\"}\n");
+  ASSERT_EQ(loaded.loads.size(), 1u);
+  try {
+    io::readModelString(head + "drivers:\n  - {name: d, type: joint, joint: O, position: \"" + nested + "\"}\n", "m.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const ModelError& e) {
+    const std::string w = e.what();
+    EXPECT_EQ(w.rfind("m.yaml:6:48: driver 'd': expression 'sin(sin(", 0), 0u) << w;  // at the position's value
+    EXPECT_NE(w.find("its second derivative is too long to evaluate (328801 characters"), std::string::npos) << w;
+  }
 }
 
 }  // namespace
