@@ -77,12 +77,7 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
 }
 
 NewtonResult Analyzer::assemble(double t, double* q, double rel_tol, int max_iter) {
-  const int nq = sys_.nq();
-  auto scaleOf = [&] {
-    double s = 1.0;
-    for (int i = 0; i < nq; ++i) s = std::max(s, std::abs(q[i]));
-    return s;
-  };
+  const auto scaleOf = [&] { return coordinateScale(q, sys_.nq()); };
   NewtonResult r;
   int iterations = 0;
   for (int pass = 0; pass < 4; ++pass) {

@@ -5,10 +5,20 @@
 #include "assembly/system.hpp"
 #include "solvers/linear_solver.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
 namespace skymbd {
+
+/// max(1, |q|_inf): the size of the coordinates, which the position tolerances are relative to
+/// (far from the origin rounding alone exceeds an absolute 1e-10).
+inline double coordinateScale(const double* q, int n) {
+  double s = 1.0;
+  for (int i = 0; i < n; ++i) s = std::max(s, std::abs(q[i]));
+  return s;
+}
 
 /// Outcome of the Newton–Raphson position analysis.
 struct NewtonResult {

@@ -38,11 +38,6 @@ std::vector<int> rowsOf(const std::vector<RedundantRow>& v) {
   return r;
 }
 
-std::string quoted(const System& sys, int j) {
-  const bool driver = j >= sys.numModelJoints();
-  return std::string(driver ? "driver '" : "joint '") + sys.jointName(j) + "'";
-}
-
 }  // namespace
 
 namespace {
@@ -201,10 +196,10 @@ RedundancyReport removeRedundantConstraints(System& sys, const RedundancyOptions
         os << "the initial state is a singular configuration: ";
         for (std::size_t k = 0; k < only_here.size(); ++k) {
           const RedundantRow& f = *only_here[k];
-          os << (k ? "; " : "") << quoted(sys, f.joint) << " row " << f.local_row + 1;
+          os << (k ? "; " : "") << sys.elementLabel(f.joint) << " row " << f.local_row + 1;
           if (!f.partners.empty()) {
             os << " depends on";
-            for (std::size_t p = 0; p < f.partners.size(); ++p) os << (p ? ", " : " ") << quoted(sys, f.partners[p]);
+            for (std::size_t p = 0; p < f.partners.size(); ++p) os << (p ? ", " : " ") << sys.elementLabel(f.partners[p]);
           }
         }
         os << " there but not nearby (links in line, a change point): start the model away from it";
@@ -230,14 +225,14 @@ std::vector<std::string> describeRedundancy(const System& sys, const RedundancyR
     std::sort(partners.begin(), partners.end());
     partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
     std::ostringstream os;
-    os << quoted(sys, j) << " (" << sys.jointTypeName(j) << "): row" << (rows.size() > 1 ? "s " : " ");
+    os << sys.elementLabel(j) << " (" << sys.jointTypeName(j) << "): row" << (rows.size() > 1 ? "s " : " ");
     for (std::size_t r = 0; r < rows.size(); ++r) os << (r ? ", " : "") << rows[r];
     os << " of " << sys.jointRows(j) << (removed ? " removed as redundant" : " redundant");
     if (partners.empty()) {
       os << " (it constrains nothing at the initial state)";
     } else {
       os << " (dependent on";
-      for (std::size_t p = 0; p < partners.size(); ++p) os << (p ? ", " : " ") << quoted(sys, partners[p]);
+      for (std::size_t p = 0; p < partners.size(); ++p) os << (p ? ", " : " ") << sys.elementLabel(partners[p]);
       os << ")";
     }
     if (removed) os << (j < sys.numModelJoints() ? "; its reactions are not determined" : "; its effort is not determined");

@@ -32,8 +32,7 @@ int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& 
   // (Analyzer::assemble)
   const NewtonResult r = an_.assemble(t, q.data(), opt_.assembly_tol, opt_.assembly_max_iter);
   if (r.off_scale) {
-    double scale = 1.0;
-    for (double v : q) scale = std::max(scale, std::abs(v));
+    const double scale = coordinateScale(q.data(), sys_.nq());
     char buf[160];
     std::snprintf(buf, sizeof buf, "initial conditions: the joints do not close to %.3g (|Phi| = %.3g) at the scale of the coordinates (%.3g)",
                   opt_.assembly_tol * scale, r.residual, scale);
@@ -44,15 +43,14 @@ int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& 
   // rows removed as redundant must hold with the rest: otherwise the over-constraint is not
   // consistent (a loop that cannot close)
   if (!sys_.removedRows().empty()) {
-    double pr = 0.0, vr = 0.0, scale = 1.0;
+    double pr = 0.0, vr = 0.0;
     int worst = -1;
-    for (double v : q) scale = std::max(scale, std::abs(v));
     an_.residuals(t, q.data(), qd.data(), pr, vr, &worst);
-    if (!(pr <= opt_.assembly_tol * scale)) {
+    if (!(pr <= opt_.assembly_tol * coordinateScale(q.data(), sys_.nq()))) {
       char buf[200];
       std::snprintf(buf, sizeof buf, "initial conditions: the joints cannot all close (|Phi| = %.3g at a row removed as redundant",
                     pr);
-      throw AssemblyError(buf + (worst >= 0 ? std::string(", joint '") + sys_.jointName(worst) + "'" : std::string()) +
+      throw AssemblyError(buf + (worst >= 0 ? ", " + sys_.elementLabel(worst) : std::string()) +
                           "): the over-constraint is not consistent");
     }
   }
@@ -72,8 +70,10 @@ std::string Simulation::violated(double t, double residual, double scale, int wo
     std::snprintf(buf, sizeof buf, "the constraints are violated at t = %.9g s: |Phi| = %.3g", t, residual);
   std::string s = buf;
   if (worst >= 0) {
-    s += std::string(", at ") + (worst < sys_.numModelJoints() ? "joint '" : "driver '") + sys_.jointName(worst) + "'";
-    if (sys_.removedRows().size() && sys_.rowRemoved(sys_.rowStart(worst)))
+    s += ", at " + sys_.elementLabel(worst);
+    bool removed = false;
+    for (int r = sys_.rowStart(worst); r < sys_.rowStart(worst + 1); ++r) removed = removed || sys_.rowRemoved(r);
+    if (removed)
       s += " (removed as redundant at t = 0: it does not hold with the others later)";
   }
   return s;
@@ -82,6 +82,7 @@ std::string Simulation::violated(double t, double residual, double scale, int wo
 void Simulation::watch(const linalg::FactorStatus& st, double t) {
   if (st.min_row < 0 && st.ok()) return;
   const double ratio = st.ok() ? st.min_ratio : 0.0;
+  if (!(ratio < recent_.ratio || ratio < overall_.ratio)) return;  // (most calls: nothing new)
   const int row = an_.constraintRow(st.ok() ? st.min_row : st.pivot);
   const int joint = row >= 0 ? sys_.jointOfRow(row) : -1;
   for (PivotWatch* w : {&recent_, &overall_})
@@ -93,7 +94,7 @@ std::string Simulation::singularity(const PivotWatch& w) const {
   std::snprintf(buf, sizeof buf, "%s singular configuration at t = %.9g s (pivot ratio %.3g",
                 w.ratio < kSingularPivotRatio ? "a" : "near a", w.t, w.ratio);
   std::string s = buf;
-  if (w.joint >= 0) s += ", " + std::string(w.joint < sys_.numModelJoints() ? "joint '" : "driver '") + sys_.jointName(w.joint) + "'";
+  if (w.joint >= 0) s += ", " + sys_.elementLabel(w.joint);
   return s + "): the constraint rows are dependent there (links in line: a locked, dead-centre or change point)";
 }
 
@@ -148,8 +149,7 @@ SimulationResult Simulation::runKinematic(const Sink& sink, std::vector<double>&
   auto solveAt = [&](double t0, double t, std::vector<double>& x, std::vector<double>& xd, std::vector<double>& xdd) {
     const double h = t - t0;
     for (int i = 0; i < nq; ++i) x[i] += h * xd[i] + 0.5 * h * h * xdd[i];
-    double scale = 1.0;
-    for (double v : x) scale = std::max(scale, std::abs(v));
+    const double scale = coordinateScale(x.data(), nq);
     const std::string at = "kinematic analysis at t = " + std::to_string(t) + " s: ";
     recent_ = {};
     const NewtonResult r = an_.position(t, x.data(), opt_.assembly_tol * scale, opt_.assembly_max_iter);
@@ -214,8 +214,7 @@ SimulationResult Simulation::runKinematic(const Sink& sink, std::vector<double>&
     res.max_velocity_residual = std::max(res.max_velocity_residual, vr);
     res.max_energy_change = std::max(res.max_energy_change, std::abs(sys_.energy(t, q.data(), qd.data()) - res.energy_initial));
     // every row must hold, those removed as redundant too (two drivers that agree at t = 0 only)
-    double scale = 1.0;
-    for (double v : q) scale = std::max(scale, std::abs(v));
+    const double scale = coordinateScale(q.data(), nq);
     if (!(pr <= opt_.assembly_tol * scale * 10.0)) {
       res.ok = false;
       res.error = violated(t, pr, scale, worst);
@@ -260,8 +259,7 @@ SimulationResult Simulation::run(const Sink& sink) {
   res.assembly_iterations = assemble(0.0, q, qd);
   res.energy_initial = sys_.energy(0.0, q.data(), qd.data());
   if (degreesOfFreedom() == 0 && sys_.nc() > 0) return runKinematic(sink, q, qd, res, start);
-  double scale = 1.0;  // of the assembled coordinates
-  for (double v : q) scale = std::max(scale, std::abs(v));
+  const double scale = coordinateScale(q.data(), nq);  // of the assembled coordinates
   std::vector<double> y(static_cast<std::size_t>(stateSize()), 0.0);
   std::copy(q.begin(), q.end(), y.begin());
   std::copy(qd.begin(), qd.end(), y.begin() + nq);
@@ -318,7 +316,7 @@ SimulationResult Simulation::run(const Sink& sink) {
       std::string which;
       for (const RedundantRow& d : findDependentRows(sys_, t_y, y.data(), kNearSingularPivotRatio)) {
         which += which.empty() ? "; " : ", and ";
-        which += (d.joint < sys_.numModelJoints() ? "joint '" : "driver '") + sys_.jointName(d.joint) + "'";
+        which += sys_.elementLabel(d.joint);
         if (d.partners.empty()) continue;
         which += " depends on";
         for (std::size_t p = 0; p < d.partners.size(); ++p)

@@ -119,6 +119,10 @@ void System::maskRemovedRows(unsigned what, Evaluation& ev) const {
   }
 }
 
+std::string System::elementLabel(int j) const {
+  return std::string(j < numModelJoints() ? "joint '" : "driver '") + jointName(j) + "'";
+}
+
 Evaluation System::makeEvaluation() const {
   Evaluation ev;
   ev.Phi.assign(static_cast<std::size_t>(nc_), 0.0);

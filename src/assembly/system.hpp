@@ -55,6 +55,8 @@ class System {
   /// Name and type name of constraint element j (a joint, or a driver past the joints).
   const std::string& jointName(int j) const { return model_.constraintName(j); }
   std::string jointTypeName(int j) const;
+  /// "joint 'name'" or "driver 'name'", for messages.
+  std::string elementLabel(int j) const;
   /// First row of joint j; rowStart(numJoints()) == nc.
   int rowStart(int j) const { return row0_[j]; }
   int jointRows(int j) const { return row0_[j + 1] - row0_[j]; }

@@ -70,6 +70,8 @@ void PartitionedSolver::analyze(const System& sys) {
   int next = 0;
   for (int k = 0; k < nfj; ++k)
     for (int r = 0; r < block[order[k]]; ++r) srow_[irow0[order[k]] + r] = next++;
+  s2m_.assign(static_cast<std::size_t>(nf), -1);
+  for (int k = 0; k < nf; ++k) s2m_[srow_[k]] = frow_[k];
   // interface rows removed as redundant: an identity row of S
   removed_diag_.clear();
   for (int k = 0; k < nf; ++k)
@@ -164,14 +166,9 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
   for (int i : removed_diag_) S_.at(i, i) = 1.0;
   linalg::FactorStatus st = S_.factorize();
   // S rows as model rows
-  auto modelRow = [&](int srow) {
-    for (std::size_t k = 0; k < srow_.size(); ++k)
-      if (srow_[k] == srow) return frow_[k];
-    return -1;
-  };
-  if (!st.ok() && st.pivot >= 0) st.pivot = st.min_row = modelRow(st.pivot);
+  if (!st.ok() && st.pivot >= 0) st.pivot = st.min_row = s2m_[st.pivot];
   if (st.ok()) {
-    if (st.min_row >= 0 && st.min_ratio < min_ratio) min_ratio = st.min_ratio, min_row = modelRow(st.min_row);
+    if (st.min_row >= 0 && st.min_ratio < min_ratio) min_ratio = st.min_ratio, min_row = s2m_[st.min_row];
     st.min_ratio = min_ratio;
     st.min_row = min_row;
   }

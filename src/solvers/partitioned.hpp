@@ -61,6 +61,7 @@ class PartitionedSolver final : public LinearSolver {
   std::vector<int> frow_;     // (nf) model row of each interface row
   std::vector<int> srow_;     // (nf) S row of each interface row
   std::vector<int> removed_diag_;  // S rows of interface rows removed as redundant
+  std::vector<int> s2m_;           // (nf) model row of each S row
   linalg::SkylineMatrix S_;
   std::vector<double> g_;     // (nf) interface right-hand side / lambda_FJ, S order
   std::vector<double> t1_, tx_;  // (nq) workspace, each subsystem touches its bodies only
