@@ -1,4 +1,4 @@
-// simbody_ref: the canonical mechanisms of ../shared/mechanisms.md (chainN, fourbar) built in
+// simbody_ref: the canonical mechanisms (examples/, tests/reference/data/README.md; chainN, fourbar) built in
 // Simbody 3.7 in RELATIVE (joint) coordinates, integrated with a tight-accuracy error-controlled
 // integrator, and written as CSV in skymbd's format, so that skymbd's Cartesian-coordinate
 // results can be checked against an independent program (and timed against it).
@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
                 X_PF = Transform(Vec3(L / 2, 0, 0));  // Ji at link(i-1)'s +L/2 end
             }
         } else {
-            // fourbar of ../shared/mechanisms.md. Body x axes: crank A->B, coupler B->C,
+            // fourbar of examples/fourbar.yaml. Body x axes: crank A->B, coupler B->C,
             // follower D->C; each joint point at the rod's -L/2 or +L/2 end accordingly.
             const Vec3 A(0, 0, 0), B(0, 1, 0), C(2.615062274819819, 2.470186824459459, 0);
             const double phiCrank = std::atan2(B[1] - A[1], B[0] - A[0]);        // pi/2
