@@ -133,6 +133,7 @@ Evaluation System::makeEvaluation() const {
   ev.Qload.assign(kLoadSlot * loads_.size(), 0.0);
   ev.Kload.assign(kLoadSlot * kLoadSlot * loads_.size(), 0.0);
   ev.Dload.assign(kLoadSlot * kLoadSlot * loads_.size(), 0.0);
+  ev.rot.assign(2 * static_cast<std::size_t>(nb_), 0.0);
   return ev;
 }
 
@@ -159,7 +160,7 @@ void System::evaluateJoint(int j, double t, const double* q, const double* qd, u
   v.what = what;
   v.t = t;
   for (int e = 0; e < el.nbody; ++e) {
-    elements::setFrame(f[e], el.body[e], q, qd);
+    elements::setFrame(f[e], el.body[e], q, qd, ev.rot.data());
     v.f[e] = &f[e];
     v.J[e] = el.jac[e] == kNoBlock ? nullptr : ev.jac.data() + el.jac[e];
   }
@@ -180,7 +181,7 @@ void System::evaluateLoad(int l, double t, const double* q, const double* qd, un
     v.Q[k] = k < s.nbody && s.body[k] != kGround ? ev.Qload.data() + kLoadSlot * l + kC * k : nullptr;
   v.K = ev.Kload.data() + kLoadSlot * kLoadSlot * l;
   v.D = ev.Dload.data() + kLoadSlot * kLoadSlot * l;
-  elements::evaluateForce(ld, s.body, q, qd, f, v);
+  elements::evaluateForce(ld, s.body, q, qd, ev.rot.data(), f, v);
 }
 
 void System::gatherForces(int b, Evaluation& ev) const {
@@ -195,6 +196,14 @@ void System::gatherForces(int b, Evaluation& ev) const {
     Q[0] += Ql[0];
     Q[1] += Ql[1];
     Q[2] += Ql[2];
+  }
+}
+
+void System::rotations(int b0, int b1, const double* q, double* rot) {
+  for (int b = b0; b < b1; ++b) {
+    const double phi = q[kC * b + 2];
+    rot[2 * b] = std::cos(phi);
+    rot[2 * b + 1] = std::sin(phi);
   }
 }
 
@@ -236,6 +245,10 @@ void System::evaluate(double t, const double* q, const double* qd, unsigned what
     const int ng = static_cast<int>(groups_.size());
 #pragma omp parallel num_threads(threads_)
     {
+      // every body's rotation before any element (an element may reach a body of another group)
+#pragma omp for schedule(static)
+      for (int g = 0; g < ng; ++g)
+        for (int b : groups_[g].bodies) rotations(b, b + 1, q, ev.rot.data());
 #pragma omp for schedule(static)
       for (int g = 0; g < ng; ++g) {
         const Group& gr = groups_[g];
@@ -253,9 +266,15 @@ void System::evaluate(double t, const double* q, const double* qd, unsigned what
     return;
   }
   if (threads_ > 1 && nj >= kParallelMin) {
-#pragma omp parallel for num_threads(threads_) schedule(static)
-    for (int j = 0; j < nj; ++j) evaluateJoint(j, t, q, qd, what, ev);
+#pragma omp parallel num_threads(threads_)
+    {
+#pragma omp for schedule(static)
+      for (int b = 0; b < nb_; ++b) rotations(b, b + 1, q, ev.rot.data());
+#pragma omp for schedule(static)
+      for (int j = 0; j < nj; ++j) evaluateJoint(j, t, q, qd, what, ev);
+    }
   } else {
+    rotations(0, nb_, q, ev.rot.data());
     for (int j = 0; j < nj; ++j) evaluateJoint(j, t, q, qd, what, ev);
   }
   if (!removed_.empty()) maskRemovedRows(what, ev);

@@ -36,6 +36,7 @@ struct Evaluation {
   std::vector<double> Qload;  ///< (6 per load) each load's Q on its body_i, body_j (before the sum into Q)
   std::vector<double> Kload;  ///< (36 per load) dQ/dq of each load over (body_i, body_j), with kForceJacobians
   std::vector<double> Dload;  ///< (36 per load) dQ/dqd of each load
+  std::vector<double> rot;    ///< (2 per body) cos, sin of each body's angle, written first by evaluate()
 };
 
 class System {
@@ -136,6 +137,7 @@ class System {
   void evaluateJoint(int j, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
   void evaluateLoad(int l, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
   void gatherForces(int b, Evaluation& ev) const;
+  static void rotations(int b0, int b1, const double* q, double* rot);
   void maskRemovedRows(unsigned what, Evaluation& ev) const;
   struct Group {
     std::vector<int> joints, bodies, loads;

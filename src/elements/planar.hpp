@@ -53,6 +53,28 @@ inline void setFrame(Frame& f, int body, const double* q, const double* qd) {
   }
 }
 
+/// setFrame with the sine and cosine read from rot (cos, sin of every body's angle, computed
+/// once per evaluation: a body shared by several elements costs one sincos, not one each).
+inline void setFrame(Frame& f, int body, const double* q, const double* qd, const double* rot) {
+  if (body == kGround) {
+    f = Frame();
+    return;
+  }
+  const double* qb = q + kBodyCoords * body;
+  f.r = Vec2(qb[0], qb[1]);
+  f.phi = qb[2];
+  f.c = rot[2 * body];
+  f.s = rot[2 * body + 1];
+  if (qd) {
+    const double* vb = qd + kBodyCoords * body;
+    f.rd = Vec2(vb[0], vb[1]);
+    f.w = vb[2];
+  } else {
+    f.rd = Vec2::Zero();
+    f.w = 0.0;
+  }
+}
+
 inline Frame frameOf(int body, const double* q, const double* qd) {
   Frame f{Frame::Uninitialized{}};
   setFrame(f, body, q, qd);

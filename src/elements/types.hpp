@@ -52,12 +52,13 @@ inline void evaluateConstraint(int kind, const ConstraintElement& e, const Const
 }
 
 /// Evaluates a force element on bodies b[0], b[1] at (q, qd), the type's evaluate inlined; v's
-/// frames are filled here (without sine and cosine for types that do not use the rotation).
-inline void evaluateForce(const Load& l, const int b[2], const double* q, const double* qd, Frame f[2], ForceView& v) {
+/// frames are filled here, their sine and cosine from rot (setFrame).
+inline void evaluateForce(const Load& l, const int b[2], const double* q, const double* qd, const double* rot, Frame f[2],
+                          ForceView& v) {
   withType<ForceTypes>(static_cast<std::size_t>(l.type), [&](auto* t) {
     using T = std::remove_pointer_t<decltype(t)>;
     for (int k = 0; k < 2; ++k) {
-      setFrame<T::kUsesRotation>(f[k], b[k], q, qd);
+      setFrame(f[k], b[k], q, qd, rot);
       v.f[k] = &f[k];
     }
     T::evaluate(l, v);

@@ -87,6 +87,8 @@ class SkylineMatrix {
   /// y = A x using the stored (unfactorised) symmetric values.
   void multiply(const double* x, double* y) const;
   bool factorized() const { return factorized_; }
+  /// After new values were written through data() (setZero() does this itself).
+  void markUnfactorized() { factorized_ = false; }
 
  private:
   int n_ = 0;

@@ -23,16 +23,43 @@ namespace {
 // written out for the planar body's 3 columns
 static_assert(kC == 3, "the kernels below unroll the 3 coordinates of a planar body");
 
-// C(row r, col c) += sum_k W(r, k) J(c, k), rows of a against rows of b (lower part when diagonal)
-template <int RA, int RB, bool Diagonal>
-inline void addProduct(const double* __restrict W, const double* __restrict J, double* __restrict C, const int* row_off,
-                       int ra, int rb) {
-  const int na = RA ? RA : ra, nb = RB ? RB : rb;
-  for (int r = 0; r < na; ++r) {
-    double* Crow = C + row_off[r];
-    const double w0 = W[kC * r], w1 = W[kC * r + 1], w2 = W[kC * r + 2];
-    const int ncols = Diagonal ? r + 1 : nb;
-    for (int c = 0; c < ncols; ++c) Crow[c] += w0 * J[kC * c] + w1 * J[kC * c + 1] + w2 * J[kC * c + 2];
+// C(row r, col c) (+)= sum_k W(r, k) J(c, k) for every product of a run: RA rows of a against
+// RB rows of b (the lower part when Diagonal); Assign writes, else adds
+template <int RA, int RB, bool Diagonal, bool Assign, class Product>
+void runProducts(const Product* p, const Product* end, const double* __restrict W, const double* __restrict J,
+                 double* __restrict C) {
+  for (; p != end; ++p) {
+    const double* w = W + p->w_offset;
+    const double* j = J + p->j_offset;
+    double* C0 = C + p->c_offset;
+    for (int r = 0; r < RA; ++r) {
+      double* Crow = C0 + p->row_off[r];
+      const double w0 = w[kC * r], w1 = w[kC * r + 1], w2 = w[kC * r + 2];
+      for (int c = 0; c < (Diagonal ? r + 1 : RB); ++c) {
+        const double v = w0 * j[kC * c] + w1 * j[kC * c + 1] + w2 * j[kC * c + 2];
+        if constexpr (Assign) Crow[c] = v;
+        else Crow[c] += v;
+      }
+    }
+  }
+}
+
+template <bool Assign, class Product>
+void runKind(int kind, const Product* b, const Product* e, const double* W, const double* J, double* C) {
+  switch (kind) {
+    case 0: runProducts<1, 1, false, Assign>(b, e, W, J, C); break;
+    case 1: runProducts<1, 2, false, Assign>(b, e, W, J, C); break;
+    case 2: runProducts<1, 3, false, Assign>(b, e, W, J, C); break;
+    case 3: runProducts<2, 1, false, Assign>(b, e, W, J, C); break;
+    case 4: runProducts<2, 2, false, Assign>(b, e, W, J, C); break;
+    case 5: runProducts<2, 3, false, Assign>(b, e, W, J, C); break;
+    case 6: runProducts<3, 1, false, Assign>(b, e, W, J, C); break;
+    case 7: runProducts<3, 2, false, Assign>(b, e, W, J, C); break;
+    case 8: runProducts<3, 3, false, Assign>(b, e, W, J, C); break;
+    case 9: runProducts<1, 1, true, Assign>(b, e, W, J, C); break;
+    case 10: runProducts<2, 2, true, Assign>(b, e, W, J, C); break;
+    case 11: runProducts<3, 3, true, Assign>(b, e, W, J, C); break;
+    default: break;
   }
 }
 
@@ -158,31 +185,55 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     if (ends_[k].crow0 >= tail_row_) tail_row_ends_.push_back(static_cast<int>(k));
   }
 
-  // products: each ordered pair of blocks on a common body in the lower triangle of C
-  products_.clear();
+  // products: each ordered pair of blocks on a common body in the lower triangle of C, sorted
+  // into runs by kind, the first into each block assigning (model order within a block)
+  std::vector<std::vector<Product>> runs(kRuns);
+  std::vector<char> covered(C_.profile(), 0);
+  std::map<std::size_t, int> block_seen;  // c_offset of the blocks written so far
   for (const auto& [b, es] : ends_on_body)
     for (int ia : es)
       for (int ib : es) {
         const End& ea = ends_[ia];
         const End& eb = ends_[ib];
         if (ea.crow0 < eb.crow0 || (ea.crow0 == eb.crow0 && ia != ib)) continue;
+        if (ea.rows > Product::kMaxRows || eb.rows > Product::kMaxRows || ea.rows < 1 || eb.rows < 1)
+          throw std::invalid_argument("SchurComplement: joint with too many rows");
+        if (ea.w_offset > UINT32_MAX || eb.jac_offset > UINT32_MAX)
+          throw std::invalid_argument("SchurComplement: Jacobian larger than 2^32 entries");
+        const bool diagonal = ea.crow0 == eb.crow0;
         Product p{};
-        p.w_offset = ea.w_offset;
-        p.j_offset = eb.jac_offset;
-        p.rows_a = ea.rows;
-        p.rows_b = eb.rows;
-        p.diagonal = ea.crow0 == eb.crow0;
+        p.w_offset = static_cast<std::uint32_t>(ea.w_offset);
+        p.j_offset = static_cast<std::uint32_t>(eb.jac_offset);
         // C(crow_a + r, ccol_b + c) = C[c_offset + row_off[r] + c]
         p.c_offset = C_.pos(ea.crow0, eb.crow0);
-        if (ea.rows > Product::kMaxRows) throw std::invalid_argument("SchurComplement: joint with too many rows");
-        for (int r = 0; r < ea.rows; ++r)
-          p.row_off[r] = static_cast<int>(C_.pos(ea.crow0 + r, eb.crow0) - p.c_offset);
-        const int code = (p.diagonal ? 100 : 0) + 10 * ea.rows + eb.rows;
-        p.kind = code == 22 ? Product::k22 : code == 23 ? Product::k23 : code == 32 ? Product::k32
-               : code == 33 ? Product::k33 : code == 122 ? Product::kDiag2 : code == 133 ? Product::kDiag3
-                            : Product::kAny;
-        products_.push_back(p);
+        for (int r = 0; r < ea.rows; ++r) {
+          p.row_off[r] = static_cast<std::int32_t>(C_.pos(ea.crow0 + r, eb.crow0) - p.c_offset);
+          for (int c = 0; c < (diagonal ? r + 1 : eb.rows); ++c) covered[p.c_offset + p.row_off[r] + c] = 1;
+        }
+        const int kind = diagonal ? 9 + ea.rows - 1 : 3 * (ea.rows - 1) + eb.rows - 1;
+        const bool first = block_seen.emplace(p.c_offset, 1).second;
+        runs[2 * kind + (first ? 0 : 1)].push_back(p);
       }
+  products_.clear();
+  runs_.clear();
+  for (int mode = 0; mode < 2; ++mode)
+    for (int kind = 0; kind < kKinds; ++kind) {
+      const std::vector<Product>& run = runs[2 * kind + mode];
+      if (run.empty()) continue;
+      runs_.push_back({kind, mode == 0, products_.size(), products_.size() + run.size()});
+      products_.insert(products_.end(), run.begin(), run.end());
+    }
+  gaps_.clear();
+  for (std::size_t k = 0; k < covered.size();) {
+    if (covered[k]) {
+      ++k;
+      continue;
+    }
+    std::size_t e = k;
+    while (e < covered.size() && !covered[e]) ++e;
+    gaps_.emplace_back(k, e);
+    k = e;
+  }
 }
 
 void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
@@ -194,25 +245,16 @@ void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
     for (int r = 0; r < e.rows; ++r)
       for (int c = 0; c < kC; ++c) W[kC * r + c] = J[kC * r + c] * mi[c];
   }
-  // STEP 3: C = W Phi_q^T into the envelope (Eqs. 18-19)
-  C_.setZero();
+  // STEP 3: C = W Phi_q^T into the envelope (Eqs. 18-19): the writing runs of every kind, then
+  // the adding ones; the envelope entries outside every block are zero
+  C_.markUnfactorized();
   double* Cv = C_.data();
-  for (const Product& p : products_) {
-    const double* W = W_.data() + p.w_offset;
-    const double* J = ev.jac.data() + p.j_offset;
-    double* C0 = Cv + p.c_offset;
-    switch (p.kind) {
-      case Product::k22: addProduct<2, 2, false>(W, J, C0, p.row_off, 2, 2); break;
-      case Product::k23: addProduct<2, 3, false>(W, J, C0, p.row_off, 2, 3); break;
-      case Product::k32: addProduct<3, 2, false>(W, J, C0, p.row_off, 3, 2); break;
-      case Product::k33: addProduct<3, 3, false>(W, J, C0, p.row_off, 3, 3); break;
-      case Product::kDiag2: addProduct<2, 2, true>(W, J, C0, p.row_off, 2, 2); break;
-      case Product::kDiag3: addProduct<3, 3, true>(W, J, C0, p.row_off, 3, 3); break;
-      case Product::kAny:
-        if (p.diagonal) addProduct<0, 0, true>(W, J, C0, p.row_off, p.rows_a, p.rows_b);
-        else addProduct<0, 0, false>(W, J, C0, p.row_off, p.rows_a, p.rows_b);
-        break;
-    }
+  for (const auto& [b, e] : gaps_) std::fill(Cv + b, Cv + e, 0.0);
+  for (const Run& r : runs_) {
+    const Product* b = products_.data() + r.begin;
+    const Product* e = products_.data() + r.end;
+    if (r.assign) runKind<true>(r.kind, b, e, W_.data(), ev.jac.data(), Cv);
+    else runKind<false>(r.kind, b, e, W_.data(), ev.jac.data(), Cv);
   }
   for (std::size_t p : removed_diag_) Cv[p] = 1.0;
 }

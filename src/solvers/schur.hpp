@@ -16,7 +16,9 @@
 #include "assembly/system.hpp"
 #include "linalg/skyline.hpp"
 
+#include <cstdint>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace skymbd {
@@ -64,17 +66,20 @@ class SchurComplement {
     std::size_t jac_offset, w_offset;  // block in Evaluation::jac, in W_
     int body, rows, crow0;             // body, block rows, first C row of the joint
   };
-  // W^{a,k} (Phi_q^{b,k})^T into the block (a, b) of C, body k shared by joints a and b
+  // W^{a,k} (Phi_q^{b,k})^T into the block (a, b) of C, body k shared by joints a and b. The
+  // products are kept in runs of one kind (rows of a, rows of b, diagonal or not) and one mode:
+  // the first product into a block writes it, the others add to it in model order, so C needs
+  // no zeroing but of the envelope entries no product reaches (gaps_).
   struct Product {
     static constexpr int kMaxRows = 3;  // rows of the largest joint type
-    enum Kind : unsigned char { k22, k23, k32, k33, kDiag2, kDiag3, kAny };
-    std::size_t w_offset, j_offset;  // W block of joint a, Jacobian block of joint b
-    std::size_t c_offset;            // position of C(first row of a, first row of b)
-    int row_off[kMaxRows];           // offset of each further row of the block from c_offset
-    int rows_a, rows_b;
-    bool diagonal;                   // a == b: lower triangle only
-    Kind kind;                       // which fixed-size kernel
+    std::size_t c_offset;               // position of C(first row of a, first row of b)
+    std::uint32_t w_offset, j_offset;   // W block of joint a, Jacobian block of joint b
+    std::int32_t row_off[kMaxRows];     // offset of each row of the block from c_offset
   };
+  // kinds: off-diagonal (ra, rb) = 3 (ra - 1) + rb - 1, diagonal (r, r) = 9 + r - 1; runs: kind,
+  // then assign (0) or add (1)
+  static constexpr int kKinds = 12;
+  static constexpr int kRuns = 2 * kKinds;
   // the pieces of solve(), shared by the tail solves
   static void minvTimes(const std::vector<int>& bodies, const double* m_inv, const double* r1, double* x);
   void loadRhs(const Evaluation& ev, const double* r2, const double* x);
@@ -90,7 +95,14 @@ class SchurComplement {
   std::vector<int> tail_row_ends_;   // ends of the joints whose rows are in the tail
   int tail_row_ = 0;
   std::vector<double> ytail_;        // (rows) tail of y in solveBegin
-  std::vector<Product> products_;
+  std::vector<Product> products_;                 // the runs, one after another
+  struct Run {
+    int kind;
+    bool assign;
+    std::size_t begin, end;  // products_[begin, end)
+  };
+  std::vector<Run> runs_;                          // the runs that are not empty, writing ones first
+  std::vector<std::pair<std::size_t, std::size_t>> gaps_;  // [begin, end) of C entries no product writes
   std::vector<double> W_;       // Phi_q M^-1 per end (STEP 2)
   std::vector<double> rhs_;     // (rows)
   std::vector<std::size_t> removed_diag_;  // C positions of the diagonals of removed rows

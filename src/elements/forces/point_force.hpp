@@ -12,8 +12,6 @@ struct PointForce {
   static constexpr LoadType kType = LoadType::force;
   static constexpr const char* kName = "force";
   static constexpr int kBodies = 1;
-  /// The element reads A(phi) of its frames (else it gets r, phi, r\', w only: no sine and cosine).
-  static constexpr bool kUsesRotation = true;
   static constexpr const char* kFields[] = {"body", "point", "force", "frame"};
 
   static void read(const FieldSource& src, Load& l);

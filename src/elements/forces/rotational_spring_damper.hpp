@@ -13,8 +13,6 @@ struct RotationalSpringDamper {
   static constexpr LoadType kType = LoadType::rotational_spring_damper;
   static constexpr const char* kName = "rotational_spring_damper";
   static constexpr int kBodies = 2;
-  /// The element reads A(phi) of its frames (else it gets r, phi, r\', w only: no sine and cosine).
-  static constexpr bool kUsesRotation = false;
   static constexpr const char* kFields[] = {"body_i", "body_j", "stiffness", "free_angle", "damping", "actuator"};
 
   static void read(const FieldSource& src, Load& l);

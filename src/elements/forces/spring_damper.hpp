@@ -14,8 +14,6 @@ struct SpringDamper {
   static constexpr LoadType kType = LoadType::spring_damper;
   static constexpr const char* kName = "spring_damper";
   static constexpr int kBodies = 2;
-  /// The element reads A(phi) of its frames (else it gets r, phi, r\', w only: no sine and cosine).
-  static constexpr bool kUsesRotation = true;
   static constexpr const char* kFields[] = {"body_i", "point_i", "body_j", "point_j", "stiffness",
                                             "free_length", "damping", "actuator"};
 

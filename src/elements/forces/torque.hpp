@@ -10,8 +10,6 @@ struct Torque {
   static constexpr LoadType kType = LoadType::torque;
   static constexpr const char* kName = "torque";
   static constexpr int kBodies = 1;
-  /// The element reads A(phi) of its frames (else it gets r, phi, r\', w only: no sine and cosine).
-  static constexpr bool kUsesRotation = false;
   static constexpr const char* kFields[] = {"body", "torque"};
 
   static void read(const FieldSource& src, Load& l);
