@@ -49,6 +49,13 @@ System::System(Model model_in) : model_(std::move(model_in)) {
     end0_[j + 1] = static_cast<int>(ends_.size());
   }
   nc_ = row0_[nj];
+  for (int kind = 0, n = 0; n < nj; ++kind) {
+    const int begin = static_cast<int>(by_kind_.size());
+    for (int j = 0; j < nj; ++j)
+      if (elems_[j].kind == kind) by_kind_.push_back(j);
+    n = static_cast<int>(by_kind_.size());
+    if (n > begin) kind_runs_.push_back({kind, begin, n});
+  }
   // loads: two slots of 3 each; each body sums its slots in model order
   std::vector<std::vector<int>> body_slots_(static_cast<std::size_t>(nb_));
   for (std::size_t l = 0; l < model.loads.size(); ++l) {
@@ -152,6 +159,12 @@ void System::initialState(std::vector<double>& q, std::vector<double>& qd) const
 }
 
 void System::evaluateJoint(int j, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
+  elements::withConstraintKind(elems_[j].kind, [&](auto eval) { evaluateJointWith(eval, j, t, q, qd, what, ev); });
+}
+
+template <class Eval>
+inline void System::evaluateJointWith(const Eval& eval, int j, double t, const double* q, const double* qd,
+                                      unsigned what, Evaluation& ev) const {
   const Element& el = elems_[j];
   const int r0 = row0_[j];
   Frame f[elements::kMaxElementBodies] = {Frame(Frame::Uninitialized{}), Frame(Frame::Uninitialized{}),
@@ -167,7 +180,7 @@ void System::evaluateJoint(int j, double t, const double* q, const double* qd, u
   v.Phi = ev.Phi.data() + r0;
   v.Phi_t = ev.Phi_t.data() + r0;
   v.gamma = ev.gamma.data() + r0;
-  elements::evaluateConstraint(el.kind, el.data, v);
+  eval(el.data, v);
 }
 
 void System::evaluateLoad(int l, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
@@ -275,7 +288,11 @@ void System::evaluate(double t, const double* q, const double* qd, unsigned what
     }
   } else {
     rotations(0, nb_, q, ev.rot.data());
-    for (int j = 0; j < nj; ++j) evaluateJoint(j, t, q, qd, what, ev);
+    // kind by kind: one dispatch per kind, not per element
+    for (const KindRun& run : kind_runs_)
+      elements::withConstraintKind(run.kind, [&](auto eval) {
+        for (int k = run.begin; k < run.end; ++k) evaluateJointWith(eval, by_kind_[k], t, q, qd, what, ev);
+      });
   }
   if (!removed_.empty()) maskRemovedRows(what, ev);
   if (what & (kForces | kForceJacobians))

@@ -135,6 +135,9 @@ class System {
 
  private:
   void evaluateJoint(int j, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
+  template <class Eval>
+  void evaluateJointWith(const Eval& eval, int j, double t, const double* q, const double* qd, unsigned what,
+                         Evaluation& ev) const;
   void evaluateLoad(int l, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
   void gatherForces(int b, Evaluation& ev) const;
   static void rotations(int b0, int b1, const double* q, double* rot);
@@ -165,6 +168,11 @@ class System {
   std::size_t jac_size_ = 0;
   std::vector<double> m_, m_inv_;            // (nq)
   std::vector<Element> elems_;               // (nj + nd)
+  struct KindRun {
+    int kind, begin, end;  // by_kind_[begin, end) are the elements of this kind
+  };
+  std::vector<int> by_kind_;                 // the constraint elements grouped by kind, model order within
+  std::vector<KindRun> kind_runs_;
   std::vector<LoadSlot> loads_;              // (nl)
   std::vector<int> slot0_, slots_;           // (nb+1), CSR: offsets into Evaluation::Qload of each body's load terms, in model order
   double gravity_[2] = {0.0, 0.0};

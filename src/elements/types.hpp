@@ -41,13 +41,20 @@ inline int constraintKind(const ConstraintElement& e) {
   return e.driver ? kNumJointKinds + static_cast<int>(e.driver->type) : static_cast<int>(e.joint->type);
 }
 
-/// Evaluates a constraint element of the given kind, the type's evaluate inlined.
-inline void evaluateConstraint(int kind, const ConstraintElement& e, const ConstraintView& v) {
+/// f(eval), eval(element, view) being the evaluate of the constraint type of the given kind: one
+/// dispatch for a run of elements of one kind, the type's evaluate inlined into f's loop.
+template <class F>
+inline void withConstraintKind(int kind, F&& f) {
   if (kind < kNumJointKinds) {
-    withType<JointTypes>(static_cast<std::size_t>(kind), [&](auto* t) { std::remove_pointer_t<decltype(t)>::evaluate(*e.joint, v); });
+    withType<JointTypes>(static_cast<std::size_t>(kind), [&](auto* t) {
+      using T = std::remove_pointer_t<decltype(t)>;
+      f([](const ConstraintElement& e, const ConstraintView& v) { T::evaluate(*e.joint, v); });
+    });
   } else {
-    withType<DriverTypes>(static_cast<std::size_t>(kind - kNumJointKinds),
-                          [&](auto* t) { std::remove_pointer_t<decltype(t)>::evaluate(e, v); });
+    withType<DriverTypes>(static_cast<std::size_t>(kind - kNumJointKinds), [&](auto* t) {
+      using T = std::remove_pointer_t<decltype(t)>;
+      f([](const ConstraintElement& e, const ConstraintView& v) { T::evaluate(e, v); });
+    });
   }
 }
 

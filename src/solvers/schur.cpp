@@ -164,12 +164,15 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   ends_.clear();
   std::size_t w = 0;
   std::map<int, std::vector<int>> ends_on_body;
-  for (int a = 0; a < nj; ++a)
+  // in C order, so that the sweeps over the joints and their W blocks run forward in memory
+  for (int k = 0; k < nj; ++k) {
+    const int a = order[k];
     for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e) {
       ends_on_body[e->body].push_back(static_cast<int>(ends_.size()));
       ends_.push_back({e->offset, w, e->body, e->rows, crow0[a]});
       w += static_cast<std::size_t>(kC * e->rows);
     }
+  }
   W_.assign(w, 0.0);
   rhs_.assign(c2m_.size(), 0.0);
   ytail_.assign(c2m_.size(), 0.0);
@@ -274,6 +277,7 @@ template <class End>
 inline void addEndJx(const End& e, const double* jac, const double* x, double* out) {
   const double* J = jac + e.jac_offset;
   switch (e.rows) {
+    case 1: addJx<1>(J, x + kC * e.body, out, 1); break;
     case 2: addJx<2>(J, x + kC * e.body, out, 2); break;
     case 3: addJx<3>(J, x + kC * e.body, out, 3); break;
     default: addJx<0>(J, x + kC * e.body, out, e.rows); break;
