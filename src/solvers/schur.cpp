@@ -93,6 +93,8 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
                               std::string_view ordering, const std::vector<int>& tail_bodies) {
   bodies_ = bodies;
   tail_bodies_ = tail_bodies;
+  bodies_consecutive_ = consecutive(bodies_);
+  tail_consecutive_ = consecutive(tail_bodies_);
   const int nj = static_cast<int>(joints.size());
   std::vector<char> in_body(static_cast<std::size_t>(sys.numBodies()), 0);
   for (int b : bodies) in_body[b] = 1;
@@ -242,11 +244,22 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
 void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
   // STEP 2: W = Phi_q M^-1, block by block
   for (const End& e : ends_) {
-    const double* J = ev.jac.data() + e.jac_offset;
-    double* W = W_.data() + e.w_offset;
+    const double* __restrict J = ev.jac.data() + e.jac_offset;
+    double* __restrict W = W_.data() + e.w_offset;
     const double* mi = m_inv + kC * e.body;
-    for (int r = 0; r < e.rows; ++r)
-      for (int c = 0; c < kC; ++c) W[kC * r + c] = J[kC * r + c] * mi[c];
+    const double m0 = mi[0], m1 = mi[1], m2 = mi[2];
+    const auto row = [&](int r) {
+      W[kC * r] = J[kC * r] * m0;
+      W[kC * r + 1] = J[kC * r + 1] * m1;
+      W[kC * r + 2] = J[kC * r + 2] * m2;
+    };
+    switch (e.rows) {
+      case 2: row(0), row(1); break;
+      case 3: row(0), row(1), row(2); break;
+      default:
+        for (int r = 0; r < e.rows; ++r) row(r);
+        break;
+    }
   }
   // STEP 3: C = W Phi_q^T into the envelope (Eqs. 18-19): the writing runs of every kind, then
   // the adding ones; the envelope entries outside every block are zero
@@ -295,7 +308,20 @@ inline void subEndMinvJty(const End& e, const double* jac, const double* y, cons
 }
 }  // namespace
 
-void SchurComplement::minvTimes(const std::vector<int>& bodies, const double* m_inv, const double* r1, double* x) {
+bool SchurComplement::consecutive(const std::vector<int>& bodies) {
+  for (std::size_t k = 1; k < bodies.size(); ++k)
+    if (bodies[k] != bodies[k - 1] + 1) return false;
+  return !bodies.empty();
+}
+
+void SchurComplement::minvTimes(const std::vector<int>& bodies, bool consecutive, const double* m_inv, const double* r1,
+                                double* x) {
+  // bodies b0, b0 + 1, ... (the proposed solver's: all of them): one flat loop
+  if (consecutive) {
+    const int c1 = kC * (bodies.back() + 1);
+    for (int c = kC * bodies.front(); c < c1; ++c) x[c] = m_inv[c] * r1[c];
+    return;
+  }
   for (int b : bodies)
     for (int c = kC * b; c < kC * b + kC; ++c) x[c] = m_inv[c] * r1[c];
 }
@@ -324,7 +350,7 @@ void SchurComplement::finishTail(const Evaluation& ev, const double* m_inv, doub
 
 void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x,
                             double* y) {
-  minvTimes(bodies_, m_inv, r1, x);
+  minvTimes(bodies_, bodies_consecutive_, m_inv, r1, x);
   loadRhs(ev, r2, x);
   // STEP 6 (solve part)
   C_.solveInPlace(rhs_.data());
@@ -333,7 +359,7 @@ void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const dou
 
 void SchurComplement::solveTail(const Evaluation& ev, const double* m_inv, const double* r1, double* x) {
   const int n = C_.size(), p = tail_row_;
-  minvTimes(tail_bodies_, m_inv, r1, x);
+  minvTimes(tail_bodies_, tail_consecutive_, m_inv, r1, x);
   // Phi_q M^-1 r1 is zero above the tail; so is the forward sweep
   for (int i = p; i < n; ++i) ytail_[i] = 0.0;
   for (int k : tail_body_ends_) addEndJx(ends_[k], ev.jac.data(), x, ytail_.data() + ends_[k].crow0);
@@ -344,7 +370,7 @@ void SchurComplement::solveTail(const Evaluation& ev, const double* m_inv, const
 void SchurComplement::solveBegin(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2,
                                  double* x) {
   const int n = C_.size(), p = tail_row_;
-  minvTimes(bodies_, m_inv, r1, x);
+  minvTimes(bodies_, bodies_consecutive_, m_inv, r1, x);
   loadRhs(ev, r2, x);
   // the whole forward sweep (kept in rhs_), the tail of y from a copy of its tail
   C_.forwardSolve(rhs_.data());
@@ -356,7 +382,7 @@ void SchurComplement::solveFinish(const Evaluation& ev, const double* m_inv, con
                                   double* x, double* y) {
   const int n = C_.size(), p = tail_row_;
   // M^-1 r1 at the tail bodies again (elsewhere x still holds it from solveBegin)
-  minvTimes(tail_bodies_, m_inv, r1, x);
+  minvTimes(tail_bodies_, tail_consecutive_, m_inv, r1, x);
   // the tail rows of the right-hand side, and of the forward sweep, anew
   for (int i = p; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
   for (int k : tail_row_ends_) addEndJx(ends_[k], ev.jac.data(), x, rhs_.data() + ends_[k].crow0);

@@ -81,12 +81,15 @@ class SchurComplement {
   static constexpr int kKinds = 12;
   static constexpr int kRuns = 2 * kKinds;
   // the pieces of solve(), shared by the tail solves
-  static void minvTimes(const std::vector<int>& bodies, const double* m_inv, const double* r1, double* x);
+  static bool consecutive(const std::vector<int>& bodies);  // b0, b0 + 1, ..., not empty
+  static void minvTimes(const std::vector<int>& bodies, bool consecutive, const double* m_inv, const double* r1,
+                        double* x);
   void loadRhs(const Evaluation& ev, const double* r2, const double* x);
   void unloadSolution(const Evaluation& ev, const double* m_inv, double* x, double* y) const;
   void finishTail(const Evaluation& ev, const double* m_inv, double* x);
 
   std::vector<int> bodies_;
+  bool bodies_consecutive_ = false, tail_consecutive_ = false;
   std::vector<int> joint_order_;
   std::vector<int> c2m_;        // (rows) model row of each C row
   std::vector<End> ends_;
