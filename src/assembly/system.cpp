@@ -172,11 +172,16 @@ inline void System::evaluateJointWith(const Eval& eval, int j, double t, const d
   elements::ConstraintView v;
   v.what = what;
   v.t = t;
-  for (int e = 0; e < el.nbody; ++e) {
+  const auto end = [&](int e) {
     elements::setFrame(f[e], el.body[e], q, qd, ev.rot.data());
     v.f[e] = &f[e];
     v.J[e] = el.jac[e] == kNoBlock ? nullptr : ev.jac.data() + el.jac[e];
-  }
+  };
+  // ends 0 and 1 always (past nbody they are the ground), so that the frames' indices are
+  // constants and the compiler keeps them in registers
+  end(0);
+  end(1);
+  if (el.nbody > 2) end(2);
   v.Phi = ev.Phi.data() + r0;
   v.Phi_t = ev.Phi_t.data() + r0;
   v.gamma = ev.gamma.data() + r0;
