@@ -811,9 +811,15 @@ TEST_F(Cli, SignalsStopARunWithEveryRowComplete) {
   for (const auto& [sig, code] : {std::pair{"INT", 130}, std::pair{"TERM", 143}}) {
     SCOPED_TRACE(sig);
     const fs::path csv = path(std::string("sig") + sig + ".csv");
-    const std::string cmd = std::string("timeout --preserve-status -s ") + sig + " 1 " + quote(kCli) + " run " +
-                            quote(model) + " -q --t-end 100 --report-step 0.001 -o " + quote(csv.string()) + " 2>" +
-                            quote(path("sig_err.txt").string());
+    // the signal once the CSV has a few rows (a loaded machine may take seconds to get there;
+    // after 60 s it is sent anyway)
+    const std::string script = write(std::string("sig") + sig + ".sh",
+                                     quote(kCli) + " run " + quote(model) + " -q --t-end 100 --report-step 0.001 -o " +
+                                         quote(csv.string()) + " 2>" + quote(path("sig_err.txt").string()) +
+                                         " &\np=$!\nn=0\nwhile [ $n -lt 1200 ] && [ \"$(wc -l < " + quote(csv.string()) +
+                                         " 2>/dev/null || echo 0)\" -lt 4 ]; do sleep 0.05; n=$((n+1)); done\nkill -" + sig +
+                                         " $p\nwait $p\n");
+    const std::string cmd = "sh " + quote(script);
     const int status = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), code) << slurp(path("sig_err.txt"));
