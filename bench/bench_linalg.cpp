@@ -11,6 +11,8 @@
 //                                      (nmethods = 1, method[0].ordering = CHOLMOD_NATURAL,
 //                                      postorder off); timed: cholmod_factorize + cholmod_solve2
 //                                      (workspace reused).
+//   BM_SkylineParts/{factorize,solve}/<model>  the skyline's two halves apart (factorize with the
+//                                      copy of the values; solveInPlace with the copy of b).
 // C is assembled by ProposedSolver::assemble at the rig's assembled state. The sparse libraries
 // get the structural pattern of C (every entry of every joint-pair block on a shared body,
 // lower triangle), not its numerically nonzero entries; the skyline gets its envelope.
@@ -217,6 +219,35 @@ void skylineBench(benchmark::State& state, const std::string& model) {
   setCounters(state, mc);
 }
 
+// The parts of BM_FactorSolve/skyline apart: factorize alone (with the copy of the values) and
+// solveInPlace alone (with the copy of the right-hand side), to see where the time goes.
+void skylineFactorBench(benchmark::State& state, const std::string& model) {
+  MatrixCase& mc = matrixCase(model);
+  linalg::SkylineMatrix F = mc.C;
+  const std::size_t np = mc.C.profile();
+  for (auto _ : state) {
+    std::memcpy(F.data(), mc.C.data(), np * sizeof(double));
+    const auto st = F.factorize();
+    benchmark::DoNotOptimize(st);
+    benchmark::ClobberMemory();
+  }
+  setCounters(state, mc);
+}
+
+void skylineSolveBench(benchmark::State& state, const std::string& model) {
+  MatrixCase& mc = matrixCase(model);
+  linalg::SkylineMatrix F = mc.C;
+  if (!F.factorize().ok()) fail(model + ": skyline factorisation failed");
+  std::vector<double> x(mc.b.size());
+  for (auto _ : state) {
+    std::memcpy(x.data(), mc.b.data(), x.size() * sizeof(double));
+    F.solveInPlace(x.data());
+    benchmark::DoNotOptimize(x.data());
+    benchmark::ClobberMemory();
+  }
+  setCounters(state, mc);
+}
+
 void copyBench(benchmark::State& state, const std::string& model) {
   MatrixCase& mc = matrixCase(model);
   linalg::SkylineMatrix F = mc.C;
@@ -273,6 +304,8 @@ const bool registered = [] {
     benchmark::RegisterBenchmark(("BM_FactorSolve/eigen_ldlt/" + m).c_str(), eigenBench, m)->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_FactorSolve/cholmod/" + m).c_str(), cholmodBench, m)->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("BM_FactorSolve/copy_only/" + m).c_str(), copyBench, m)->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_SkylineParts/factorize/" + m).c_str(), skylineFactorBench, m)->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_SkylineParts/solve/" + m).c_str(), skylineSolveBench, m)->Unit(benchmark::kMicrosecond);
   }
   return true;
 }();

@@ -23,8 +23,13 @@ struct Frame {
   explicit Frame(Uninitialized) : r(), rd() {}
   /// A(phi) v: a body vector in global axes.
   Vec2 A(const Vec2& v) const { return {c * v.x() - s * v.y(), s * v.x() + c * v.y()}; }
-  /// dA/dphi v = A(phi + pi/2) v.
-  Vec2 B(const Vec2& v) const { return {-s * v.x() - c * v.y(), c * v.x() - s * v.y()}; }
+  /// dA/dphi v = A(phi + pi/2) v = (A v) turned by +90 degrees: the same products as A v, so an
+  /// element that asks for both pays for one (and the values are bit for bit those of the
+  /// expanded form, negation being exact).
+  Vec2 B(const Vec2& v) const {
+    const Vec2 a = A(v);
+    return {-a.y(), a.x()};
+  }
   /// Velocity of the body point s (body frame): r' + B s phi'.
   Vec2 pointVelocity(const Vec2& sv) const { return rd + B(sv) * w; }
 };

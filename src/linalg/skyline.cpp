@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -29,6 +30,9 @@ SkylineMatrix::SkylineMatrix(const std::vector<int>& first_col)
     ++p;
   }
   values_.assign(p, 0.0);
+  inv_d_.assign(static_cast<std::size_t>(n_), 0.0);
+  stride_ = static_cast<std::size_t>(bandwidth());
+  work_.assign(kMaxGroup * stride_, 0.0);
 }
 
 int SkylineMatrix::bandwidth() const {
@@ -51,67 +55,218 @@ FactorStatus SkylineMatrix::factorizeDroppingDependent(double tol, std::vector<i
   return factor<true>(tol, &dropped, &dropped_multipliers);
 }
 
+// The kernels below work on rows of 2 to 12 entries: GCC's vectoriser turns their loops into
+// 2-wide loops with peeling and tails that cost more than they save there.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC push_options
+#pragma GCC optimize("no-tree-vectorize")
+#endif
+
+namespace {
+
+// One factorisation pass: the arrays, the smallest pivot ratio so far, and the failure if any.
+struct Pass {
+  double* a;                 // the profile array
+  double* inv;               // (n) 1 / D
+  double* g;                 // scratch: the g(i, .) of the rows of a group, `stride` apart
+  std::size_t stride;
+  const int* first;
+  const std::size_t* diag;
+  double tol;
+  // the smallest ratio d / A(i,i) so far, kept as m = min d / zero with zero = tol |A(i,i)|
+  // (already at hand): a multiply and a compare per row, a division only when it falls
+  double m;
+  int min_row = -1;
+  double inv_last = 0.0;     // inv[i0 - 1] of the group being factorised, in a register
+  std::vector<int>* dropped;
+  std::vector<std::vector<double>>* multipliers;
+  FactorStatus fail;
+};
+
+// The pivot d of row i (row[len] its diagonal) that is not plainly good: fails, or (Drop) is
+// dropped. The checks, in this order, are those of the factorisation's definition.
+template <bool Drop>
+[[gnu::noinline, gnu::cold]] bool checkPivot(Pass& p, int i, double* row, int len, double d, double zero,
+                                             bool zero_diagonal, double& inv_i) {
+  using Code = FactorStatus::Code;
+  if (!std::isfinite(d)) {
+    p.fail = {Code::not_finite, i, d, p.m * p.tol, p.min_row};
+    return false;
+  }
+  if constexpr (Drop) {
+    if (zero_diagonal || std::abs(d) <= zero) {
+      p.dropped->push_back(i);
+      p.multipliers->emplace_back(row, row + len);
+      std::fill(row, row + len, 0.0);
+      row[len] = 1.0;
+      // while the pass runs, 1 / D = 0: the multipliers L(k, i) of the rows below come out 0, so
+      // the dropped row takes no part (set to 1 / D = 1 when the pass ends)
+      inv_i = p.inv[i] = 0.0;
+      return true;
+    }
+  } else {
+    (void)zero_diagonal;
+    if (std::abs(d) <= zero) {
+      p.fail = {Code::zero_pivot, i, d, 0.0, i};
+      return false;
+    }
+  }
+  if (d < 0.0) {
+    p.fail = {Code::not_positive, i, d, p.m * p.tol, p.min_row};
+    return false;
+  }
+  if (d < p.m * zero) {
+    p.m = d / zero;
+    p.min_row = i;
+  }
+  row[len] = d;
+  inv_i = p.inv[i] = 1.0 / d;
+  return true;
+}
+
+// The pivot d of row i: D(i) = d and 1 / D(i) stored (and returned in inv_i), or the row checked
+// as above.
+template <bool Drop>
+inline bool finishRow(Pass& p, int i, double* row, int len, double d, double zero, bool zero_diagonal,
+                      double& inv_i) {
+  // d > zero >= 0 and finite: none of the checks fires (a zero diagonal gives d <= 0)
+  if (__builtin_expect(d > zero && d <= std::numeric_limits<double>::max() && !(Drop && zero_diagonal), 1)) {
+    // d / zero < m without a division (zero > 0)
+    if (__builtin_expect(d < p.m * zero, 0)) {
+      p.m = d / zero;
+      p.min_row = i;
+    }
+    row[len] = d;
+    inv_i = p.inv[i] = 1.0 / d;
+    return true;
+  }
+  return checkPivot<Drop>(p, i, row, len, d, zero, zero_diagonal, inv_i);
+}
+
+// Rows i0 .. i0+R-1, all with first column f (the rows of a joint), factorised together:
+//   g(i,j) = A(i,j) - sum_{k<j} g(i,k) L(j,k),  L(i,j) = g(i,j) / D(j),  D(i) = A(i,i) - sum_j g(i,j)^2 / D(j)
+// (the up-looking Crout LDL^T, row by row, each sum in ascending k; / D(j) is a multiply by the
+// stored 1 / D(j)). Over the columns f .. i0-1 the rows share the rows j they need, so those are
+// read once for all R; then row i0+q takes the columns i0 .. i0+q-1, the group's rows before it,
+// once they are final. The g(i, .) go to the scratch, L(i, .) to the row, as soon as each is
+// known, so that each row is one pass over its entries.
+//
+// M >= 0: the count i0 - f of columns before the group as a constant, for the short rows that
+// are most of C (loops of known length, unrolled); M = -1: any count.
+template <int R, bool Drop, int M = -1>
+[[gnu::always_inline]] inline bool factorGroup(Pass& p, int i0, int f) {
+  double* __restrict a = p.a;
+  const double* __restrict inv = p.inv;
+  double* __restrict g = p.g;
+  const int* __restrict first = p.first;
+  const std::size_t* __restrict diag = p.diag;
+  const std::size_t stride = p.stride;
+  const int m0 = M >= 0 ? M : i0 - f;
+  double* row[R];  // row[r][u] = A(i0 + r, f + u); the rows are contiguous, row r has m0 + r + 1 entries
+  row[0] = a + diag[i0] - m0;
+  for (int r = 1; r < R; ++r) row[r] = row[r - 1] + (m0 + r);
+  double d[R], zero[R];
+  bool zero_diagonal[R];
+  for (int r = 0; r < R; ++r) {
+    const double aii = row[r][m0 + r];
+    d[r] = aii;
+    zero_diagonal[r] = aii == 0.0;
+    // zero relative to the row's own diagonal, so that scale elsewhere does not matter
+    zero[r] = p.tol * (aii != 0.0 ? std::abs(aii) : 1.0);
+  }
+  // column j = f + t before the group, shared by its rows; iv = 1 / D(j)
+  auto column = [&](int t, double iv) {
+    const int j = f + t;
+    const int fj = first[j];
+    const int u0 = fj > f ? fj - f : 0;
+    const double* lj = a + diag[j] - (j - f);  // lj[u] = L(j, f + u), u >= u0 (diag[j] >= j)
+    double s[R];
+    for (int r = 0; r < R; ++r) s[r] = 0.0;
+    for (int u = u0; u < t; ++u) {
+      const double x = lj[u];
+      for (int r = 0; r < R; ++r) s[r] += g[r * stride + u] * x;
+    }
+    for (int r = 0; r < R; ++r) {
+      const double gv = row[r][t] - s[r];
+      g[r * stride + t] = gv;
+      double l = gv * iv;
+      if constexpr (Drop) l += 0.0;  // L(i, j) = +0 below a dropped row j, not -0
+      row[r][t] = l;
+      // g L = g^2 / D(j): g^2 first, so that only a multiply stands between 1 / D(j) and d
+      d[r] -= (gv * gv) * iv;
+    }
+  };
+  // (1 / D of row i0 - 1, just factorised, from a register)
+  for (int t = 0; t < m0; ++t) column(t, t == m0 - 1 ? p.inv_last : inv[f + t]);
+  double iv[R];
+  if (!finishRow<Drop>(p, i0, row[0], m0, d[0], zero[0], zero_diagonal[0], iv[0])) return false;
+  // the group's own columns: row i0+q after rows i0 .. i0+q-1
+  for (int q = 1; q < R; ++q) {
+    const double* gq = g + q * stride;
+    for (int c = 0; c < q; ++c) {
+      const int t = m0 + c;
+      const double* lj = row[c];  // L(i0 + c, f + u), u < t
+      double s = 0.0;
+      for (int u = 0; u < t; ++u) s += gq[u] * lj[u];
+      const double gv = row[q][t] - s;
+      g[q * stride + t] = gv;
+      double l = gv * iv[c];
+      if constexpr (Drop) l += 0.0;
+      row[q][t] = l;
+      d[q] -= (gv * gv) * iv[c];
+    }
+    if (!finishRow<Drop>(p, i0 + q, row[q], m0 + q, d[q], zero[q], zero_diagonal[q], iv[q])) return false;
+  }
+  p.inv_last = iv[R - 1];
+  return true;
+}
+
+// factorGroup with the count of columns before the group made a constant where it is small (in
+// factorize(); factorizeDroppingDependent, not timed, takes the general code)
+template <int R, bool Drop>
+[[gnu::always_inline]] inline bool factorGroupOf(Pass& p, int i0, int f) {
+  if constexpr (!Drop) {
+    switch (i0 - f) {
+      case 1: return factorGroup<R, Drop, 1>(p, i0, f);
+      case 2: return factorGroup<R, Drop, 2>(p, i0, f);
+      case 3: return factorGroup<R, Drop, 3>(p, i0, f);
+      case 4: return factorGroup<R, Drop, 4>(p, i0, f);
+      default: break;
+    }
+  }
+  return factorGroup<R, Drop>(p, i0, f);
+}
+
+}  // namespace
+
 template <bool Drop>
 FactorStatus SkylineMatrix::factor(double pivot_tol, std::vector<int>* dropped,
                                    std::vector<std::vector<double>>* multipliers) {
-  double* a = values_.data();
-  std::vector<unsigned char> gone;  // Drop: rows dropped so far
-  if constexpr (Drop) gone.assign(static_cast<std::size_t>(n_), 0);
-  // the smallest ratio d / A(i,i) so far, kept as m = min d / zero with zero = pivot_tol |A(i,i)|
-  // (already at hand): a multiply and a compare per row, a division only when it falls
-  double m = 1.0 / pivot_tol;
-  int min_row = -1;
-  for (int i = 0; i < n_; ++i) {
-    const int fi = first_[i];
-    double* row_i = a + diag_[i] - (i - fi);  // row_i[k - fi] = A(i, k)
-    // g(i,j) = A(i,j) - sum_{k<j} g(i,k) L(j,k), where g(i,k) = L(i,k) D(k) (rows j < i are final)
-    for (int j = fi + 1; j < i; ++j) {
-      const int fj = first_[j];
-      const int k0 = std::max(fi, fj);
-      const double* row_j = a + diag_[j] - (j - fj);
-      double s = 0.0;
-      for (int k = k0; k < j; ++k) s += row_i[k - fi] * row_j[k - fj];
-      row_i[j - fi] -= s;
+  Pass p{values_.data(), inv_d_.data(), work_.data(), stride_, first_.data(), diag_.data(), pivot_tol,
+         1.0 / pivot_tol, -1, 0.0, dropped, multipliers, {}};
+  const int* first = first_.data();
+  bool ok = true;
+  for (int i = 0; i < n_;) {
+    const int f = first[i];
+    int r = 1;
+    while (r < kMaxGroup && i + r < n_ && first[i + r] == f) ++r;
+    static_assert(kMaxGroup == 3);
+    switch (r) {
+      case 1: ok = factorGroupOf<1, Drop>(p, i, f); break;
+      case 2: ok = factorGroupOf<2, Drop>(p, i, f); break;
+      default: ok = factorGroupOf<3, Drop>(p, i, f); break;
     }
-    // L(i,j) = g(i,j) / D(j); D(i) = A(i,i) - sum_j g(i,j) L(i,j)
-    double d = row_i[i - fi];
-    const bool zero_diagonal = d == 0.0;
-    // zero relative to the row's own diagonal, so that scale elsewhere does not matter
-    const double zero = pivot_tol * (d != 0.0 ? std::abs(d) : 1.0);
-    for (int j = fi; j < i; ++j) {
-      const double g = row_i[j - fi];
-      double l = g / a[diag_[j]];
-      if constexpr (Drop) {
-        if (gone[j]) l = 0.0;  // a dropped row takes no part
-      }
-      row_i[j - fi] = l;
-      d -= g * l;
-    }
-    if (!std::isfinite(d)) return {FactorStatus::Code::not_finite, i, d, m * pivot_tol, min_row};
-    if constexpr (Drop) {
-      if (zero_diagonal || std::abs(d) <= zero) {
-        dropped->push_back(i);
-        multipliers->emplace_back(row_i, row_i + (i - fi));
-        std::fill(row_i, row_i + (i - fi), 0.0);
-        row_i[i - fi] = 1.0;
-        gone[i] = 1;
-        continue;
-      }
-    } else {
-      if (std::abs(d) <= zero) return {FactorStatus::Code::zero_pivot, i, d, 0.0, i};
-    }
-    if (d < 0.0) return {FactorStatus::Code::not_positive, i, d, m * pivot_tol, min_row};
-    // d / zero < m without a division (zero > 0)
-    if (d < m * zero) {
-      m = d / zero;
-      min_row = i;
-    }
-    row_i[i - fi] = d;
+    if (!ok) break;
+    i += r;
   }
+  if constexpr (Drop) {
+    for (int k : *dropped) inv_d_[k] = 1.0;  // D = 1 on a dropped row
+  }
+  if (!ok) return p.fail;
   factorized_ = true;
   FactorStatus st;
-  st.min_ratio = m * pivot_tol;
-  st.min_row = min_row;
+  st.min_ratio = p.m * pivot_tol;
+  st.min_row = p.min_row;
   return st;
 }
 
@@ -139,34 +294,155 @@ void SkylineMatrix::solveInPlace(double* b) const {
   backwardSolve(b);
 }
 
-void SkylineMatrix::forwardSolve(double* b, int from, bool tail_only) const {
-  const double* a = values_.data();
-  // row by row: dot product with the stored row
-  for (int i = from; i < n_; ++i) {
-    const int fi = first_[i];
-    const int k0 = tail_only ? std::max(fi, from) : fi;
-    const double* row_i = a + diag_[i] - (i - fi);
-    double s = 0.0;
-    for (int k = k0; k < i; ++k) s += row_i[k - fi] * b[k];
-    b[i] -= s;
+namespace {
+
+// The sweeps go over groups of rows with the same first column, like the factorisation, and
+// keep the values of the two rows before the group in registers (c1: row i0 - 1, c2: row i0 - 2):
+// the group's first rows need them right after they are written, which through memory would
+// put a store-to-load forwarding on every row's critical path.
+
+// Forward sweep over rows i0 .. i0+R-1 with first column f, from column k0 (>= f) on:
+// z_i = b_i - sum_k L(i,k) z_k, the sum in ascending k. c1, c2 in: z_{i0-1}, z_{i0-2} (read
+// when k0 <= i0 - 1, i0 - 2); out: those of the next group.
+template <int R>
+inline void forwardGroup(const double* __restrict row0, double* __restrict x, int i0, int f, int k0, double& c1,
+                         double& c2) {
+  const int m0 = i0 - f;
+  const double* row[R];  // row[r][u] = L(i0 + r, f + u)
+  row[0] = row0;
+  for (int r = 1; r < R; ++r) row[r] = row[r - 1] + (m0 + r);
+  double s[R];
+  for (int r = 0; r < R; ++r) s[r] = 0.0;
+  for (int k = k0; k < i0 - 2; ++k) {
+    const double z = x[k];
+    for (int r = 0; r < R; ++r) s[r] += row[r][k - f] * z;
   }
+  if (k0 <= i0 - 2)
+    for (int r = 0; r < R; ++r) s[r] += row[r][m0 - 2] * c2;
+  if (k0 <= i0 - 1)
+    for (int r = 0; r < R; ++r) s[r] += row[r][m0 - 1] * c1;
+  double z[R];
+  for (int q = 0; q < R; ++q) {
+    double sq = s[q];
+    for (int c = 0; c < q; ++c) sq += row[q][m0 + c] * z[c];
+    z[q] = x[i0 + q] - sq;
+    x[i0 + q] = z[q];
+  }
+  if constexpr (R >= 2) {
+    c2 = z[R - 2];
+  } else {
+    c2 = c1;
+  }
+  c1 = z[R - 1];
 }
 
-void SkylineMatrix::diagonalSolve(double* b, int from) const {
+// Backward (column) sweep over rows i0 .. i0+R-1 with first column f, descending: x_k -= L(i,k) x_i
+// for k in [k0, i) (k0 >= f), row i after the rows below it, as the plain sweep does them.
+// c1, c2 in: x_{i0+R-1} (final) and x_{i0+R-2} as it stands (copies of b's); out: x_{i0-1}
+// (final) and x_{i0-2} as they stand after this group, where row i0 - 1, i0 - 2 is >= from.
+template <int R>
+inline void backwardGroup(const double* __restrict row0, double* __restrict x, int i0, int f, int k0, int from,
+                          double& c1, double& c2) {
+  const int m0 = i0 - f;
+  const double* row[R];
+  row[0] = row0;
+  for (int r = 1; r < R; ++r) row[r] = row[r - 1] + (m0 + r);
+  double y[R];
+  for (int q = 0; q < R - 2; ++q) y[q] = x[i0 + q];
+  if constexpr (R >= 2) y[R - 2] = c2;
+  y[R - 1] = c1;
+  for (int q = R - 1; q >= 0; --q) {
+    const double xq = y[q];
+    x[i0 + q] = xq;
+    for (int c = 0; c < q; ++c) y[c] -= row[q][m0 + c] * xq;
+  }
+  for (int k = k0; k < i0 - 2; ++k) {
+    double v = x[k];
+    for (int q = R - 1; q >= 0; --q) v -= row[q][k - f] * y[q];
+    x[k] = v;
+  }
+  double n2 = 0.0;
+  if (k0 <= i0 - 2) {
+    double v = x[i0 - 2];
+    for (int q = R - 1; q >= 0; --q) v -= row[q][m0 - 2] * y[q];
+    x[i0 - 2] = v;
+    n2 = v;
+  } else if (i0 - 2 >= from) {
+    n2 = x[i0 - 2];
+  }
+  // row i0 - 1: with R = 1 it is row e - 1, whose value is c2
+  double n1 = 0.0;
+  if (k0 <= i0 - 1) {
+    double v = R == 1 ? c2 : x[i0 - 1];
+    for (int q = R - 1; q >= 0; --q) v -= row[q][m0 - 1] * y[q];
+    x[i0 - 1] = v;
+    n1 = v;
+  } else if (i0 - 1 >= from) {
+    n1 = R == 1 ? c2 : x[i0 - 1];
+  }
+  c1 = n1;
+  c2 = n2;
+}
+
+}  // namespace
+
+void SkylineMatrix::forwardSolve(double* b, int from, bool tail_only) const {
   const double* a = values_.data();
-  for (int i = from; i < n_; ++i) b[i] /= a[diag_[i]];
+  const int* first = first_.data();
+  const std::size_t* diag = diag_.data();
+  // z_{i0-1}, z_{i0-2} before the first group: b's (read only where the rows are read)
+  double c1 = 0.0, c2 = 0.0;
+  if (!tail_only && from <= n_) {
+    if (from >= 1) c1 = b[from - 1];
+    if (from >= 2) c2 = b[from - 2];
+  }
+  for (int i0 = from; i0 < n_;) {
+    const int f = first[i0];
+    int r = 1;
+    while (r < kMaxGroup && i0 + r < n_ && first[i0 + r] == f) ++r;
+    const int k0 = tail_only ? std::max(f, from) : f;
+    const double* row0 = a + diag[i0] - (i0 - f);
+    switch (r) {
+      case 1: forwardGroup<1>(row0, b, i0, f, k0, c1, c2); break;
+      case 2: forwardGroup<2>(row0, b, i0, f, k0, c1, c2); break;
+      default: forwardGroup<3>(row0, b, i0, f, k0, c1, c2); break;
+    }
+    i0 += r;
+  }
 }
 
 void SkylineMatrix::backwardSolve(double* b, int from) const {
   const double* a = values_.data();
-  // column sweep over the stored rows, from the last row up
-  for (int i = n_ - 1; i > from; --i) {
-    const int fi = first_[i];
-    const int k0 = std::max(fi, from);
-    const double* row_i = a + diag_[i] - (i - fi);
-    const double xi = b[i];
-    for (int k = k0; k < i; ++k) b[k] -= row_i[k - fi] * xi;
+  const int* first = first_.data();
+  const std::size_t* diag = diag_.data();
+  // groups of rows sharing their first column, from the last row up, all of them above `from`
+  int e = n_ - 1;
+  if (e <= from) return;
+  double c1 = b[e], c2 = b[e - 1];  // (e - 1 >= from >= 0)
+  while (e > from) {
+    const int f = first[e];
+    int r = 1;
+    while (r < kMaxGroup && e - r > from && first[e - r] == f) ++r;
+    const int i0 = e - r + 1;
+    const int k0 = std::max(f, from);
+    const double* row0 = a + diag[i0] - (i0 - f);
+    switch (r) {
+      case 1: backwardGroup<1>(row0, b, i0, f, k0, from, c1, c2); break;
+      case 2: backwardGroup<2>(row0, b, i0, f, k0, from, c1, c2); break;
+      default: backwardGroup<3>(row0, b, i0, f, k0, from, c1, c2); break;
+    }
+    e = i0 - 1;
   }
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC pop_options
+#endif
+
+void SkylineMatrix::diagonalSolve(double* b, int from) const {
+  const double* __restrict inv = inv_d_.data();
+  double* __restrict x = b;
+  for (int i = from; i < n_; ++i) x[i] *= inv[i];
 }
 
 void SkylineMatrix::multiply(const double* x, double* y) const {

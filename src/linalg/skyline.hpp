@@ -55,7 +55,11 @@ class SkylineMatrix {
   void setZero();
 
   /// In-place LDL^T. pivot_tol (> 0): a pivot with |d_i| <= pivot_tol * |A(i,i)| is zero.
-  /// Allocates nothing.
+  /// Allocates nothing. Consecutive rows with the same first column (a joint's rows) are
+  /// factorised together, so when a pivot fails, the rows after it that share its first column
+  /// (at most two) may hold partial results; the rows before it hold their factors.
+  /// The solves use the 1 / D_i this stores next to the matrix: after writing new values into
+  /// the envelope, factorise again before solving.
   FactorStatus factorize(double pivot_tol = 1e-13);
   /// LDL^T that drops dependent rows, for a positive semidefinite (Gram) matrix (tol > 0): a row whose
   /// pivot is |d_i| <= tol * A(i,i) (or whose diagonal is 0) is linearly dependent on the rows
@@ -79,7 +83,7 @@ class SkylineMatrix {
   /// L z = b on rows [from, n): b_i -= sum_k L_ik b_k over the row's envelope, where the b_k
   /// with k < from are read as already solved; tail_only: they are taken as zero (not read).
   void forwardSolve(double* b, int from = 0, bool tail_only = false) const;
-  /// z_i /= D_i on rows [from, n).
+  /// z_i /= D_i on rows [from, n) (a multiply by the 1 / D_i stored by the factorisation).
   void diagonalSolve(double* b, int from = 0) const;
   /// L^T x = z restricted to rows [from, n): the trailing part of the full backward sweep,
   /// exact for those rows (they depend on no earlier row); rows before from are not touched.
@@ -95,7 +99,17 @@ class SkylineMatrix {
   std::vector<int> first_;          // (n) first stored column of each row
   std::vector<std::size_t> diag_;   // (n) position of the diagonal of each row in values_
   std::vector<double> values_;      // (profile) the rows' envelope, row after row
+  // (n) 1 / D_i, written by the factorisation next to D_i on the diagonal (the multiplies of the
+  // factorisation and of diagonalSolve use it instead of dividing by D_i)
+  std::vector<double> inv_d_;
+  // factorisation scratch, sized at construction: g(i, k) = L(i, k) D(k) of the rows being
+  // factorised, kMaxGroup rows of stride_ = bandwidth() entries
+  std::vector<double> work_;
+  std::size_t stride_ = 0;
   bool factorized_ = false;
+  // consecutive rows with the same first column (a joint's rows) are factorised together, up to
+  // this many at once
+  static constexpr int kMaxGroup = 3;
   template <bool Drop>
   FactorStatus factor(double tol, std::vector<int>* dropped, std::vector<std::vector<double>>* multipliers);
 };
