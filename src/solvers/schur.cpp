@@ -164,16 +164,24 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
 
   // ends with their own W blocks; per body, the ends on it
   ends_.clear();
-  std::size_t w = 0;
-  std::map<int, std::vector<int>> ends_on_body;
-  // in C order, so that the sweeps over the joints and their W blocks run forward in memory
+  // in C order, so that the sweeps over the joints and their W blocks run forward in memory, and
+  // grouped by block size (C order within), so that those sweeps dispatch on it once per size
   for (int k = 0; k < nj; ++k) {
     const int a = order[k];
-    for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e) {
-      ends_on_body[e->body].push_back(static_cast<int>(ends_.size()));
-      ends_.push_back({e->offset, w, e->body, e->rows, crow0[a]});
-      w += static_cast<std::size_t>(kC * e->rows);
-    }
+    for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e)
+      ends_.push_back({e->offset, 0, e->body, e->rows, crow0[a]});
+  }
+  std::stable_sort(ends_.begin(), ends_.end(), [](const End& x, const End& y) { return x.rows < y.rows; });
+  std::size_t w = 0;
+  std::map<int, std::vector<int>> ends_on_body;
+  end_runs_.clear();
+  for (std::size_t k = 0; k < ends_.size(); ++k) {
+    End& e = ends_[k];
+    e.w_offset = w;
+    w += static_cast<std::size_t>(kC * e.rows);
+    ends_on_body[e.body].push_back(static_cast<int>(k));
+    if (end_runs_.empty() || end_runs_.back().rows != e.rows) end_runs_.push_back({e.rows, k, k});
+    end_runs_.back().end = k + 1;
   }
   W_.assign(w, 0.0);
   rhs_.assign(c2m_.size(), 0.0);
@@ -243,24 +251,20 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
 
 void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
   // STEP 2: W = Phi_q M^-1, block by block
-  for (const End& e : ends_) {
-    const double* __restrict J = ev.jac.data() + e.jac_offset;
-    double* __restrict W = W_.data() + e.w_offset;
-    const double* mi = m_inv + kC * e.body;
-    const double m0 = mi[0], m1 = mi[1], m2 = mi[2];
-    const auto row = [&](int r) {
-      W[kC * r] = J[kC * r] * m0;
-      W[kC * r + 1] = J[kC * r + 1] * m1;
-      W[kC * r + 2] = J[kC * r + 2] * m2;
-    };
-    switch (e.rows) {
-      case 2: row(0), row(1); break;
-      case 3: row(0), row(1), row(2); break;
-      default:
-        for (int r = 0; r < e.rows; ++r) row(r);
-        break;
+  forEndRuns([&](auto rows, const End* b, const End* e) {
+    for (; b != e; ++b) {
+      const double* __restrict J = ev.jac.data() + b->jac_offset;
+      double* __restrict W = W_.data() + b->w_offset;
+      const double* mi = m_inv + kC * b->body;
+      const double m0 = mi[0], m1 = mi[1], m2 = mi[2];
+      const int n = rows ? rows() : b->rows;
+      for (int r = 0; r < n; ++r) {
+        W[kC * r] = J[kC * r] * m0;
+        W[kC * r + 1] = J[kC * r + 1] * m1;
+        W[kC * r + 2] = J[kC * r + 2] * m2;
+      }
     }
-  }
+  });
   // STEP 3: C = W Phi_q^T into the envelope (Eqs. 18-19): the writing runs of every kind, then
   // the adding ones; the envelope entries outside every block are zero
   C_.markUnfactorized();
@@ -330,14 +334,21 @@ void SchurComplement::loadRhs(const Evaluation& ev, const double* r2, const doub
   // STEPs 4-5: rhs = Phi_q x - r2 with x = M^-1 r1
   const int n = C_.size();
   for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
-  for (const End& e : ends_) addEndJx(e, ev.jac.data(), x, rhs_.data() + e.crow0);
+  const double* jac = ev.jac.data();
+  forEndRuns([&](auto rows, const End* b, const End* e) {
+    for (; b != e; ++b) addJx<rows()>(jac + b->jac_offset, x + kC * b->body, rhs_.data() + b->crow0, b->rows);
+  });
 }
 
 void SchurComplement::unloadSolution(const Evaluation& ev, const double* m_inv, double* x, double* y) const {
   const int n = C_.size();
   for (int i = 0; i < n; ++i) y[c2m_[i]] = rhs_[i];
   // STEPs 7-9: x -= M^-1 Phi_q^T y
-  for (const End& e : ends_) subEndMinvJty(e, ev.jac.data(), rhs_.data() + e.crow0, m_inv, x);
+  const double* jac = ev.jac.data();
+  forEndRuns([&](auto rows, const End* b, const End* e) {
+    for (; b != e; ++b)
+      subMinvJty<rows()>(jac + b->jac_offset, rhs_.data() + b->crow0, m_inv + kC * b->body, x + kC * b->body, b->rows);
+  });
 }
 
 void SchurComplement::finishTail(const Evaluation& ev, const double* m_inv, double* x) {

@@ -17,6 +17,7 @@
 #include "linalg/skyline.hpp"
 
 #include <cstdint>
+#include <type_traits>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -92,7 +93,27 @@ class SchurComplement {
   bool bodies_consecutive_ = false, tail_consecutive_ = false;
   std::vector<int> joint_order_;
   std::vector<int> c2m_;        // (rows) model row of each C row
-  std::vector<End> ends_;
+  std::vector<End> ends_;       // grouped by rows, C order within
+  struct EndRun {
+    int rows;
+    std::size_t begin, end;     // ends_[begin, end) have this many rows
+  };
+  std::vector<EndRun> end_runs_;
+  /// f(rows, first, last) for each run of ends of one block size, rows an integral constant
+  /// (1, 2, 3; 0 for any other size: read End::rows)
+  template <class F>
+  void forEndRuns(F&& f) const {
+    for (const EndRun& r : end_runs_) {
+      const End* b = ends_.data() + r.begin;
+      const End* e = ends_.data() + r.end;
+      switch (r.rows) {
+        case 1: f(std::integral_constant<int, 1>{}, b, e); break;
+        case 2: f(std::integral_constant<int, 2>{}, b, e); break;
+        case 3: f(std::integral_constant<int, 3>{}, b, e); break;
+        default: f(std::integral_constant<int, 0>{}, b, e); break;
+      }
+    }
+  }
   std::vector<int> tail_bodies_;
   std::vector<int> tail_body_ends_;  // ends on tail bodies
   std::vector<int> tail_row_ends_;   // ends of the joints whose rows are in the tail
