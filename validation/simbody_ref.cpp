@@ -10,6 +10,8 @@
 //          --integrator NAME  merson (default) | fehlberg | cpodes
 //          --interpolate      allow the integrator to interpolate to report times
 //                             (default: it steps exactly onto every report time)
+//          --time-forward K   no integration: time K forward-dynamics evaluations (realize
+//                             Acceleration from Position) at the initial state, print us_per_realize
 //
 // stdout: wall_s=<integration wall time>, cpu_s=<its process CPU time>, steps=..., and other
 //         integrator statistics (one key=value per line).
@@ -46,6 +48,7 @@ struct Options {
     double dt = -1;        // <0: mechanism default
     std::string integrator = "merson";
     bool interpolate = false;
+    long timeForward = 0;  // > 0: time this many forward-dynamics realizations instead
 };
 
 [[noreturn]] void usage(const char* msg) {
@@ -54,7 +57,9 @@ struct Options {
                  "usage: simbody_ref chain N -o out.csv [--accuracy A] [--t-end T] [--dt DT]\n"
                  "       simbody_ref fourbar -o out.csv [--accuracy A] [--t-end T] [--dt DT]\n"
                  "  further options: --ctol TOL (default = accuracy), --integrator "
-                 "merson|fehlberg|cpodes, --interpolate\n");
+                 "merson|fehlberg|cpodes, --interpolate,\n"
+                 "  --time-forward K (no -o: time K forward-dynamics realizations at the initial state,\n"
+                 "  print us_per_realize; compare skymbd bench)\n");
     std::exit(1);
 }
 
@@ -92,10 +97,11 @@ Options parse(int argc, char** argv) {
         else if (a == "--dt") o.dt = toDouble(val("--dt"), "--dt");
         else if (a == "--integrator") o.integrator = val("--integrator");
         else if (a == "--interpolate") o.interpolate = true;
+        else if (a == "--time-forward") o.timeForward = static_cast<long>(toDouble(val("--time-forward"), "--time-forward"));
         else if (a == "-h" || a == "--help") usage(nullptr);
         else usage(("unknown argument " + a).c_str());
     }
-    if (o.out.empty()) usage("-o out.csv is required");
+    if (o.out.empty() && o.timeForward <= 0) usage("-o out.csv is required");
     if (o.dt < 0) o.dt = (o.mech == "fourbar") ? 0.02 : 0.05;
     if (o.ctol < 0) o.ctol = o.accuracy;
     if (!(o.accuracy > 0 && o.accuracy < 1)) usage("--accuracy must be in (0,1)");
@@ -224,6 +230,23 @@ int main(int argc, char** argv) {
                          "fourbar initial loop closure |D_follower - D|: %.3e from the given "
                          "points, %.3e after assembly; crank angle after assembly %.17g\n",
                          e0, closure(state, Stage::Position)[0], bodies[0].mb.getOneQ(state, 0));
+        }
+
+        if (o.timeForward > 0) {
+            // one forward-dynamics evaluation = everything from the positions on (kinematics,
+            // mass properties, constraint and multiplier solve, accelerations), as skymbd bench
+            // times one acceleration analysis from (q, qd)
+            for (size_t i = 0; i < bodies.size(); ++i) bodies[i].mb.setOneU(state, 0, 0.1 * (1 + i % 3));
+            system.realize(state, Stage::Acceleration);
+            const auto f0 = std::chrono::steady_clock::now();
+            for (long k = 0; k < o.timeForward; ++k) {
+                state.invalidateAllCacheAtOrAbove(Stage::Position);
+                system.realize(state, Stage::Acceleration);
+            }
+            const auto f1 = std::chrono::steady_clock::now();
+            std::printf("us_per_realize=%.6g\n",
+                        1e6 * std::chrono::duration<double>(f1 - f0).count() / static_cast<double>(o.timeForward));
+            return 0;
         }
 
         std::unique_ptr<Integrator> integ;

@@ -157,6 +157,11 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     crow0[a] = static_cast<int>(c2m_.size());
     for (int r = 0; r < block[a]; ++r) c2m_.push_back(sys.rowStart(joints[a]) + r);
   }
+  // C rows in model order from some row on (a chain, whose Sloan order is its model order): the
+  // gathers through c2m_ become plain copies
+  c2m_offset_ = c2m_.empty() ? -1 : c2m_[0];
+  for (std::size_t c = 1; c < c2m_.size() && c2m_offset_ >= 0; ++c)
+    if (c2m_[c] != c2m_[0] + static_cast<int>(c)) c2m_offset_ = -1;
   // rows removed as redundant: zero in W and Phi_q, an identity row in C (their y is -r2)
   removed_diag_.clear();
   for (std::size_t c = 0; c < c2m_.size(); ++c)
@@ -333,7 +338,10 @@ void SchurComplement::minvTimes(const std::vector<int>& bodies, bool consecutive
 void SchurComplement::loadRhs(const Evaluation& ev, const double* r2, const double* x) {
   // STEPs 4-5: rhs = Phi_q x - r2 with x = M^-1 r1
   const int n = C_.size();
-  for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
+  if (c2m_offset_ >= 0)
+    for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_offset_ + i];
+  else
+    for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
   const double* jac = ev.jac.data();
   forEndRuns([&](auto rows, const End* b, const End* e) {
     for (; b != e; ++b) addJx<rows()>(jac + b->jac_offset, x + kC * b->body, rhs_.data() + b->crow0, b->rows);
@@ -342,7 +350,10 @@ void SchurComplement::loadRhs(const Evaluation& ev, const double* r2, const doub
 
 void SchurComplement::unloadSolution(const Evaluation& ev, const double* m_inv, double* x, double* y) const {
   const int n = C_.size();
-  for (int i = 0; i < n; ++i) y[c2m_[i]] = rhs_[i];
+  if (c2m_offset_ >= 0)
+    for (int i = 0; i < n; ++i) y[c2m_offset_ + i] = rhs_[i];
+  else
+    for (int i = 0; i < n; ++i) y[c2m_[i]] = rhs_[i];
   // STEPs 7-9: x -= M^-1 Phi_q^T y
   const double* jac = ev.jac.data();
   forEndRuns([&](auto rows, const End* b, const End* e) {

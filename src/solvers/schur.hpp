@@ -93,6 +93,7 @@ class SchurComplement {
   bool bodies_consecutive_ = false, tail_consecutive_ = false;
   std::vector<int> joint_order_;
   std::vector<int> c2m_;        // (rows) model row of each C row
+  int c2m_offset_ = -1;         // c2m_[i] = c2m_offset_ + i for every i, or -1
   std::vector<End> ends_;       // grouped by rows, C order within
   struct EndRun {
     int rows;
