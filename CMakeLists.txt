@@ -63,6 +63,22 @@ target_link_libraries(skymbd_elements PUBLIC skymbd_model)
 
 add_library(skymbd_assembly src/assembly/system.cpp)
 target_link_libraries(skymbd_assembly PUBLIC skymbd_elements PRIVATE OpenMP::OpenMP_CXX)
+# glibc's vector sine and cosine (libmvec, x86-64, part of libc6-dev): every body's rotation two
+# at a time, 4x faster than scalar sincos (docs/performance.md, "Kernel"); without it the
+# scalar functions are used
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_LIBRARIES mvec)
+check_cxx_source_compiles("
+#include <emmintrin.h>
+extern \"C\" __m128d _ZGVbN2v_sin(__m128d);
+extern \"C\" __m128d _ZGVbN2v_cos(__m128d);
+int main() { __m128d x = _mm_set1_pd(0.5); x = _mm_add_pd(_ZGVbN2v_sin(x), _ZGVbN2v_cos(x)); return _mm_cvtsd_f64(x) > 0 ? 0 : 1; }
+" SKYMBD_HAVE_LIBMVEC)
+unset(CMAKE_REQUIRED_LIBRARIES)
+if(SKYMBD_HAVE_LIBMVEC)
+  target_compile_definitions(skymbd_assembly PRIVATE SKYMBD_HAVE_LIBMVEC=1)
+  target_link_libraries(skymbd_assembly PRIVATE mvec)
+endif()
 
 add_library(skymbd_partition src/partition/partition.cpp)
 target_link_libraries(skymbd_partition PUBLIC skymbd_model PRIVATE ${METIS_LIBRARY})

@@ -8,6 +8,13 @@
 #include <stdexcept>
 #include <utility>
 
+#if SKYMBD_HAVE_LIBMVEC
+#include <emmintrin.h>
+// glibc's libmvec, x86-64 vector ABI 'b' (SSE2, 2 lanes): at most 4 ulp from the exact value
+extern "C" __m128d _ZGVbN2v_sin(__m128d);
+extern "C" __m128d _ZGVbN2v_cos(__m128d);
+#endif
+
 namespace skymbd {
 
 namespace {
@@ -218,11 +225,28 @@ void System::gatherForces(int b, Evaluation& ev) const {
 }
 
 void System::rotations(int b0, int b1, const double* q, double* rot) {
+#if SKYMBD_HAVE_LIBMVEC
+  // two bodies at a time by glibc's vector functions; a body left over takes both lanes. Each
+  // lane is computed on its own, so a body's values do not depend on its neighbour (nor on the
+  // threads' split of the bodies)
+  int b = b0;
+  for (; b + 1 < b1; b += 2) {
+    const __m128d phi = _mm_set_pd(q[kC * (b + 1) + 2], q[kC * b + 2]);
+    const __m128d c = _ZGVbN2v_cos(phi), s = _ZGVbN2v_sin(phi);
+    _mm_storeu_pd(rot + 2 * b, _mm_unpacklo_pd(c, s));
+    _mm_storeu_pd(rot + 2 * b + 2, _mm_unpackhi_pd(c, s));
+  }
+  if (b < b1) {
+    const __m128d phi = _mm_set1_pd(q[kC * b + 2]);
+    _mm_storeu_pd(rot + 2 * b, _mm_unpacklo_pd(_ZGVbN2v_cos(phi), _ZGVbN2v_sin(phi)));
+  }
+#else
   for (int b = b0; b < b1; ++b) {
     const double phi = q[kC * b + 2];
     rot[2 * b] = std::cos(phi);
     rot[2 * b + 1] = std::sin(phi);
   }
+#endif
 }
 
 void System::setThreads(int n, const std::vector<int>& body_group) {

@@ -46,9 +46,9 @@ double maxDifference(const System& sys, LinearSolver& a, LinearSolver& b, std::m
     std::vector<double> q, qd;
     sys.initialState(q, qd);
     // a random nearby state: positions off the manifold, random velocities. 1 cm off: the
-    // projection converges without restarting (8-9 iterations). From 5 cm it restarts on the
-    // ladder, and where it restarts depends on rounding: two solvers then end on feasible points
-    // 3.6e-8 apart (both |Phi| ~ 3e-15), which says nothing about the solvers
+    // projection converges in 7-28 iterations, most often with one restart; where it restarts
+    // depends on rounding, and when the two solvers restart at different iterations they end on
+    // feasible points up to 3e-8 apart (both |Phi| ~ 1e-14), which says nothing about the solvers
     const auto dq = fixtures::randomVector(rng, sys.nq(), 0.01);
     const auto v = fixtures::randomVector(rng, sys.nq(), 2.0);
     for (int i = 0; i < sys.nq(); ++i) q[i] += dq[i];
@@ -64,8 +64,13 @@ double maxDifference(const System& sys, LinearSolver& a, LinearSolver& b, std::m
     double scale = 1.0;
     for (double x : aa) scale = std::max(scale, std::abs(x));
     for (double x : la) scale = std::max(scale, std::abs(x));
+    // the projections are compared where both took the same path; a restart at another iteration
+    // (round-off decides it) ends on another feasible point near the start, as far off as the
+    // start is (the velocities and accelerations below are taken at qa by both solvers)
+    const bool same_path = ra.iterations == rb.iterations && ra.restarts == rb.restarts;
     for (int i = 0; i < sys.nq(); ++i) {
-      worst = std::max(worst, std::abs(qa[i] - qb[i]));
+      if (same_path) worst = std::max(worst, std::abs(qa[i] - qb[i]));
+      else EXPECT_LT(std::abs(qa[i] - qb[i]), 1e-6) << "projections on other paths: " << ra.iterations << "/" << rb.iterations;
       worst = std::max(worst, std::abs(va[i] - vb[i]));
       worst = std::max(worst, std::abs(aa[i] - ab[i]) / scale);
     }
