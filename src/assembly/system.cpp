@@ -209,18 +209,21 @@ void System::evaluateLoad(int l, double t, const double* q, const double* qd, un
   elements::evaluateForce(ld, s.body, q, qd, ev.rot.data(), f, v);
 }
 
-void System::gatherForces(int b, Evaluation& ev) const {
+void System::gatherForces(int b0, int b1, Evaluation& ev) const {
   // gravity first, then the loads on b in model order, on any path and thread count
-  const double m = m_[kC * b];
-  double* Q = ev.Q.data() + kC * b;
-  Q[0] = m * gravity_[0];
-  Q[1] = m * gravity_[1];
-  Q[2] = 0.0;
-  for (int k = slot0_[b]; k < slot0_[b + 1]; ++k) {
-    const double* Ql = ev.Qload.data() + slots_[k];
-    Q[0] += Ql[0];
-    Q[1] += Ql[1];
-    Q[2] += Ql[2];
+  const double gx = gravity_[0], gy = gravity_[1];
+  for (int b = b0; b < b1; ++b) {
+    const double m = m_[kC * b];
+    double* Q = ev.Q.data() + kC * b;
+    Q[0] = m * gx;
+    Q[1] = m * gy;
+    Q[2] = 0.0;
+    for (int k = slot0_[b]; k < slot0_[b + 1]; ++k) {
+      const double* Ql = ev.Qload.data() + slots_[k];
+      Q[0] += Ql[0];
+      Q[1] += Ql[1];
+      Q[2] += Ql[2];
+    }
   }
 }
 
@@ -301,7 +304,7 @@ void System::evaluate(double t, const double* q, const double* qd, unsigned what
       if (what & kForces) {
 #pragma omp for schedule(static)
         for (int g = 0; g < ng; ++g)
-          for (int b : groups_[g].bodies) gatherForces(b, ev);
+          for (int b : groups_[g].bodies) gatherForces(b, b + 1, ev);
       }
     }
     if (!removed_.empty()) maskRemovedRows(what, ev);
@@ -327,7 +330,7 @@ void System::evaluate(double t, const double* q, const double* qd, unsigned what
   if (what & (kForces | kForceJacobians))
     for (int l = 0; l < nl; ++l) evaluateLoad(l, t, q, qd, what, ev);
   if (what & kForces)
-    for (int b = 0; b < nb_; ++b) gatherForces(b, ev);
+    gatherForces(0, nb_, ev);
 }
 
 void System::multiplyJacobian(const Evaluation& ev, const double* x, double* y) const {

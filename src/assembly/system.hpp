@@ -139,7 +139,7 @@ class System {
   void evaluateJointWith(const Eval& eval, int j, double t, const double* q, const double* qd, unsigned what,
                          Evaluation& ev) const;
   void evaluateLoad(int l, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
-  void gatherForces(int b, Evaluation& ev) const;
+  void gatherForces(int b0, int b1, Evaluation& ev) const;  // Q of bodies [b0, b1)
   static void rotations(int b0, int b1, const double* q, double* rot);
   void maskRemovedRows(unsigned what, Evaluation& ev) const;
   struct Group {
