@@ -34,22 +34,14 @@ struct Frame {
   Vec2 pointVelocity(const Vec2& sv) const { return rd + B(sv) * w; }
 };
 
-/// Fills f with the frame of body (or the ground) at (q, qd); qd may be nullptr (at rest).
-/// Rotation = false leaves out the sine and cosine (c = 1, s = 0): for elements that read phi
-/// and w only.
-template <bool Rotation = true>
-inline void setFrame(Frame& f, int body, const double* q, const double* qd) {
-  if (body == kGround) {
-    f = Frame();
-    return;
-  }
-  const double* qb = q + kBodyCoords * body;
+/// Fills f with the frame of a body (not the ground) from its coordinates qb, its velocities vb
+/// (nullptr: at rest) and the cosine c and sine s of its angle.
+inline void setBodyFrame(Frame& f, const double* qb, const double* vb, double c, double s) {
   f.r = Vec2(qb[0], qb[1]);
   f.phi = qb[2];
-  f.c = Rotation ? std::cos(qb[2]) : 1.0;
-  f.s = Rotation ? std::sin(qb[2]) : 0.0;
-  if (qd) {
-    const double* vb = qd + kBodyCoords * body;
+  f.c = c;
+  f.s = s;
+  if (vb) {
     f.rd = Vec2(vb[0], vb[1]);
     f.w = vb[2];
   } else {
@@ -58,31 +50,23 @@ inline void setFrame(Frame& f, int body, const double* q, const double* qd) {
   }
 }
 
-/// setFrame with the sine and cosine read from rot (cos, sin of every body's angle, computed
-/// once per evaluation: a body shared by several elements costs one sincos, not one each).
+/// Fills f with the frame of body (or the ground) at (q, qd); qd may be nullptr (at rest). rot
+/// holds the cosine and sine of every body's angle (System computes them once per evaluation,
+/// so that a body shared by several elements costs one sincos, not one each).
 inline void setFrame(Frame& f, int body, const double* q, const double* qd, const double* rot) {
   if (body == kGround) {
     f = Frame();
     return;
   }
-  const double* qb = q + kBodyCoords * body;
-  f.r = Vec2(qb[0], qb[1]);
-  f.phi = qb[2];
-  f.c = rot[2 * body];
-  f.s = rot[2 * body + 1];
-  if (qd) {
-    const double* vb = qd + kBodyCoords * body;
-    f.rd = Vec2(vb[0], vb[1]);
-    f.w = vb[2];
-  } else {
-    f.rd = Vec2::Zero();
-    f.w = 0.0;
-  }
+  setBodyFrame(f, q + kBodyCoords * body, qd ? qd + kBodyCoords * body : nullptr, rot[2 * body], rot[2 * body + 1]);
 }
 
+/// The frame of body (or the ground) at (q, qd), its sine and cosine computed here.
 inline Frame frameOf(int body, const double* q, const double* qd) {
+  if (body == kGround) return Frame();
   Frame f{Frame::Uninitialized{}};
-  setFrame(f, body, q, qd);
+  const double phi = q[kBodyCoords * body + 2];
+  setBodyFrame(f, q + kBodyCoords * body, qd ? qd + kBodyCoords * body : nullptr, std::cos(phi), std::sin(phi));
   return f;
 }
 
