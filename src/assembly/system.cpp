@@ -313,8 +313,9 @@ void System::evaluate(double t, const double* q, const double* qd, unsigned what
   if (threads_ > 1 && nj >= kParallelMin) {
 #pragma omp parallel num_threads(threads_)
     {
+      // bodies in pairs: the vector functions take two angles at a time
 #pragma omp for schedule(static)
-      for (int b = 0; b < nb_; ++b) rotations(b, b + 1, q, ev.rot.data());
+      for (int p = 0; p < (nb_ + 1) / 2; ++p) rotations(2 * p, std::min(2 * p + 2, nb_), q, ev.rot.data());
 #pragma omp for schedule(static)
       for (int j = 0; j < nj; ++j) evaluateJoint(j, t, q, qd, what, ev);
     }

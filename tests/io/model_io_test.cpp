@@ -19,6 +19,20 @@ namespace {
 
 const std::string kSource = SKYMBD_SOURCE_DIR;
 
+// text read as a model must fail with a ModelError at (line, column) whose detail holds what,
+// in a message of plain ASCII
+void expectReadErrorAt(const std::string& text, int line, int column, const std::string& what) {
+  try {
+    io::readModelString(text, "bad.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const ModelError& e) {
+    EXPECT_EQ(e.mark().line, line) << e.what();
+    EXPECT_EQ(e.mark().column, column) << e.what();
+    EXPECT_NE(e.detail().find(what), std::string::npos) << e.what();
+    for (unsigned char c : std::string(e.what())) EXPECT_LT(c, 0x80) << e.what();
+  }
+}
+
 void expectSameVec(const Vec2& a, const Vec2& b, const std::string& what) {
   EXPECT_EQ(a.x(), b.x()) << what << ".x";
   EXPECT_EQ(a.y(), b.y()) << what << ".y";
@@ -701,16 +715,8 @@ TEST(ModelFile, ControlCharactersAreReportedWhereTheyAre) {
   const std::string body = "bodies:\n  - {name: a, mass: 1, inertia: 1, position: [0, 0]}\n";
   for (const auto& [text, line, column] : {std::tuple{body + std::string("\0\n", 2), 3, 1},
                                            std::tuple{body + "  - {name: b, mass: 1" + std::string(1, '\0') + "}\n", 3, 22},
-                                           std::tuple{std::string("bodies:\x1b[31m\n"), 1, 8}}) {
-    try {
-      io::readModelString(text, "bad.yaml");
-      ADD_FAILURE() << "accepted";
-    } catch (const ModelError& e) {
-      EXPECT_EQ(e.mark().line, line) << e.what();
-      EXPECT_EQ(e.mark().column, column) << e.what();
-      EXPECT_NE(e.detail().find("control character"), std::string::npos) << e.what();
-    }
-  }
+                                           std::tuple{std::string("bodies:\x1b[31m\n"), 1, 8}})
+    expectReadErrorAt(text, line, column, "control character");
 }
 
 }  // namespace
@@ -855,15 +861,7 @@ TEST(ModelFile, TextThatIsNotUtf8IsReportedWhereItIs) {
         std::tuple{body + "# \xed\xa0\x80\n", 3, 3}, std::tuple{body + "# \xf4\x90\x80\x80\n", 3, 3},
         std::tuple{body + "# \xe2\x82\n", 3, 3}, std::tuple{body + "# \xc3", 3, 3}}) {
     SCOPED_TRACE(text.substr(text.size() > 8 ? text.size() - 8 : 0));
-    try {
-      io::readModelString(text, "bad.yaml");
-      ADD_FAILURE() << "accepted";
-    } catch (const ModelError& e) {
-      EXPECT_EQ(e.mark().line, line) << e.what();
-      EXPECT_EQ(e.mark().column, column) << e.what();
-      EXPECT_NE(e.detail().find("is not UTF-8 text"), std::string::npos) << e.what();
-      for (unsigned char c : std::string(e.what())) EXPECT_LT(c, 0x80) << e.what();
-    }
+    expectReadErrorAt(text, line, column, "is not UTF-8 text");
   }
   for (const std::string& bom : {std::string("\xff\xfe"), std::string("\xfe\xff"), std::string("\0\0\xfe\xff", 4)}) {
     try {
