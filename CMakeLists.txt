@@ -91,7 +91,7 @@ target_link_libraries(skymbd_solvers PUBLIC skymbd_assembly skymbd_linalg skymbd
 # core (and, on a loaded machine, run many times slower); the solvers are compared on one core
 set_source_files_properties(src/solvers/conventional.cpp PROPERTIES COMPILE_DEFINITIONS EIGEN_DONT_PARALLELIZE)
 
-add_library(skymbd_integrate src/integrate/rkf45.cpp)
+add_library(skymbd_integrate src/integrate/butcher.cpp src/integrate/explicit_rk.cpp)
 target_include_directories(skymbd_integrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 add_library(skymbd_analysis src/analysis/analysis.cpp src/analysis/simulation.cpp src/analysis/reactions.cpp src/analysis/statics.cpp
@@ -99,7 +99,7 @@ add_library(skymbd_analysis src/analysis/analysis.cpp src/analysis/simulation.cp
 target_link_libraries(skymbd_analysis PUBLIC skymbd_solvers skymbd_integrate)
 
 add_library(skymbd_io src/io/model_io.cpp src/io/ladder.cpp)
-target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE skymbd_elements yaml-cpp)
+target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE skymbd_elements skymbd_integrate yaml-cpp)
 
 add_library(skymbd_output src/output/csv_writer.cpp src/output/matrix_market.cpp)
 target_link_libraries(skymbd_output PUBLIC skymbd_model skymbd_linalg)

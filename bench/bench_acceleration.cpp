@@ -3,7 +3,7 @@
 // BM_Acceleration/proposed/springchain<N>: the same on chainN with a rotational spring-damper at
 // every joint (force elements on two bodies).
 // BM_Rkf45Step/<solver>/<model>: one accepted RKF45 step, run by the real integrator
-// (Rkf45::integrate over [0, h], h = 1e-2 or the largest 1e-2 / 2^k accepted at once: 6 right-hand sides = 6 acceleration analyses, then the
+// (the rkf45 Integrator's integrate over [0, h], h = 1e-2 or the largest 1e-2 / 2^k accepted at once: 6 right-hand sides = 6 acceleration analyses, then the
 // projection = Newton-Raphson position analysis + velocity analysis), from the same state.
 //
 // Counters: links = N; per_link = time per iteration / N (seconds, read it as us or ns by the
@@ -82,16 +82,16 @@ const StepChoice& stepChoice(const std::string& model) {
   if (it != cache.end()) return it->second;
   Rig& r = rig(model, "proposed");
   const std::vector<double> y0 = stateVector(r);
-  Rkf45Options opt;
+  IntegratorOptions opt;
   StepChoice c;
   for (c.h = 1e-2;; c.h *= 0.5) {
     if (c.h < 1e-6) fail(model + ": no clean RKF45 step down to h = 1e-6");
     opt.h_initial = c.h;
     ProjectionProbe probe(*r.sim);
-    Rkf45 trial(probe, opt);
+    const auto trial = makeIntegrator(probe, opt);
     std::vector<double> y = y0;
-    const bool ok = trial.integrate({0.0, c.h}, y, noReport);
-    const Rkf45Stats& s = trial.stats();
+    const bool ok = trial->integrate({0.0, c.h}, y, noReport);
+    const IntegratorStats& s = trial->stats();
     if (ok && s.steps == 1 && s.rejected == 0 && s.failed == 0 && s.rhs_evals == 6) {
       c.nr_iters = probe.nr_iters;
       break;
@@ -105,10 +105,11 @@ void rkf45Bench(benchmark::State& state, const std::string& model, const std::st
   const StepChoice& c = stepChoice(model);
   const std::vector<double> y0 = stateVector(r);
   std::vector<double> y = y0;
-  Rkf45Options opt;  // the paper's settings: tol 1e-4, error per unit step
+  IntegratorOptions opt;  // the paper's settings: tol 1e-4, error per unit step
   opt.h_initial = c.h;
   const std::vector<double> times{0.0, c.h};
-  Rkf45 rk(*r.sim, opt);
+  const auto integrator = makeIntegrator(*r.sim, opt);
+  Integrator& rk = *integrator;
   for (auto _ : state) {
     std::copy(y0.begin(), y0.end(), y.begin());
     const bool ok = rk.integrate(times, y, noReport);
@@ -117,7 +118,7 @@ void rkf45Bench(benchmark::State& state, const std::string& model, const std::st
     benchmark::ClobberMemory();
   }
   setCounters(state, r.sys.numBodies());
-  const Rkf45Stats& s = rk.stats();
+  const IntegratorStats& s = rk.stats();
   if (s.steps != 1 || s.rejected != 0 || s.failed != 0 || s.rhs_evals != 6)
     fail(model + " (" + solver + "): the timed RKF45 call was not one clean step");
   state.counters["nr_iters"] = c.nr_iters;

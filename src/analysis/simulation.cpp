@@ -18,6 +18,11 @@ SimulationOptions SimulationOptions::fromSettings(const Settings& s) {
   o.nr_tol = s.nr_tol;
   o.nr_max_iter = s.nr_max_iter;
   o.max_steps = s.max_steps;
+  o.integrator = s.integrator;
+  o.error_norm = errorNormByName(s.error_norm);
+  o.rtol = s.rtol;
+  o.atol = s.atol;
+  o.fixed_step = s.fixed_step;
   return o;
 }
 
@@ -249,6 +254,52 @@ StepStatus Simulation::project(double t, double* y) {
   return StepStatus::ok;
 }
 
+IntegratorOptions Simulation::integratorOptions() const {
+  IntegratorOptions io;
+  io.method = opt_.integrator;
+  io.norm = opt_.error_norm;
+  io.tol = opt_.tol;
+  io.rtol = opt_.rtol;
+  io.atol = opt_.atol;
+  io.fixed_step = opt_.fixed_step;
+  io.max_steps = opt_.max_steps;
+  return io;
+}
+
+void Simulation::start() {
+  std::vector<double> q, qd;
+  sys_.initialState(q, qd);
+  recent_ = overall_ = {};
+  assemble(0.0, q, qd);
+  const int nq = sys_.nq();
+  y_.assign(static_cast<std::size_t>(stateSize()), 0.0);
+  std::copy(q.begin(), q.end(), y_.begin());
+  std::copy(qd.begin(), qd.end(), y_.begin() + nq);
+  t_ = 0.0;
+  IntegratorOptions io = integratorOptions();
+  if (!(io.fixed_step > 0.0)) io.fixed_step = 1.0;  // the step is advance()'s; any method may take it
+  stepper_ = makeIntegrator(*this, io);
+}
+
+StepStatus Simulation::advance(double h) {
+  if (!stepper_) {
+    last_error_ = "advance() before start()";
+    return StepStatus::fatal;
+  }
+  const StepStatus st = stepper_->step(t_, y_.data(), h);
+  if (st != StepStatus::ok) {
+    last_error_ = stepper_->error();
+    return st;
+  }
+  t_ += h;
+  return StepStatus::ok;
+}
+
+const IntegratorStats& Simulation::stepStats() const {
+  static const IntegratorStats none;
+  return stepper_ ? stepper_->stats() : none;
+}
+
 SimulationResult Simulation::run(const Sink& sink) {
   const auto start = std::chrono::steady_clock::now();
   SimulationResult res;
@@ -265,10 +316,9 @@ SimulationResult Simulation::run(const Sink& sink) {
   std::copy(qd.begin(), qd.end(), y.begin() + nq);
   const std::vector<double> times = reportTimes();
 
-  Rkf45Options io;
-  io.tol = opt_.tol;
-  io.max_steps = opt_.max_steps;
-  Rkf45 rk(*this, io);
+  const std::unique_ptr<Integrator> integrator = makeIntegrator(*this, integratorOptions());
+  Integrator& rk = *integrator;
+  res.integrator = rk.name();
   bool sink_failed = false;
   const bool ok = rk.integrate(times, y, [&](double t, const double* ys) {
     const double* qs = ys;

@@ -1,9 +1,10 @@
-// Dynamic analysis: consistent initial conditions, then RKF45 with local-parametrization
-// projection after every accepted step, reporting q, qd, qdd at the report times.
+// Dynamic analysis: consistent initial conditions, then an integrator (RKF45 by default) with
+// local-parametrization projection after every accepted step, reporting q, qd, qdd at the report
+// times; or, for a real-time loop, one fixed step at a time (start, advance).
 #pragma once
 
 #include "analysis/analysis.hpp"
-#include "integrate/rkf45.hpp"
+#include "integrate/integrator.hpp"
 
 #include <chrono>
 #include <csignal>
@@ -28,6 +29,10 @@ struct SimulationOptions {
   double assembly_tol = 1e-10;  ///< position tolerance of the initial assembly, times max(1, |q|_inf)
   int assembly_max_iter = 200;
   long max_steps = 10000000;
+  std::string integrator = "rkf45";  ///< integratorNames()
+  ErrorNorm error_norm = ErrorNorm::paper;
+  double rtol = 0.0, atol = 0.0;     ///< rms norm (0: tol, then rtol)
+  double fixed_step = 0.0;           ///< > 0: fixed steps of this size, no error control
   /// Integrates the energy dissipated by dampers and supplied by actuators, drivers and loads
   /// without a potential alongside the motion (two more state components, outside the error
   /// control: the steps, and so the motion, are the same with and without); read them in the
@@ -41,7 +46,8 @@ struct SimulationOptions {
 struct SimulationResult {
   bool ok = true;
   std::string error;
-  Rkf45Stats stats;
+  IntegratorStats stats;
+  std::string integrator;              ///< the method's name
   int reports = 0;
   double max_position_residual = 0.0;  ///< max |Phi| over the reports
   double max_velocity_residual = 0.0;  ///< max |Phi_q qd + Phi_t| over the reports
@@ -96,6 +102,19 @@ class Simulation final : public Integrable {
 
   Analyzer& analyzer() { return an_; }
 
+  /// Real time, one step at a time: assembles the model's initial state at t = 0 (throws
+  /// AssemblyError) and sets up the integrator (std::invalid_argument for a bad name).
+  void start();
+  /// One step of h from the current state with the options' method, no error control, then the
+  /// projection of q and qd; allocates nothing. On a non-ok status the state is unchanged and
+  /// lastError() says why. qdd and lambda of the new state: analyzer().acceleration.
+  StepStatus advance(double h);
+  double time() const { return t_; }
+  const double* q() const { return y_.data(); }
+  const double* qd() const { return y_.data() + sys_.nq(); }
+  /// Steps, evaluations and step wall times since start().
+  const IntegratorStats& stepStats() const;
+
  private:
   const System& sys_;
   Analyzer an_;
@@ -114,7 +133,11 @@ class Simulation final : public Integrable {
   /// the tolerance it exceeds, with the precision available at that scale.
   std::string violated(double t, double residual, double scale, int worst, double tol = 0.0) const;
   std::string singularity(const PivotWatch& w) const;
+  IntegratorOptions integratorOptions() const;
   PivotWatch recent_, overall_;
+  std::unique_ptr<Integrator> stepper_;  // start() / advance()
+  std::vector<double> y_;
+  double t_ = 0.0;
   std::vector<double> qdd_, lambda_;
   Evaluation ev_t_;                 // Phi_t for the drivers' power
   const double* extra_ = nullptr;   // energy integrals of the state being reported

@@ -4,6 +4,7 @@
 #include "analysis/reactions.hpp"
 #include "analysis/redundancy.hpp"
 #include "analysis/simulation.hpp"
+#include "integrate/integrator.hpp"
 #include "analysis/statics.hpp"
 #include "cli/options.hpp"
 #include "cli/pattern.hpp"
@@ -68,7 +69,19 @@ void applyOverrides(Model& m, const RunArgs& a) {
   if (a.tol) m.settings.tol = *a.tol;
   if (a.nr_tol) m.settings.nr_tol = *a.nr_tol;
   if (a.max_steps) m.settings.max_steps = *a.max_steps;
+  if (a.integrator) m.settings.integrator = *a.integrator;
+  if (a.error_norm) m.settings.error_norm = *a.error_norm;
+  if (a.rtol) m.settings.rtol = *a.rtol;
+  if (a.atol) m.settings.atol = *a.atol;
+  if (a.fixed_step) m.settings.fixed_step = *a.fixed_step;
   const Settings& s = m.settings;
+  if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
+    throw std::invalid_argument("integrator " + s.integrator + " has no error estimate: it needs --fixed-step H");
+  if (s.fixed_step > s.t_end) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the fixed step %g s is longer than the run (t_end %g s)", s.fixed_step, s.t_end);
+    throw std::invalid_argument(buf);
+  }
   if (s.t_end / s.report_step > kMaxReports) {
     char buf[200];
     std::snprintf(buf, sizeof buf,
@@ -206,6 +219,24 @@ int cmdRun(const RunArgs& a) {
                 solver->matrixSize(), solver->matrixSize());
     std::printf("steps %ld accepted, %ld rejected, %ld failed, %ld evaluations; wall %.6f s\n", r.stats.steps,
                 r.stats.rejected, r.stats.failed, r.stats.rhs_evals, r.wall_seconds);
+    if (!r.kinematic && !r.integrator.empty()) {
+      const Settings& st = model.settings;
+      std::string how = r.integrator;
+      char b[200];
+      if (st.fixed_step > 0.0)
+        std::snprintf(b, sizeof b, ", fixed step %g s", st.fixed_step);
+      else if (st.error_norm == "rms")
+        std::snprintf(b, sizeof b, ", rms norm rtol %g atol %g", st.rtol > 0 ? st.rtol : st.tol,
+                      st.atol > 0 ? st.atol : (st.rtol > 0 ? st.rtol : st.tol));
+      else
+        std::snprintf(b, sizeof b, ", paper norm tol %g", st.tol);
+      how += b;
+      const double simulated = r.stats.t_last;
+      std::snprintf(b, sizeof b, "; real-time factor %.4g (%.6g s simulated / wall), worst step %.3g s, mean step %.3g s",
+                    r.wall_seconds > 0 ? simulated / r.wall_seconds : 0.0, simulated, r.stats.step_seconds_max,
+                    r.stats.steps > 0 ? r.stats.step_seconds_total / static_cast<double>(r.stats.steps) : 0.0);
+      std::printf("integrator %s%s\n", how.c_str(), b);
+    }
     // a failed run's figures may have overflowed: said in words, never printed as nan or inf
     const auto num = [](double x, const char* format) {
       if (!std::isfinite(x)) return std::string("(not finite)");

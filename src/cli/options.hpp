@@ -7,6 +7,7 @@
 #pragma once
 
 #include "cli/pattern.hpp"
+#include "integrate/integrator.hpp"
 #include "model/model.hpp"
 #include "model/text.hpp"
 
@@ -93,6 +94,8 @@ struct RunArgs {
   std::optional<double> t_end, report_step, tol, nr_tol;
   std::optional<long> max_steps;
   std::optional<int> partition, threads;
+  std::optional<std::string> integrator, error_norm;
+  std::optional<double> rtol, atol, fixed_step;
   bool quiet = false;
   bool reactions = false;
   bool energy = false;
@@ -165,7 +168,7 @@ inline void addRedundantOption(CLI::App& cmd, std::string& value) {
 }
 
 inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
-  auto* run = app.add_subcommand("run", "simulate a model with RKF45 and write the report times as CSV");
+  auto* run = app.add_subcommand("run", "simulate a model (RKF45 or another integrator) and write the report times as CSV");
   run->add_option("model", a.model, "model file (YAML or JSON, see docs/model-format.md)")->required();
   run->add_option("-o,--output", a.out, "result CSV: t, then per body x,y,phi,vx,vy,w,ax,ay,alpha")->required();
   run->add_option("--solver", a.solver, "linear solver: proposed (default), conventional or partitioned")
@@ -179,7 +182,21 @@ inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
   run->add_option("--t-end", a.t_end, "end time [s] (default 5 or the model's)")->check(positiveFinite());
   run->add_option("--report-step", a.report_step, "report interval [s] (default 0.05 or the model's)")
       ->check(positiveFinite());
-  run->add_option("--tol", a.tol, "RKF45 error tolerance, in (0, 1) (default 1e-4 or the model's)")->check(openUnit());
+  run->add_option("--integrator", a.integrator,
+                  "rkf45 (the paper's, default), dopri5 (Dormand-Prince 5(4), PI control, dense output), bs32 "
+                  "(Bogacki-Shampine 3(2)) or rk4 (fixed steps only)")
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(kIntegratorNames), std::end(kIntegratorNames))));
+  run->add_option("--error-norm", a.error_norm,
+                  "paper (max norm of the error per unit step against --tol, default) or rms (weighted RMS norm against "
+                  "--rtol, --atol, as SUNDIALS)")
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(kErrorNormNames), std::end(kErrorNormNames))));
+  run->add_option("--tol", a.tol, "error tolerance of the paper's norm, in (0, 1) (default 1e-4 or the model's)")
+      ->check(openUnit());
+  run->add_option("--rtol", a.rtol, "rms norm: relative tolerance, in (0, 1) (default --tol)")->check(openUnit());
+  run->add_option("--atol", a.atol, "rms norm: absolute tolerance, in (0, 1) (default --rtol)")->check(openUnit());
+  run->add_option("--fixed-step", a.fixed_step,
+                  "every step H [s], no error control, projection every step (real time; any integrator)")
+      ->check(positiveFinite());
   run->add_option("--nr-tol", a.nr_tol,
                   "Newton-Raphson tolerance of the position projection, in (0, 1) (default 1e-3 or the model's)")
       ->check(openUnit());

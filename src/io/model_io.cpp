@@ -1,6 +1,7 @@
 #include "io/model_io.hpp"
 
 #include "elements/registry.hpp"
+#include "integrate/integrator.hpp"
 #include "io/rods.hpp"
 #include "model/text.hpp"
 
@@ -527,7 +528,8 @@ class Reader {
     if (sim && sim.IsNull()) emptySection(root, "simulation");
     if (sim) {
       if (!sim.IsMap()) fail(sim, std::string("'simulation' must be a mapping, got ") + kindOf(sim));
-      static const char* const fields[] = {"t_end", "report_step", "tol", "nr_tol", "solver", "ordering"};
+      static const char* const fields[] = {"t_end",      "report_step", "tol",  "nr_tol", "solver",    "ordering",
+                                           "integrator", "error_norm",  "rtol", "atol",   "fixed_step"};
       checkFields(sim, "simulation", fields);
       Settings& s = m.settings;
       s.t_end = number(sim, "t_end", "simulation", false, s.t_end);
@@ -536,6 +538,23 @@ class Reader {
       s.nr_tol = number(sim, "nr_tol", "simulation", false, s.nr_tol);
       s.solver = choice(sim, "solver", "simulation", false, s.solver, kSolvers);
       s.ordering = choice(sim, "ordering", "simulation", false, s.ordering, kOrderings);
+      s.integrator = choice(sim, "integrator", "simulation", false, s.integrator, kIntegratorNames);
+      s.error_norm = choice(sim, "error_norm", "simulation", false, s.error_norm, kErrorNormNames);
+      s.rtol = number(sim, "rtol", "simulation", false, s.rtol);
+      s.atol = number(sim, "atol", "simulation", false, s.atol);
+      s.fixed_step = number(sim, "fixed_step", "simulation", false, s.fixed_step);
+      for (const char* k : {"rtol", "atol"})
+        if (sim[k] && !((k[0] == 'r' ? s.rtol : s.atol) >= Settings::kMinTol && (k[0] == 'r' ? s.rtol : s.atol) < 1.0))
+          fail(sim[k], std::string("simulation: ") + k + " must lie in [" + num(Settings::kMinTol) +
+                           " (100 epsilon), 1), got " + shown(sim[k].Scalar()));
+      if (sim["fixed_step"] && !(s.fixed_step > 0.0 && s.fixed_step <= s.t_end))
+        fail(sim["fixed_step"], "simulation: fixed_step must be positive and at most t_end (" + num(s.t_end) + "), got " +
+                                    shown(sim["fixed_step"].Scalar()));
+      if (sim["fixed_step"] && s.t_end / s.fixed_step > 1e12)
+        fail(sim["fixed_step"], "simulation: t_end / fixed_step exceeds 1e12 steps; raise fixed_step");
+      if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
+        fail(sim["integrator"], "simulation: integrator " + s.integrator +
+                                    " has no error estimate: it needs a fixed_step (or --fixed-step H)");
       if (!(s.t_end > 0.0)) fail(sim["t_end"], "simulation: t_end must be positive");
       if (!(s.report_step > 0.0)) fail(sim["report_step"], "simulation: report_step must be positive");
       if (!(s.tol > 0.0 && s.tol < 1.0)) fail(sim["tol"], "simulation: tol must lie in (0, 1)");
@@ -1004,6 +1023,11 @@ std::string writeModelYaml(const Model& m) {
   const Settings defaults;
   if (s.solver != defaults.solver) os << ", solver: " << yamlName(s.solver);
   if (s.ordering != defaults.ordering) os << ", ordering: " << yamlName(s.ordering);
+  if (s.integrator != defaults.integrator) os << ", integrator: " << yamlName(s.integrator);
+  if (s.error_norm != defaults.error_norm) os << ", error_norm: " << yamlName(s.error_norm);
+  if (s.rtol != defaults.rtol) os << ", rtol: " << num(s.rtol);
+  if (s.atol != defaults.atol) os << ", atol: " << num(s.atol);
+  if (s.fixed_step != defaults.fixed_step) os << ", fixed_step: " << num(s.fixed_step);
   os << "}\n";
   return os.str();
 }

@@ -145,6 +145,13 @@ void Model::validate() const {
   if (!(s.nr_tol >= Settings::kMinTol) || !(s.nr_tol < 1.0)) throw ModelError(mark, "nr_tol must lie in [2.2e-14, 1)");
   if (s.nr_max_iter < 1) throw ModelError(mark, "nr_max_iter must be at least 1");
   if (s.max_steps < 1) throw ModelError(mark, "max_steps must be at least 1");
+  if (!(s.rtol == 0.0 || (s.rtol >= Settings::kMinTol && s.rtol < 1.0)))
+    throw ModelError(mark, "rtol must lie in [2.2e-14, 1)");
+  if (!(s.atol == 0.0 || (s.atol >= Settings::kMinTol && s.atol < 1.0)))
+    throw ModelError(mark, "atol must lie in [2.2e-14, 1)");
+  if (!(s.fixed_step >= 0.0) || !std::isfinite(s.fixed_step)) throw ModelError(mark, "fixed_step must be positive");
+  if (s.fixed_step > s.t_end) throw ModelError(mark, "fixed_step must be at most t_end");
+  if (s.fixed_step > 0.0 && s.t_end / s.fixed_step > 1e12) throw ModelError(mark, "t_end / fixed_step exceeds 1e12 steps");
 }
 
 }  // namespace skymbd

@@ -139,12 +139,17 @@ struct Settings {
   static constexpr double kMinTol = 100 * 2.220446049250313e-16;
   double t_end = 5.0;
   double report_step = 0.05;
-  double tol = 1e-4;       ///< RKF45 error tolerance (relative and absolute)
+  double tol = 1e-4;       ///< error tolerance (relative and absolute) of the paper's norm
   double nr_tol = 1e-3;    ///< Newton–Raphson tolerance of the position analysis
   int nr_max_iter = 25;
   std::string solver = "proposed";
   std::string ordering = "sloan";
   long max_steps = 10000000;
+  std::string integrator = "rkf45";  ///< kIntegratorNames (integrate/integrator.hpp)
+  std::string error_norm = "paper";  ///< paper (tol, per unit step, max norm) or rms (rtol, atol)
+  double rtol = 0.0;                 ///< rms norm: relative tolerance (0: tol)
+  double atol = 0.0;                 ///< rms norm: absolute tolerance (0: rtol)
+  double fixed_step = 0.0;           ///< > 0: every step this long, no error control (real time)
 };
 
 struct Model {

@@ -1,0 +1,134 @@
+// Time integration of y' = f(t, y) with a projection after every step (the local
+// parametrization): the contract between the integrators and what they integrate, and the
+// integrators by name. Knows nothing of multibody systems: an integrator sees only an Integrable.
+//
+//   rkf45   Runge–Kutta–Fehlberg 4(5), the paper's method and the default: the 5th-order
+//           solution propagated (local extrapolation), |y5 - y4| the error estimate
+//   dopri5  Dormand–Prince 5(4) (Hairer, Nørsett & Wanner, Solving ODEs I, II.5): FSAL, a
+//           4th-order continuous extension for the report times, PI step control
+//   bs32    Bogacki–Shampine 3(2): FSAL, cubic Hermite output; cheap at loose tolerances
+//   rk4     the classical 4th-order method, no error estimate: for fixed steps
+//
+// Each explicit method is a Butcher table (butcher.hpp, data); the step control, the error norm
+// and the report times are the same code for all (explicit_rk.cpp).
+//
+// Error norms, of the local error estimate e over the controlled components:
+//   paper  max_i |e_i| / (tol max(1, |y_i|, |y_new,i|)), divided by min(h, 1 s) for the error
+//          per unit step (the paper's RKF45 and the default)
+//   rms    sqrt(mean_i (e_i / (atol + rtol max(|y_i|, |y_new,i|)))^2), as SUNDIALS and Hairer's
+//          codes: a large model is not held to its single worst component
+// A step is accepted when the norm is at most 1.
+//
+// Report times: by the method's continuous extension where it has one (dopri5, bs32), else by a
+// separate step from the accepted state at t to the report time; either way the reported state
+// is projected, and neither touches the step sequence, which does not depend on the report times.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace skymbd {
+
+enum class StepStatus { ok, recoverable, fatal };
+
+class Integrable {
+ public:
+  virtual ~Integrable() = default;
+  virtual int stateSize() const = 0;
+  /// The leading components under error control and in the initial step estimate (the rest,
+  /// such as quadratures of the state, ride along: integrated, never steering the steps).
+  virtual int controlledSize() const { return stateSize(); }
+  /// ydot = f(t, y).
+  virtual StepStatus rhs(double t, const double* y, double* ydot) = 0;
+  /// Moves y onto the constraint manifold in place (local parametrization).
+  virtual StepStatus project(double t, double* y) = 0;
+  /// Text for the last non-ok status.
+  virtual std::string lastError() const { return {}; }
+};
+
+enum class ErrorNorm { paper, rms };
+enum class StepControl {
+  automatic,  ///< the method's own: I for rkf45 (the paper's), PI for dopri5 and bs32
+  i,          ///< h_new = h clamp(0.9 err^(-1/k), 0.2, 5)
+  pi          ///< Gustafsson's PI as in Hairer's DOPRI5: h_new = h 0.9 err^(-a) err_prev^(b)
+};
+
+struct IntegratorOptions {
+  std::string method = "rkf45";     ///< integratorNames()
+  ErrorNorm norm = ErrorNorm::paper;
+  double tol = 1e-4;                ///< paper norm: relative and absolute tolerance
+  double rtol = 0.0;                ///< rms norm: relative tolerance (0: tol)
+  double atol = 0.0;                ///< rms norm: absolute tolerance (0: rtol)
+  /// paper norm: error per unit step (the local error divided by min(h, 1 s), as in Burden &
+  /// Faires' RKF45): the global error then stays near tol per second simulated. false: per step.
+  bool per_unit_step = true;
+  StepControl control = StepControl::automatic;
+  /// > 0: every step this long (the last one shortened to land on the end), no error control:
+  /// the real-time mode. Any method; one without an error estimate (rk4) needs it.
+  double fixed_step = 0.0;
+  double h_initial = 0.0;           ///< 0: estimated from the initial derivative
+  double h_min = 1e-14;             ///< below this a step failure is fatal
+  double h_max = 0.0;               ///< 0: no limit
+  long max_steps = 10000000;        ///< accepted plus rejected
+  /// FSAL methods: the last stage of a step, f at its unprojected end, is the next step's first
+  /// (one evaluation fewer per step). false: the first stage is evaluated at the projected state.
+  bool reuse_fsal = true;
+  /// Report times by the continuous extension where the method has one (false: separate steps).
+  bool dense_output = true;
+};
+
+struct IntegratorStats {
+  long steps = 0;            ///< accepted
+  long rejected = 0;         ///< by the error test
+  long failed = 0;           ///< recoverable failures (rhs or projection), each halving h
+  long rhs_evals = 0;
+  double h_last = 0.0;
+  double t_last = 0.0;       ///< time of the last accepted step (of y after a failure)
+  /// Wall time of the steps: from the end of the previous accepted step to the projection of
+  /// this one (its stages, rejected tries and projection; not the reports), largest and sum.
+  double step_seconds_max = 0.0;
+  double step_seconds_total = 0.0;
+};
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  /// Called at each report time with the projected state. Return false to stop.
+  using Reporter = std::function<bool(double t, const double* y)>;
+
+  /// Integrates from (times[0], y) through every report time, reporting at each (times[0]
+  /// included). Returns true on success; on failure error() says why and everything reported
+  /// before the failure has been reported. y ends at the last accepted state.
+  virtual bool integrate(const std::vector<double>& times, std::vector<double>& y, const Reporter& report) = 0;
+  /// One step of exactly h from (t, y), no error control, then the projection: y becomes the
+  /// state at t + h. Allocates nothing (a caller's real-time loop). On a non-ok status y is
+  /// unchanged and error() says why.
+  virtual StepStatus step(double t, double* y, double h) = 0;
+
+  virtual std::string name() const = 0;
+  virtual int order() const = 0;
+  const IntegratorStats& stats() const { return stats_; }
+  const std::string& error() const { return error_; }
+
+ protected:
+  IntegratorStats stats_;
+  std::string error_;
+};
+
+/// The names makeIntegrator takes, the default first.
+inline constexpr const char* kIntegratorNames[] = {"rkf45", "dopri5", "bs32", "rk4"};
+/// The methods without an error estimate, which run with a fixed step only.
+inline bool needsFixedStep(std::string_view method) { return method == "rk4"; }
+inline constexpr const char* kErrorNormNames[] = {"paper", "rms"};
+std::vector<std::string> integratorNames();
+/// The integrator called options.method for system; std::invalid_argument for an unknown name,
+/// a method without an error estimate and no fixed step, or tolerances out of range.
+std::unique_ptr<Integrator> makeIntegrator(Integrable& system, const IntegratorOptions& options);
+/// "paper" or "rms"; std::invalid_argument otherwise.
+ErrorNorm errorNormByName(std::string_view name);
+const char* errorNormName(ErrorNorm norm);
+
+}  // namespace skymbd
