@@ -6,7 +6,7 @@ find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATHS /usr/include/suitesparse PATH_SUFF
 find_package(Boost 1.70 REQUIRED CONFIG)  # header-only use: Boost::headers
 
 add_executable(skymbd_bench bench_acceleration.cpp bench_limit.cpp bench_linalg.cpp bench_ordering.cpp
-                            bench_partitioned.cpp)
+                            bench_partitioned.cpp bench_realtime.cpp)
 target_include_directories(skymbd_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(skymbd_bench SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(skymbd_bench PRIVATE skymbd::core benchmark::benchmark benchmark::benchmark_main

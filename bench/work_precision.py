@@ -1,0 +1,210 @@
+#!/usr/bin/env python3
+"""Work-precision of every skymbd integrator against Simbody's RKF, RKM and CPodes (issue 10).
+
+For each model and each tolerance 1e-3 ... 1e-10, runs t = 0 ... 1 s with report step 1 s:
+  skymbd (build/bin/skymbd, proposed solver, NR tol = min(tol, 1e-3) ... tight, see NR_TOL):
+    rkf45 (paper norm, tol), dopri5 (paper norm, tol), dopri5 (rms, rtol = atol = tol),
+    bs32 (rms, rtol = atol = tol)
+  Simbody 3.7 (build/validation/simbody_ref, joint coordinates): fehlberg (RKF), merson (RKM),
+    cpodes (BDF), accuracy = tol, constraint tolerance = accuracy
+and prints each run's time (the program's own clock around its simulation: skymbd's "wall",
+simbody_ref's "wall_s"; median of REPS runs, skymbd and Simbody interleaved), its accepted steps
+and its error at t = 1 s: the largest absolute difference over every x, y, phi, vx, vy, w.
+
+The error is against the independent references of tests/reference/data for chain7 and fourbar
+(relative joint angles / one generalised coordinate, SciPy DOP853 at 1e-12), and against a tight
+run for the other chains (Simbody merson at accuracy 1e-12; skymbd dopri5 at rms 1e-12 is
+printed against it: the floor of the comparison).
+
+Then, at each error level 1e-2 ... 1e-9, the time of the fastest skymbd integrator and of the
+fastest Simbody integrator to reach it (log-log interpolation along each method's curve, only
+inside its measured range) and their ratio; and a PNG of the curves when --png is given (gnuplot).
+
+Usage: bench/work_precision.py [--models chain7,fourbar,chain64,chain1024] [--reps 3]
+                               [--kmax 10] [--build build] [--png docs/work_precision.png]
+"""
+import argparse
+import math
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SKY_METHODS = [  # label, skymbd options (tol substituted)
+    ('rkf45 paper', ['--integrator', 'rkf45', '--tol', '{tol}']),
+    ('dopri5 paper', ['--integrator', 'dopri5', '--tol', '{tol}']),
+    ('dopri5 rms', ['--integrator', 'dopri5', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),
+    ('bs32 rms', ['--integrator', 'bs32', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),
+]
+SIM_METHODS = [('Simbody RKF', 'fehlberg'), ('Simbody RKM', 'merson'), ('Simbody CPodes', 'cpodes')]
+
+
+def rows(path):
+    lines = [l for l in Path(path).read_text().splitlines() if l.strip()]
+    head = lines[0].split(',')
+    return [dict(zip(head, map(float, l.split(',')))) for l in lines[1:]]
+
+
+def at(path, t):
+    for r in rows(path):
+        if abs(r['t'] - t) < 1e-9:
+            return r
+    raise RuntimeError('%s has no row at t = %g' % (path, t))
+
+
+def error(path, ref_row):
+    a = at(path, 1.0)
+    return max(abs(a[c] - ref_row[c]) for c in ref_row if re.search(r'\.(x|y|phi|vx|vy|w)$', c))
+
+
+def nr_tol(tol):
+    # the projection tolerance: as tight as the integration (the manifold error then stays
+    # below the integration error), not looser than the default 1e-3
+    return min(tol, 1e-3)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--models', default='chain7,fourbar,chain64,chain1024')
+    ap.add_argument('--reps', type=int, default=3)
+    ap.add_argument('--kmax', type=int, default=10)
+    ap.add_argument('--build', default='build')
+    ap.add_argument('--png', default='')
+    args = ap.parse_args()
+    build = Path(args.build)
+    sky, sim = build / 'bin' / 'skymbd', build / 'validation' / 'simbody_ref'
+    work = Path(tempfile.mkdtemp(prefix='work-precision-'))
+
+    def run_sky(model, opts, tol, out):
+        cmd = [str(sky), 'run', str(model), '-o', str(out), '--t-end', '1', '--report-step', '1',
+               '--nr-tol', repr(nr_tol(tol))] + [o.format(tol=repr(tol)) for o in opts]
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        if p.returncode != 0:
+            return None
+        o = p.stdout
+        return float(re.search(r'wall ([0-9.e+-]+) s', o).group(1)), int(re.search(r'steps (\d+) accepted', o).group(1))
+
+    def run_sim(mech, integ, acc, out):
+        cmd = [str(sim)] + mech + ['-o', str(out), '--accuracy', repr(acc), '--t-end', '1', '--dt', '1',
+                                   '--integrator', integ]
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        if p.returncode != 0:
+            return None
+        o = p.stdout
+        return float(re.search(r'wall_s=([0-9.e+-]+)', o).group(1)), int(re.search(r'steps=(\d+)', o).group(1))
+
+    curves = {}  # (model, label) -> [(error, seconds, tol, steps)]
+    for name in args.models.split(','):
+        if name == 'fourbar':
+            model, mech = ROOT / 'examples' / 'fourbar.yaml', ['fourbar']
+        else:
+            n = int(name[len('chain'):])
+            model, mech = work / (name + '.yaml'), ['chain', str(n)]
+            with open(model, 'w') as f:
+                subprocess.run([str(sky), 'gen', 'chain', str(n)], stdout=f, check=True)
+        ref_csv = ROOT / 'tests' / 'reference' / 'data' / (name + '.csv')
+        if ref_csv.exists():
+            ref_row, ref_what = at(ref_csv, 1.0), 'the independent reference (tests/reference/data)'
+        else:
+            ref_csv = work / (name + '_ref.csv')
+            if run_sim(mech, 'merson', 1e-12, ref_csv) is None:
+                sys.exit('simbody_ref failed at accuracy 1e-12 on ' + name)
+            ref_row, ref_what = at(ref_csv, 1.0), 'Simbody RKM at accuracy 1e-12'
+        floor_csv = work / (name + '_floor.csv')
+        run_sky(model, SKY_METHODS[2][1], 1e-12, floor_csv)
+        print('\n### %s, t = 1 s: error against %s' % (name, ref_what))
+        print('skymbd dopri5 rms 1e-12 against it: %.2e (the floor)\n' % error(floor_csv, ref_row))
+        print('| method | tol | time | steps | error |')
+        print('|---|---:|---:|---:|---:|')
+        out = work / 'out.csv'
+        for k in range(3, args.kmax + 1):
+            tol = 10.0 ** -k
+            for label, opts in SKY_METHODS + SIM_METHODS:
+                times, steps, err = [], 0, None
+                for _ in range(args.reps):
+                    r = run_sim(mech, opts, tol, out) if label.startswith('Simbody') else run_sky(model, opts, tol, out)
+                    if r is None:
+                        break
+                    times.append(r[0])
+                    steps = r[1]
+                    err = error(out, ref_row)
+                if err is None:
+                    print('| %s | %g | failed | | |' % (label, tol))
+                    continue
+                sec = statistics.median(times)
+                curves.setdefault((name, label), []).append((err, sec, tol, steps))
+                print('| %s | %g | %.3g ms | %d | %.2e |' % (label, tol, 1e3 * sec, steps, err))
+        # the fastest of each program at each error level
+        print('\n| error level | fastest skymbd | time | fastest Simbody | time | ratio |')
+        print('|---:|---|---:|---|---:|---:|')
+        for lev in range(2, 10):
+            e = 10.0 ** -lev
+            best = {}
+            for (mname, label), pts in curves.items():
+                if mname != name:
+                    continue
+                t = time_at(pts, e)
+                if t is None:
+                    continue
+                who = 'simbody' if label.startswith('Simbody') else 'skymbd'
+                if who not in best or t < best[who][1]:
+                    best[who] = (label, t)
+            if 'skymbd' in best and 'simbody' in best:
+                print('| %g | %s | %.3g ms | %s | %.3g ms | %.3f |' % (
+                    e, best['skymbd'][0], 1e3 * best['skymbd'][1], best['simbody'][0], 1e3 * best['simbody'][1],
+                    best['skymbd'][1] / best['simbody'][1]))
+            else:
+                print('| %g | %s | | %s | | |' % (e, best.get('skymbd', ('(not reached)',))[0],
+                                                  best.get('simbody', ('(not reached)',))[0]))
+    if args.png:
+        plot(curves, args.models.split(','), work, args.png)
+
+
+def time_at(pts, e):
+    """Time to reach error e along a curve: log-log interpolation between the two measured points
+    around e (the curve sorted by error), or the fastest point already at or below e when e is
+    inside its range; None outside the measured range."""
+    pts = sorted(pts, key=lambda p: -p[0])  # from large error to small
+    best = None
+    for (e0, t0, *_), (e1, t1, *_) in zip(pts, pts[1:]):
+        if e1 <= e <= e0 and e0 > 0 and e1 > 0:
+            if e0 == e1:
+                t = min(t0, t1)
+            else:
+                s = (math.log(e) - math.log(e0)) / (math.log(e1) - math.log(e0))
+                t = math.exp(math.log(t0) + s * (math.log(t1) - math.log(t0)))
+            best = t if best is None else min(best, t)
+    # any measured point with an error at most e and a time below the interpolated one
+    for ek, tk, *_ in pts:
+        if ek <= e and best is not None:
+            best = min(best, tk)
+    return best
+
+
+def plot(curves, models, work, png):
+    script = ['set terminal pngcairo size 1400,%d enhanced font "DejaVu Sans,10" linewidth 1.3' % (420 * ((len(models) + 1) // 2)),
+              "set output '%s'" % png, 'set multiplot layout %d,2' % ((len(models) + 1) // 2),
+              'set logscale xy', 'set format x "10^{%L}"', 'set format y "10^{%L}"', 'set grid',
+              'set xlabel "error at t = 1 s (max |x, y, phi, vx, vy, w|)"', 'set ylabel "time [s]"',
+              'set key outside right']
+    for m in models:
+        plots = []
+        for (name, label), pts in curves.items():
+            if name != m:
+                continue
+            f = work / ('%s_%s.dat' % (m, label.replace(' ', '_')))
+            f.write_text(''.join('%.6e %.6e\n' % (e, t) for e, t, *_ in sorted(pts)))
+            style = 'dashtype 2' if label.startswith('Simbody') else 'dashtype 1'
+            plots.append("'%s' using 1:2 with linespoints %s title '%s'" % (f, style, label))
+        script.append('set title "%s"' % m)
+        script.append('plot ' + ', '.join(plots))
+    script.append('unset multiplot')
+    subprocess.run(['gnuplot'], input='\n'.join(script) + '\n', text=True, check=True)
+    print('\nwrote', png)
+
+
+if __name__ == '__main__':
+    main()
