@@ -84,15 +84,18 @@ add_library(skymbd_partition src/partition/partition.cpp)
 target_link_libraries(skymbd_partition PUBLIC skymbd_model PRIVATE ${METIS_LIBRARY})
 target_include_directories(skymbd_partition PRIVATE ${METIS_INCLUDE_DIR})
 
-add_library(skymbd_solvers src/solvers/schur.cpp src/solvers/proposed.cpp src/solvers/conventional.cpp
+add_library(skymbd_solvers src/solvers/schur.cpp src/solvers/proposed.cpp src/solvers/conventional.cpp src/solvers/newton.cpp
             src/solvers/partitioned.cpp src/solvers/registry.cpp)
 target_link_libraries(skymbd_solvers PUBLIC skymbd_assembly skymbd_linalg skymbd_partition PRIVATE OpenMP::OpenMP_CXX)
 # the baseline stays serial: with -fopenmp Eigen would otherwise spread its dense LU over every
 # core (and, on a loaded machine, run many times slower); the solvers are compared on one core
 set_source_files_properties(src/solvers/conventional.cpp PROPERTIES COMPILE_DEFINITIONS EIGEN_DONT_PARALLELIZE)
 
-add_library(skymbd_integrate src/integrate/butcher.cpp src/integrate/explicit_rk.cpp)
+add_library(skymbd_integrate src/integrate/butcher.cpp src/integrate/explicit_rk.cpp src/integrate/bdf.cpp)
 target_include_directories(skymbd_integrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# SUNDIALS (Debian libsundials-dev): CVODE's BDF for stiff models
+find_package(SUNDIALS 6 REQUIRED CONFIG)
+target_link_libraries(skymbd_integrate PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared)
 
 add_library(skymbd_analysis src/analysis/analysis.cpp src/analysis/simulation.cpp src/analysis/reactions.cpp src/analysis/statics.cpp
   src/analysis/redundancy.cpp)

@@ -182,21 +182,7 @@ struct Rig {
 
 /// chainN with a rotational spring-damper at every joint (k = 10 N m/rad, c = 0.5 N m s/rad,
 /// free at the initial angles): the cost of force elements on two bodies.
-inline Model makeSpringChain(int n) {
-  Model m = io::makeChain(n);
-  m.name = "springchain" + std::to_string(n);
-  for (const Joint& j : m.joints) {
-    Load l;
-    l.name = "k" + j.name;
-    l.type = LoadType::rotational_spring_damper;
-    l.body = j.body_i;
-    l.body_j = j.body_j;
-    l.stiffness = 10.0;
-    l.damping = 0.5;
-    m.loads.push_back(l);
-  }
-  return m;
-}
+inline Model makeSpringChain(int n) { return io::makeSpringChain(n, 10.0, 0.5); }
 
 /// Model by benchmark name: "chain<N>", "springchain<N>", "fourbar", "ladder" (makeBenchLadder).
 inline Model modelByName(const std::string& name) {

@@ -5,7 +5,7 @@ set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
       libsuitesparse-dev libboost-graph-dev libmetis-dev python3-numpy
       zlib1g-dev libsimbody-dev gnuplot-nox python3-yaml libmuparser-dev libginac-dev
-      clang-14 libfuzzer-14-dev libclang-rt-14-dev libomp-14-dev)
+      clang-14 libfuzzer-14-dev libclang-rt-14-dev libomp-14-dev libsundials-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

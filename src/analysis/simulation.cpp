@@ -125,6 +125,32 @@ StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
   return StepStatus::ok;
 }
 
+StepStatus Simulation::newtonSetup(double t, const double* y, double gamma) {
+  const int nq = sys_.nq();
+  if (!newton_) {
+    newton_ = std::make_unique<ImplicitNewton>(sys_);
+    ev_newton_ = sys_.makeEvaluation();
+  }
+  sys_.evaluate(t, y, y + nq, System::kJacobian | System::kForces | System::kForceJacobians, ev_newton_);
+  const linalg::FactorStatus st = newton_->setup(ev_newton_, gamma);
+  if (!st.ok()) {
+    last_error_ = "the Newton matrix of the implicit step is singular: " + st.message();
+    return StepStatus::recoverable;
+  }
+  return StepStatus::ok;
+}
+
+StepStatus Simulation::newtonSolve(const double* b, double* x) {
+  const int nq = sys_.nq();
+  if (!newton_) {
+    last_error_ = "newtonSolve() before newtonSetup()";
+    return StepStatus::fatal;
+  }
+  newton_->solve(ev_newton_, b, b + nq, x, x + nq);
+  for (int i = 2 * nq; i < stateSize(); ++i) x[i] = b[i];  // the energy integrals: not stiff
+  return StepStatus::ok;
+}
+
 double Simulation::driverPower(double t, const double* q, const double* lambda) {
   if (sys_.model().drivers.empty()) return 0.0;
   sys_.evaluate(t, q, nullptr, System::kPhiT, ev_t_);

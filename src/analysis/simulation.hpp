@@ -5,6 +5,7 @@
 
 #include "analysis/analysis.hpp"
 #include "integrate/integrator.hpp"
+#include "solvers/newton.hpp"
 
 #include <chrono>
 #include <csignal>
@@ -99,6 +100,10 @@ class Simulation final : public Integrable {
   StepStatus rhs(double t, const double* y, double* ydot) override;
   StepStatus project(double t, double* y) override;
   std::string lastError() const override { return last_error_; }
+  /// The implicit methods' Newton matrix through the constraint structure (ImplicitNewton).
+  bool hasNewton() const override { return true; }
+  StepStatus newtonSetup(double t, const double* y, double gamma) override;
+  StepStatus newtonSolve(const double* b, double* x) override;
 
   Analyzer& analyzer() { return an_; }
 
@@ -136,6 +141,8 @@ class Simulation final : public Integrable {
   IntegratorOptions integratorOptions() const;
   PivotWatch recent_, overall_;
   std::unique_ptr<Integrator> stepper_;  // start() / advance()
+  std::unique_ptr<ImplicitNewton> newton_;  // implicit methods, made on their first setup
+  Evaluation ev_newton_;                    // Phi_q, K, D where the Newton matrix was set up
   std::vector<double> y_;
   double t_ = 0.0;
   std::vector<double> qdd_, lambda_;

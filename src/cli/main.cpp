@@ -77,6 +77,9 @@ void applyOverrides(Model& m, const RunArgs& a) {
   const Settings& s = m.settings;
   if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
     throw std::invalid_argument("integrator " + s.integrator + " has no error estimate: it needs --fixed-step H");
+  if (isImplicit(s.integrator) && s.fixed_step > 0.0)
+    throw std::invalid_argument("integrator " + s.integrator +
+                                " takes no fixed step (it is a multistep method): use rkf45, dopri5, bs32 or rk4 with --fixed-step");
   if (s.fixed_step > s.t_end) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "the fixed step %g s is longer than the run (t_end %g s)", s.fixed_step, s.t_end);
@@ -225,12 +228,16 @@ int cmdRun(const RunArgs& a) {
       char b[200];
       if (st.fixed_step > 0.0)
         std::snprintf(b, sizeof b, ", fixed step %g s", st.fixed_step);
-      else if (st.error_norm == "rms")
+      else if (st.error_norm == "rms" || isImplicit(st.integrator))
         std::snprintf(b, sizeof b, ", rms norm rtol %g atol %g", st.rtol > 0 ? st.rtol : st.tol,
                       st.atol > 0 ? st.atol : (st.rtol > 0 ? st.rtol : st.tol));
       else
         std::snprintf(b, sizeof b, ", paper norm tol %g", st.tol);
       how += b;
+      if (isImplicit(st.integrator)) {
+        std::snprintf(b, sizeof b, ", %ld Newton matrices", r.stats.newton_setups);
+        how += b;
+      }
       const double simulated = r.stats.t_last;
       std::snprintf(b, sizeof b, "; real-time factor %.4g (%.6g s simulated / wall), worst step %.3g s, mean step %.3g s",
                     r.wall_seconds > 0 ? simulated / r.wall_seconds : 0.0, simulated, r.stats.step_seconds_max,
@@ -395,6 +402,7 @@ int runCli(int argc, char** argv) {
       case cli::Command::gen: {
         const cli::GenArgs& g = o.gen;
         const Model m = g.kind == "chain"          ? io::makeChain(g.n)
+                        : g.kind == "springchain"  ? io::makeSpringChain(g.n, g.stiffness, g.damping)
                         : g.kind == "chain6-split" ? io::makeChain6Split()
                         : g.kind == "ladder"       ? io::makeLadder(g.n, 3)
                                                    : io::makeFourbar();

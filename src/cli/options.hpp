@@ -113,6 +113,7 @@ struct MatrixArgs {
 struct GenArgs {
   std::string kind;
   int n = 7;
+  double stiffness = 1e5, damping = 1.0;  ///< springchain
 };
 struct BenchArgs {
   std::string model, solver = "proposed", order = "sloan";
@@ -157,7 +158,7 @@ struct ParseOutcome {
 // the names a choice takes
 inline CLI::Validator solverNames() { return CLI::IsMember({"proposed", "conventional", "partitioned"}); }
 inline CLI::Validator orderingNames() { return CLI::IsMember({"natural", "sloan", "rcm", "shuffled"}); }
-inline CLI::Validator genKinds() { return CLI::IsMember({"chain", "fourbar", "chain6-split", "ladder"}); }
+inline CLI::Validator genKinds() { return CLI::IsMember({"chain", "springchain", "fourbar", "chain6-split", "ladder"}); }
 
 // each command's options, bound to its struct (which must outlive the app's parse)
 inline void addRedundantOption(CLI::App& cmd, std::string& value) {
@@ -184,7 +185,8 @@ inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
       ->check(positiveFinite());
   run->add_option("--integrator", a.integrator,
                   "rkf45 (the paper's, default), dopri5 (Dormand-Prince 5(4), PI control, dense output), bs32 "
-                  "(Bogacki-Shampine 3(2)) or rk4 (fixed steps only)")
+                  "(Bogacki-Shampine 3(2)), rk4 (fixed steps only), or for stiff models implicit = bdf (SUNDIALS "
+                  "CVODE's BDF, orders 1-5, rms norm)")
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(kIntegratorNames), std::end(kIntegratorNames))));
   run->add_option("--error-norm", a.error_norm,
                   "paper (max norm of the error per unit step against --tol, default) or rms (weighted RMS norm against "
@@ -245,11 +247,17 @@ inline CLI::App* addStaticsOptions(CLI::App& app, StaticsArgs& a) {
 
 inline CLI::App* addGenOptions(CLI::App& app, GenArgs& a) {
   auto* gen = app.add_subcommand("gen", "print a canonical mechanism as a model file");
-  gen->add_option("kind", a.kind, "chain, fourbar, chain6-split (chain6 in two subsystems, J4 the interface) or ladder")
+  gen->add_option("kind", a.kind,
+                  "chain, springchain (chain with a rotational spring-damper at every joint: stiff), fourbar, chain6-split "
+                  "(chain6 in two subsystems, J4 the interface) or ladder")
       ->required()
       ->check(genKinds());
   gen->add_option("N", a.n, "links of the chain or of each ladder rail, 1 to 100000 (default 7)")
       ->transform(positiveCount(kMaxGenN));
+  gen->add_option("--stiffness", a.stiffness, "springchain: stiffness of the springs [N m/rad] (default 1e5)")
+      ->check(positiveFinite());
+  gen->add_option("--damping", a.damping, "springchain: damping of the springs [N m s/rad] (default 1)")
+      ->check(CLI::NonNegativeNumber);
   return gen;
 }
 

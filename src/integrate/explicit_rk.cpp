@@ -1,5 +1,7 @@
 #include "integrate/explicit_rk.hpp"
 
+#include "integrate/bdf.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -34,6 +36,7 @@ ErrorNorm errorNormByName(std::string_view name) {
 const char* errorNormName(ErrorNorm norm) { return norm == ErrorNorm::rms ? "rms" : "paper"; }
 
 std::unique_ptr<Integrator> makeIntegrator(Integrable& system, const IntegratorOptions& options) {
+  if (isImplicit(options.method)) return std::make_unique<integrate::CvodeBdf>(system, options);
   const integrate::ButcherTable* t = integrate::butcherTable(options.method.c_str());
   if (!t) {
     std::string names;

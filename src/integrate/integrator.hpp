@@ -8,6 +8,10 @@
 //           4th-order continuous extension for the report times, PI step control
 //   bs32    Bogacki–Shampine 3(2): FSAL, cubic Hermite output; cheap at loose tolerances
 //   rk4     the classical 4th-order method, no error estimate: for fixed steps
+//   bdf     SUNDIALS CVODE's variable-order BDF (orders 1-5, stiff), its Newton matrix from the
+//           Integrable (newtonSetup, newtonSolve), the projection after every step through
+//           CVodeSetProjFn; rms norm always (the paper norm's tol as rtol and atol). `implicit`
+//           names it: the recommended method for stiff models (bdf.cpp)
 //
 // Each explicit method is a Butcher table (butcher.hpp, data); the step control, the error norm
 // and the report times are the same code for all (explicit_rk.cpp).
@@ -47,6 +51,15 @@ class Integrable {
   virtual StepStatus project(double t, double* y) = 0;
   /// Text for the last non-ok status.
   virtual std::string lastError() const { return {}; }
+
+  // Implicit methods: the Newton matrix N = I - gamma J of a step, J = df/dy or an
+  // approximation of it (a modified Newton converges with any J close enough).
+  /// True when newtonSetup and newtonSolve are implemented.
+  virtual bool hasNewton() const { return false; }
+  /// Sets up and factorises N at (t, y) for this gamma.
+  virtual StepStatus newtonSetup(double /*t*/, const double* /*y*/, double /*gamma*/) { return StepStatus::fatal; }
+  /// x = N^-1 b with the last setup; allocates nothing.
+  virtual StepStatus newtonSolve(const double* /*b*/, double* /*x*/) { return StepStatus::fatal; }
 };
 
 enum class ErrorNorm { paper, rms };
@@ -85,6 +98,7 @@ struct IntegratorStats {
   long rejected = 0;         ///< by the error test
   long failed = 0;           ///< recoverable failures (rhs or projection), each halving h
   long rhs_evals = 0;
+  long newton_setups = 0;    ///< implicit methods: Newton matrices set up and factorised
   double h_last = 0.0;
   double t_last = 0.0;       ///< time of the last accepted step (of y after a failure)
   /// Wall time of the steps: from the end of the previous accepted step to the projection of
@@ -119,7 +133,9 @@ class Integrator {
 };
 
 /// The names makeIntegrator takes, the default first.
-inline constexpr const char* kIntegratorNames[] = {"rkf45", "dopri5", "bs32", "rk4"};
+inline constexpr const char* kIntegratorNames[] = {"rkf45", "dopri5", "bs32", "rk4", "bdf", "implicit"};
+/// The implicit methods (they need Integrable::hasNewton and no fixed step).
+inline bool isImplicit(std::string_view method) { return method == "bdf" || method == "implicit"; }
 /// The methods without an error estimate, which run with a fixed step only.
 inline bool needsFixedStep(std::string_view method) { return method == "rk4"; }
 inline constexpr const char* kErrorNormNames[] = {"paper", "rms"};

@@ -552,6 +552,8 @@ class Reader {
                                     shown(sim["fixed_step"].Scalar()));
       if (sim["fixed_step"] && s.t_end / s.fixed_step > 1e12)
         fail(sim["fixed_step"], "simulation: t_end / fixed_step exceeds 1e12 steps; raise fixed_step");
+      if (isImplicit(s.integrator) && s.fixed_step > 0.0)
+        fail(sim["fixed_step"], "simulation: integrator " + s.integrator + " takes no fixed_step (it is a multistep method)");
       if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
         fail(sim["integrator"], "simulation: integrator " + s.integrator +
                                     " has no error estimate: it needs a fixed_step (or --fixed-step H)");
@@ -1030,6 +1032,23 @@ std::string writeModelYaml(const Model& m) {
   if (s.fixed_step != defaults.fixed_step) os << ", fixed_step: " << num(s.fixed_step);
   os << "}\n";
   return os.str();
+}
+
+Model makeSpringChain(int n, double k, double c) {
+  Model m = makeChain(n);
+  m.name = "springchain" + std::to_string(n);
+  for (const Joint& j : m.joints) {
+    Load l;
+    l.name = "k" + j.name;
+    l.type = LoadType::rotational_spring_damper;
+    l.body = j.body_i;
+    l.body_j = j.body_j;
+    l.stiffness = k;
+    l.damping = c;
+    m.loads.push_back(l);
+  }
+  m.validate();
+  return m;
 }
 
 Model makeChain(int n) {

@@ -16,6 +16,10 @@ std::string writeModelYaml(const Model& model);
 
 /// chainN of shared/mechanisms.md: N rods L = 1, m = 1, pinned end to end, horizontal at rest.
 Model makeChain(int n);
+/// chainN with a rotational spring-damper at every joint (stiffness k N m/rad, damping c
+/// N m s/rad, free at the initial angles: the chain starts at rest in the springs' free shape
+/// and sags under gravity): the stiff model of issue 10 (k = 1e5, c = 1).
+Model makeSpringChain(int n, double k, double c);
 /// fourbar of shared/mechanisms.md.
 Model makeFourbar();
 /// chain6-split of shared/mechanisms.md: chain6 with subsystems S1 = link1..3, S2 = link4..6

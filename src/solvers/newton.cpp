@@ -1,0 +1,241 @@
+#include "solvers/newton.hpp"
+
+#include "elements/registry.hpp"
+#include "linalg/ordering.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace skymbd {
+
+namespace {
+constexpr int kC = elements::kBodyCoords;
+constexpr int kSlot = 2 * kC;  // a load's 6 x 6 Jacobian: (body_i, body_j) x (x, y, phi)
+using Mat6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSlot, kSlot>;
+}  // namespace
+
+ImplicitNewton::ImplicitNewton(const System& sys) : sys_(sys) {
+  if (kC != 3) throw std::logic_error("ImplicitNewton: planar bodies only");
+  const Model& m = sys.model();
+  const int nj = sys.numJoints();
+  // the coordinates each load's K or D reaches, probed at the initial state and at a perturbed
+  // one (a spring at rest has no geometric stiffness yet)
+  std::vector<double> q, qd;
+  sys.initialState(q, qd);
+  Evaluation ev = sys.makeEvaluation();
+  std::vector<std::array<bool, kSlot>> active(m.loads.size());
+  for (auto& a : active) a.fill(false);
+  std::mt19937_64 rng(20261215);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int probe = 0; probe < 2; ++probe) {
+    if (probe == 1) {
+      for (double& v : q) v += 0.1 * u(rng);
+      for (double& v : qd) v += u(rng);
+    }
+    sys.evaluate(0.0, q.data(), qd.data(), System::kForces | System::kForceJacobians, ev);
+    for (std::size_t l = 0; l < m.loads.size(); ++l) {
+      const double* K = ev.Kload.data() + kSlot * kSlot * l;
+      const double* D = ev.Dload.data() + kSlot * kSlot * l;
+      for (int r = 0; r < kSlot; ++r)
+        for (int c = 0; c < kSlot; ++c)
+          if (K[kSlot * r + c] != 0.0 || D[kSlot * r + c] != 0.0) active[l][r] = active[l][c] = true;
+    }
+  }
+  for (std::size_t l = 0; l < m.loads.size(); ++l) {
+    const Load& ld = m.loads[l];
+    const int b[2] = {ld.body, elements::forceType(ld.type).bodies == 2 ? ld.body_j : kGround};
+    ForceRows f{};
+    f.load = static_cast<int>(l);
+    for (int s = 0; s < 2; ++s) {
+      if (b[s] < 0) {
+        for (int c = 0; c < kC; ++c) active[l][kC * s + c] = false;
+        continue;
+      }
+      f.slot[f.nbody] = s;
+      f.body[f.nbody] = b[s];
+      ++f.nbody;
+    }
+    if (f.nbody == 2 && f.body[0] == f.body[1]) throw std::invalid_argument("ImplicitNewton: a load on one body twice");
+    for (int k = 0; k < kSlot; ++k)
+      if (active[l][k]) f.coord[f.rows++] = k;
+    if (f.rows > 0) forces_.push_back(f);
+  }
+
+  // nodes: the constraint elements, then the force elements with rows; Sloan over the bodies
+  // they share
+  const int nn = nj + static_cast<int>(forces_.size());
+  std::vector<int> rows(static_cast<std::size_t>(nn));
+  std::vector<std::vector<int>> on_body(static_cast<std::size_t>(sys.numBodies()));
+  for (int j = 0; j < nj; ++j) {
+    rows[j] = sys.jointRows(j);
+    for (const JointEnd* e = sys.endsBegin(j); e != sys.endsEnd(j); ++e) on_body[e->body].push_back(j);
+  }
+  for (std::size_t k = 0; k < forces_.size(); ++k) {
+    rows[nj + k] = forces_[k].rows;
+    for (int s = 0; s < forces_[k].nbody; ++s) on_body[forces_[k].body[s]].push_back(nj + static_cast<int>(k));
+  }
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& nodes : on_body)
+    for (std::size_t a = 0; a < nodes.size(); ++a)
+      for (std::size_t b = a + 1; b < nodes.size(); ++b) edges.emplace_back(nodes[a], nodes[b]);
+  const linalg::Graph g = linalg::Graph::fromEdges(nn, edges);
+  const linalg::Ordering order = linalg::sloanOrdering(g);
+  C_ = linalg::SkylineMatrix(linalg::envelopeFirstColumns(g, order, rows));
+  std::vector<int> node_row(static_cast<std::size_t>(nn));
+  int next = 0;
+  for (int v : order) {
+    node_row[v] = next;
+    next += rows[v];
+  }
+  crow_.assign(static_cast<std::size_t>(sys.nc()), 0);
+  for (int j = 0; j < nj; ++j)
+    for (int r = 0; r < rows[j]; ++r) crow_[sys.rowStart(j) + r] = node_row[j] + r;
+
+  // the blocks of [Phi_q; G] per body
+  body_blocks_.assign(static_cast<std::size_t>(sys.numBodies()), {});
+  std::size_t w = 0;
+  auto add = [&](const Block& b) {
+    body_blocks_[b.body].push_back(static_cast<int>(blocks_.size()));
+    blocks_.push_back(b);
+    w += static_cast<std::size_t>(kC * b.rows);
+  };
+  for (int j = 0; j < nj; ++j)
+    for (const JointEnd* e = sys.endsBegin(j); e != sys.endsEnd(j); ++e) add({e->body, e->rows, node_row[j], false, e->offset});
+  std::size_t goff = 0;
+  for (std::size_t k = 0; k < forces_.size(); ++k) {
+    ForceRows& f = forces_[k];
+    f.crow = node_row[nj + k];
+    for (int s = 0; s < f.nbody; ++s) {
+      f.block[s] = blocks_.size();
+      add({f.body[s], f.rows, f.crow, true, goff});
+      goff += static_cast<std::size_t>(kC * f.rows);
+    }
+  }
+  G_.assign(goff, 0.0);
+  W_.assign(w, 0.0);
+  wofs_.clear();
+  for (std::size_t k = 0, o = 0; k < blocks_.size(); o += static_cast<std::size_t>(kC * blocks_[k].rows), ++k) wofs_.push_back(o);
+  r1_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
+  u_ = r1_;
+  rhs_.assign(static_cast<std::size_t>(C_.size()), 0.0);
+}
+
+linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double gamma) {
+  gamma_ = gamma;
+  // G of each force element: the positive eigenpairs of the symmetric part of
+  // E = -(gamma D + gamma^2 K) over its active coordinates
+  Mat6 E;
+  Eigen::SelfAdjointEigenSolver<Mat6> eig(kSlot);
+  for (const ForceRows& f : forces_) {
+    const double* K = ev.Kload.data() + kSlot * kSlot * f.load;
+    const double* D = ev.Dload.data() + kSlot * kSlot * f.load;
+    const int n = f.rows;
+    E.resize(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) {
+        const int i = f.coord[a], j = f.coord[b];
+        const double eij = -(gamma * D[kSlot * i + j] + gamma * gamma * K[kSlot * i + j]);
+        const double eji = -(gamma * D[kSlot * j + i] + gamma * gamma * K[kSlot * j + i]);
+        E(a, b) = 0.5 * (eij + eji);
+      }
+    eig.compute(E);
+    for (int s = 0; s < f.nbody; ++s) {
+      double* Gb = G_.data() + blocks_[f.block[s]].offset;
+      for (int r = 0; r < n * kC; ++r) Gb[r] = 0.0;
+    }
+    const bool ok = eig.info() == Eigen::Success;
+    for (int k = 0; k < n && ok; ++k) {
+      const double lambda = eig.eigenvalues()(k);
+      if (!(lambda > 0.0) || !std::isfinite(lambda)) continue;
+      const double sq = std::sqrt(lambda);
+      for (int a = 0; a < n; ++a) {
+        const int coord = f.coord[a], slot = coord / kC, c = coord % kC;
+        for (int s = 0; s < f.nbody; ++s)
+          if (f.slot[s] == slot) G_[blocks_[f.block[s]].offset + static_cast<std::size_t>(kC * k + c)] = sq * eig.eigenvectors()(a, k);
+      }
+    }
+  }
+  // W = block M^-1, then C_ext body by body: every pair of blocks on it
+  const double* m_inv = sys_.massInvDiag().data();
+  std::size_t w = 0;
+  for (const Block& b : blocks_) {
+    const double* J = values(ev, b);
+    for (int r = 0; r < b.rows; ++r)
+      for (int c = 0; c < kC; ++c) W_[w + kC * r + c] = J[kC * r + c] * m_inv[kC * b.body + c];
+    w += static_cast<std::size_t>(kC * b.rows);
+  }
+  C_.setZero();
+  for (const std::vector<int>& on : body_blocks_)
+    for (std::size_t x = 0; x < on.size(); ++x) {
+      const Block& P = blocks_[on[x]];
+      const double* WP = W_.data() + wofs_[on[x]];
+      for (std::size_t y = x; y < on.size(); ++y) {
+        const Block& Q = blocks_[on[y]];
+        const double* JQ = values(ev, Q);
+        for (int r = 0; r < P.rows; ++r)
+          for (int s = 0; s < Q.rows; ++s) {
+            const int i = P.crow + r, j = Q.crow + s;
+            if (x == y && j > i) continue;
+            const double v = WP[kC * r] * JQ[kC * s] + WP[kC * r + 1] * JQ[kC * s + 1] + WP[kC * r + 2] * JQ[kC * s + 2];
+            if (i >= j)
+              C_.at(i, j) += v;
+            else
+              C_.at(j, i) += v;
+          }
+      }
+    }
+  for (const ForceRows& f : forces_)
+    for (int r = 0; r < f.rows; ++r) C_.at(f.crow + r, f.crow + r) += 1.0;
+  for (int r : sys_.removedRows()) C_.at(crow_[r], crow_[r]) = 1.0;
+  return C_.factorize();
+}
+
+void ImplicitNewton::solve(const Evaluation& ev, const double* bq, const double* bv, double* xq, double* xv) {
+  const int nq = sys_.nq();
+  const double* m = sys_.massDiag().data();
+  const double* m_inv = sys_.massInvDiag().data();
+  // r1 = M b_v + gamma K b_q
+  for (int i = 0; i < nq; ++i) r1_[i] = m[i] * bv[i];
+  for (const ForceRows& f : forces_) {
+    const double* K = ev.Kload.data() + kSlot * kSlot * f.load;
+    for (int a = 0; a < f.nbody; ++a)
+      for (int r = 0; r < kC; ++r) {
+        double s = 0.0;
+        for (int b = 0; b < f.nbody; ++b)
+          for (int c = 0; c < kC; ++c) s += K[kSlot * (kC * f.slot[a] + r) + kC * f.slot[b] + c] * bq[kC * f.body[b] + c];
+        r1_[kC * f.body[a] + r] += gamma_ * s;
+      }
+  }
+  for (int i = 0; i < nq; ++i) u_[i] = m_inv[i] * r1_[i];
+  // [Phi_q (u - b_v); G u]
+  for (double& v : rhs_) v = 0.0;
+  for (const Block& b : blocks_) {
+    const double* J = values(ev, b);
+    const double* x = u_.data() + kC * b.body;
+    const double* v = bv + kC * b.body;
+    for (int r = 0; r < b.rows; ++r) {
+      const double* row = J + kC * r;
+      rhs_[b.crow + r] += b.own ? row[0] * x[0] + row[1] * x[1] + row[2] * x[2]
+                                : row[0] * (x[0] - v[0]) + row[1] * (x[1] - v[1]) + row[2] * (x[2] - v[2]);
+    }
+  }
+  C_.solveInPlace(rhs_.data());
+  // z = M^-1 (r1 - [Phi_q; G]^T [mu; nu])
+  for (const Block& b : blocks_) {
+    const double* J = values(ev, b);
+    double* acc = r1_.data() + kC * b.body;
+    for (int r = 0; r < b.rows; ++r) {
+      const double y = rhs_[b.crow + r];
+      for (int c = 0; c < kC; ++c) acc[c] -= J[kC * r + c] * y;
+    }
+  }
+  for (int i = 0; i < nq; ++i) {
+    xv[i] = m_inv[i] * r1_[i];
+    xq[i] = bq[i] + gamma_ * xv[i];
+  }
+}
+
+}  // namespace skymbd

@@ -1,0 +1,85 @@
+// The Newton matrix of an implicit step on the constrained equations of motion, solved through
+// the structure of the proposed solver (issue 10).
+//
+// An implicit method on y = (q, v), y' = f = (v, a(q, v)), asks for x = (I - gamma J)^-1 b with
+// J = df/dy. Taking a = qdd of  M qdd + Phi_q^T lambda = Q(q, v),  Phi_q qdd = gamma_c  and
+// differentiating Q only (K = dQ/dq, D = dQ/dv of the force elements; the derivatives of the
+// constraint terms are left out, as in a modified Newton: they are not what makes a model stiff),
+// x_q = b_q + gamma x_v and x_v = z solve
+//
+//     [ M + E   Phi_q^T ] [ z  ]   [ M b_v + gamma K b_q ]
+//     [ Phi_q      0    ] [ mu ] = [ Phi_q b_v           ],     E = -(gamma D + gamma^2 K).
+//
+// E couples the two bodies of a spring, so M + E is no longer the diagonal that makes the Schur
+// complement cheap. Each force element's symmetric part of E (6 x 6 over its bodies) is written
+// as G^T G, G = sqrt(l_k) v_k^T over its positive eigenpairs (negative ones, a compressed
+// spring's geometric softening, are left out: the Newton matrix stays positive definite), and G
+// enters as extra rows, a compliant constraint with the identity as its compliance:
+//
+//     C_ext = [Phi_q; G] M^-1 [Phi_q; G]^T + diag(0, I),
+//     C_ext [mu; nu] = [Phi_q M^-1 r1 - r2; G M^-1 r1],   z = M^-1 (r1 - Phi_q^T mu - G^T nu).
+//
+// C_ext is symmetric positive definite with the block pattern of C plus a block row per force
+// element, between the same bodies as a joint; it is ordered by Sloan over the constraint and
+// force elements and factorised by the skyline LDL^T, like C. A force element gets one row per
+// coordinate its K or D reaches (probed at analysis: two for a rotational spring); rows of zero
+// eigenvalues are zero rows, with 1 on the diagonal.
+#pragma once
+
+#include "assembly/system.hpp"
+#include "linalg/skyline.hpp"
+
+#include <array>
+#include <vector>
+
+namespace skymbd {
+
+class ImplicitNewton {
+ public:
+  /// Lays out the rows, the ordering and the envelope (allocates; once).
+  explicit ImplicitNewton(const System& sys);
+  /// C_ext at ev (Phi_q, and Kload, Dload: evaluated with kForceJacobians) for this gamma,
+  /// assembled and factorised. Allocates nothing.
+  linalg::FactorStatus setup(const Evaluation& ev, double gamma);
+  /// (x_q, x_v) = (I - gamma J)^-1 (b_q, b_v) with the last setup (ev: the one given to it).
+  /// Allocates nothing; x must not alias b.
+  void solve(const Evaluation& ev, const double* bq, const double* bv, double* xq, double* xv);
+  /// Rows of C_ext: the constraint rows and the force elements' rows.
+  int size() const { return C_.size(); }
+  int forceRows() const { return static_cast<int>(C_.size()) - sys_.nc(); }
+  const linalg::SkylineMatrix& matrix() const { return C_; }
+
+ private:
+  struct Block {          // a rows x 3 block of [Phi_q; G] on one body
+    int body, rows;
+    int crow;             // first C_ext row of its element
+    bool own;             // G (in G_) or Phi_q (in Evaluation::jac)
+    std::size_t offset;   // of its rows x 3 values
+  };
+  struct ForceRows {      // a force element with rows in C_ext
+    int load, rows, crow;
+    int nbody;            // non-ground bodies (1 or 2)
+    int slot[2];          // its slot (0: body_i, 1: body_j) of each non-ground body
+    int body[2];
+    int coord[6];         // its active coordinates (slot 3 k + c)
+    std::size_t block[2]; // index into blocks_ of each body's block
+  };
+  const double* values(const Evaluation& ev, const Block& b) const {
+    return b.own ? G_.data() + b.offset : ev.jac.data() + b.offset;
+  }
+  void minv(const double* r, double* out) const;
+
+  const System& sys_;
+  double gamma_ = 0.0;
+  std::vector<int> crow_;               // (nc) C_ext row of each model row
+  std::vector<Block> blocks_;
+  std::vector<std::vector<int>> body_blocks_;  // (bodies) blocks on each body
+  std::vector<ForceRows> forces_;
+  std::vector<double> G_;               // the force elements' blocks
+  std::vector<double> W_;               // block M^-1 per block (rows x 3), as blocks_
+  std::vector<std::size_t> wofs_;       // offset of each block's W
+  linalg::SkylineMatrix C_;
+  std::vector<double> r1_, u_, rhs_;    // workspace
+};
+
+}  // namespace skymbd
