@@ -38,6 +38,8 @@ SKY_METHODS = [  # label, skymbd options (tol substituted)
     ('dopri5 paper', ['--integrator', 'dopri5', '--tol', '{tol}']),
     ('dopri5 rms', ['--integrator', 'dopri5', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),
     ('bs32 rms', ['--integrator', 'bs32', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),
+    ('bdf rms', ['--integrator', 'bdf', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),
+    ('genalpha rms', ['--integrator', 'genalpha', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),
 ]
 SIM_METHODS = [('Simbody RKF', 'fehlberg'), ('Simbody RKM', 'merson'), ('Simbody CPodes', 'cpodes')]
 
@@ -55,9 +57,9 @@ def at(path, t):
     raise RuntimeError('%s has no row at t = %g' % (path, t))
 
 
-def error(path, ref_row):
+def error(path, ref_row, which=r'\.(x|y|phi|vx|vy|w)$'):
     a = at(path, 1.0)
-    return max(abs(a[c] - ref_row[c]) for c in ref_row if re.search(r'\.(x|y|phi|vx|vy|w)$', c))
+    return max(abs(a[c] - ref_row[c]) for c in ref_row if re.search(which, c))
 
 
 def nr_tol(tol):
@@ -73,6 +75,7 @@ def main():
     ap.add_argument('--kmax', type=int, default=10)
     ap.add_argument('--build', default='build')
     ap.add_argument('--png', default='')
+    ap.add_argument('--kmin', type=int, default=3)
     args = ap.parse_args()
     build = Path(args.build)
     sky, sim = build / 'bin' / 'skymbd', build / 'validation' / 'simbody_ref'
@@ -98,8 +101,16 @@ def main():
 
     curves = {}  # (model, label) -> [(error, seconds, tol, steps)]
     for name in args.models.split(','):
+        stiff = name.startswith('springchain')
         if name == 'fourbar':
             model, mech = ROOT / 'examples' / 'fourbar.yaml', ['fourbar']
+        elif stiff:
+            # chainN with a rotational spring-damper at every joint, k = 1e5, c = 1 (skymbd gen
+            # springchain); Simbody's program has no springs: skymbd's own methods only
+            n = int(name[len('springchain'):])
+            model, mech = work / (name + '.yaml'), None
+            with open(model, 'w') as f:
+                subprocess.run([str(sky), 'gen', 'springchain', str(n)], stdout=f, check=True)
         else:
             n = int(name[len('chain'):])
             model, mech = work / (name + '.yaml'), ['chain', str(n)]
@@ -108,22 +119,28 @@ def main():
         ref_csv = ROOT / 'tests' / 'reference' / 'data' / (name + '.csv')
         if ref_csv.exists():
             ref_row, ref_what = at(ref_csv, 1.0), 'the independent reference (tests/reference/data)'
+        elif stiff:
+            ref_csv = work / (name + '_ref.csv')
+            if run_sky(model, SKY_METHODS[2][1], 1e-12, ref_csv) is None:
+                sys.exit('skymbd dopri5 failed at 1e-12 on ' + name)
+            ref_row, ref_what = at(ref_csv, 1.0), 'skymbd dopri5 rms at 1e-12 (NR tol 1e-12)'
         else:
             ref_csv = work / (name + '_ref.csv')
             if run_sim(mech, 'merson', 1e-12, ref_csv) is None:
                 sys.exit('simbody_ref failed at accuracy 1e-12 on ' + name)
             ref_row, ref_what = at(ref_csv, 1.0), 'Simbody RKM at accuracy 1e-12'
-        floor_csv = work / (name + '_floor.csv')
-        run_sky(model, SKY_METHODS[2][1], 1e-12, floor_csv)
         print('\n### %s, t = 1 s: error against %s' % (name, ref_what))
-        print('skymbd dopri5 rms 1e-12 against it: %.2e (the floor)\n' % error(floor_csv, ref_row))
-        print('| method | tol | time | steps | error |')
-        print('|---|---:|---:|---:|---:|')
+        if not stiff:
+            floor_csv = work / (name + '_floor.csv')
+            run_sky(model, SKY_METHODS[2][1], 1e-12, floor_csv)
+            print('skymbd dopri5 rms 1e-12 against it: %.2e (the floor)\n' % error(floor_csv, ref_row))
+        print('| method | tol | time | steps | error | in x, y, phi | in vx, vy, w |')
+        print('|---|---:|---:|---:|---:|---:|---:|')
         out = work / 'out.csv'
-        for k in range(3, args.kmax + 1):
+        for k in range(args.kmin, args.kmax + 1):
             tol = 10.0 ** -k
-            for label, opts in SKY_METHODS + SIM_METHODS:
-                times, steps, err = [], 0, None
+            for label, opts in SKY_METHODS + ([] if stiff else SIM_METHODS):
+                times, steps, err, perr, verr = [], 0, None, None, None
                 for _ in range(args.reps):
                     r = run_sim(mech, opts, tol, out) if label.startswith('Simbody') else run_sky(model, opts, tol, out)
                     if r is None:
@@ -131,13 +148,34 @@ def main():
                     times.append(r[0])
                     steps = r[1]
                     err = error(out, ref_row)
+                    perr, verr = error(out, ref_row, r'\.(x|y|phi)$'), error(out, ref_row, r'\.(vx|vy|w)$')
                 if err is None:
-                    print('| %s | %g | failed | | |' % (label, tol))
+                    print('| %s | %g | failed | | | | |' % (label, tol))
                     continue
                 sec = statistics.median(times)
                 curves.setdefault((name, label), []).append((err, sec, tol, steps))
-                print('| %s | %g | %.3g ms | %d | %.2e |' % (label, tol, 1e3 * sec, steps, err))
+                print('| %s | %g | %.3g ms | %d | %.2e | %.2e | %.2e |' % (label, tol, 1e3 * sec, steps, err, perr, verr))
         # the fastest of each program at each error level
+        if stiff:
+            print('\n| error level | fastest explicit | time | fastest implicit | time | ratio |')
+            print('|---:|---|---:|---|---:|---:|')
+            for lev in range(1, 10):
+                e = 10.0 ** -lev
+                best = {}
+                for (mname, label), pts in curves.items():
+                    if mname != name:
+                        continue
+                    t = time_at(pts, e)
+                    if t is None:
+                        continue
+                    who = 'implicit' if label.startswith(('bdf', 'genalpha')) else 'explicit'
+                    if who not in best or t < best[who][1]:
+                        best[who] = (label, t)
+                if 'implicit' in best and 'explicit' in best:
+                    print('| %g | %s | %.3g ms | %s | %.3g ms | %.3f |' % (
+                        e, best['explicit'][0], 1e3 * best['explicit'][1], best['implicit'][0], 1e3 * best['implicit'][1],
+                        best['implicit'][1] / best['explicit'][1]))
+            continue
         print('\n| error level | fastest skymbd | time | fastest Simbody | time | ratio |')
         print('|---:|---|---:|---|---:|---:|')
         for lev in range(2, 10):

@@ -125,18 +125,42 @@ StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
   return StepStatus::ok;
 }
 
-StepStatus Simulation::newtonSetup(double t, const double* y, double gamma) {
+StepStatus Simulation::setupNewtonMatrix(double t, const double* y, double c_d, double c_k) {
   const int nq = sys_.nq();
   if (!newton_) {
     newton_ = std::make_unique<ImplicitNewton>(sys_);
     ev_newton_ = sys_.makeEvaluation();
+    newton_r1_.assign(static_cast<std::size_t>(nq), 0.0);
+    newton_r2_.assign(static_cast<std::size_t>(sys_.nc()), 0.0);
   }
   sys_.evaluate(t, y, y + nq, System::kJacobian | System::kForces | System::kForceJacobians, ev_newton_);
-  const linalg::FactorStatus st = newton_->setup(ev_newton_, gamma);
+  const linalg::FactorStatus st = newton_->setup(ev_newton_, c_d, c_k);
   if (!st.ok()) {
     last_error_ = "the Newton matrix of the implicit step is singular: " + st.message();
     return StepStatus::recoverable;
   }
+  return StepStatus::ok;
+}
+
+StepStatus Simulation::newtonSetup(double t, const double* y, double gamma) {
+  newton_gamma_ = gamma;
+  return setupNewtonMatrix(t, y, gamma, gamma * gamma);
+}
+
+StepStatus Simulation::accelerationNewtonSetup(double t, const double* y, double c_q, double c_v) {
+  return setupNewtonMatrix(t, y, c_v, c_q);
+}
+
+StepStatus Simulation::accelerationNewtonSolve(const double* r, double* x) {
+  if (!newton_) {
+    last_error_ = "accelerationNewtonSolve() before its setup";
+    return StepStatus::fatal;
+  }
+  // (I - c_v S D - c_q S K) x = r:  [M + E, Phi_q^T; Phi_q, 0] [x; mu] = [M r; Phi_q r]
+  const double* m = sys_.massDiag().data();
+  for (int i = 0; i < sys_.nq(); ++i) newton_r1_[i] = m[i] * r[i];
+  sys_.multiplyJacobian(ev_newton_, r, newton_r2_.data());
+  newton_->solveKkt(ev_newton_, newton_r1_.data(), newton_r2_.data(), x);
   return StepStatus::ok;
 }
 
@@ -146,7 +170,7 @@ StepStatus Simulation::newtonSolve(const double* b, double* x) {
     last_error_ = "newtonSolve() before newtonSetup()";
     return StepStatus::fatal;
   }
-  newton_->solve(ev_newton_, b, b + nq, x, x + nq);
+  newton_->solve(ev_newton_, newton_gamma_, b, b + nq, x, x + nq);
   for (int i = 2 * nq; i < stateSize(); ++i) x[i] = b[i];  // the energy integrals: not stiff
   return StepStatus::ok;
 }

@@ -104,6 +104,9 @@ class Simulation final : public Integrable {
   bool hasNewton() const override { return true; }
   StepStatus newtonSetup(double t, const double* y, double gamma) override;
   StepStatus newtonSolve(const double* b, double* x) override;
+  int secondOrderSize() const override { return sys_.nq(); }
+  StepStatus accelerationNewtonSetup(double t, const double* y, double c_q, double c_v) override;
+  StepStatus accelerationNewtonSolve(const double* r, double* x) override;
 
   Analyzer& analyzer() { return an_; }
 
@@ -143,6 +146,9 @@ class Simulation final : public Integrable {
   std::unique_ptr<Integrator> stepper_;  // start() / advance()
   std::unique_ptr<ImplicitNewton> newton_;  // implicit methods, made on their first setup
   Evaluation ev_newton_;                    // Phi_q, K, D where the Newton matrix was set up
+  double newton_gamma_ = 0.0;
+  std::vector<double> newton_r1_, newton_r2_;
+  StepStatus setupNewtonMatrix(double t, const double* y, double c_d, double c_k);
   std::vector<double> y_;
   double t_ = 0.0;
   std::vector<double> qdd_, lambda_;

@@ -77,7 +77,7 @@ void applyOverrides(Model& m, const RunArgs& a) {
   const Settings& s = m.settings;
   if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
     throw std::invalid_argument("integrator " + s.integrator + " has no error estimate: it needs --fixed-step H");
-  if (isImplicit(s.integrator) && s.fixed_step > 0.0)
+  if (refusesFixedStep(s.integrator) && s.fixed_step > 0.0)
     throw std::invalid_argument("integrator " + s.integrator +
                                 " takes no fixed step (it is a multistep method): use rkf45, dopri5, bs32 or rk4 with --fixed-step");
   if (s.fixed_step > s.t_end) {

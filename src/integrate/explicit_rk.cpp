@@ -1,6 +1,7 @@
 #include "integrate/explicit_rk.hpp"
 
 #include "integrate/bdf.hpp"
+#include "integrate/generalized_alpha.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -36,7 +37,9 @@ ErrorNorm errorNormByName(std::string_view name) {
 const char* errorNormName(ErrorNorm norm) { return norm == ErrorNorm::rms ? "rms" : "paper"; }
 
 std::unique_ptr<Integrator> makeIntegrator(Integrable& system, const IntegratorOptions& options) {
-  if (isImplicit(options.method)) return std::make_unique<integrate::CvodeBdf>(system, options);
+  if (options.method == "bdf") return std::make_unique<integrate::CvodeBdf>(system, options);
+  if (options.method == "genalpha" || options.method == "implicit")
+    return std::make_unique<integrate::GeneralizedAlpha>(system, options);
   const integrate::ButcherTable* t = integrate::butcherTable(options.method.c_str());
   if (!t) {
     std::string names;
@@ -63,7 +66,7 @@ ExplicitRungeKutta::ExplicitRungeKutta(Integrable& system, const ButcherTable& t
   beta_ = 0.2 * exp_;
   alpha_ = exp_ - 0.75 * beta_;
   for (int s = 0; s < tab_.stages; ++s) k_[s].assign(static_cast<std::size_t>(n_), 0.0);
-  if (tab_.fsal) fsal_.assign(static_cast<std::size_t>(n_), 0.0);
+  if (tab_.fsal) fsal_.assign(static_cast<std::size_t>(n_), 0.0), step_y_.assign(static_cast<std::size_t>(n_), 0.0);
   tmp_.assign(static_cast<std::size_t>(n_), 0.0);
   ynew_ = yside_ = tmp_;
 }
@@ -199,7 +202,11 @@ bool ExplicitRungeKutta::fail(double t, const std::string& why) {
 StepStatus ExplicitRungeKutta::step(double t, double* y, double h) {
   const Clock::time_point start = Clock::now();
   error_.clear();
-  if (!stages(t, y, h, ynew_.data(), false)) {
+  // FSAL: the last stage of the previous step is this one's first when y is what it returned
+  // (as integrate() does with fixed steps; a caller who changed y gets f evaluated afresh)
+  const bool have_k1 = step_fsal_ && t == step_t_ && std::equal(y, y + n_, step_y_.begin());
+  step_fsal_ = false;
+  if (!stages(t, y, h, ynew_.data(), have_k1)) {
     error_ = reason_;
     return last_status_;
   }
@@ -214,6 +221,12 @@ StepStatus ExplicitRungeKutta::step(double t, double* y, double h) {
     return ps;
   }
   std::copy(ynew_.begin(), ynew_.end(), y);
+  if (tab_.fsal && opt_.reuse_fsal) {
+    std::swap(k_[0], k_[tab_.stages - 1]);
+    std::copy(ynew_.begin(), ynew_.end(), step_y_.begin());
+    step_t_ = t + h;
+    step_fsal_ = true;
+  }
   ++stats_.steps;
   stats_.h_last = h;
   stats_.t_last = t + h;
@@ -226,6 +239,7 @@ StepStatus ExplicitRungeKutta::step(double t, double* y, double h) {
 bool ExplicitRungeKutta::integrate(const std::vector<double>& times, std::vector<double>& yv, const Reporter& report) {
   error_.clear();
   stats_ = {};
+  step_fsal_ = false;  // the stages are this run's from here on
   if (times.empty()) return true;
   double* y = yv.data();
   double t = times.front();

@@ -46,6 +46,10 @@ class ExplicitRungeKutta final : public Integrator {
   int failed_stage_ = 0;             // the stage whose evaluation failed (stages)
   std::vector<double> k_[kMaxStages];
   std::vector<double> fsal_;  // f at the last step's end (FSAL methods)
+  // step(): the state it returned last, at step_t_, whose f is in k_[0] when step_fsal_
+  std::vector<double> step_y_;
+  double step_t_ = 0.0;
+  bool step_fsal_ = false;
   std::vector<double> tmp_, ynew_, yside_;
 };
 

@@ -8,10 +8,15 @@
 //           4th-order continuous extension for the report times, PI step control
 //   bs32    Bogacki–Shampine 3(2): FSAL, cubic Hermite output; cheap at loose tolerances
 //   rk4     the classical 4th-order method, no error estimate: for fixed steps
+//   genalpha  the generalized-alpha method (Chung & Hulbert 1993) on the accelerations with the
+//           constraints at acceleration level and the projection after every step, as Chrono's
+//           and ADAMS' HHT: second order, A-stable, high frequencies damped to rho_inf = 0.7 per
+//           step; step control by the local error estimate of Zienkiewicz & Xie on q, its Newton
+//           matrix from the Integrable (accelerationNewtonSetup, ...Solve). `implicit` names it:
+//           the recommended method for stiff models (generalized_alpha.cpp)
 //   bdf     SUNDIALS CVODE's variable-order BDF (orders 1-5, stiff), its Newton matrix from the
 //           Integrable (newtonSetup, newtonSolve), the projection after every step through
-//           CVodeSetProjFn; rms norm always (the paper norm's tol as rtol and atol). `implicit`
-//           names it: the recommended method for stiff models (bdf.cpp)
+//           CVodeSetProjFn; rms norm always (the paper norm's tol as rtol and atol) (bdf.cpp)
 //
 // Each explicit method is a Butcher table (butcher.hpp, data); the step control, the error norm
 // and the report times are the same code for all (explicit_rk.cpp).
@@ -60,6 +65,17 @@ class Integrable {
   virtual StepStatus newtonSetup(double /*t*/, const double* /*y*/, double /*gamma*/) { return StepStatus::fatal; }
   /// x = N^-1 b with the last setup; allocates nothing.
   virtual StepStatus newtonSolve(const double* /*b*/, double* /*x*/) { return StepStatus::fatal; }
+
+  // Second-order systems, y = (q, v, rest) with q' = v and v' = a(t, q, v): generalized-alpha
+  // iterates on the accelerations.
+  /// n of q and of v (0: not a second-order system).
+  virtual int secondOrderSize() const { return 0; }
+  /// Sets up and factorises N_a = I - c_q da/dq - c_v da/dv (or an approximation) at (t, y).
+  virtual StepStatus accelerationNewtonSetup(double /*t*/, const double* /*y*/, double /*c_q*/, double /*c_v*/) {
+    return StepStatus::fatal;
+  }
+  /// x = N_a^-1 r (secondOrderSize() values) with the last setup; allocates nothing.
+  virtual StepStatus accelerationNewtonSolve(const double* /*r*/, double* /*x*/) { return StepStatus::fatal; }
 };
 
 enum class ErrorNorm { paper, rms };
@@ -119,7 +135,8 @@ class Integrator {
   virtual bool integrate(const std::vector<double>& times, std::vector<double>& y, const Reporter& report) = 0;
   /// One step of exactly h from (t, y), no error control, then the projection: y becomes the
   /// state at t + h. Allocates nothing (a caller's real-time loop). On a non-ok status y is
-  /// unchanged and error() says why.
+  /// unchanged and error() says why. FSAL methods reuse the last stage when (t, y) is what the
+  /// previous step returned, as integrate() does: steps of h give integrate()'s fixed-step run.
   virtual StepStatus step(double t, double* y, double h) = 0;
 
   virtual std::string name() const = 0;
@@ -133,9 +150,11 @@ class Integrator {
 };
 
 /// The names makeIntegrator takes, the default first.
-inline constexpr const char* kIntegratorNames[] = {"rkf45", "dopri5", "bs32", "rk4", "bdf", "implicit"};
-/// The implicit methods (they need Integrable::hasNewton and no fixed step).
-inline bool isImplicit(std::string_view method) { return method == "bdf" || method == "implicit"; }
+inline constexpr const char* kIntegratorNames[] = {"rkf45", "dopri5", "bs32", "rk4", "genalpha", "bdf", "implicit"};
+/// The implicit methods (they need the Integrable's Newton matrices).
+inline bool isImplicit(std::string_view method) { return method == "genalpha" || method == "bdf" || method == "implicit"; }
+/// The methods that take no fixed step (bdf: a variable-order multistep method).
+inline bool refusesFixedStep(std::string_view method) { return method == "bdf"; }
 /// The methods without an error estimate, which run with a fixed step only.
 inline bool needsFixedStep(std::string_view method) { return method == "rk4"; }
 inline constexpr const char* kErrorNormNames[] = {"paper", "rms"};

@@ -552,7 +552,7 @@ class Reader {
                                     shown(sim["fixed_step"].Scalar()));
       if (sim["fixed_step"] && s.t_end / s.fixed_step > 1e12)
         fail(sim["fixed_step"], "simulation: t_end / fixed_step exceeds 1e12 steps; raise fixed_step");
-      if (isImplicit(s.integrator) && s.fixed_step > 0.0)
+      if (refusesFixedStep(s.integrator) && s.fixed_step > 0.0)
         fail(sim["fixed_step"], "simulation: integrator " + s.integrator + " takes no fixed_step (it is a multistep method)");
       if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
         fail(sim["integrator"], "simulation: integrator " + s.integrator +

@@ -121,10 +121,10 @@ ImplicitNewton::ImplicitNewton(const System& sys) : sys_(sys) {
   r1_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
   u_ = r1_;
   rhs_.assign(static_cast<std::size_t>(C_.size()), 0.0);
+  r2_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
 }
 
-linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double gamma) {
-  gamma_ = gamma;
+linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double c_d, double c_k) {
   // G of each force element: the positive eigenpairs of the symmetric part of
   // E = -(gamma D + gamma^2 K) over its active coordinates
   Mat6 E;
@@ -137,8 +137,8 @@ linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double gamma) {
     for (int a = 0; a < n; ++a)
       for (int b = 0; b < n; ++b) {
         const int i = f.coord[a], j = f.coord[b];
-        const double eij = -(gamma * D[kSlot * i + j] + gamma * gamma * K[kSlot * i + j]);
-        const double eji = -(gamma * D[kSlot * j + i] + gamma * gamma * K[kSlot * j + i]);
+        const double eij = -(c_d * D[kSlot * i + j] + c_k * K[kSlot * i + j]);
+        const double eji = -(c_d * D[kSlot * j + i] + c_k * K[kSlot * j + i]);
         E(a, b) = 0.5 * (eij + eji);
       }
     eig.compute(E);
@@ -193,49 +193,59 @@ linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double gamma) {
   return C_.factorize();
 }
 
-void ImplicitNewton::solve(const Evaluation& ev, const double* bq, const double* bv, double* xq, double* xv) {
-  const int nq = sys_.nq();
-  const double* m = sys_.massDiag().data();
-  const double* m_inv = sys_.massInvDiag().data();
-  // r1 = M b_v + gamma K b_q
-  for (int i = 0; i < nq; ++i) r1_[i] = m[i] * bv[i];
+void ImplicitNewton::addK(const Evaluation& ev, double c, const double* x, double* out) const {
   for (const ForceRows& f : forces_) {
     const double* K = ev.Kload.data() + kSlot * kSlot * f.load;
     for (int a = 0; a < f.nbody; ++a)
       for (int r = 0; r < kC; ++r) {
         double s = 0.0;
         for (int b = 0; b < f.nbody; ++b)
-          for (int c = 0; c < kC; ++c) s += K[kSlot * (kC * f.slot[a] + r) + kC * f.slot[b] + c] * bq[kC * f.body[b] + c];
-        r1_[kC * f.body[a] + r] += gamma_ * s;
+          for (int cc = 0; cc < kC; ++cc) s += K[kSlot * (kC * f.slot[a] + r) + kC * f.slot[b] + cc] * x[kC * f.body[b] + cc];
+        out[kC * f.body[a] + r] += c * s;
       }
   }
-  for (int i = 0; i < nq; ++i) u_[i] = m_inv[i] * r1_[i];
-  // [Phi_q (u - b_v); G u]
+}
+
+void ImplicitNewton::solveKkt(const Evaluation& ev, const double* r1, const double* r2, double* z) {
+  const int nq = sys_.nq();
+  const double* m_inv = sys_.massInvDiag().data();
+  for (int i = 0; i < nq; ++i) {
+    u_[i] = m_inv[i] * r1[i];
+    z[i] = r1[i];
+  }
+  // [Phi_q M^-1 r1 - r2; G M^-1 r1]
   for (double& v : rhs_) v = 0.0;
+  for (int r = 0; r < sys_.nc(); ++r) rhs_[crow_[r]] = -r2[r];
   for (const Block& b : blocks_) {
     const double* J = values(ev, b);
     const double* x = u_.data() + kC * b.body;
-    const double* v = bv + kC * b.body;
     for (int r = 0; r < b.rows; ++r) {
       const double* row = J + kC * r;
-      rhs_[b.crow + r] += b.own ? row[0] * x[0] + row[1] * x[1] + row[2] * x[2]
-                                : row[0] * (x[0] - v[0]) + row[1] * (x[1] - v[1]) + row[2] * (x[2] - v[2]);
+      rhs_[b.crow + r] += row[0] * x[0] + row[1] * x[1] + row[2] * x[2];
     }
   }
   C_.solveInPlace(rhs_.data());
   // z = M^-1 (r1 - [Phi_q; G]^T [mu; nu])
   for (const Block& b : blocks_) {
     const double* J = values(ev, b);
-    double* acc = r1_.data() + kC * b.body;
+    double* acc = z + kC * b.body;
     for (int r = 0; r < b.rows; ++r) {
       const double y = rhs_[b.crow + r];
       for (int c = 0; c < kC; ++c) acc[c] -= J[kC * r + c] * y;
     }
   }
-  for (int i = 0; i < nq; ++i) {
-    xv[i] = m_inv[i] * r1_[i];
-    xq[i] = bq[i] + gamma_ * xv[i];
-  }
+  for (int i = 0; i < nq; ++i) z[i] *= m_inv[i];
+}
+
+void ImplicitNewton::solve(const Evaluation& ev, double gamma, const double* bq, const double* bv, double* xq, double* xv) {
+  const int nq = sys_.nq();
+  const double* m = sys_.massDiag().data();
+  // r1 = M b_v + gamma K b_q, r2 = Phi_q b_v
+  for (int i = 0; i < nq; ++i) r1_[i] = m[i] * bv[i];
+  addK(ev, gamma, bq, r1_.data());
+  sys_.multiplyJacobian(ev, bv, r2_.data());
+  solveKkt(ev, r1_.data(), r2_.data(), xv);
+  for (int i = 0; i < nq; ++i) xq[i] = bq[i] + gamma * xv[i];
 }
 
 }  // namespace skymbd

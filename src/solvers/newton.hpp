@@ -2,7 +2,8 @@
 // the structure of the proposed solver (issue 10).
 //
 // An implicit method on y = (q, v), y' = f = (v, a(q, v)), asks for x = (I - gamma J)^-1 b with
-// J = df/dy. Taking a = qdd of  M qdd + Phi_q^T lambda = Q(q, v),  Phi_q qdd = gamma_c  and
+// J = df/dy (BDF), or for (I - c_v da/dv - c_q da/dq)^-1 r (generalized-alpha's Newton on the
+// accelerations: [M + E, Phi_q^T; Phi_q, 0] [z; mu] = [M r; Phi_q r], E = -(c_v D + c_q K)). Taking a = qdd of  M qdd + Phi_q^T lambda = Q(q, v),  Phi_q qdd = gamma_c  and
 // differentiating Q only (K = dQ/dq, D = dQ/dv of the force elements; the derivatives of the
 // constraint terms are left out, as in a modified Newton: they are not what makes a model stiff),
 // x_q = b_q + gamma x_v and x_v = z solve
@@ -38,12 +39,17 @@ class ImplicitNewton {
  public:
   /// Lays out the rows, the ordering and the envelope (allocates; once).
   explicit ImplicitNewton(const System& sys);
-  /// C_ext at ev (Phi_q, and Kload, Dload: evaluated with kForceJacobians) for this gamma,
-  /// assembled and factorised. Allocates nothing.
-  linalg::FactorStatus setup(const Evaluation& ev, double gamma);
-  /// (x_q, x_v) = (I - gamma J)^-1 (b_q, b_v) with the last setup (ev: the one given to it).
+  /// C_ext at ev (Phi_q, and Kload, Dload: evaluated with kForceJacobians) for
+  /// E = -(c_d D + c_k K), assembled and factorised. Allocates nothing.
+  linalg::FactorStatus setup(const Evaluation& ev, double c_d, double c_k);
+  /// z of [M + E_psd, Phi_q^T; Phi_q, 0] [z; mu] = [r1; r2] with the last setup (ev: the one
+  /// given to it; r2 in model rows). Allocates nothing; z must not alias r1.
+  void solveKkt(const Evaluation& ev, const double* r1, const double* r2, double* z);
+  /// out += c K x (K = dQ/dq of the force elements with rows, at ev).
+  void addK(const Evaluation& ev, double c, const double* x, double* out) const;
+  /// BDF: (x_q, x_v) = (I - gamma J)^-1 (b_q, b_v), the setup made with (gamma, gamma^2).
   /// Allocates nothing; x must not alias b.
-  void solve(const Evaluation& ev, const double* bq, const double* bv, double* xq, double* xv);
+  void solve(const Evaluation& ev, double gamma, const double* bq, const double* bv, double* xq, double* xv);
   /// Rows of C_ext: the constraint rows and the force elements' rows.
   int size() const { return C_.size(); }
   int forceRows() const { return static_cast<int>(C_.size()) - sys_.nc(); }
@@ -70,7 +76,6 @@ class ImplicitNewton {
   void minv(const double* r, double* out) const;
 
   const System& sys_;
-  double gamma_ = 0.0;
   std::vector<int> crow_;               // (nc) C_ext row of each model row
   std::vector<Block> blocks_;
   std::vector<std::vector<int>> body_blocks_;  // (bodies) blocks on each body
@@ -79,7 +84,7 @@ class ImplicitNewton {
   std::vector<double> W_;               // block M^-1 per block (rows x 3), as blocks_
   std::vector<std::size_t> wofs_;       // offset of each block's W
   linalg::SkylineMatrix C_;
-  std::vector<double> r1_, u_, rhs_;    // workspace
+  std::vector<double> r1_, u_, rhs_, r2_;  // workspace
 };
 
 }  // namespace skymbd

@@ -20,16 +20,10 @@ struct Trajectory {
   SimulationResult result;
 };
 
-Trajectory simulate(const Model& m, const char* solver_name, double tol, double t_end, double report_step,
-                    double nr_tol = -1.0) {
+Trajectory simulateWith(const Model& m, const char* solver_name, const SimulationOptions& o) {
   const System sys(m);
   auto solver = makeLinearSolver(solver_name);
   solver->analyze(sys);
-  SimulationOptions o;
-  o.tol = tol;
-  o.nr_tol = nr_tol > 0 ? nr_tol : tol;
-  o.t_end = t_end;
-  o.report_step = report_step;
   Simulation sim(sys, *solver, o);
   Trajectory tr;
   const int nq = sys.nq();
@@ -43,6 +37,16 @@ Trajectory simulate(const Model& m, const char* solver_name, double tol, double 
   return tr;
 }
 
+Trajectory simulate(const Model& m, const char* solver_name, double tol, double t_end, double report_step,
+                    double nr_tol = -1.0) {
+  SimulationOptions o;
+  o.tol = tol;
+  o.nr_tol = nr_tol > 0 ? nr_tol : tol;
+  o.t_end = t_end;
+  o.report_step = report_step;
+  return simulateWith(m, solver_name, o);
+}
+
 Model pendulum(double amplitude) {
   // one rod L = 1, m = 1 pinned at its end, released at rest `amplitude` from hanging
   Model m;
@@ -54,6 +58,250 @@ Model pendulum(double amplitude) {
   m.joints = {fixtures::joint("pin", JointType::revolute, kGround, {0, 0}, 0, {-0.5, 0})};
   return m;
 }
+
+// Jacobi's sn(u, k) by the descending Landen transformation (the arithmetic-geometric mean,
+// Abramowitz & Stegun 16.4): a_0 = 1, b_0 = sqrt(1 - k^2), c_0 = k down to c_N ~ 0, then
+// phi_N = 2^N a_N u and phi_{n-1} = (phi_n + asin(c_n / a_n sin phi_n)) / 2; sn = sin phi_0.
+double jacobiSn(double u, double k) {
+  double a[32], c[32];
+  a[0] = 1.0;
+  c[0] = k;
+  double b = std::sqrt(1.0 - k * k);
+  int n = 0;
+  while (std::abs(c[n]) > 1e-17 && n < 31) {
+    a[n + 1] = 0.5 * (a[n] + b);
+    c[n + 1] = 0.5 * (a[n] - b);
+    b = std::sqrt(a[n] * b);
+    ++n;
+  }
+  double phi = std::ldexp(a[n] * u, n);
+  for (int m = n; m > 0; --m) phi = 0.5 * (phi + std::asin(c[m] / a[m] * std::sin(phi)));
+  return std::sin(phi);
+}
+
+// The pendulum() model's angle from hanging, released at rest at theta0: with k = sin(theta0 / 2)
+// and omega = sqrt(m g l / (J + m l^2)) about the pin (m = 1, l = 0.5, J = 1/12, g = 9.81),
+// theta(t) = 2 asin(k sn(K(k) - omega t, k)).
+double pendulumAngle(double theta0, double t) {
+  const double k = std::sin(0.5 * theta0);
+  const double omega = std::sqrt(1.0 * 9.81 * 0.5 / (1.0 / 12.0 + 1.0 * 0.5 * 0.5));
+  return 2.0 * std::asin(k * jacobiSn(std::comp_ellint_1(k) - omega * t, k));
+}
+
+struct IntegratorCase {
+  const char* method;
+  ErrorNorm norm;
+  int order;
+  bool fixed;  ///< a fixed step (rk4 needs one)
+};
+void PrintTo(const IntegratorCase& c, std::ostream* os) {
+  *os << c.method << "/" << (c.fixed ? "fixed" : errorNormName(c.norm));
+}
+std::string caseName(const IntegratorCase& c) { return std::string(c.method) + "_" + (c.fixed ? "fixed" : errorNormName(c.norm)); }
+
+constexpr IntegratorCase kIntegratorCases[] = {
+    {"rkf45", ErrorNorm::paper, 5, false}, {"rkf45", ErrorNorm::rms, 5, false}, {"dopri5", ErrorNorm::paper, 5, false},
+    {"dopri5", ErrorNorm::rms, 5, false},  {"bs32", ErrorNorm::paper, 3, false}, {"bs32", ErrorNorm::rms, 3, false},
+    {"rkf45", ErrorNorm::paper, 5, true},  {"dopri5", ErrorNorm::paper, 5, true}, {"bs32", ErrorNorm::paper, 3, true},
+    {"rk4", ErrorNorm::paper, 4, true},    {"genalpha", ErrorNorm::rms, 2, false}, {"genalpha", ErrorNorm::paper, 2, true},
+    {"bdf", ErrorNorm::rms, 5, false}};
+
+class EveryIntegrator : public ::testing::TestWithParam<IntegratorCase> {};
+
+TEST(Simulation, JacobiSnIsTheClosedForm) {
+  // sn(K) = 1, sn(0) = 0, sn -> sin for k -> 0, sn -> tanh for k -> 1; and the pendulum's closed
+  // form keeps its energy: theta'^2 = 4 omega^2 (k^2 - sin^2(theta/2)), theta' by central
+  // differences (error ~1e-9 here)
+  for (double k : {0.1, 0.5, 0.949, 0.999}) {
+    EXPECT_NEAR(jacobiSn(std::comp_ellint_1(k), k), 1.0, 1e-14) << k;
+    EXPECT_NEAR(jacobiSn(0.0, k), 0.0, 1e-15) << k;
+  }
+  EXPECT_NEAR(jacobiSn(0.7, 1e-9), std::sin(0.7), 1e-15);
+  EXPECT_NEAR(jacobiSn(0.7, 1.0 - 1e-15), std::tanh(0.7), 1e-7);
+  const double theta0 = 2.5, omega = std::sqrt(9.81 * 0.5 * 3.0), kk = std::sin(1.25);
+  for (double t : {0.1, 0.37, 0.8, 1.3}) {
+    const double d = 1e-5;
+    const double th = pendulumAngle(theta0, t);
+    const double w = (pendulumAngle(theta0, t + d) - pendulumAngle(theta0, t - d)) / (2 * d);
+    EXPECT_NEAR(w * w, 4 * omega * omega * (kk * kk - std::pow(std::sin(0.5 * th), 2)), 1e-6) << t;
+  }
+}
+
+// The pendulum at amplitude 2.5 rad (143 degrees; its period is 1.64 times the small-amplitude
+// one): skymbd's angle against the closed form, the largest error over the reports of [0, 1] s
+// (at t = 1 s itself dopri5's error changes sign as h halves: 1.4e-9, 4.6e-12, 7.9e-13).
+// Measured, fixed steps h = 0.01, 0.005, 0.0025 (observed orders): rkf45 2.5e-9 .. 2.5e-12 (5.00,
+// 5.00), dopri5 1.4e-10 .. 1.1e-13 (5.21, 5.13), bs32 2.6e-5 .. 4.1e-7 (2.98, 2.99), rk4 1.9e-7 ..
+// 7.4e-10 (4.00, 4.00); at h = 0.02 dopri5 is not yet asymptotic (5.39). Adaptive at tol 1e-10:
+// rkf45 1.8e-13 (paper) 2.0e-10 (rms), dopri5 1.2e-13, 1.2e-10, bs32 7.0e-12, 2.3e-10.
+TEST_P(EveryIntegrator, LargeAmplitudePendulumIsTheClosedForm) {
+  const IntegratorCase c = GetParam();
+  const double theta0 = 2.5;
+  const Model m = pendulum(theta0);
+  auto error = [&](const SimulationOptions& o) {
+    const Trajectory tr = simulateWith(m, "proposed", o);
+    EXPECT_TRUE(tr.result.ok) << tr.result.error;
+    EXPECT_EQ(tr.t.size(), 51u);
+    if (!tr.result.ok || tr.t.size() != 51u) return 1.0;
+    double e = 0.0;
+    for (std::size_t k = 0; k < tr.t.size(); ++k)
+      e = std::max(e, std::abs(tr.q[k][2] + std::numbers::pi / 2 - pendulumAngle(theta0, tr.t[k])));
+    return e;
+  };
+  SimulationOptions o;
+  o.integrator = c.method;
+  o.error_norm = c.norm;
+  o.t_end = 1.0;
+  o.report_step = 0.02;
+  o.nr_tol = 1e-13;
+  if (c.fixed) {
+    double e[3];
+    for (int k = 0; k < 3; ++k) {
+      o.fixed_step = 0.01 / (1 << k);
+      e[k] = error(o);
+    }
+    const double p1 = std::log2(e[0] / e[1]), p2 = std::log2(e[1] / e[2]);
+    std::printf("pendulum %s fixed: errors %.3g %.3g %.3g, orders %.3f %.3f\n", c.method, e[0], e[1], e[2], p1, p2);
+    EXPECT_NEAR(p1, c.order, 0.3);
+    EXPECT_NEAR(p2, c.order, 0.3);
+    EXPECT_GT(e[2], 1e-14) << "rounding, not truncation";
+  } else {
+    o.tol = 1e-10;
+    const double e = error(o);
+    std::printf("pendulum %s %s tol 1e-10: error %.3g\n", c.method, errorNormName(c.norm), e);
+    // the implicit methods are of low order with looser error estimates: genalpha (second
+    // order, the estimate of Zienkiewicz & Xie on q) measured 5.4e-7, bdf 2.0e-8
+    const std::string name = c.method;
+    EXPECT_LT(e, name == "genalpha" ? 5e-6 : name == "bdf" ? 2e-7 : 1e-8);
+  }
+}
+
+// A free body under gravity, thrown with velocity and spin: its centre follows the parabola and
+// its angle grows linearly, which every Runge-Kutta method of order 2 or more integrates exactly,
+// and generalized-alpha too (its update is exact for a constant acceleration). Measured: at most
+// 7e-15 adaptive (3-4 steps), 8.5e-14 in 200 fixed steps of 10 ms. BDF starts at order 1
+// (backward Euler), which is not exact for a parabola: it is held to the tolerance 1e-6 (measured
+// 9.1e-6 at the velocities, within 10 atol).
+TEST_P(EveryIntegrator, FreeBodyFollowsTheParabolaExactly) {
+  const IntegratorCase c = GetParam();
+  Model m;
+  m.name = "thrown";
+  m.bodies = {fixtures::rod("stone", 0.4, {0.3, 1.0}, 0.2)};
+  m.bodies[0].velocity = Vec2(2.0, 5.0);
+  m.bodies[0].angular_velocity = 3.0;
+  SimulationOptions o;
+  o.integrator = c.method;
+  o.error_norm = c.norm;
+  o.tol = 1e-6;
+  o.t_end = 2.0;
+  o.report_step = 0.05;
+  if (c.fixed) o.fixed_step = 0.01;
+  const Trajectory tr = simulateWith(m, "proposed", o);
+  ASSERT_TRUE(tr.result.ok) << tr.result.error;
+  ASSERT_EQ(tr.t.size(), 41u);
+  double err = 0.0;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    const double t = tr.t[k];
+    const double ex[3] = {0.3 + 2.0 * t, 1.0 + 5.0 * t - 0.5 * 9.81 * t * t, 0.2 + 3.0 * t};
+    const double exd[3] = {2.0, 5.0 - 9.81 * t, 3.0};
+    for (int i = 0; i < 3; ++i) {
+      err = std::max(err, std::abs(tr.q[k][i] - ex[i]));
+      err = std::max(err, std::abs(tr.qd[k][i] - exd[i]));
+    }
+    EXPECT_NEAR(tr.qdd[k][1], -9.81, 1e-12);
+  }
+  std::printf("free body %s: max error %.3g over %ld steps\n", caseName(c).c_str(), err, tr.result.stats.steps);
+  EXPECT_LT(err, std::string(c.method) == "bdf" ? 1e-4 : 1e-12);
+}
+
+// The closed checks of BothSolvers.Chain7AndFourbarConserveEnergyAndStayOnTheManifold with each
+// integrator at a tight tolerance: 1e-10, but 1e-6 for bs32 with the paper norm, whose error per
+// unit step of a 2nd-order estimate takes steps ~ tol^(1/2) (at 1e-10 chain7 runs past 1e7 steps;
+// at 1e-6 it takes 140 000 and keeps the energy to 2e-11); fixed steps of 1 ms (rkf45, dopri5),
+// 0.5 ms (rk4) and 0.1 ms (bs32). Measured energy change / kmax, chain7 and fourbar: rkf45
+// 2.1e-14, 1.8e-12 (paper) 9.9e-10, 3.8e-9 (rms); dopri5 2.4e-14, 2.0e-13, 8.2e-11, 6.2e-10; bs32
+// rms 2.3e-10, 2.5e-10; fixed rkf45 3.2e-9, 2.5e-12, dopri5 1.3e-10, 1.0e-13, rk4 (1 ms: 2.0e-8,
+// 1.9e-10), bs32 (1 ms: 5.7e-6, 2.4e-7). Residuals at most 1.6e-15 and 3.6e-15. genalpha
+// dissipates by design (second order; rho_inf = 0.7 damps the high frequencies, and the low ones
+// a little): measured 3.7e-7, 1.1e-6 adaptive and 5.3e-5, 5.3e-5 with fixed steps of 1 ms,
+// bounded at 10 times that; bdf (measured below 1e-7) keeps the common bound.
+TEST_P(EveryIntegrator, Chain7AndFourbarConserveEnergyAndStayOnTheManifold) {
+  const IntegratorCase c = GetParam();
+  const bool bs32 = std::string(c.method) == "bs32";
+  for (const Model& m : {io::makeChain(7), io::makeFourbar()}) {
+    const double tol = 1e-10;
+    SimulationOptions o;
+    o.integrator = c.method;
+    o.error_norm = c.norm;
+    o.tol = bs32 && c.norm == ErrorNorm::paper ? 1e-6 : tol;
+    o.nr_tol = tol;
+    o.t_end = 5.0;
+    o.report_step = m.settings.report_step;
+    if (c.fixed) o.fixed_step = bs32 ? 1e-4 : std::string(c.method) == "rk4" ? 5e-4 : 1e-3;
+    const Trajectory tr = simulateWith(m, "proposed", o);
+    ASSERT_TRUE(tr.result.ok) << tr.result.error;
+    EXPECT_EQ(tr.t.size(), m.name == "fourbar" ? 251u : 101u);
+    const System sys(m);
+    double kmax = 0.0;
+    for (std::size_t k = 0; k < tr.t.size(); ++k) kmax = std::max(kmax, sys.kineticEnergy(tr.qd[k].data()));
+    std::printf("%s %s: energy %.3g, residuals %.3g %.3g, %ld steps, %.2f s\n", m.name.c_str(), caseName(c).c_str(),
+                tr.result.max_energy_change / kmax, tr.result.max_position_residual, tr.result.max_velocity_residual,
+                tr.result.stats.steps, tr.result.wall_seconds);
+    const bool genalpha = std::string(c.method) == "genalpha";
+    EXPECT_LT(tr.result.max_energy_change / kmax, genalpha ? (c.fixed ? 5e-4 : 1e-5) : 1e-7) << m.name;
+    EXPECT_LE(tr.result.max_position_residual, tol) << m.name;
+    EXPECT_LE(tr.result.max_velocity_residual, 1e-9) << m.name;
+  }
+}
+
+// A real-time loop: start(), then advance(h) again and again, against run() with fixed_step = h
+// at the report times (every 0.05 s to 1 s, h = 5 ms).
+TEST(Simulation, AdvanceIsTheFixedStepRun) {
+  // advance(h) from start() is run() with fixed_step = h: the same steps (FSAL methods reuse
+  // their last stage in both), the same states to rounding (measured <= 1e-14)
+  const double h = 0.005;
+  for (const char* method : {"rkf45", "dopri5", "bs32", "rk4", "genalpha"})
+    for (const Model& m : {io::makeChain(7), io::makeFourbar(), fixtures::sliderCrank()}) {
+      SimulationOptions o;
+      o.integrator = method;
+      o.fixed_step = h;
+      o.nr_tol = 1e-10;
+      o.t_end = 1.0;
+      o.report_step = 0.05;
+      const Trajectory tr = simulateWith(m, "proposed", o);
+      ASSERT_TRUE(tr.result.ok) << tr.result.error;
+      ASSERT_EQ(tr.t.size(), 21u);
+      const System sys(m);
+      const int nq = sys.nq();
+      auto solver = makeLinearSolver("proposed");
+      solver->analyze(sys);
+      SimulationOptions ro = o;
+      ro.fixed_step = 0.0;  // advance()'s h is its own
+      Simulation sim(sys, *solver, ro);
+      sim.start();
+      double d_run = 0.0;
+      auto rel = [](double a, double b) { return std::abs(a - b) / std::max(1.0, std::abs(b)); };
+      for (int k = 0; k <= 200; ++k) {
+        if (k % 10 == 0) {
+          const std::size_t r = static_cast<std::size_t>(k / 10);
+          EXPECT_NEAR(sim.time(), tr.t[r], 1e-12);
+          for (int i = 0; i < nq; ++i) d_run = std::max({d_run, rel(sim.q()[i], tr.q[r][i]), rel(sim.qd()[i], tr.qd[r][i])});
+        }
+        if (k < 200) {
+          ASSERT_EQ(sim.advance(h), StepStatus::ok) << sim.lastError();
+        }
+      }
+      EXPECT_LE(d_run, 1e-12) << method << " " << m.name;
+      const std::string name = method;
+      EXPECT_EQ(sim.stepStats().steps, 200) << m.name;
+      // evaluations per step: the stages less the reused one
+      const int per_step = name == "bs32" ? 3 : name == "rk4" ? 4 : name == "genalpha" ? 1 : 6;
+      EXPECT_GE(sim.stepStats().rhs_evals, 200 * per_step) << m.name;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(integrator, EveryIntegrator, ::testing::ValuesIn(kIntegratorCases),
+                         [](const auto& info) { return caseName(info.param); });
 
 class BothSolvers : public ::testing::TestWithParam<const char*> {};
 

@@ -102,6 +102,31 @@ TEST_P(BothSolvers, ElementsWithExpressionsAndDriversDoNotAllocate) {
   }
 }
 
+// The real-time loop: after start() and one warm-up step, Simulation::advance allocates nothing,
+// with every integrator (its stages, the projection and the step timing)
+TEST_P(BothSolvers, AdvanceDoesNotAllocate) {
+  for (const Model& m : {io::makeChain(16), io::makeFourbar(), fixtures::sliderCrankWithShock()})
+    for (const char* method : {"rkf45", "dopri5", "bs32", "rk4", "genalpha"}) {
+      const System sys(m);
+      auto solver = makeLinearSolver(GetParam());
+      solver->analyze(sys);
+      SimulationOptions o;
+      o.integrator = method;
+      o.nr_tol = 1e-10;
+      Simulation sim(sys, *solver, o);
+      sim.start();
+      ASSERT_EQ(sim.advance(1e-3), StepStatus::ok) << sim.lastError();
+      const long evals = sim.stepStats().rhs_evals;
+      Counting c;
+      for (int k = 0; k < 50; ++k) ASSERT_EQ(sim.advance(1e-3), StepStatus::ok) << sim.lastError();
+      const long n = c.count();
+      EXPECT_EQ(n, 0) << m.name << " " << method << " " << GetParam();
+      EXPECT_EQ(sim.stepStats().steps, 51);
+      EXPECT_GE(sim.stepStats().rhs_evals, evals + 50);  // the steps were taken
+      EXPECT_NEAR(sim.time(), 0.051, 1e-12);
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(Both, BothSolvers, ::testing::Values("proposed", "conventional"));
 
 // The partitioned solver, serially (chain16, K = 2) and on 2 threads (a 495-body ladder with

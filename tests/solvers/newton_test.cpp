@@ -116,10 +116,10 @@ TEST(ImplicitNewton, SolvesTheNewtonSystemOfTheDenseFormulation) {
     sys.evaluate(0.3, q.data(), qd.data(), System::kJacobian | System::kForces | System::kForceJacobians, ev);
     ImplicitNewton newton(sys);
     for (double gamma : {1e-4, 3e-3, 5e-2}) {
-      ASSERT_TRUE(newton.setup(ev, gamma).ok()) << m.name;
+      ASSERT_TRUE(newton.setup(ev, gamma, gamma * gamma).ok()) << m.name;
       const std::vector<double> bq = fixtures::randomVector(rng, sys.nq(), 1.0), bv = fixtures::randomVector(rng, sys.nq(), 10.0);
       std::vector<double> xq(bq.size()), xv(bq.size());
-      newton.solve(ev, bq.data(), bv.data(), xq.data(), xv.data());
+      newton.solve(ev, gamma, bq.data(), bv.data(), xq.data(), xv.data());
       const Dense d = denseNewton(sys, ev, gamma, Eigen::Map<const Eigen::VectorXd>(bq.data(), sys.nq()),
                                   Eigen::Map<const Eigen::VectorXd>(bv.data(), sys.nq()));
       const double scale = std::max(1.0, d.xv.cwiseAbs().maxCoeff());
