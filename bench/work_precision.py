@@ -107,10 +107,12 @@ def main():
         elif stiff:
             # chainN with a rotational spring-damper at every joint, k = 1e5, c = 1 (skymbd gen
             # springchain); Simbody's program has no springs: skymbd's own methods only
-            n = int(name[len('springchain'):])
+            # springchainN, or springchainNcC for damping C instead of 1
+            m = re.fullmatch(r'springchain(\d+)(?:c([0-9.e+-]+))?', name)
             model, mech = work / (name + '.yaml'), None
             with open(model, 'w') as f:
-                subprocess.run([str(sky), 'gen', 'springchain', str(n)], stdout=f, check=True)
+                subprocess.run([str(sky), 'gen', 'springchain', m.group(1), '--damping', m.group(2) or '1'], stdout=f,
+                               check=True)
         else:
             n = int(name[len('chain'):])
             model, mech = work / (name + '.yaml'), ['chain', str(n)]

@@ -304,6 +304,12 @@ TEST_F(Cli, BadOptionValuesExitNonZeroWithOneLine) {
       {"--max-steps 0", "--max-steps"}, {"--max-steps 2.5", "--max-steps"},
       {"--solver fastest", "--solver"}, {"--order best", "--order"},
       {"--t-end 1e9 --report-step 1e-9", "--report-step"},
+      {"--integrator rk5", "--integrator"}, {"--error-norm max", "--error-norm"},
+      {"--rtol 0", "--rtol"},          {"--atol 1.5", "--atol"},
+      {"--fixed-step 0", "--fixed-step"}, {"--fixed-step -1e-3", "--fixed-step"},
+      {"--integrator rk4", "--fixed-step"},  // no error estimate: it needs a fixed step
+      {"--integrator bdf --fixed-step 1e-3", "fixed step"},
+      {"--fixed-step 10", "fixed step"},  // longer than the run
   };
   for (const BadOption& c : cases) {
     SCOPED_TRACE(c.args);
@@ -424,7 +430,8 @@ TEST_F(Cli, HelpListsEveryOption) {
   const Outcome run_help = run("run --help");
   EXPECT_EQ(run_help.code, 0);
   for (const char* s : {"model", "-o,--output", "--solver", "--order", "--t-end", "--report-step", "--tol", "--nr-tol",
-                        "--max-steps", "-q,--quiet", "--help"})
+                        "--max-steps", "-q,--quiet", "--help", "--integrator", "--error-norm", "--rtol", "--atol",
+                        "--fixed-step", "genalpha", "implicit"})
     EXPECT_NE(run_help.out.find(s), std::string::npos) << s << "\n" << run_help.out;
 
   const Outcome matrix_help = run("matrix --help");
@@ -450,6 +457,34 @@ TEST_F(Cli, HelpListsEveryOption) {
   const Outcome version = run("--version");
   EXPECT_EQ(version.code, 0);
   EXPECT_NE(version.out.find("skymbd"), std::string::npos);
+}
+
+// Every integrator by name runs chain7 for 1 s and says what it did on its summary line: the
+// method, its error control or fixed step, the real-time factor and the worst step.
+TEST_F(Cli, EveryIntegratorRunsAndReportsItsRealTimeFactor) {
+  const std::string model = quote(kSource + "/examples/chain7.yaml");
+  const std::pair<const char*, const char*> cases[] = {
+      {"--integrator rkf45", "integrator rkf45, paper norm tol 0.0001"},
+      {"--integrator dopri5 --error-norm rms --rtol 1e-6 --atol 1e-8", "integrator dopri5, rms norm rtol 1e-06 atol 1e-08"},
+      {"--integrator bs32 --error-norm rms", "integrator bs32, rms norm rtol 0.0001 atol 0.0001"},
+      {"--integrator rk4 --fixed-step 1e-3", "integrator rk4, fixed step 0.001 s"},
+      {"--integrator genalpha --fixed-step 1e-3", "integrator genalpha, fixed step 0.001 s"},
+      {"--integrator implicit --tol 1e-5", "integrator genalpha, rms norm rtol 1e-05 atol 1e-05"},
+      {"--integrator bdf --tol 1e-5", "integrator bdf, rms norm rtol 1e-05 atol 1e-05"}};
+  for (const auto& [args, said] : cases) {
+    SCOPED_TRACE(args);
+    const fs::path csv = path("integrator.csv");
+    const Outcome o = run("run " + model + " -o " + quote(csv.string()) + " --t-end 1 --report-step 0.1 --nr-tol 1e-10 " + args);
+    ASSERT_EQ(o.code, 0) << o.err;
+    EXPECT_NE(o.out.find(said), std::string::npos) << o.out;
+    EXPECT_NE(o.out.find("real-time factor"), std::string::npos) << o.out;
+    EXPECT_NE(o.out.find("worst step"), std::string::npos) << o.out;
+    EXPECT_EQ(linesOf(slurp(csv)).size(), 12u);  // header and t = 0, 0.1, ..., 1
+  }
+  // fixed steps of 1 ms: 1000 accepted steps, none rejected
+  const Outcome o = run("run " + model + " -o " + quote(path("rk4.csv").string()) + " --t-end 1 --integrator rk4 --fixed-step 1e-3");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("steps 1000 accepted, 0 rejected"), std::string::npos) << o.out;
 }
 
 TEST_F(Cli, MatrixOfChain7IsMatrixMarket14) {

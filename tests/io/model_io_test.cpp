@@ -41,6 +41,18 @@ void expectSameVec(const Vec2& a, const Vec2& b, const std::string& what) {
 // every number and name, exactly (marks excepted: only a file has them)
 void expectSameModel(const Model& a, const Model& b) {
   EXPECT_EQ(a.name, b.name);
+  const Settings &sa = a.settings, &sb = b.settings;
+  EXPECT_EQ(sa.t_end, sb.t_end);
+  EXPECT_EQ(sa.report_step, sb.report_step);
+  EXPECT_EQ(sa.tol, sb.tol);
+  EXPECT_EQ(sa.nr_tol, sb.nr_tol);
+  EXPECT_EQ(sa.solver, sb.solver);
+  EXPECT_EQ(sa.ordering, sb.ordering);
+  EXPECT_EQ(sa.integrator, sb.integrator);
+  EXPECT_EQ(sa.error_norm, sb.error_norm);
+  EXPECT_EQ(sa.rtol, sb.rtol);
+  EXPECT_EQ(sa.atol, sb.atol);
+  EXPECT_EQ(sa.fixed_step, sb.fixed_step);
   expectSameVec(a.gravity, b.gravity, "gravity");
   ASSERT_EQ(a.bodies.size(), b.bodies.size());
   for (std::size_t i = 0; i < a.bodies.size(); ++i) {
@@ -204,7 +216,8 @@ Model everything() {
       "  - {name: f, type: force, body: a, point: [0.25, 0], force: [1, -2], frame: body}\n"
       "  - {name: g, type: force, body: with space, force: [0, 0.1]}\n"
       "  - {name: t, type: torque, body: \"null\", torque: 1.5e-7}\n"
-      "simulation: {t_end: 2.5, report_step: 0.001, tol: 1e-9, nr_tol: 3e-11, solver: conventional, ordering: shuffled}\n",
+      "simulation: {t_end: 2.5, report_step: 0.001, tol: 1e-9, nr_tol: 3e-11, solver: conventional, ordering: shuffled,\n"
+      "             integrator: dopri5, error_norm: rms, rtol: 1e-7, atol: 1e-9, fixed_step: 0.002}\n",
       "everything.yaml");
   return m;
 }
@@ -338,6 +351,14 @@ std::vector<BadCase> badCases() {
       {"negative report step", std::string(kBase) + "simulation:\n  report_step: -1\n", 25, "report_step must be positive"},
       {"zero t_end", std::string(kBase) + "simulation:\n  t_end: 0\n", 25, "t_end must be positive"},
       {"tol out of (0, 1)", std::string(kBase) + "simulation:\n  tol: 2\n", 25, "tol must lie in (0, 1)"},
+      {"unknown integrator", std::string(kBase) + "simulation:\n  integrator: rk5\n", 25, "unknown integrator 'rk5'"},
+      {"unknown error norm", std::string(kBase) + "simulation:\n  error_norm: max\n", 25, "unknown error_norm 'max'"},
+      {"rk4 without a fixed step", std::string(kBase) + "simulation:\n  integrator: rk4\n", 25, "it needs a fixed_step"},
+      {"bdf with a fixed step", std::string(kBase) + "simulation:\n  integrator: bdf\n  fixed_step: 0.001\n", 26,
+       "takes no fixed_step"},
+      {"fixed step longer than the run", std::string(kBase) + "simulation:\n  t_end: 1\n  fixed_step: 2\n", 26,
+       "fixed_step must be positive and at most t_end"},
+      {"rtol out of range", std::string(kBase) + "simulation:\n  rtol: 1e-20\n", 25, "rtol must lie in"},
       {"too many report times", std::string(kBase) + "simulation:\n  t_end: 1e6\n  report_step: 1e-6\n", 26,
        "report times"},
       {"second document", std::string(kBase) + "---\nname: other\n", 25, "second YAML document"},
