@@ -76,6 +76,8 @@ def main():
     ap.add_argument('--build', default='build')
     ap.add_argument('--png', default='')
     ap.add_argument('--kmin', type=int, default=3)
+    ap.add_argument('--simbody', default='fehlberg,merson,cpodes',
+                    help="Simbody's integrators to run (CPodes' dense Jacobian takes 36 s at 1e-3 on chain1024)")
     args = ap.parse_args()
     build = Path(args.build)
     sky, sim = build / 'bin' / 'skymbd', build / 'validation' / 'simbody_ref'
@@ -141,7 +143,8 @@ def main():
         out = work / 'out.csv'
         for k in range(args.kmin, args.kmax + 1):
             tol = 10.0 ** -k
-            for label, opts in SKY_METHODS + ([] if stiff else SIM_METHODS):
+            sim_methods = [m for m in SIM_METHODS if m[1] in args.simbody.split(',')]
+            for label, opts in SKY_METHODS + ([] if stiff else sim_methods):
                 times, steps, err, perr, verr = [], 0, None, None, None
                 for _ in range(args.reps):
                     r = run_sim(mech, opts, tol, out) if label.startswith('Simbody') else run_sky(model, opts, tol, out)
@@ -205,8 +208,9 @@ def main():
 
 def time_at(pts, e):
     """Time to reach error e along a curve: log-log interpolation between the two measured points
-    around e (the curve sorted by error), or the fastest point already at or below e when e is
-    inside its range; None outside the measured range."""
+    around e (the curve sorted by error), or the fastest measured point with an error at most e
+    (a method whose loosest run is already below e, held there by its stability: its time does
+    not fall further); None when no point reaches e."""
     pts = sorted(pts, key=lambda p: -p[0])  # from large error to small
     best = None
     for (e0, t0, *_), (e1, t1, *_) in zip(pts, pts[1:]):
@@ -219,8 +223,8 @@ def time_at(pts, e):
             best = t if best is None else min(best, t)
     # any measured point with an error at most e and a time below the interpolated one
     for ek, tk, *_ in pts:
-        if ek <= e and best is not None:
-            best = min(best, tk)
+        if ek <= e:
+            best = tk if best is None else min(best, tk)
     return best
 
 
