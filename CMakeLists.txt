@@ -91,7 +91,7 @@ target_link_libraries(skymbd_solvers PUBLIC skymbd_assembly skymbd_linalg skymbd
 # core (and, on a loaded machine, run many times slower); the solvers are compared on one core
 set_source_files_properties(src/solvers/conventional.cpp PROPERTIES COMPILE_DEFINITIONS EIGEN_DONT_PARALLELIZE)
 
-add_library(skymbd_integrate src/integrate/butcher.cpp src/integrate/explicit_rk.cpp src/integrate/bdf.cpp
+add_library(skymbd_integrate src/integrate/integrator.cpp src/integrate/butcher.cpp src/integrate/explicit_rk.cpp src/integrate/bdf.cpp
             src/integrate/generalized_alpha.cpp)
 target_include_directories(skymbd_integrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # SUNDIALS (Debian libsundials-dev): CVODE's BDF for stiff models

@@ -158,52 +158,46 @@ def main():
                     print('| %s | %g | failed | | | | |' % (label, tol))
                     continue
                 sec = statistics.median(times)
-                curves.setdefault((name, label), []).append((err, sec, tol, steps))
+                curves.setdefault((name, label), []).append((err, sec, tol, steps, perr))
                 print('| %s | %g | %.3g ms | %d | %.2e | %.2e | %.2e |' % (label, tol, 1e3 * sec, steps, err, perr, verr))
-        # the fastest of each program at each error level
+        # the fastest of each side at each error level
         if stiff:
-            print('\n| error level | fastest explicit | time | fastest implicit | time | ratio |')
-            print('|---:|---|---:|---|---:|---:|')
-            for lev in range(1, 10):
-                e = 10.0 ** -lev
-                best = {}
-                for (mname, label), pts in curves.items():
-                    if mname != name:
-                        continue
-                    t = time_at(pts, e)
-                    if t is None:
-                        continue
-                    who = 'implicit' if label.startswith(('bdf', 'genalpha')) else 'explicit'
-                    if who not in best or t < best[who][1]:
-                        best[who] = (label, t)
-                if 'implicit' in best and 'explicit' in best:
-                    print('| %g | %s | %.3g ms | %s | %.3g ms | %.3f |' % (
-                        e, best['explicit'][0], 1e3 * best['explicit'][1], best['implicit'][0], 1e3 * best['implicit'][1],
-                        best['implicit'][1] / best['explicit'][1]))
-            continue
-        print('\n| error level | fastest skymbd | time | fastest Simbody | time | ratio |')
-        print('|---:|---|---:|---|---:|---:|')
-        for lev in range(2, 10):
-            e = 10.0 ** -lev
-            best = {}
-            for (mname, label), pts in curves.items():
-                if mname != name:
-                    continue
-                t = time_at(pts, e)
-                if t is None:
-                    continue
-                who = 'simbody' if label.startswith('Simbody') else 'skymbd'
-                if who not in best or t < best[who][1]:
-                    best[who] = (label, t)
-            if 'skymbd' in best and 'simbody' in best:
-                print('| %g | %s | %.3g ms | %s | %.3g ms | %.3f |' % (
-                    e, best['skymbd'][0], 1e3 * best['skymbd'][1], best['simbody'][0], 1e3 * best['simbody'][1],
-                    best['skymbd'][1] / best['simbody'][1]))
-            else:
-                print('| %g | %s | | %s | | |' % (e, best.get('skymbd', ('(not reached)',))[0],
-                                                  best.get('simbody', ('(not reached)',))[0]))
+            implicit = lambda label: label.startswith(('bdf', 'genalpha'))
+            level_table(curves, name, 'explicit', 'implicit', implicit, range(1, 10), 0, 'in every component')
+            level_table(curves, name, 'explicit', 'implicit', implicit, range(1, 10), 4, 'in x, y, phi')
+        else:
+            level_table(curves, name, 'skymbd', 'Simbody', lambda label: label.startswith('Simbody'), range(2, 10), 0,
+                        'in every component', first_over_second=True)
     if args.png:
         plot(curves, args.models.split(','), work, args.png)
+
+
+def level_table(curves, name, first, second, is_second, levels, column, what, first_over_second=False):
+    """At each error level 10^-k, the fastest method of each side to reach it (time_at) and the
+    ratio of their times (second / first, or first / second); column 0: the error in every
+    component, 4: in the positions."""
+    print('\n| error level (%s) | fastest %s | time | fastest %s | time | %s |' % (
+        what, first, second, first + ' / ' + second if first_over_second else second + ' / ' + first))
+    print('|---:|---|---:|---|---:|---:|')
+    for lev in levels:
+        e = 10.0 ** -lev
+        best = {}
+        for (mname, label), pts in curves.items():
+            if mname != name:
+                continue
+            t = time_at([(p[column], p[1]) for p in pts], e)
+            if t is None:
+                continue
+            side = second if is_second(label) else first
+            if side not in best or t < best[side][1]:
+                best[side] = (label, t)
+        if first in best and second in best:
+            a, b = best[first][1], best[second][1]
+            print('| %g | %s | %.3g ms | %s | %.3g ms | %.3f |' % (
+                e, best[first][0], 1e3 * a, best[second][0], 1e3 * b, a / b if first_over_second else b / a))
+        else:
+            print('| %g | %s | | %s | | |' % (e, best.get(first, ('(not reached)',))[0],
+                                              best.get(second, ('(not reached)',))[0]))
 
 
 def time_at(pts, e):

@@ -161,12 +161,7 @@ bool CvodeBdf::integrate(const std::vector<double>& times, std::vector<double>& 
   if (!report(t, yv.data())) return true;
   if (times.size() == 1) return true;
   const double t_end = times.back();
-  auto fail = [&](double at, const std::string& why) {
-    std::ostringstream os;
-    os << "integration stopped at t = " << at << ": " << why;
-    error_ = os.str();
-    return false;
-  };
+  auto fail = [&](double at, const std::string& why) { return stopAt(at, why); };
   try {
     im.create(t, yv.data());
     im.check(CVodeSetStopTime(im.mem, t_end), "CVodeSetStopTime");
@@ -174,7 +169,7 @@ bool CvodeBdf::integrate(const std::vector<double>& times, std::vector<double>& 
     return fail(t, e.what());
   }
   std::size_t next = 1;
-  const double t_eps = 1e-12 * std::max(1.0, std::abs(t_end));
+  const double t_eps = endEpsilon(t_end);
   long nst_prev = 0;
   auto collect = [&]() {
     long v = 0;

@@ -1,7 +1,5 @@
 #include "integrate/explicit_rk.hpp"
 
-#include "integrate/bdf.hpp"
-#include "integrate/generalized_alpha.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,43 +12,7 @@ namespace {
 
 constexpr double kSafety = 0.9, kShrinkMin = 0.2, kGrowMax = 5.0, kPiGrowMax = 10.0;
 
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
 }  // namespace
-
-std::vector<std::string> integratorNames() {
-  std::vector<std::string> names;
-  for (const char* n : kIntegratorNames) names.emplace_back(n);
-  return names;
-}
-
-ErrorNorm errorNormByName(std::string_view name) {
-  if (name == "paper") return ErrorNorm::paper;
-  if (name == "rms") return ErrorNorm::rms;
-  throw std::invalid_argument("unknown error norm '" + std::string(name) + "' (paper, rms)");
-}
-
-const char* errorNormName(ErrorNorm norm) { return norm == ErrorNorm::rms ? "rms" : "paper"; }
-
-std::unique_ptr<Integrator> makeIntegrator(Integrable& system, const IntegratorOptions& options) {
-  if (options.method == "bdf") return std::make_unique<integrate::CvodeBdf>(system, options);
-  if (options.method == "genalpha" || options.method == "implicit")
-    return std::make_unique<integrate::GeneralizedAlpha>(system, options);
-  const integrate::ButcherTable* t = integrate::butcherTable(options.method.c_str());
-  if (!t) {
-    std::string names;
-    for (const std::string& n : integratorNames()) names += (names.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("unknown integrator '" + options.method + "' (" + names + ")");
-  }
-  if ((t->embedded_order == 0 || needsFixedStep(options.method)) && !(options.fixed_step > 0.0))
-    throw std::invalid_argument("integrator " + options.method +
-                                " has no error estimate: it needs a fixed step (--fixed-step H)");
-  return std::make_unique<integrate::ExplicitRungeKutta>(system, *t, options);
-}
 
 namespace integrate {
 
@@ -81,27 +43,29 @@ bool ExplicitRungeKutta::eval(double t, const double* y, double* k) {
 bool ExplicitRungeKutta::stages(double t, const double* y, double h, double* out, bool have_k1) {
   const int n = n_, s = tab_.stages;
   double* w = tmp_.data();
+  // into = y + h sum_{j < count} c_j k_j, the terms in order, zeros skipped
+  auto combine = [&](const double* c, int count, double* into) {
+    bool first = true;
+    for (int j = 0; j < count; ++j) {
+      if (c[j] == 0.0) continue;
+      const double cj = c[j];
+      const double* kj = k_[j].data();
+      if (first)
+        for (int m = 0; m < n; ++m) w[m] = cj * kj[m];
+      else
+        for (int m = 0; m < n; ++m) w[m] += cj * kj[m];
+      first = false;
+    }
+    if (first)
+      std::copy(y, y + n, into);
+    else
+      for (int m = 0; m < n; ++m) into[m] = y[m] + h * w[m];
+  };
   failed_stage_ = 0;
   if (!have_k1 && !eval(t, y, k_[0].data())) return false;
   for (int i = 1; i < s; ++i) {
     failed_stage_ = i;
-    // w = y + h sum_j a_ij k_j, the terms in order, zeros skipped
-    const auto& a = tab_.a[static_cast<std::size_t>(i)];
-    bool first = true;
-    for (int j = 0; j < i; ++j) {
-      if (a[j] == 0.0) continue;
-      const double c = a[j];
-      const double* kj = k_[j].data();
-      if (first)
-        for (int m = 0; m < n; ++m) w[m] = c * kj[m];
-      else
-        for (int m = 0; m < n; ++m) w[m] += c * kj[m];
-      first = false;
-    }
-    if (first)
-      std::copy(y, y + n, w);
-    else
-      for (int m = 0; m < n; ++m) w[m] = y[m] + h * w[m];
+    combine(tab_.a[static_cast<std::size_t>(i)].data(), i, w);
     // FSAL: the last stage is at the step's end, whose solution is this very w
     if (!eval(t + tab_.c[i] * h, w, k_[i].data())) return false;
     if (tab_.fsal && i == s - 1) {
@@ -109,18 +73,7 @@ bool ExplicitRungeKutta::stages(double t, const double* y, double h, double* out
       return true;
     }
   }
-  bool first = true;
-  for (int j = 0; j < s; ++j) {
-    if (tab_.b[j] == 0.0) continue;
-    const double c = tab_.b[j];
-    const double* kj = k_[j].data();
-    if (first)
-      for (int m = 0; m < n; ++m) w[m] = c * kj[m];
-    else
-      for (int m = 0; m < n; ++m) w[m] += c * kj[m];
-    first = false;
-  }
-  for (int m = 0; m < n; ++m) out[m] = y[m] + h * w[m];
+  combine(tab_.b.data(), s, out);
   return true;
 }
 
@@ -192,13 +145,6 @@ double ExplicitRungeKutta::initialStep(double t, const double* y) {
   return std::min(100.0 * h0, h1);
 }
 
-bool ExplicitRungeKutta::fail(double t, const std::string& why) {
-  std::ostringstream os;
-  os << "integration stopped at t = " << t << ": " << why;
-  error_ = os.str();
-  return false;
-}
-
 StepStatus ExplicitRungeKutta::step(double t, double* y, double h) {
   const Clock::time_point start = Clock::now();
   error_.clear();
@@ -227,12 +173,7 @@ StepStatus ExplicitRungeKutta::step(double t, double* y, double h) {
     step_t_ = t + h;
     step_fsal_ = true;
   }
-  ++stats_.steps;
-  stats_.h_last = h;
-  stats_.t_last = t + h;
-  const double sec = std::chrono::duration<double>(Clock::now() - start).count();
-  stats_.step_seconds_max = std::max(stats_.step_seconds_max, sec);
-  stats_.step_seconds_total += sec;
+  countStep(h, t + h, std::chrono::duration<double>(Clock::now() - start).count());
   return StepStatus::ok;
 }
 
@@ -253,40 +194,27 @@ bool ExplicitRungeKutta::integrate(const std::vector<double>& times, std::vector
   bool have_k1 = false;  // k_[0] = f(t, y) of the current accepted state
   double h = fixed ? opt_.fixed_step : opt_.h_initial;
   if (!(h > 0.0)) {
-    if (!eval(t, y, k_[0].data())) return fail(t, "cannot evaluate the initial derivative: " + reason());
+    if (!eval(t, y, k_[0].data())) return stopAt(t, "cannot evaluate the initial derivative: " + reason());
     have_k1 = true;
     h = initialStep(t, y);
   }
   if (!fixed && opt_.h_max > 0.0) h = std::min(h, opt_.h_max);
 
   std::size_t next = 1;
-  const double t_eps = 1e-12 * std::max(1.0, std::abs(t_end));
+  const double t_eps = endEpsilon(t_end);
   double err_prev = 1e-4;   // PI control: the last accepted error
   bool after_reject = false;
   Clock::time_point step_start = Clock::now();
   auto failed = [&](const std::string& why) {  // a recoverable failure: halve h, or give up
-    ++stats_.failed;
-    if (fixed) return fail(t, "the fixed step " + num(opt_.fixed_step) + " failed: " + why);
-    h *= 0.5;
     after_reject = true;
-    if (h < opt_.h_min) return fail(t, "step size below the minimum " + num(opt_.h_min) + ": " + why);
-    return true;
+    return recover(t, h, 0.5, opt_, why);
   };
   while (next < times.size()) {
     if (stats_.steps + stats_.rejected + stats_.failed >= opt_.max_steps)
-      return fail(t, "more than " + std::to_string(opt_.max_steps) + " steps");
-    // land on the end, never past it (fixed steps: at t_start + k H, free of accumulated rounding)
-    double t_new;
-    if (fixed) {
-      t_new = t_start + static_cast<double>(stats_.steps + 1) * opt_.fixed_step;
-      if (t_new >= t_end - t_eps) t_new = t_end;
-      h = t_new - t;
-    } else {
-      if (t + h >= t_end - t_eps) h = t_end - t;
-      t_new = (h == t_end - t) ? t_end : t + h;
-    }
+      return stopAt(t, "more than " + std::to_string(opt_.max_steps) + " steps");
+    const double t_new = stepEnd(t, h, t_start, t_end, opt_.fixed_step);
     if (!stages(t, y, h, ynew_.data(), have_k1)) {
-      if (last_status_ == StepStatus::fatal) return fail(t, reason_);
+      if (last_status_ == StepStatus::fatal) return stopAt(t, reason_);
       // k_[0] = f(t, y) stands unless its own evaluation failed
       have_k1 = have_k1 || failed_stage_ > 0;
       if (!failed(reason())) return false;
@@ -306,18 +234,18 @@ bool ExplicitRungeKutta::integrate(const std::vector<double>& times, std::vector
         h *= std::max(kShrinkMin, kSafety * std::pow(err, -(pi_ ? alpha_ : exp_)));
         after_reject = true;
         if (h < opt_.h_min)
-          return fail(t, "step size below the minimum " + num(opt_.h_min) + ": the error test keeps failing (error " +
-                             num(err) + ")");
+          return stopAt(t, "step size below the minimum " + number(opt_.h_min) + ": the error test keeps failing (error " +
+                             number(err) + ")");
         continue;
       }
     } else {
       for (int i = 0; i < n_; ++i)
-        if (!std::isfinite(ynew_[i])) return fail(t, "the state or its derivative is not finite (the model's numbers overflow)");
+        if (!std::isfinite(ynew_[i])) return stopAt(t, "the state or its derivative is not finite (the model's numbers overflow)");
     }
     const StepStatus ps = sys_.project(t_new, ynew_.data());
     if (ps != StepStatus::ok) {
       reason_ = "projection: " + sys_.lastError();
-      if (ps == StepStatus::fatal) return fail(t, sys_.lastError());
+      if (ps == StepStatus::fatal) return stopAt(t, sys_.lastError());
       if (!failed(reason_)) return false;
       continue;
     }
@@ -339,12 +267,12 @@ bool ExplicitRungeKutta::integrate(const std::vector<double>& times, std::vector
           dense(y, h, (tr - t) / h, yside_.data());
         } else {
           ok = stages(t, y, tr - t, yside_.data(), false);
-          if (!ok && last_status_ == StepStatus::fatal) return fail(t, "report step: " + reason_);
+          if (!ok && last_status_ == StepStatus::fatal) return stopAt(t, "report step: " + reason_);
           if (!ok) reason_ = "report step: " + reason_;
         }
         const StepStatus ss = ok ? sys_.project(tr, yside_.data()) : StepStatus::recoverable;
         if (ok && ss != StepStatus::ok) reason_ = "report step projection: " + sys_.lastError();
-        if (ss == StepStatus::fatal) return fail(t, "report step projection: " + sys_.lastError());
+        if (ss == StepStatus::fatal) return stopAt(t, "report step projection: " + sys_.lastError());
         if (ss != StepStatus::ok) {
           side_failed = true;
           break;
@@ -366,11 +294,7 @@ bool ExplicitRungeKutta::integrate(const std::vector<double>& times, std::vector
     if (have_k1) std::swap(k_[0], use_dense ? k_[last] : fsal_);
     std::copy(ynew_.begin(), ynew_.end(), yv.begin());
     t = t_new;
-    ++stats_.steps;
-    stats_.h_last = h;
-    stats_.t_last = t;
-    stats_.step_seconds_max = std::max(stats_.step_seconds_max, sec);
-    stats_.step_seconds_total += sec;
+    countStep(h, t, sec);
     if (!fixed) {
       double grow;
       if (pi_) {

@@ -29,7 +29,6 @@ class ExplicitRungeKutta final : public Integrator {
   void dense(const double* y, double h, double theta, double* out) const;
   bool eval(double t, const double* y, double* k);
   double initialStep(double t, const double* y);
-  bool fail(double t, const std::string& why);
 
   Integrable& sys_;
   const ButcherTable& tab_;

@@ -10,11 +10,6 @@ namespace skymbd::integrate {
 namespace {
 constexpr int kMaxNewton = 8;
 constexpr double kNewtonTol = 0.05;  // of the error tolerance, in the rms norm
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 }  // namespace
 
 GeneralizedAlpha::GeneralizedAlpha(Integrable& system, IntegratorOptions options, double rho_inf)
@@ -122,7 +117,7 @@ StepStatus GeneralizedAlpha::attempt(double t, const double* y, double h) {
     h_setup_ = 0.0;  // set up afresh: at once when this matrix was old, else with a smaller h
     if (fresh) break;
   }
-  reason_ = "Newton's iteration on the accelerations does not converge at h = " + num(h);
+  reason_ = "Newton's iteration on the accelerations does not converge at h = " + number(h);
   return StepStatus::recoverable;
 }
 
@@ -168,12 +163,7 @@ StepStatus GeneralizedAlpha::step(double t, double* y, double h) {
   std::copy(y1_.begin(), y1_.end(), step_y_.begin());
   step_t_ = t + h;
   step_valid_ = true;
-  ++stats_.steps;
-  stats_.h_last = h;
-  stats_.t_last = t + h;
-  const double sec = std::chrono::duration<double>(Clock::now() - start).count();
-  stats_.step_seconds_max = std::max(stats_.step_seconds_max, sec);
-  stats_.step_seconds_total += sec;
+  countStep(h, t + h, std::chrono::duration<double>(Clock::now() - start).count());
   return StepStatus::ok;
 }
 
@@ -186,12 +176,7 @@ bool GeneralizedAlpha::integrate(const std::vector<double>& times, std::vector<d
   double t = times.front();
   stats_.t_last = t;
   const double t_start = t, t_end = times.back();
-  auto fail = [&](const std::string& why) {
-    std::ostringstream os;
-    os << "integration stopped at t = " << t << ": " << why;
-    error_ = os.str();
-    return false;
-  };
+  auto fail = [&](const std::string& why) { return stopAt(t, why); };
   if (!report(t, y)) return true;
   if (times.size() == 1) return true;
   const bool fixed = opt_.fixed_step > 0.0;
@@ -199,27 +184,13 @@ bool GeneralizedAlpha::integrate(const std::vector<double>& times, std::vector<d
   double h = fixed ? opt_.fixed_step : opt_.h_initial > 0.0 ? opt_.h_initial : std::min(1e-3, 0.01 * (t_end - t));
   if (!fixed && opt_.h_max > 0.0) h = std::min(h, opt_.h_max);
   std::size_t next = 1;
-  const double t_eps = 1e-12 * std::max(1.0, std::abs(t_end));
+  const double t_eps = endEpsilon(t_end);
   Clock::time_point step_start = Clock::now();
-  auto failed = [&](const std::string& why) {
-    ++stats_.failed;
-    if (fixed) return fail("the fixed step " + num(opt_.fixed_step) + " failed: " + why);
-    h *= 0.25;
-    if (h < opt_.h_min) return fail("step size below the minimum " + num(opt_.h_min) + ": " + why);
-    return true;
-  };
+  auto failed = [&](const std::string& why) { return recover(t, h, 0.25, opt_, why); };
   while (next < times.size()) {
     if (stats_.steps + stats_.rejected + stats_.failed >= opt_.max_steps)
       return fail("more than " + std::to_string(opt_.max_steps) + " steps");
-    double t_new;
-    if (fixed) {
-      t_new = t_start + static_cast<double>(stats_.steps + 1) * opt_.fixed_step;
-      if (t_new >= t_end - t_eps) t_new = t_end;
-      h = t_new - t;
-    } else {
-      if (t + h >= t_end - t_eps) h = t_end - t;
-      t_new = (h == t_end - t) ? t_end : t + h;
-    }
+    const double t_new = stepEnd(t, h, t_start, t_end, opt_.fixed_step);
     const StepStatus s = attempt(t, y, h);
     if (s == StepStatus::fatal) return fail(reason_);
     if (s != StepStatus::ok) {
@@ -237,7 +208,7 @@ bool GeneralizedAlpha::integrate(const std::vector<double>& times, std::vector<d
         ++stats_.rejected;
         h *= std::max(0.2, 0.9 * std::pow(err, -1.0 / 3.0));
         if (h < opt_.h_min)
-          return fail("step size below the minimum " + num(opt_.h_min) + ": the error test keeps failing (error " + num(err) + ")");
+          return fail("step size below the minimum " + number(opt_.h_min) + ": the error test keeps failing (error " + number(err) + ")");
         continue;
       }
     }
@@ -283,11 +254,7 @@ bool GeneralizedAlpha::integrate(const std::vector<double>& times, std::vector<d
     std::swap(p_, p1_);
     std::copy(f_.begin() + 2 * nq_, f_.end(), fe_.begin());
     t = t_new;
-    ++stats_.steps;
-    stats_.h_last = h;
-    stats_.t_last = t;
-    stats_.step_seconds_max = std::max(stats_.step_seconds_max, sec);
-    stats_.step_seconds_total += sec;
+    countStep(h, t, sec);
     if (!fixed) {
       double fac = err == 0.0 ? 2.0 : std::clamp(0.9 * std::pow(err, -1.0 / 3.0), 0.2, 2.0);
       if (fac >= 1.0 && fac < 1.2) fac = 1.0;  // keep h, and with it the Newton matrix

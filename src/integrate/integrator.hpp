@@ -145,6 +145,20 @@ class Integrator {
   const std::string& error() const { return error_; }
 
  protected:
+  // the pieces every integrator's loop shares (integrator.cpp)
+  /// error_ = "integration stopped at t = <t>: <why>"; returns false.
+  bool stopAt(double t, const std::string& why);
+  /// The end of the next step from t: t + h shortened to land on t_end, or with fixed steps
+  /// t_start + (accepted + 1) H (free of accumulated rounding); h becomes the step to it.
+  double stepEnd(double t, double& h, double t_start, double t_end, double fixed_step) const;
+  /// A recoverable failure at t: counted and h multiplied by cut; with fixed steps, or when h
+  /// falls below h_min, the run stops (false, error() says why).
+  bool recover(double t, double& h, double cut, const IntegratorOptions& opt, const std::string& why);
+  /// An accepted step of h that ends at t_end and took `seconds` of wall time.
+  void countStep(double h, double t_end, double seconds);
+  static std::string number(double v);
+  static double endEpsilon(double t_end);  ///< times within this of each other are the same
+
   IntegratorStats stats_;
   std::string error_;
 };

@@ -99,16 +99,25 @@ Model springsOfEveryKind() {
   return m;
 }
 
+// a model's System with the proposed solver and its initial state assembled
+struct Assembled {
+  explicit Assembled(const Model& m)
+      : sys(m), solver(makeLinearSolver("proposed")), sim((solver->analyze(sys), sys), *solver, {}) {
+    sys.initialState(q, qd);
+    sim.assemble(0.0, q, qd);
+  }
+  System sys;
+  std::unique_ptr<LinearSolver> solver;
+  Simulation sim;
+  std::vector<double> q, qd;
+};
+
 TEST(ImplicitNewton, SolvesTheNewtonSystemOfTheDenseFormulation) {
   std::mt19937_64 rng(7);
   for (const Model& m : {io::makeSpringChain(7, 1e5, 1.0), springsOfEveryKind(), io::makeChain(6), io::makeFourbar()}) {
-    const System sys(m);
-    auto solver = makeLinearSolver("proposed");
-    solver->analyze(sys);
-    Simulation sim(sys, *solver, {});
-    std::vector<double> q, qd;
-    sys.initialState(q, qd);
-    sim.assemble(0.0, q, qd);
+    Assembled a(m);
+    const System& sys = a.sys;
+    std::vector<double> q = a.q, qd = a.qd;
     // a moving state off the manifold a little (the Newton matrix is set up at predictions)
     const std::vector<double> dq = fixtures::randomVector(rng, sys.nq(), 1e-3), v = fixtures::randomVector(rng, sys.nq(), 1.0);
     for (int i = 0; i < sys.nq(); ++i) q[i] += dq[i], qd[i] = v[i];
@@ -143,14 +152,10 @@ TEST(ImplicitNewton, IsTheLimitOfTheDerivativeOfTheAccelerationWhenOnlyForcesAre
   // for a model whose stiffness is in its forces, (I - gamma J) x with J the finite-difference
   // Jacobian of the right-hand side comes back to b up to the constraint terms left out:
   // those are O(gamma^2 |Phi_qq lambda|), small against the spring's gamma^2 k for k = 1e5
-  const Model m = io::makeSpringChain(4, 1e5, 1.0);
-  const System sys(m);
-  auto solver = makeLinearSolver("proposed");
-  solver->analyze(sys);
-  Simulation sim(sys, *solver, {});
-  std::vector<double> q, qd;
-  sys.initialState(q, qd);
-  sim.assemble(0.0, q, qd);
+  Assembled a(io::makeSpringChain(4, 1e5, 1.0));
+  const System& sys = a.sys;
+  Simulation& sim = a.sim;
+  const std::vector<double>& q = a.q;
   const int nq = sys.nq(), n = 2 * nq;
   std::vector<double> y(static_cast<std::size_t>(n)), f0(y), f1(y), yp(y);
   std::copy(q.begin(), q.end(), y.begin());
