@@ -67,9 +67,14 @@ struct SimulationResult {
 
 /// Pivot ratios of the mechanisms in examples/ stay above 1e-3 over their runs. A run that
 /// fails after a ratio below kNearSingularPivotRatio is reported as near a singular
-/// configuration (and the CLI warns of a run that passes one); below kSingularPivotRatio it is
+/// configuration (the CLI warns of a run that passes one below kPassedSingularPivotRatio); below kSingularPivotRatio it is
 /// called singular.
 inline constexpr double kNearSingularPivotRatio = 1e-5;
+/// A run that passes (does not fail) is warned of when its smallest ratio is below this: the
+/// ratio is sampled at the stages only, so a passage through a singular configuration shows as
+/// a ratio some way above its true minimum (an isosceles slider-crank through its bifurcation:
+/// 1.0e-5 or below 1e-5 by the luck of where the stages fall); the examples stay above 1e-3.
+inline constexpr double kPassedSingularPivotRatio = 1e-4;
 inline constexpr double kSingularPivotRatio = 1e-8;
 
 class Simulation final : public Integrable {

@@ -274,7 +274,7 @@ int cmdRun(const RunArgs& a) {
     printError(a.model + ": " + r.error);
     return kExitFailed;
   }
-  if (r.min_pivot_ratio < kNearSingularPivotRatio) {
+  if (r.min_pivot_ratio < kPassedSingularPivotRatio) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "passed near a singular configuration at t = %.9g s (pivot ratio %.3g%s", r.min_pivot_t,
                   r.min_pivot_ratio, r.min_pivot_joint >= 0 ? ", at '" : "");

@@ -1104,7 +1104,10 @@ def gen_expressions(c):
             c.model("expressions", "actuator '%s'" % expr, emit(actuator_model(expr)), e_torque)
     for expr, desc in long_ok:
         c.model("expressions", "torque: %s" % desc, emit(torque_model(expr)), "0or3")
-        c.model("expressions", "joint driver: %s" % desc, emit(driver_model(expr)), "0or3")
+        # a driver needs f'' too: 50 nested sines differentiate twice into 328 801 characters,
+        # more than muparser takes, and the driver is refused at its field (exit 2)
+        c.model("expressions", "joint driver: %s" % desc, emit(driver_model(expr)),
+                "fail2" if "nested sines" in desc else "0or3")
     for expr, desc in long_hostile:
         c.model("expressions", "torque: %s" % desc, emit(torque_model(expr)), "may")
         c.model("expressions", "joint driver: %s" % desc, emit(driver_model(expr)), "may")
