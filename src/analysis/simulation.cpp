@@ -125,14 +125,17 @@ StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
   return StepStatus::ok;
 }
 
+void Simulation::makeNewton() {
+  if (newton_) return;
+  newton_ = std::make_unique<ImplicitNewton>(sys_);
+  ev_newton_ = sys_.makeEvaluation();
+  newton_r1_.assign(static_cast<std::size_t>(sys_.nq()), 0.0);
+  newton_r2_.assign(static_cast<std::size_t>(sys_.nc()), 0.0);
+}
+
 StepStatus Simulation::setupNewtonMatrix(double t, const double* y, double c_d, double c_k) {
   const int nq = sys_.nq();
-  if (!newton_) {
-    newton_ = std::make_unique<ImplicitNewton>(sys_);
-    ev_newton_ = sys_.makeEvaluation();
-    newton_r1_.assign(static_cast<std::size_t>(nq), 0.0);
-    newton_r2_.assign(static_cast<std::size_t>(sys_.nc()), 0.0);
-  }
+  makeNewton();
   sys_.evaluate(t, y, y + nq, System::kJacobian | System::kForces | System::kForceJacobians, ev_newton_);
   const linalg::FactorStatus st = newton_->setup(ev_newton_, c_d, c_k);
   if (!st.ok()) {
@@ -327,8 +330,12 @@ void Simulation::start() {
   std::copy(qd.begin(), qd.end(), y_.begin() + nq);
   t_ = 0.0;
   IntegratorOptions io = integratorOptions();
+  if (refusesFixedStep(io.method))
+    throw std::invalid_argument("advance() takes one step at a time: integrator " + io.method +
+                                " is a multistep method (use rkf45, dopri5, bs32, rk4 or genalpha)");
   if (!(io.fixed_step > 0.0)) io.fixed_step = 1.0;  // the step is advance()'s; any method may take it
   stepper_ = makeIntegrator(*this, io);
+  if (isImplicit(io.method)) makeNewton();  // laid out here: advance() allocates nothing
 }
 
 StepStatus Simulation::advance(double h) {
@@ -368,6 +375,7 @@ SimulationResult Simulation::run(const Sink& sink) {
 
   const std::unique_ptr<Integrator> integrator = makeIntegrator(*this, integratorOptions());
   Integrator& rk = *integrator;
+  if (isImplicit(opt_.integrator)) makeNewton();
   res.integrator = rk.name();
   bool sink_failed = false;
   const bool ok = rk.integrate(times, y, [&](double t, const double* ys) {

@@ -116,7 +116,8 @@ class Simulation final : public Integrable {
   Analyzer& analyzer() { return an_; }
 
   /// Real time, one step at a time: assembles the model's initial state at t = 0 (throws
-  /// AssemblyError) and sets up the integrator (std::invalid_argument for a bad name).
+  /// AssemblyError) and sets up the integrator and everything it needs (std::invalid_argument
+  /// for a bad name, or bdf: a multistep method).
   void start();
   /// One step of h from the current state with the options' method, no error control, then the
   /// projection of q and qd; allocates nothing. On a non-ok status the state is unchanged and
@@ -154,6 +155,7 @@ class Simulation final : public Integrable {
   double newton_gamma_ = 0.0;
   std::vector<double> newton_r1_, newton_r2_;
   StepStatus setupNewtonMatrix(double t, const double* y, double c_d, double c_k);
+  void makeNewton();  // the implicit methods' Newton solver, laid out once
   std::vector<double> y_;
   double t_ = 0.0;
   std::vector<double> qdd_, lambda_;

@@ -76,10 +76,13 @@ void applyOverrides(Model& m, const RunArgs& a) {
   if (a.fixed_step) m.settings.fixed_step = *a.fixed_step;
   const Settings& s = m.settings;
   if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
-    throw std::invalid_argument("integrator " + s.integrator + " has no error estimate: it needs --fixed-step H");
+    throw std::invalid_argument("integrator " + s.integrator +
+                                " has no error estimate: it needs a fixed step (--fixed-step H, or the model's "
+                                "simulation: fixed_step)");
   if (refusesFixedStep(s.integrator) && s.fixed_step > 0.0)
     throw std::invalid_argument("integrator " + s.integrator +
-                                " takes no fixed step (it is a multistep method): use rkf45, dopri5, bs32 or rk4 with --fixed-step");
+                                " takes no fixed step (it is a multistep method): use rkf45, dopri5, bs32, rk4 or "
+                                "genalpha with --fixed-step");
   if (s.fixed_step > s.t_end) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "the fixed step %g s is longer than the run (t_end %g s)", s.fixed_step, s.t_end);
@@ -138,6 +141,14 @@ int cmdRun(const RunArgs& a) {
   Model model = io::readModelFile(a.model);
   applyOverrides(model, a);
   checkPartitionOptions(model.settings, a.partition, a.threads);
+  // options that would do nothing: said, not silently dropped
+  const Settings& st = model.settings;
+  if ((a.rtol || a.atol) && st.error_norm != "rms" && !isImplicit(st.integrator))
+    printError("warning: " + a.model + ": --rtol and --atol apply to the rms norm (--error-norm rms); " + st.integrator +
+               " with the paper norm uses --tol");
+  if (a.error_norm && *a.error_norm == "paper" && isImplicit(st.integrator))
+    printError("warning: " + a.model + ": integrator " + st.integrator +
+               " controls its error in the rms norm (rtol, atol; --tol where they are not given), not the paper norm");
   cli::refuseOverwritingModel(a.model, a.out);
   System sys(model);
   if (const int code = handleRedundancy(sys, a.model, a.redundant)) return code;

@@ -185,8 +185,8 @@ inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
       ->check(positiveFinite());
   run->add_option("--integrator", a.integrator,
                   "rkf45 (the paper's, default), dopri5 (Dormand-Prince 5(4), PI control, dense output), bs32 "
-                  "(Bogacki-Shampine 3(2)), rk4 (fixed steps only), or for stiff models implicit = bdf (SUNDIALS "
-                  "CVODE's BDF, orders 1-5, rms norm)")
+                  "(Bogacki-Shampine 3(2)), rk4 (fixed steps only), or for stiff models genalpha (generalized-alpha, "
+                  "= implicit) and bdf (SUNDIALS CVODE's BDF, orders 1-5); the implicit methods use the rms norm")
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(kIntegratorNames), std::end(kIntegratorNames))));
   run->add_option("--error-norm", a.error_norm,
                   "paper (max norm of the error per unit step against --tol, default) or rms (weighted RMS norm against "

@@ -35,13 +35,15 @@ struct CvodeBdf::Impl {
   std::string cvode_error;    // CVODE's own message of its last error
 
   Impl(Integrable& s, IntegratorOptions o) : sys(s), opt(std::move(o)), n(s.stateSize()), nc(s.controlledSize()) {}
-  ~Impl() {
+  ~Impl() { release(); }
+  void release() {
     if (mem) CVodeFree(&mem);
     if (LS) SUNLinSolFreeEmpty(LS);
     if (A) SUNMatFreeEmpty(A);
-    for (N_Vector v : {y, atol, dky})
-      if (v) N_VDestroy(v);
+    for (N_Vector* v : {&y, &atol, &dky})
+      if (*v) N_VDestroy(*v), *v = nullptr;
     if (ctx) SUNContext_Free(&ctx);
+    mem = nullptr, LS = nullptr, A = nullptr, ctx = nullptr;
   }
 
   static int code(StepStatus s) { return s == StepStatus::ok ? 0 : s == StepStatus::recoverable ? 1 : -1; }
@@ -80,7 +82,7 @@ struct CvodeBdf::Impl {
     Impl& im = of(ls->content);
     const StepStatus s = im.sys.newtonSolve(N_VGetArrayPointer(b), N_VGetArrayPointer(x));
     if (s != StepStatus::ok) im.reason = "Newton solve: " + im.sys.lastError();
-    return s == StepStatus::ok ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_REC;
+    return s == StepStatus::ok ? SUNLS_SUCCESS : s == StepStatus::fatal ? SUNLS_PACKAGE_FAIL_UNREC : SUNLS_PACKAGE_FAIL_REC;
   }
   static void errorHandler(int, const char*, const char* function, char* msg, void* data) {
     of(data).cvode_error = std::string(function) + ": " + msg;
@@ -90,14 +92,16 @@ struct CvodeBdf::Impl {
     if (flag < 0) throw std::runtime_error(std::string("CVODE: ") + what + " failed (" + CVodeGetReturnFlagName(flag) + ")");
   }
   void create(double t0, const double* y0) {
+    release();  // a second integrate() starts afresh
     if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("CVODE: cannot create a context");
     y = N_VNew_Serial(n, ctx);
     atol = N_VNew_Serial(n, ctx);
     dky = N_VNew_Serial(n, ctx);
     if (!y || !atol || !dky) throw std::bad_alloc();
     std::copy(y0, y0 + n, N_VGetArrayPointer(y));
-    const double rtol = opt.norm == ErrorNorm::rms && opt.rtol > 0.0 ? opt.rtol : opt.tol;
-    const double abs = opt.norm == ErrorNorm::rms && opt.atol > 0.0 ? opt.atol : rtol;
+    // the rms norm always: rtol and atol where given, else tol
+    const double rtol = opt.rtol > 0.0 ? opt.rtol : opt.tol;
+    const double abs = opt.atol > 0.0 ? opt.atol : rtol;
     double* a = N_VGetArrayPointer(atol);
     // quadratures outside the error control: a weight next to 0
     for (int i = 0; i < n; ++i) a[i] = i < nc ? abs : 1e300;
@@ -107,7 +111,9 @@ struct CvodeBdf::Impl {
     check(CVodeInit(mem, rhs, t0, y), "CVodeInit");
     check(CVodeSVtolerances(mem, rtol, atol), "CVodeSVtolerances");
     check(CVodeSetUserData(mem, this), "CVodeSetUserData");
-    check(CVodeSetMaxNumSteps(mem, opt.max_steps), "CVodeSetMaxNumSteps");
+    // CVODE counts its step limit per call, which is one step here (CV_ONE_STEP): the loop
+    // below holds max_steps
+    check(CVodeSetMaxNumSteps(mem, -1), "CVodeSetMaxNumSteps");
     if (opt.h_initial > 0.0) check(CVodeSetInitStep(mem, opt.h_initial), "CVodeSetInitStep");
     if (opt.h_max > 0.0) check(CVodeSetMaxStep(mem, opt.h_max), "CVodeSetMaxStep");
     check(CVodeSetMinStep(mem, opt.h_min), "CVodeSetMinStep");
@@ -179,6 +185,8 @@ bool CvodeBdf::integrate(const std::vector<double>& times, std::vector<double>& 
     stats_.rejected = v;
     CVodeGetNumNonlinSolvConvFails(im.mem, &v);
     stats_.failed = v;
+    CVodeGetNumProjFails(im.mem, &v);
+    stats_.failed += v;
     double h = 0.0;
     CVodeGetLastStep(im.mem, &h);
     stats_.h_last = h;
@@ -186,6 +194,8 @@ bool CvodeBdf::integrate(const std::vector<double>& times, std::vector<double>& 
   // one step at a time (its wall time measured), the report times inside it interpolated by
   // CVODE's own polynomial and projected
   while (next < times.size()) {
+    if (stats_.steps + stats_.rejected + stats_.failed >= im.opt.max_steps)
+      return fail(t, "more than " + std::to_string(im.opt.max_steps) + " steps");
     im.reason.clear();
     const Clock::time_point start = Clock::now();
     double tret = t;
@@ -193,9 +203,9 @@ bool CvodeBdf::integrate(const std::vector<double>& times, std::vector<double>& 
     const double sec = std::chrono::duration<double>(Clock::now() - start).count();
     collect();
     if (flag < 0) return fail(t, im.failure(flag));
-    // a step of CVode may be several internal ones when a projection failed and it retried
+    // one step per call (its retries included in its time)
     if (stats_.steps > nst_prev) {
-      stats_.step_seconds_max = std::max(stats_.step_seconds_max, sec / static_cast<double>(stats_.steps - nst_prev));
+      stats_.step_seconds_max = std::max(stats_.step_seconds_max, sec);
       stats_.step_seconds_total += sec;
       nst_prev = stats_.steps;
     }

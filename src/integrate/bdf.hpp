@@ -1,5 +1,7 @@
 // SUNDIALS CVODE's BDF (variable order 1-5, variable step) with the Integrable's Newton matrix
-// and its projection after every step: the implicit method for stiff models (issue 10).
+// and its projection after every step, for stiff models at tight tolerances (issue 10). Report
+// times by CVODE's interpolating polynomial, projected; a projection that fails there stops the
+// run (the explicit methods and genalpha retry with a smaller step).
 #pragma once
 
 #include "integrate/integrator.hpp"

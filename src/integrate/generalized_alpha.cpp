@@ -18,8 +18,9 @@ GeneralizedAlpha::GeneralizedAlpha(Integrable& system, IntegratorOptions options
   if (nq_ <= 0 || 2 * nq_ > n_ || !system.hasNewton())
     throw std::invalid_argument("integrator genalpha needs a second-order system with Newton matrices");
   if (!(rho_inf >= 0.0 && rho_inf <= 1.0)) throw std::invalid_argument("genalpha: rho_inf must lie in [0, 1]");
-  rtol_ = opt_.norm == ErrorNorm::rms && opt_.rtol > 0.0 ? opt_.rtol : opt_.tol;
-  atol_ = opt_.norm == ErrorNorm::rms && opt_.atol > 0.0 ? opt_.atol : rtol_;
+  // the rms norm always: rtol and atol where given, else tol
+  rtol_ = opt_.rtol > 0.0 ? opt_.rtol : opt_.tol;
+  atol_ = opt_.atol > 0.0 ? opt_.atol : rtol_;
   am_ = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0);
   af_ = rho_inf / (rho_inf + 1.0);
   gamma_ = 0.5 + af_ - am_;
@@ -122,7 +123,10 @@ StepStatus GeneralizedAlpha::attempt(double t, const double* y, double h) {
 }
 
 double GeneralizedAlpha::errorNorm(const double* y, double h) const {
-  const double c = h * h * (beta_ - 1.0 / 6.0);
+  // the leading local error of q with the pseudo-accelerations lagging a by (a_m - a_f) h:
+  // h^3 a' (beta - gamma / 2 + 1/12) (Zienkiewicz & Xie's beta - 1/6 at rho_inf = 1; 0.091
+  // against 0.179 at rho_inf = 0.7, checked on q'' = t^3 / 6 + t)
+  const double c = h * h * (beta_ - 0.5 * gamma_ + 1.0 / 12.0);
   double err = 0.0;
   const int nqc = std::min(nq_, nc_);
   for (int i = 0; i < nqc; ++i) {
@@ -145,7 +149,10 @@ StepStatus GeneralizedAlpha::step(double t, double* y, double h) {
       return s;
     }
   }
-  step_valid_ = false;
+  // a failed step leaves y, a_ and p_ as they were: the next call from the same y goes on
+  step_valid_ = true;
+  step_t_ = t;
+  std::copy(y, y + n_, step_y_.begin());
   StepStatus s = attempt(t, y, h);
   if (s != StepStatus::ok) {
     error_ = reason_;

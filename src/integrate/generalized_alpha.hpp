@@ -13,8 +13,9 @@
 // Parameters from the spectral radius at infinity rho (0.7: high frequencies lose 30 % per step):
 //     a_m = (2 rho - 1) / (rho + 1),  a_f = rho / (rho + 1),
 //     gamma = 1/2 + a_f - a_m,        beta = (gamma + 1/2)^2 / 4      (second order, A-stable).
-// Error control: the local error of q estimated as h^2 (beta - 1/6) (a1 - a) (Zienkiewicz &
-// Xie 1991) in the rms norm (rtol, atol; the paper norm's tol as both); h_new = h clamp(0.9
+// Error control: the local error of q estimated as h^2 (beta - gamma/2 + 1/12) (a1 - a) (the
+// estimate of Zienkiewicz & Xie 1991, beta - 1/6, with the lag of the pseudo-accelerations) in
+// the rms norm (rtol and atol where given, else tol for both); h_new = h clamp(0.9
 // err^(-1/3), 0.2, 2), unchanged when the factor is in [1, 1.2) (the Newton matrix stays good).
 // Report times: cubic Hermite interpolation of q (from q, v at both ends) and of v (from v, a),
 // then the projection. The quadratures (the rest of y) by the trapezoidal rule.

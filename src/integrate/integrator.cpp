@@ -26,6 +26,12 @@ ErrorNorm errorNormByName(std::string_view name) {
 const char* errorNormName(ErrorNorm norm) { return norm == ErrorNorm::rms ? "rms" : "paper"; }
 
 std::unique_ptr<Integrator> makeIntegrator(Integrable& system, const IntegratorOptions& options) {
+  auto inRange = [](double v) { return v > 0.0 && v < 1.0; };
+  if (!inRange(options.tol) || !(options.rtol == 0.0 || inRange(options.rtol)) ||
+      !(options.atol == 0.0 || inRange(options.atol)))
+    throw std::invalid_argument("integrator tolerances must lie in (0, 1) (rtol, atol: or 0 for the default)");
+  if (!(options.fixed_step >= 0.0) || !std::isfinite(options.fixed_step))
+    throw std::invalid_argument("the fixed step must be positive (or 0: adaptive)");
   if (options.method == "bdf") return std::make_unique<integrate::CvodeBdf>(system, options);
   if (options.method == "genalpha" || options.method == "implicit")
     return std::make_unique<integrate::GeneralizedAlpha>(system, options);

@@ -28,9 +28,10 @@
 //          codes: a large model is not held to its single worst component
 // A step is accepted when the norm is at most 1.
 //
-// Report times: by the method's continuous extension where it has one (dopri5, bs32), else by a
-// separate step from the accepted state at t to the report time; either way the reported state
-// is projected, and neither touches the step sequence, which does not depend on the report times.
+// Report times: by the method's continuous extension where it has one (dopri5, bs32; genalpha's
+// cubic Hermite, bdf's own polynomial), else by a separate step from the accepted state at t to
+// the report time; either way the reported state is projected, and neither touches the step
+// sequence, which does not depend on the report times.
 #pragma once
 
 #include <functional>
@@ -96,7 +97,7 @@ struct IntegratorOptions {
   bool per_unit_step = true;
   StepControl control = StepControl::automatic;
   /// > 0: every step this long (the last one shortened to land on the end), no error control:
-  /// the real-time mode. Any method; one without an error estimate (rk4) needs it.
+  /// the real-time mode. Any method but bdf; one without an error estimate (rk4) needs it.
   double fixed_step = 0.0;
   double h_initial = 0.0;           ///< 0: estimated from the initial derivative
   double h_min = 1e-14;             ///< below this a step failure is fatal
@@ -112,7 +113,7 @@ struct IntegratorOptions {
 struct IntegratorStats {
   long steps = 0;            ///< accepted
   long rejected = 0;         ///< by the error test
-  long failed = 0;           ///< recoverable failures (rhs or projection), each halving h
+  long failed = 0;           ///< recoverable failures (rhs, Newton or projection), each cutting h
   long rhs_evals = 0;
   long newton_setups = 0;    ///< implicit methods: Newton matrices set up and factorised
   double h_last = 0.0;

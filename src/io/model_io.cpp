@@ -543,20 +543,20 @@ class Reader {
       s.rtol = number(sim, "rtol", "simulation", false, s.rtol);
       s.atol = number(sim, "atol", "simulation", false, s.atol);
       s.fixed_step = number(sim, "fixed_step", "simulation", false, s.fixed_step);
-      for (const char* k : {"rtol", "atol"})
-        if (sim[k] && !((k[0] == 'r' ? s.rtol : s.atol) >= Settings::kMinTol && (k[0] == 'r' ? s.rtol : s.atol) < 1.0))
-          fail(sim[k], std::string("simulation: ") + k + " must lie in [" + num(Settings::kMinTol) +
+      // 0: the default (rtol = tol, atol = rtol; no fixed step)
+      for (const char* k : {"rtol", "atol"}) {
+        const double v = k[0] == 'r' ? s.rtol : s.atol;
+        if (sim[k] && !(v == 0.0 || (v >= Settings::kMinTol && v < 1.0)))
+          fail(sim[k], std::string("simulation: ") + k + " must be 0 (the default) or lie in [" + num(Settings::kMinTol) +
                            " (100 epsilon), 1), got " + shown(sim[k].Scalar()));
-      if (sim["fixed_step"] && !(s.fixed_step > 0.0 && s.fixed_step <= s.t_end))
-        fail(sim["fixed_step"], "simulation: fixed_step must be positive and at most t_end (" + num(s.t_end) + "), got " +
-                                    shown(sim["fixed_step"].Scalar()));
-      if (sim["fixed_step"] && s.t_end / s.fixed_step > 1e12)
+      }
+      if (sim["fixed_step"] && !(s.fixed_step == 0.0 || (s.fixed_step > 0.0 && s.fixed_step <= s.t_end)))
+        fail(sim["fixed_step"], "simulation: fixed_step must be 0 (adaptive steps) or positive and at most t_end (" +
+                                    num(s.t_end) + "), got " + shown(sim["fixed_step"].Scalar()));
+      if (sim["fixed_step"] && s.fixed_step > 0.0 && s.t_end / s.fixed_step > 1e12)
         fail(sim["fixed_step"], "simulation: t_end / fixed_step exceeds 1e12 steps; raise fixed_step");
-      if (refusesFixedStep(s.integrator) && s.fixed_step > 0.0)
-        fail(sim["fixed_step"], "simulation: integrator " + s.integrator + " takes no fixed_step (it is a multistep method)");
-      if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
-        fail(sim["integrator"], "simulation: integrator " + s.integrator +
-                                    " has no error estimate: it needs a fixed_step (or --fixed-step H)");
+      // whether the integrator and the fixed step go together is checked when the run starts,
+      // after the command line's options (a file with rk4 may get its --fixed-step there)
       if (!(s.t_end > 0.0)) fail(sim["t_end"], "simulation: t_end must be positive");
       if (!(s.report_step > 0.0)) fail(sim["report_step"], "simulation: report_step must be positive");
       if (!(s.tol > 0.0 && s.tol < 1.0)) fail(sim["tol"], "simulation: tol must lie in (0, 1)");

@@ -481,6 +481,27 @@ TEST_F(Cli, EveryIntegratorRunsAndReportsItsRealTimeFactor) {
     EXPECT_NE(o.out.find("worst step"), std::string::npos) << o.out;
     EXPECT_EQ(linesOf(slurp(csv)).size(), 12u);  // header and t = 0, 0.1, ..., 1
   }
+  // a model file that names rk4 gets its fixed step from the command line
+  {
+    const fs::path m = path("rk4.yaml");
+    std::ofstream(m) << slurp(kSource + "/examples/chain7.yaml") << "\n";
+    std::string text = slurp(m);
+    text.replace(text.find("simulation: {"), 13, "simulation: {integrator: rk4, ");
+    std::ofstream(m) << text;
+    const Outcome without = run("run " + quote(m.string()) + " -o " + quote(path("r.csv").string()) + " --t-end 0.1");
+    EXPECT_EQ(without.code, 2) << without.err;
+    EXPECT_NE(without.err.find("--fixed-step H, or the model's simulation: fixed_step"), std::string::npos) << without.err;
+    const Outcome with = run("run " + quote(m.string()) + " -o " + quote(path("r.csv").string()) + " --t-end 0.1 --fixed-step 1e-3");
+    EXPECT_EQ(with.code, 0) << with.err;
+    EXPECT_NE(with.out.find("integrator rk4, fixed step 0.001 s"), std::string::npos) << with.out;
+  }
+  // options that would do nothing are said to: --rtol with the paper norm, the paper norm with
+  // an implicit method
+  for (const char* args : {"--rtol 1e-6", "--integrator genalpha --error-norm paper"}) {
+    const Outcome w = run("run " + model + " -o " + quote(path("w.csv").string()) + " --t-end 0.1 " + args);
+    EXPECT_EQ(w.code, 0) << w.err;
+    EXPECT_NE(w.err.find("warning: "), std::string::npos) << args << ": " << w.err;
+  }
   // fixed steps of 1 ms: 1000 accepted steps, none rejected
   const Outcome o = run("run " + model + " -o " + quote(path("rk4.csv").string()) + " --t-end 1 --integrator rk4 --fixed-step 1e-3");
   ASSERT_EQ(o.code, 0) << o.err;

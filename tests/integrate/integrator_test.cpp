@@ -644,6 +644,14 @@ TEST(integrator, FsalReuseSavesEvaluationsAndBothConverge) {
 
 TEST(integrator, MakeIntegratorNamesAndFixedStepRequirement) {
   Oscillator osc;
+  for (double bad : {0.0, -1e-6, 1.0}) {
+    IntegratorOptions o;
+    o.tol = bad;
+    EXPECT_THROW(makeIntegrator(osc, o), std::invalid_argument) << bad;
+    o.tol = 1e-4;
+    o.rtol = bad == 0.0 ? -1.0 : bad;
+    EXPECT_THROW(makeIntegrator(osc, o), std::invalid_argument) << bad;
+  }
   EXPECT_EQ(integratorNames(),
             (std::vector<std::string>{"rkf45", "dopri5", "bs32", "rk4", "genalpha", "bdf", "implicit"}));
   IntegratorOptions o;

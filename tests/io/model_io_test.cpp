@@ -353,12 +353,10 @@ std::vector<BadCase> badCases() {
       {"tol out of (0, 1)", std::string(kBase) + "simulation:\n  tol: 2\n", 25, "tol must lie in (0, 1)"},
       {"unknown integrator", std::string(kBase) + "simulation:\n  integrator: rk5\n", 25, "unknown integrator 'rk5'"},
       {"unknown error norm", std::string(kBase) + "simulation:\n  error_norm: max\n", 25, "unknown error_norm 'max'"},
-      {"rk4 without a fixed step", std::string(kBase) + "simulation:\n  integrator: rk4\n", 25, "it needs a fixed_step"},
-      {"bdf with a fixed step", std::string(kBase) + "simulation:\n  integrator: bdf\n  fixed_step: 0.001\n", 26,
-       "takes no fixed_step"},
       {"fixed step longer than the run", std::string(kBase) + "simulation:\n  t_end: 1\n  fixed_step: 2\n", 26,
-       "fixed_step must be positive and at most t_end"},
-      {"rtol out of range", std::string(kBase) + "simulation:\n  rtol: 1e-20\n", 25, "rtol must lie in"},
+       "fixed_step must be 0 (adaptive steps) or positive and at most t_end"},
+      {"negative fixed step", std::string(kBase) + "simulation:\n  fixed_step: -1\n", 25, "fixed_step must be 0"},
+      {"rtol out of range", std::string(kBase) + "simulation:\n  rtol: 1e-20\n", 25, "rtol must be 0 (the default) or lie in"},
       {"too many report times", std::string(kBase) + "simulation:\n  t_end: 1e6\n  report_step: 1e-6\n", 26,
        "report times"},
       {"second document", std::string(kBase) + "---\nname: other\n", 25, "second YAML document"},
@@ -377,6 +375,15 @@ std::vector<BadCase> badCases() {
       {"stray comma in a body", withLine(5, "    ,"), 5, "not valid YAML"},
       {"nesting too deep", "bodies: " + std::string(5000, '[') + std::string(5000, ']') + "\n", 1, "not valid YAML"},
   };
+}
+
+TEST(ModelFile, IntegratorSettingsTakeZeroForTheirDefaultsAndLeaveTheCombinationToTheRun) {
+  const Model m = io::readModelString(std::string(kBase) + "simulation: {rtol: 0, atol: 0, fixed_step: 0, integrator: rk4}\n",
+                                      "defaults.yaml");
+  EXPECT_EQ(m.settings.rtol, 0.0);
+  EXPECT_EQ(m.settings.atol, 0.0);
+  EXPECT_EQ(m.settings.fixed_step, 0.0);
+  EXPECT_EQ(m.settings.integrator, "rk4");  // its fixed step may come from the command line
 }
 
 TEST(ModelFile, BadInputsNameFileLineAndFault) {
