@@ -170,7 +170,7 @@ TEST_P(EveryIntegrator, LargeAmplitudePendulumIsTheClosedForm) {
     const double e = error(o);
     std::printf("pendulum %s %s tol 1e-10: error %.3g\n", c.method, errorNormName(c.norm), e);
     // the implicit methods are of low order with looser error estimates: genalpha (second
-    // order, the estimate of Zienkiewicz & Xie on q) measured 5.4e-7, bdf 2.0e-8
+    // order, its error estimate on q only) measured 8.5e-7, bdf 2.0e-8
     const std::string name = c.method;
     EXPECT_LT(e, name == "genalpha" ? 5e-6 : name == "bdf" ? 2e-7 : 1e-8);
   }
@@ -223,8 +223,8 @@ TEST_P(EveryIntegrator, FreeBodyFollowsTheParabolaExactly) {
 // rms 2.3e-10, 2.5e-10; fixed rkf45 3.2e-9, 2.5e-12, dopri5 1.3e-10, 1.0e-13, rk4 (1 ms: 2.0e-8,
 // 1.9e-10), bs32 (1 ms: 5.7e-6, 2.4e-7). Residuals at most 1.6e-15 and 3.6e-15. genalpha
 // dissipates by design (second order; rho_inf = 0.7 damps the high frequencies, and the low ones
-// a little): measured 3.7e-7, 1.1e-6 adaptive and 5.3e-5, 5.3e-5 with fixed steps of 1 ms,
-// bounded at 10 times that; bdf (measured below 1e-7) keeps the common bound.
+// a little): measured 5.8e-7, 1.7e-6 adaptive and 5.3e-5, 5.3e-5 with fixed steps of 1 ms,
+// bounded at 6-10 times that; bdf (measured below 1e-7) keeps the common bound.
 TEST_P(EveryIntegrator, Chain7AndFourbarConserveEnergyAndStayOnTheManifold) {
   const IntegratorCase c = GetParam();
   const bool bs32 = std::string(c.method) == "bs32";
