@@ -11,7 +11,7 @@
 //   genalpha  the generalized-alpha method (Chung & Hulbert 1993) on the accelerations with the
 //           constraints at acceleration level and the projection after every step, as Chrono's
 //           and ADAMS' HHT: second order, A-stable, high frequencies damped to rho_inf = 0.7 per
-//           step; step control by the local error estimate of Zienkiewicz & Xie on q, its Newton
+//           step; step control by a local error estimate on q (Zienkiewicz & Xie), its Newton
 //           matrix from the Integrable (accelerationNewtonSetup, ...Solve). `implicit` names it:
 //           the recommended method for stiff models (generalized_alpha.cpp)
 //   bdf     SUNDIALS CVODE's variable-order BDF (orders 1-5, stiff), its Newton matrix from the
