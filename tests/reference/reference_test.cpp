@@ -147,7 +147,12 @@ INSTANTIATE_TEST_SUITE_P(Cases, Reference,
                                            Case{"chain7", "proposed", "dopri5", "paper", "1e-10"},
                                            Case{"chain7", "proposed", "bs32", "rms", "1e-11"},
                                            Case{"fourbar", "proposed", "bs32", "rms", "1e-11"},
-                                           Case{"chain7", "proposed", "rkf45", "rms", "1e-11"}),
+                                           Case{"chain7", "proposed", "rkf45", "rms", "1e-11"},
+                                           // CVODE's BDF: measured on chain7 pos 2.0e-9, vel 3.4e-8, acc 1.0e-6
+                                           // (10 239 evaluations, 0.11 s). Not fourbar: at rms 1e-12 its
+                                           // velocities are 1.3e-7 off (BDF's error per tolerance is large
+                                           // there); genalpha (second order) is 6.5e-6 off on chain7 at 1e-12
+                                           Case{"chain7", "proposed", "bdf", "rms", "1e-11"}),
                          [](const auto& info) { return caseName(info.param); });
 
 }  // namespace
