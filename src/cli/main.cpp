@@ -236,12 +236,15 @@ int cmdRun(const RunArgs& a) {
     if (!r.kinematic && !r.integrator.empty()) {
       const Settings& st = model.settings;
       std::string how = r.integrator;
+      IntegratorOptions tolerances;  // the rule the integrators apply to the settings
+      tolerances.tol = st.tol;
+      tolerances.rtol = st.rtol;
+      tolerances.atol = st.atol;
       char b[200];
       if (st.fixed_step > 0.0)
         std::snprintf(b, sizeof b, ", fixed step %g s", st.fixed_step);
       else if (st.error_norm == "rms" || isImplicit(st.integrator))
-        std::snprintf(b, sizeof b, ", rms norm rtol %g atol %g", st.rtol > 0 ? st.rtol : st.tol,
-                      st.atol > 0 ? st.atol : (st.rtol > 0 ? st.rtol : st.tol));
+        std::snprintf(b, sizeof b, ", rms norm rtol %g atol %g", tolerances.rmsRtol(), tolerances.rmsAtol());
       else
         std::snprintf(b, sizeof b, ", paper norm tol %g", st.tol);
       how += b;

@@ -100,8 +100,7 @@ struct CvodeBdf::Impl {
     if (!y || !atol || !dky) throw std::bad_alloc();
     std::copy(y0, y0 + n, N_VGetArrayPointer(y));
     // the rms norm always: rtol and atol where given, else tol
-    const double rtol = opt.rtol > 0.0 ? opt.rtol : opt.tol;
-    const double abs = opt.atol > 0.0 ? opt.atol : rtol;
+    const double rtol = opt.rmsRtol(), abs = opt.rmsAtol();
     double* a = N_VGetArrayPointer(atol);
     // quadratures outside the error control: a weight next to 0
     for (int i = 0; i < n; ++i) a[i] = i < nc ? abs : 1e300;

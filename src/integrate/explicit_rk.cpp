@@ -18,8 +18,8 @@ namespace integrate {
 
 ExplicitRungeKutta::ExplicitRungeKutta(Integrable& system, const ButcherTable& table, IntegratorOptions options)
     : sys_(system), tab_(table), opt_(std::move(options)), n_(system.stateSize()), nc_(system.controlledSize()) {
-  rtol_ = opt_.rtol > 0.0 ? opt_.rtol : opt_.tol;
-  atol_ = opt_.atol > 0.0 ? opt_.atol : rtol_;
+  rtol_ = opt_.rmsRtol();
+  atol_ = opt_.rmsAtol();
   // the step control's exponent 1/k: k = (embedded order) + 1, one less for the error per unit step
   const int k = std::max(1, tab_.embedded_order + 1 - (opt_.norm == ErrorNorm::paper && opt_.per_unit_step ? 1 : 0));
   exp_ = 1.0 / k;

@@ -19,8 +19,8 @@ GeneralizedAlpha::GeneralizedAlpha(Integrable& system, IntegratorOptions options
     throw std::invalid_argument("integrator genalpha needs a second-order system with Newton matrices");
   if (!(rho_inf >= 0.0 && rho_inf <= 1.0)) throw std::invalid_argument("genalpha: rho_inf must lie in [0, 1]");
   // the rms norm always: rtol and atol where given, else tol
-  rtol_ = opt_.rtol > 0.0 ? opt_.rtol : opt_.tol;
-  atol_ = opt_.atol > 0.0 ? opt_.atol : rtol_;
+  rtol_ = opt_.rmsRtol();
+  atol_ = opt_.rmsAtol();
   am_ = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0);
   af_ = rho_inf / (rho_inf + 1.0);
   gamma_ = 0.5 + af_ - am_;
@@ -148,11 +148,11 @@ StepStatus GeneralizedAlpha::step(double t, double* y, double h) {
       error_ = reason_;
       return s;
     }
+    // a failed step leaves y, a_ and p_ as they were: the next call from the same y goes on
+    step_valid_ = true;
+    step_t_ = t;
+    std::copy(y, y + n_, step_y_.begin());
   }
-  // a failed step leaves y, a_ and p_ as they were: the next call from the same y goes on
-  step_valid_ = true;
-  step_t_ = t;
-  std::copy(y, y + n_, step_y_.begin());
   StepStatus s = attempt(t, y, h);
   if (s != StepStatus::ok) {
     error_ = reason_;

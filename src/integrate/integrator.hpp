@@ -108,6 +108,9 @@ struct IntegratorOptions {
   bool reuse_fsal = true;
   /// Report times by the continuous extension where the method has one (false: separate steps).
   bool dense_output = true;
+  /// The rms norm's tolerances: rtol and atol where given, else tol (and atol = rtol).
+  double rmsRtol() const { return rtol > 0.0 ? rtol : tol; }
+  double rmsAtol() const { return atol > 0.0 ? atol : rmsRtol(); }
 };
 
 struct IntegratorStats {

@@ -160,12 +160,12 @@ linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double c_d, dou
   }
   // W = block M^-1, then C_ext body by body: every pair of blocks on it
   const double* m_inv = sys_.massInvDiag().data();
-  std::size_t w = 0;
-  for (const Block& b : blocks_) {
+  for (std::size_t k = 0; k < blocks_.size(); ++k) {
+    const Block& b = blocks_[k];
     const double* J = values(ev, b);
+    double* W = W_.data() + wofs_[k];
     for (int r = 0; r < b.rows; ++r)
-      for (int c = 0; c < kC; ++c) W_[w + kC * r + c] = J[kC * r + c] * m_inv[kC * b.body + c];
-    w += static_cast<std::size_t>(kC * b.rows);
+      for (int c = 0; c < kC; ++c) W[kC * r + c] = J[kC * r + c] * m_inv[kC * b.body + c];
   }
   C_.setZero();
   for (const std::vector<int>& on : body_blocks_)
