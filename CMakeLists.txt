@@ -34,7 +34,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenMP REQUIRED)
-find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
 find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 
@@ -105,8 +105,15 @@ target_link_libraries(skymbd_analysis PUBLIC skymbd_solvers skymbd_integrate)
 add_library(skymbd_io src/io/model_io.cpp src/io/ladder.cpp)
 target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE skymbd_elements skymbd_integrate yaml-cpp)
 
-add_library(skymbd_output src/output/csv_writer.cpp src/output/matrix_market.cpp)
-target_link_libraries(skymbd_output PUBLIC skymbd_model skymbd_linalg)
+# the animation page (src/output/animation.html) compiled in as a string; an edit of the page
+# reconfigures
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/output/animation.html SKYMBD_ANIMATION_PAGE)
+configure_file(src/output/animation_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/animation_page.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/output/animation.html)
+# PNG files (output/png.hpp) through libpng (Debian libpng-dev)
+add_library(skymbd_output src/output/csv_writer.cpp src/output/csv_reader.cpp src/output/matrix_market.cpp
+            src/output/files.cpp src/output/png.cpp src/output/animation.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/animation_page.cpp)
+target_link_libraries(skymbd_output PUBLIC skymbd_model skymbd_linalg PRIVATE skymbd_elements PNG::PNG)
 
 add_library(skymbd_core INTERFACE)
 target_link_libraries(skymbd_core INTERFACE skymbd_analysis skymbd_io skymbd_output)
@@ -117,8 +124,9 @@ if(SKYMBD_SANITIZE)
   target_sources(skymbd_core INTERFACE $<TARGET_OBJECTS:skymbd_lsan>)
 endif()
 
-add_executable(skymbd src/cli/main.cpp src/cli/pattern.cpp)
-target_link_libraries(skymbd PRIVATE skymbd::core CLI11::CLI11 ZLIB::ZLIB)
+add_executable(skymbd src/cli/main.cpp src/cli/run_setup.cpp src/cli/pattern.cpp src/cli/check.cpp src/cli/plot.cpp src/cli/animate.cpp
+               src/cli/progress.cpp)
+target_link_libraries(skymbd PRIVATE skymbd::core CLI11::CLI11)
 
 if(SKYMBD_BUILD_TESTS)
   enable_testing()

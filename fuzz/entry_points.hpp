@@ -220,8 +220,15 @@ inline Verdict checkCommandLine(const std::string& bytes) {
       require(orderOk(o.pattern.order), "pattern: --order " + o.pattern.order);
       require(o.pattern.cell == 0 || (o.pattern.cell >= 1 && o.pattern.cell <= kMaxCell), "pattern: --cell out of range");
       break;
+    case Command::check: require(!o.check.model.empty(), "check: no model"); break;
+    case Command::plot:
+      require(!o.plot.y.empty() && !o.plot.out.empty(), "plot: no --y or no -o");
+      require(o.plot.width >= 100 && o.plot.width <= 8192 && o.plot.height >= 100 && o.plot.height <= 8192,
+              "plot: --width or --height out of range");
+      break;
+    case Command::animate: require(!o.animate.out.empty(), "animate: no -o"); break;
     case Command::gen:
-      require(isOneOf(o.gen.kind, {"chain", "fourbar", "chain6-split", "ladder"}), "gen: kind " + o.gen.kind);
+      require(isOneOf(o.gen.kind, {"chain", "springchain", "fourbar", "chain6-split", "ladder"}), "gen: kind " + o.gen.kind);
       require(o.gen.n >= 1 && o.gen.n <= kMaxGenN, "gen: N out of range");
       break;
     case Command::bench: {

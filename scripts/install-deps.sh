@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Installs the Debian packages skymbd needs (build, tests, benchmarks, the Simbody reference in
-# validation/, `make paper`: gnuplot and python3-yaml); a no-op when present.
+# validation/, `make paper`: gnuplot and python3-yaml;
+# skymbd plot: gnuplot; the animation's browser test: chromium and chromium-driver); a no-op when present.
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
       libsuitesparse-dev libboost-graph-dev libmetis-dev python3-numpy
-      zlib1g-dev libsimbody-dev gnuplot-nox python3-yaml libmuparser-dev libginac-dev
-      clang-14 libfuzzer-14-dev libclang-rt-14-dev libomp-14-dev libsundials-dev)
+      libsimbody-dev gnuplot-nox python3-yaml libmuparser-dev libginac-dev
+      clang-14 libfuzzer-14-dev libclang-rt-14-dev libomp-14-dev libsundials-dev
+      libpng-dev chromium chromium-driver python3-pil)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -40,8 +40,12 @@ skymbd_add_test(partitioned_test solvers/partitioned_test.cpp)
 skymbd_add_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test skymbd)  # runs the built CLI
 skymbd_add_test(pattern_test cli/pattern_test.cpp)
-target_link_libraries(pattern_test PRIVATE ZLIB::ZLIB)  # reads the PNG it checks
 add_dependencies(pattern_test skymbd)  # runs the built CLI
+skymbd_add_test(animation_test output/animation_test.cpp)
+skymbd_add_test(check_test cli/check_test.cpp)
+add_dependencies(check_test skymbd)  # runs the built CLI
+skymbd_add_test(plot_test cli/plot_test.cpp)
+add_dependencies(plot_test skymbd)  # runs the built CLI
 
 # skymbd against Simbody (validation/simbody_ref), only where Debian's libsimbody-dev is installed.
 # The Simbody program is configured and built as its own project (no -DNDEBUG from this one; see
@@ -61,3 +65,17 @@ if(Simbody_FOUND)
 endif()
 skymbd_add_test(fuzz_regression_test fuzz_regression_test.cpp)
 add_subdirectory(hostile)
+
+# the animation page in headless Chromium (tests/animation/browser_test.py; Debian's chromium and
+# chromium-driver, python3-pil, python3-yaml): skipped where they are not installed. Alone on
+# the machine (its frame rate is measured); under the sanitizers without the 1000-body chain.
+if(EXISTS /usr/bin/python3)
+  set(SKYMBD_BROWSER_ARGS)
+  if(SKYMBD_SANITIZE)
+    set(SKYMBD_BROWSER_ARGS --only-small)
+  endif()
+  add_test(NAME animation_browser
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/animation/browser_test.py --cli $<TARGET_FILE:skymbd>
+                   --source ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/animation ${SKYMBD_BROWSER_ARGS})
+  set_tests_properties(animation_browser PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 900)
+endif()

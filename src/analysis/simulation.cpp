@@ -109,6 +109,8 @@ StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
     last_error_ = "interrupted";
     return StepStatus::fatal;
   }
+  if (opt_.progress && (++progress_count_ & 31u) == 0)
+    opt_.progress(t, running_ ? running_->stats().steps : stepStats().steps);
   const linalg::FactorStatus st = an_.acceleration(t, y, y + nq, ydot + nq, lambda_.data());
   watch(st, t);
   if (!st.ok()) {
@@ -375,6 +377,11 @@ SimulationResult Simulation::run(const Sink& sink) {
 
   const std::unique_ptr<Integrator> integrator = makeIntegrator(*this, integratorOptions());
   Integrator& rk = *integrator;
+  running_ = &rk;
+  struct Forget {  // running_ dangles once run() returns
+    const Integrator*& p;
+    ~Forget() { p = nullptr; }
+  } forget{running_};
   if (isImplicit(opt_.integrator)) makeNewton();
   res.integrator = rk.name();
   bool sink_failed = false;

@@ -41,6 +41,9 @@ struct SimulationOptions {
   bool track_energy = false;
   /// When set and nonzero (a signal handler's flag), the run stops at the next right-hand side.
   const volatile std::sig_atomic_t* interrupt = nullptr;
+  /// When set, called with the time and the steps accepted so far at every 32nd evaluation of
+  /// the right-hand side (a progress display; it must be cheap and must not throw).
+  std::function<void(double t, long steps)> progress;
   static SimulationOptions fromSettings(const Settings& s);
 };
 
@@ -150,6 +153,8 @@ class Simulation final : public Integrable {
   IntegratorOptions integratorOptions() const;
   PivotWatch recent_, overall_;
   std::unique_ptr<Integrator> stepper_;  // start() / advance()
+  const Integrator* running_ = nullptr;   // run()'s, while it runs (its steps for the progress)
+  unsigned progress_count_ = 0;
   std::unique_ptr<ImplicitNewton> newton_;  // implicit methods, made on their first setup
   Evaluation ev_newton_;                    // Phi_q, K, D where the Newton matrix was set up
   double newton_gamma_ = 0.0;

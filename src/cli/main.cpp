@@ -1,4 +1,4 @@
-// skymbd command line: run, statics, matrix, pattern, gen, bench.
+// skymbd command line: run, check, statics, matrix, pattern, plot, animate, gen, bench.
 // Exit codes: 0 success, 1 usage error, 2 bad model file or option value, 3 the analysis failed,
 // 130 / 143 stopped by SIGINT / SIGTERM.
 #include "analysis/reactions.hpp"
@@ -6,8 +6,11 @@
 #include "analysis/simulation.hpp"
 #include "integrate/integrator.hpp"
 #include "analysis/statics.hpp"
+#include "cli/animate.hpp"
 #include "cli/options.hpp"
 #include "cli/pattern.hpp"
+#include "cli/run_setup.hpp"
+#include "cli/progress.hpp"
 #include "io/ladder.hpp"
 #include "io/model_io.hpp"
 #include "partition/partition.hpp"
@@ -30,74 +33,17 @@ namespace {
 
 using namespace skymbd;
 
+using cli::applyOverrides;
 using cli::kExitBadInput;
+using cli::makeSolver;
 using cli::kExitFailed;
 using cli::oneLine;
 using cli::RunArgs;
 
 // the signal that asked a run to stop (SIGINT, SIGTERM), 0 while none has
 volatile std::sig_atomic_t g_signal = 0;
-constexpr double kMaxReports = Settings::kMaxReports;
 
 void printError(const std::string& message) { std::fprintf(stderr, "skymbd: %s\n", oneLine(message).c_str()); }
-
-// the solver the settings name; for partitioned, the partition is printed and the
-// evaluation gets the same threads
-std::unique_ptr<LinearSolver> makeSolver(System& sys, const Settings& s, std::optional<int> partition,
-                                         std::optional<int> threads, bool print) {
-  SolverOptions o;
-  o.ordering = s.ordering;
-  o.partition = partition.value_or(0);
-  o.threads = threads.value_or(0);
-  auto solver = makeLinearSolver(s.solver, sys.model(), o);
-  if (const auto* p = dynamic_cast<const PartitionedSolver*>(solver.get())) {
-    sys.setThreads(p->threads(), p->partition().body_subsystem);
-    if (print)
-      std::printf("partition (%s, %d thread%s):\n%s",
-                  partition ? "automatic, METIS" : sys.model().subsystems.empty() ? "automatic, METIS, K = 2" : "from the model",
-                  p->threads(), p->threads() == 1 ? "" : "s", describePartition(sys.model(), p->partition()).c_str());
-  }
-  solver->analyze(sys);
-  return solver;
-}
-
-void applyOverrides(Model& m, const RunArgs& a) {
-  if (a.solver) m.settings.solver = *a.solver;
-  if (a.ordering) m.settings.ordering = *a.ordering;
-  if (a.t_end) m.settings.t_end = *a.t_end;
-  if (a.report_step) m.settings.report_step = *a.report_step;
-  if (a.tol) m.settings.tol = *a.tol;
-  if (a.nr_tol) m.settings.nr_tol = *a.nr_tol;
-  if (a.max_steps) m.settings.max_steps = *a.max_steps;
-  if (a.integrator) m.settings.integrator = *a.integrator;
-  if (a.error_norm) m.settings.error_norm = *a.error_norm;
-  if (a.rtol) m.settings.rtol = *a.rtol;
-  if (a.atol) m.settings.atol = *a.atol;
-  if (a.fixed_step) m.settings.fixed_step = *a.fixed_step;
-  const Settings& s = m.settings;
-  if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
-    throw std::invalid_argument("integrator " + s.integrator +
-                                " has no error estimate: it needs a fixed step (--fixed-step H, or the model's "
-                                "simulation: fixed_step)");
-  if (refusesFixedStep(s.integrator) && s.fixed_step > 0.0)
-    throw std::invalid_argument("integrator " + s.integrator +
-                                " takes no fixed step (it is a multistep method): use rkf45, dopri5, bs32, rk4 or "
-                                "genalpha with --fixed-step");
-  if (s.fixed_step > s.t_end) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "the fixed step %g s is longer than the run (t_end %g s)", s.fixed_step, s.t_end);
-    throw std::invalid_argument(buf);
-  }
-  if (s.t_end / s.report_step > kMaxReports) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf,
-                  "t_end %g s / report_step %g s makes %.3g report times, more than 1e7: "
-                  "raise --report-step or lower --t-end",
-                  s.t_end, s.report_step, s.t_end / s.report_step);
-    throw std::invalid_argument(buf);
-  }
-  m.validate();
-}
 
 // the first value of a state that is not finite, described; empty when all are finite
 std::string nonFinite(const Model& m, const double* q, const double* qd, const double* qdd) {
@@ -150,12 +96,25 @@ int cmdRun(const RunArgs& a) {
     printError("warning: " + a.model + ": integrator " + st.integrator +
                " controls its error in the rms norm (rtol, atol; --tol where they are not given), not the paper norm");
   cli::refuseOverwritingModel(a.model, a.out);
+  if (!a.animate.empty()) {
+    cli::refuseOverwritingModel(a.model, a.animate);
+    std::error_code ec;
+    if (a.animate == a.out || std::filesystem::equivalent(a.animate, a.out, ec))
+      throw std::invalid_argument(a.animate + ": --animate would overwrite the result file; give another name");
+  }
   System sys(model);
   if (const int code = handleRedundancy(sys, a.model, a.redundant)) return code;
   auto solver = makeSolver(sys, model.settings, a.partition, a.threads, !a.quiet);
   SimulationOptions so = SimulationOptions::fromSettings(model.settings);
   so.track_energy = a.energy;
   so.interrupt = &g_signal;  // checked between steps too, not only at the reports
+  // the progress line on a terminal (after a second; never in a pipe or a log)
+  cli::ProgressLine progress(model.settings.t_end, !a.quiet && cli::ProgressLine::stderrIsTerminal());
+  long steps_so_far = 0;
+  so.progress = [&progress, &steps_so_far](double t, long steps) {
+    steps_so_far = steps;
+    progress.update(t, steps);
+  };
   Simulation sim(sys, *solver, so);
   // extra columns: reactions and efforts, then the energy balance
   std::vector<std::string> extra_names;
@@ -219,8 +178,10 @@ int cmdRun(const RunArgs& a) {
         return false;
       }
     csv.row(t, q, qd, qdd, extra.data());
+    progress.update(t, steps_so_far);
     return true;
   });
+  progress.clear();
   if (!overflow.empty()) {
     r.ok = false;
     r.error = overflow;
@@ -277,6 +238,15 @@ int cmdRun(const RunArgs& a) {
   const int stopped_by = static_cast<int>(g_signal);  // read once: a signal after the run does not count
   signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
+  // the animation of the rows written, a failed or stopped run's too
+  if (!a.animate.empty() && csv.rows() > 0) {
+    csv_file.reset();  // closed: every row is in the file
+    cli::AnimateArgs an;
+    an.model = a.model;
+    an.csv = a.out;
+    an.out = a.animate;
+    cli::animateResult(model, an, a.quiet);
+  }
   if (stopped_by) {
     char buf[120];
     std::snprintf(buf, sizeof buf, "interrupted (signal %d) after t = %.9g s: the rows up to then are in ", stopped_by,
@@ -413,6 +383,9 @@ int runCli(int argc, char** argv) {
       case cli::Command::statics: return cmdStatics(o.statics.model, o.statics.out, o.statics.quiet, o.statics.redundant);
       case cli::Command::matrix: return cmdMatrix(o.matrix.model, o.matrix.out, o.matrix.order);
       case cli::Command::pattern: return cli::cmdPattern(o.pattern);
+      case cli::Command::check: return cli::cmdCheck(o.check);
+      case cli::Command::plot: return cli::cmdPlot(o.plot);
+      case cli::Command::animate: return cli::cmdAnimate(o.animate);
       case cli::Command::gen: {
         const cli::GenArgs& g = o.gen;
         const Model m = g.kind == "chain"          ? io::makeChain(g.n)

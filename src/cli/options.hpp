@@ -6,7 +6,10 @@
 // function below; main.cpp reads the field.
 #pragma once
 
+#include "cli/animate.hpp"
+#include "cli/check.hpp"
 #include "cli/pattern.hpp"
+#include "cli/plot.hpp"
 #include "integrate/integrator.hpp"
 #include "model/model.hpp"
 #include "model/text.hpp"
@@ -80,7 +83,11 @@ inline CLI::Validator positiveCount(long max) {
 }
 
 /// The commands, and the limits their count options take.
-enum class Command { none, run, statics, matrix, pattern, gen, bench };
+enum class Command { none, run, statics, matrix, pattern, gen, bench, check, plot, animate };
+
+/// The command names, as `skymbd --help` lists them.
+inline constexpr const char* kCommandNames[] = {"run", "check", "statics", "matrix", "pattern", "plot", "animate", "gen", "bench"};
+inline constexpr const char* kCommandList = "run, check, statics, matrix, pattern, plot, animate, gen or bench";
 inline constexpr long kMaxPartition = 100000;
 inline constexpr long kMaxThreads = 1024;
 inline constexpr long kMaxCell = 64;
@@ -100,6 +107,7 @@ struct RunArgs {
   bool reactions = false;
   bool energy = false;
   std::string redundant = "remove";
+  std::string animate;  ///< also write the animation (HTML) of the run here
 };
 struct StaticsArgs {
   std::string model, out;
@@ -130,6 +138,9 @@ struct Options {
   PatternArgs pattern;
   GenArgs gen;
   BenchArgs bench;
+  CheckArgs check;
+  PlotArgs plot;
+  AnimateArgs animate;
 
   /// The model file the command reads (empty for gen).
   std::string modelPath() const {
@@ -139,6 +150,9 @@ struct Options {
       case Command::matrix: return matrix.model;
       case Command::pattern: return pattern.model;
       case Command::bench: return bench.model;
+      case Command::check: return check.model;
+      case Command::plot: return plot.csv;
+      case Command::animate: return animate.model;
       default: return {};
     }
   }
@@ -211,7 +225,44 @@ inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
   run->add_flag("--energy", a.energy,
                 "add energy.kinetic,.potential,.dissipated,.input columns (kinetic + potential + dissipated - input is "
                 "constant)");
+  run->add_option("--animate", a.animate,
+                  "also write the animation of the run to this HTML file (as skymbd animate does)");
   return run;
+}
+
+inline CLI::App* addCheckOptions(CLI::App& app, CheckArgs& a) {
+  auto* check = app.add_subcommand(
+      "check", "what the model is and whether it will run: bodies, joints, degrees of freedom (Gruebler and rank), "
+               "redundant joints, assembly, C's profile by order, the partition; exit 0 when it will run, 2 when not");
+  check->add_option("model", a.model, "model file")->required();
+  return check;
+}
+
+inline CLI::App* addPlotOptions(CLI::App& app, PlotArgs& a) {
+  auto* plot = app.add_subcommand("plot", "line plots of a result's columns (gnuplot): PNG or SVG");
+  plot->add_option("result", a.csv, "result CSV (skymbd run -o)")->required();
+  plot->add_option("--y", a.y, "columns to plot, comma-separated (e.g. link7.ax,link7.ay)")->required()->delimiter(',');
+  plot->add_option("--x", a.x, "column of the horizontal axis (default t)");
+  plot->add_option("-o,--output", a.out, "image file: .png or .svg")->required();
+  plot->add_option("--title", a.title, "title (default: the result's file name)");
+  plot->add_option("--width", a.width, "width in pixels, 100 to 8192 (default 800)")->check(CLI::Range(100, 8192));
+  plot->add_option("--height", a.height, "height in pixels, 100 to 8192 (default 500)")->check(CLI::Range(100, 8192));
+  return plot;
+}
+
+inline CLI::App* addAnimateOptions(CLI::App& app, AnimateArgs& a) {
+  auto* animate = app.add_subcommand(
+      "animate", "one self-contained HTML file that plays the mechanism of a result, with plots below it");
+  animate->add_option("model", a.model, "model file")->required();
+  animate->add_option("result", a.csv, "result CSV of that model (skymbd run -o)")->required();
+  animate->add_option("-o,--output", a.out, "HTML file")->required();
+  animate->add_option("--plot", a.plot,
+                      "columns plotted below the mechanism, comma-separated (default: the traced body's x and y)")
+      ->delimiter(',');
+  animate->add_option("--trace", a.trace,
+                      "the point whose path is drawn: BODY (its centre) or BODY@sx,sy (in the body's frame; default: the "
+                      "last body's farthest joint point)");
+  return animate;
 }
 
 inline CLI::App* addMatrixOptions(CLI::App& app, MatrixArgs& a) {
@@ -295,6 +346,9 @@ inline ParseOutcome parseCommandLine(int argc, const char* const* argv) {
       {Command::statics, addStaticsOptions(app, o.statics)},
       {Command::gen, addGenOptions(app, o.gen)},
       {Command::bench, addBenchOptions(app, o.bench)},
+      {Command::check, addCheckOptions(app, o.check)},
+      {Command::plot, addPlotOptions(app, o.plot)},
+      {Command::animate, addAnimateOptions(app, o.animate)},
   };
 
   const auto fail = [&r](int code, std::string message) {
@@ -303,16 +357,15 @@ inline ParseOutcome parseCommandLine(int argc, const char* const* argv) {
     return std::move(r);
   };
   // no command, or an unknown one: said plainly (CLI11 says "A subcommand is required")
-  if (argc < 2) return fail(kExitUsage, "a command is required: run, statics, matrix, pattern, gen or bench (see skymbd --help)");
+  if (argc < 2) return fail(kExitUsage, std::string("a command is required: ") + kCommandList + " (see skymbd --help)");
   const std::string_view first = argv[1];
-  if (!first.empty() && first[0] != '-' && first != "run" && first != "statics" && first != "matrix" && first != "pattern" &&
-      first != "gen" && first != "bench")
-    return fail(kExitUsage,
-                std::string("unknown command '") + argv[1] + "' (run, statics, matrix, pattern, gen, bench; see skymbd --help)");
+  bool known = false;
+  for (const char* name : kCommandNames) known = known || first == name;
+  if (!first.empty() && first[0] != '-' && !known)
+    return fail(kExitUsage, std::string("unknown command '") + argv[1] + "' (" + kCommandList + "; see skymbd --help)");
   if (!first.empty() && first[0] == '-' && first != "--help" && first != "-h" && first != "--help-all" && first != "--version")
-    return fail(kExitUsage, std::string("unknown option '") + argv[1] +
-                                "' before the command (a command comes first: run, statics, matrix, pattern, gen or bench; "
-                                "see skymbd --help)");
+    return fail(kExitUsage, std::string("unknown option '") + argv[1] + "' before the command (a command comes first: " +
+                                kCommandList + "; see skymbd --help)");
   // an option that takes a value, followed by another option: CLI11 takes the option as the
   // value and then reports it as a bad value ("--order: --quiet not in {...}")
   for (const auto& entry : commands) {

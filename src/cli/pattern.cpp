@@ -3,14 +3,10 @@
 #include "analysis/simulation.hpp"
 #include "io/model_io.hpp"
 
-#include <zlib.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <stdexcept>
+#include <utility>
 
 namespace skymbd::cli {
 
@@ -30,19 +26,6 @@ void assembleInitialMatrix(const System& sys, ProposedSolver& solver) {
 }
 
 namespace {
-
-void put32(std::vector<unsigned char>& v, std::uint32_t x) {
-  for (int s = 24; s >= 0; s -= 8) v.push_back(static_cast<unsigned char>(x >> s));
-}
-
-// one chunk: length, type, data, CRC of type and data
-void chunk(std::vector<unsigned char>& png, const char type[4], const unsigned char* data, std::size_t n) {
-  put32(png, static_cast<std::uint32_t>(n));
-  const std::size_t at = png.size();
-  png.insert(png.end(), type, type + 4);
-  png.insert(png.end(), data, data + n);
-  put32(png, static_cast<std::uint32_t>(crc32(0L, png.data() + at, static_cast<uInt>(n + 4))));
-}
 
 struct Rgb {
   unsigned char r, g, b;
@@ -83,35 +66,6 @@ class Canvas {
 };
 
 }  // namespace
-
-void writePng(const std::string& path, const Image& img) {
-  const std::size_t row = 1 + 3 * static_cast<std::size_t>(img.width);
-  std::vector<unsigned char> raw(row * static_cast<std::size_t>(img.height));
-  for (int y = 0; y < img.height; ++y) {
-    raw[row * static_cast<std::size_t>(y)] = 0;  // filter type: none
-    std::memcpy(&raw[row * static_cast<std::size_t>(y) + 1], &img.rgb[(row - 1) * static_cast<std::size_t>(y)],
-                row - 1);
-  }
-  uLongf zlen = compressBound(static_cast<uLong>(raw.size()));
-  std::vector<unsigned char> z(zlen);
-  if (compress2(z.data(), &zlen, raw.data(), static_cast<uLong>(raw.size()), 9) != Z_OK)
-    throw std::runtime_error(path + ": zlib compression failed");
-
-  static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  std::vector<unsigned char> png(signature, signature + 8);
-  std::vector<unsigned char> ihdr;
-  put32(ihdr, static_cast<std::uint32_t>(img.width));
-  put32(ihdr, static_cast<std::uint32_t>(img.height));
-  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});  // 8 bits, RGB, deflate, adaptive filtering, no interlace
-  chunk(png, "IHDR", ihdr.data(), ihdr.size());
-  chunk(png, "IDAT", z.data(), zlen);
-  chunk(png, "IEND", nullptr, 0);
-
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
-  const bool short_write = std::fwrite(png.data(), 1, png.size(), f) != png.size();
-  if (std::fclose(f) != 0 || short_write) throw std::runtime_error(path + ": write error");
-}
 
 // squares per side of the picture of an n x n matrix (at most 2048: larger matrices share squares)
 int squaresPerSide(int n, int& per) {
@@ -228,7 +182,7 @@ int cmdPattern(const PatternArgs& a) {
   }
   const Image img = drawPattern(C, blocks, cell);
   try {
-    writePng(a.out, img);
+    output::writePng(a.out, img);
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(e.what());
   }

@@ -1,9 +1,9 @@
 // `skymbd pattern`: the pattern of C = Phi_q M^-1 Phi_q^T at the initial state with its skyline
-// (envelope) drawn, as a PNG (Figs. 2 and 3 of the method), and a small PNG encoder (8-bit RGB,
-// one IDAT compressed with zlib).
+// (envelope) drawn, as a PNG (Figs. 2 and 3 of the method; written by output::writePng, libpng).
 #pragma once
 
 #include "assembly/system.hpp"
+#include "output/png.hpp"
 #include "solvers/linear_solver.hpp"
 
 #include <filesystem>
@@ -25,15 +25,8 @@ inline void refuseOverwritingModel(const std::string& model, const std::string& 
 /// Throws AssemblyError.
 void assembleInitialMatrix(const System& sys, ProposedSolver& solver);
 
-/// An 8-bit RGB image, rows top to bottom, 3 bytes per pixel.
-struct Image {
-  int width = 0;
-  int height = 0;
-  std::vector<unsigned char> rgb;  // (3 width height)
-};
-
-/// Writes img as a PNG file. Throws std::runtime_error when the file cannot be written.
-void writePng(const std::string& path, const Image& img);
+/// An 8-bit RGB image, rows top to bottom (output/png.hpp).
+using output::Image;
 
 /// Blocks of rows of C (a joint's constraint equations) and which of them are coupled.
 struct BlockPattern {

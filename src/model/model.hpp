@@ -61,9 +61,6 @@ enum class JointType {
   rack_pinion,             ///< rack body_i (pitch line P_i, axis_i), pinion body_j (centre P_j, radius) (1)
 };
 
-/// Number of constraint equations and name of a joint type (from the element registry).
-int jointRows(JointType type);
-const char* jointTypeName(JointType type);
 
 struct Joint {
   std::string name;

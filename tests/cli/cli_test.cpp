@@ -1008,5 +1008,85 @@ TEST_F(Cli, NoCommandOverwritesItsModel) {
   }
 }
 
+// the progress line: on a terminal only (a pseudo-terminal from script(1)), after a second, and
+// gone before the summary; nothing on stderr in a pipe or with -q
+TEST_F(Cli, ProgressLineOnATerminalOnly) {
+  const std::string model = path("chain400.yaml").string();
+  ASSERT_EQ(std::system((quote(kCli) + " gen chain 400 > " + quote(model)).c_str()), 0);
+  if (std::system("command -v script >/dev/null") != 0) GTEST_SKIP() << "script(1) is not installed";
+  const std::string args = "run " + quote(model) + " -o " + quote(path("chain400.csv").string()) + " --t-end 12";
+  const fs::path tty = path("tty.txt");
+  const std::string cmd = "timeout 300 script -qfec " + quote(quote(kCli) + " " + args) + " /dev/null > " +
+                          quote(tty.string()) + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string screen = slurp(tty);
+  const std::size_t bar = screen.find("\r[");
+  ASSERT_NE(bar, std::string::npos) << "no progress line on the terminal:\n" << screen;
+  for (const char* s : {"%  t ", " / 12 s  ", " steps  real-time ", "x  left "})
+    EXPECT_NE(screen.find(s, bar), std::string::npos) << s << "\n" << screen.substr(bar, 200);
+  // erased before the summary, which starts a clean line
+  const std::size_t summary = screen.find("model chain400:");
+  ASSERT_NE(summary, std::string::npos) << screen;
+  EXPECT_GT(summary, bar);
+  EXPECT_EQ(screen.rfind("\r\033[K", summary), summary - 4) << "the line is not erased before the summary";
+  // a pipe: the summary on stdout, nothing at all on stderr (as long a run: the line would be due)
+  const Outcome piped = run(args);
+  EXPECT_EQ(piped.code, 0) << piped.err;
+  EXPECT_EQ(piped.err, "");
+  EXPECT_NE(piped.out.find("model chain400:"), std::string::npos);
+  // -q on a terminal: nothing
+  const std::string quiet = "timeout 300 script -qfec " + quote(quote(kCli) + " run " + quote(model) + " -o " + quote(path("chain400.csv").string()) + " --t-end 4 -q") + " /dev/null > " +
+                            quote(tty.string()) + " 2>&1";
+  ASSERT_EQ(std::system(quiet.c_str()), 0);
+  EXPECT_EQ(slurp(tty), "");
+}
+
+// skymbd animate and run --animate: the page is written, its errors are one line naming the input
+TEST_F(Cli, AnimateWritesThePageAndRefusesWhatDoesNotFit) {
+  const std::string fourbar = kSource + "/examples/fourbar.yaml", chain7 = kSource + "/examples/chain7.yaml";
+  const std::string csv = path("fb.csv").string(), html = path("fb.html").string();
+  const Outcome r = run("run " + quote(fourbar) + " -o " + quote(csv) + " --animate " + quote(html));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote " + html + ": 3 bodies, 251 frames"), std::string::npos) << r.out;
+  EXPECT_NE(slurp(html).find("<canvas id=\"view\">"), std::string::npos);
+  fs::remove(html);
+  const Outcome a = run("animate " + quote(fourbar) + " " + quote(csv) + " -o " + quote(html) +
+                        " --plot crank.phi,coupler.w --trace coupler@1.5,0");
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_NE(slurp(html).find("\"plot\":[\"crank.phi\",\"coupler.w\"],\"trace\":[1,1.5,0]"), std::string::npos);
+  const auto fails = [&](const std::string& args, const std::string& has) {
+    const Outcome o = run(args);
+    EXPECT_EQ(o.code, 2) << args << "\n" << o.err;
+    EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
+    EXPECT_NE(o.err.find(has), std::string::npos) << args << "\n" << o.err;
+  };
+  const std::string base = "animate " + quote(fourbar) + " " + quote(csv) + " -o " + quote(path("x.html").string());
+  fails(base + " --trace rocker", "--trace: no body 'rocker' in the model (its bodies: crank, coupler, follower)");
+  fails(base + " --trace crank@1,x", "--trace: 'crank@1,x' is not BODY@sx,sy");
+  fails(base + " --plot crank.vv", "no column 'crank.vv' (columns like it: crank.vx, crank.vy");
+  fails("animate " + quote(chain7) + " " + quote(csv) + " -o " + quote(path("x.html").string()),
+        csv + ":1: no column 'link1.x': the result is not of model");
+  fails("animate " + quote(fourbar) + " " + quote(csv) + " -o " + quote(csv), "would overwrite the result file");
+  fails("animate " + quote(fourbar) + " " + quote(path("none.csv").string()) + " -o " + quote(path("x.html").string()),
+        "none.csv: cannot read the result file");
+  fails("run " + quote(fourbar) + " -o " + quote(csv) + " --animate " + quote(csv), "--animate would overwrite the result file");
+  EXPECT_FALSE(fs::exists(path("x.html")));
+  // a device is written into, never replaced by a file or removed (as root, rename or remove would)
+  if (fs::exists("/dev/full")) {
+    const Outcome full = run(base.substr(0, base.rfind(" -o ")) + " -o /dev/full");
+    EXPECT_EQ(full.code, 2) << full.err;
+    EXPECT_NE(full.err.find("/dev/full: cannot write the animation: No space left on device"), std::string::npos) << full.err;
+    EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  }
+  // a run that fails part way: its animation holds the rows written up to the failure
+  const Outcome stopped = run("run " + quote(chain7) + " -o " + quote(path("c7.csv").string()) + " --tol 1e-8 --max-steps 300 --animate " +
+                              quote(path("c7.html").string()));
+  EXPECT_EQ(stopped.code, 3) << stopped.err;
+  const int rows = static_cast<int>(linesOf(slurp(path("c7.csv"))).size()) - 1;
+  EXPECT_NE(stopped.out.find("wrote " + path("c7.html").string() + ": 7 bodies, " + std::to_string(rows) + " frames"),
+            std::string::npos)
+      << stopped.out;
+}
+
 }  // namespace
 }  // namespace skymbd

@@ -1,10 +1,12 @@
 // `skymbd pattern` as a user meets it: the built binary writes a PNG of C with its skyline.
-// Checked: exit code 0, the PNG signature, the size in the IHDR chunk, the pixels (decompressed
-// IDAT: the three colours of nonzeros, envelope and skyline are there), the printed profile equal
-// to that of `skymbd matrix` for the same order; bad input: one line on stderr, exit code 2.
-#include <gtest/gtest.h>
+// Checked: exit code 0, the PNG signature, the size and format in the IHDR chunk, the pixels
+// (read back by output::readPng: the three colours of nonzeros, envelope and skyline are there),
+// the printed profile equal to that of `skymbd matrix` for the same order; bad input: one line on
+// stderr, exit code 2. And output::writePng / readPng themselves: a round trip keeps every pixel,
+// an unwritable path or a file that is not a PNG is a one-line std::runtime_error naming the file.
+#include "output/png.hpp"
 
-#include <zlib.h>
+#include <gtest/gtest.h>
 
 #include <cstdint>
 #include <cstdlib>
@@ -77,39 +79,25 @@ std::uint32_t be32(const std::string& s, std::size_t at) {
   return v;
 }
 
-struct Png {
+// the IHDR fields of a PNG file; fails the test on a bad signature or a missing IHDR
+struct PngHeader {
   std::uint32_t width = 0, height = 0;
   int bit_depth = 0, colour_type = 0;
-  std::string idat;  // concatenated IDAT data
-  bool iend = false;
-  bool crc_ok = true;
 };
 
-// splits a PNG file into its chunks; fails the test on a bad signature
-Png parsePng(const std::string& s) {
-  Png p;
+PngHeader pngHeader(const std::string& s) {
+  PngHeader h;
   const std::string signature("\x89PNG\r\n\x1a\n", 8);
   EXPECT_EQ(s.substr(0, 8), signature);
-  std::size_t at = 8;
-  while (at + 12 <= s.size()) {
-    const std::uint32_t len = be32(s, at);
-    if (at + 12 + len > s.size()) break;
-    const std::string type = s.substr(at + 4, 4);
-    const auto* bytes = reinterpret_cast<const Bytef*>(s.data() + at + 4);
-    p.crc_ok &= crc32(0L, bytes, len + 4) == be32(s, at + 8 + len);
-    if (type == "IHDR") {
-      p.width = be32(s, at + 8);
-      p.height = be32(s, at + 12);
-      p.bit_depth = static_cast<unsigned char>(s[at + 16]);
-      p.colour_type = static_cast<unsigned char>(s[at + 17]);
-    } else if (type == "IDAT") {
-      p.idat += s.substr(at + 8, len);
-    } else if (type == "IEND") {
-      p.iend = true;
-    }
-    at += 12 + len;
+  if (s.size() < 8 + 8 + 13 || s.substr(12, 4) != "IHDR") {
+    ADD_FAILURE() << "no IHDR chunk first";
+    return h;
   }
-  return p;
+  h.width = be32(s, 16);
+  h.height = be32(s, 20);
+  h.bit_depth = static_cast<unsigned char>(s[24]);
+  h.colour_type = static_cast<unsigned char>(s[25]);
+  return h;
 }
 
 std::size_t printedProfile(const std::string& out) {
@@ -130,29 +118,24 @@ TEST_F(Pattern, WritesPngOfTheSizeItPrintsWithTheProfileOfMatrix) {
     EXPECT_NE(o.out.find("C: 14 x 14"), std::string::npos) << o.out;
     EXPECT_NE(o.out.find("(160 x 160 pixels)"), std::string::npos) << o.out;  // 14 * 10 + 2 * max(8, 10)
 
-    const Png p = parsePng(slurp(png));
-    EXPECT_EQ(p.width, 160u);
-    EXPECT_EQ(p.height, 160u);
-    EXPECT_EQ(p.bit_depth, 8);
-    EXPECT_EQ(p.colour_type, 2);
-    EXPECT_TRUE(p.iend);
-    EXPECT_TRUE(p.crc_ok);
+    const std::string bytes = slurp(png);
+    const PngHeader h = pngHeader(bytes);
+    EXPECT_EQ(h.width, 160u);
+    EXPECT_EQ(h.height, 160u);
+    EXPECT_EQ(h.bit_depth, 8);
+    EXPECT_EQ(h.colour_type, 2);  // RGB
+    EXPECT_EQ(bytes.substr(bytes.size() - 8, 4), "IEND");
 
-    // the pixels: one filter byte then 3 bytes per pixel per row
-    const std::size_t row = 1 + 3 * std::size_t{p.width};
-    std::vector<unsigned char> raw(row * p.height + 1);
-    uLongf n = raw.size();
-    ASSERT_EQ(uncompress(raw.data(), &n, reinterpret_cast<const Bytef*>(p.idat.data()), p.idat.size()), Z_OK);
-    ASSERT_EQ(n, row * p.height);
+    const skymbd::output::Image img = skymbd::output::readPng(png.string());
+    ASSERT_EQ(img.width, 160);
+    ASSERT_EQ(img.height, 160);
+    ASSERT_EQ(img.rgb.size(), 3u * 160u * 160u);
     int nonzero = 0, envelope = 0, skyline = 0;
-    for (std::size_t y = 0; y < p.height; ++y) {
-      EXPECT_EQ(raw[row * y], 0);
-      for (std::size_t x = 0; x < p.width; ++x) {
-        const unsigned char* c = &raw[row * y + 1 + 3 * x];
-        nonzero += c[0] == 33 && c[1] == 66 && c[2] == 138;
-        envelope += c[0] == 220 && c[1] == 233 && c[2] == 247;
-        skyline += c[0] == 208 && c[1] == 28 && c[2] == 28;
-      }
+    for (std::size_t k = 0; k < img.rgb.size(); k += 3) {
+      const unsigned char* c = &img.rgb[k];
+      nonzero += c[0] == 33 && c[1] == 66 && c[2] == 138;
+      envelope += c[0] == 220 && c[1] == 233 && c[2] == 247;
+      skyline += c[0] == 208 && c[1] == 28 && c[2] == 28;
     }
     EXPECT_GT(nonzero, 0);
     EXPECT_GT(skyline, 0);
@@ -220,6 +203,103 @@ TEST(PatternSize, ImageTooLargeIsAnOptionErrorThatSaysWhatFits) {
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("use --cell 4 or less"), std::string::npos) << text;
   std::filesystem::remove(model);
+}
+
+}  // namespace
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path pngTestDir() {
+  const fs::path d = fs::temp_directory_path() / ("skymbd_png_test_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+// every pixel value 0..255 in each channel, in a size that is not a multiple of anything
+skymbd::output::Image testImage(int w, int h) {
+  skymbd::output::Image img;
+  img.width = w;
+  img.height = h;
+  img.rgb.resize(3 * static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  for (std::size_t k = 0; k < img.rgb.size(); ++k) img.rgb[k] = static_cast<unsigned char>((k * 7 + k / 3 * 13) % 256);
+  return img;
+}
+
+TEST(PngIo, RoundTripKeepsEveryPixel) {
+  const fs::path d = pngTestDir();
+  for (const auto& [w, h] : {std::pair{1, 1}, std::pair{37, 19}, std::pair{256, 3}}) {
+    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h));
+    const skymbd::output::Image img = testImage(w, h);
+    const fs::path p = d / ("rt_" + std::to_string(w) + "x" + std::to_string(h) + ".png");
+    skymbd::output::writePng(p.string(), img);
+    const PngHeader hd = pngHeader(slurp(p));
+    EXPECT_EQ(hd.width, static_cast<std::uint32_t>(w));
+    EXPECT_EQ(hd.height, static_cast<std::uint32_t>(h));
+    EXPECT_EQ(hd.bit_depth, 8);
+    EXPECT_EQ(hd.colour_type, 2);
+    const skymbd::output::Image back = skymbd::output::readPng(p.string());
+    EXPECT_EQ(back.width, w);
+    EXPECT_EQ(back.height, h);
+    EXPECT_TRUE(back.rgb == img.rgb);
+  }
+  fs::remove_all(d);
+}
+
+// the what() of the std::runtime_error f throws: one line that names the file
+template <class F>
+std::string runtimeError(F f) {
+  try {
+    f();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no std::runtime_error";
+  return {};
+}
+
+TEST(PngIo, UnwritablePathIsARuntimeErrorNamingTheFileAndLeavesNothing) {
+  const fs::path d = pngTestDir();
+  const skymbd::output::Image img = testImage(4, 4);
+  const std::string missing_dir = (d / "no-such-dir" / "x.png").string();
+  std::string e = runtimeError([&] { skymbd::output::writePng(missing_dir, img); });
+  EXPECT_EQ(e.rfind(missing_dir + ": ", 0), 0u) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  EXPECT_NE(e.find("No such file or directory"), std::string::npos) << e;
+  // a directory in the way of the file
+  e = runtimeError([&] { skymbd::output::writePng(d.string(), img); });
+  EXPECT_EQ(e.rfind(d.string() + ": ", 0), 0u) << e;
+  // a malformed image: nothing written
+  skymbd::output::Image bad = img;
+  bad.rgb.pop_back();
+  const fs::path p = d / "bad.png";
+  e = runtimeError([&] { skymbd::output::writePng(p.string(), bad); });
+  EXPECT_EQ(e.rfind(p.string() + ": ", 0), 0u) << e;
+  EXPECT_FALSE(fs::exists(p));
+  e = runtimeError([&] { skymbd::output::writePng(p.string(), skymbd::output::Image{}); });
+  EXPECT_EQ(e.rfind(p.string() + ": ", 0), 0u) << e;
+  EXPECT_FALSE(fs::exists(p));
+  fs::remove_all(d);
+}
+
+TEST(PngIo, ReadingAMissingFileOrNotAPngIsARuntimeErrorNamingTheFile) {
+  const fs::path d = pngTestDir();
+  const std::string missing = (d / "missing.png").string();
+  std::string e = runtimeError([&] { skymbd::output::readPng(missing); });
+  EXPECT_EQ(e.rfind(missing + ": ", 0), 0u) << e;
+  const fs::path text = d / "text.png";
+  std::ofstream(text) << "not a PNG file\n";
+  e = runtimeError([&] { skymbd::output::readPng(text.string()); });
+  EXPECT_EQ(e.rfind(text.string() + ": ", 0), 0u) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  // a PNG cut short
+  skymbd::output::writePng((d / "whole.png").string(), testImage(64, 64));
+  const std::string whole = slurp(d / "whole.png");
+  std::ofstream(d / "cut.png", std::ios::binary) << whole.substr(0, whole.size() / 2);
+  e = runtimeError([&] { skymbd::output::readPng((d / "cut.png").string()); });
+  EXPECT_EQ(e.rfind((d / "cut.png").string() + ": ", 0), 0u) << e;
+  fs::remove_all(d);
 }
 
 }  // namespace

@@ -1,0 +1,31 @@
+// What `skymbd run` does before it runs, shared with `skymbd check` (which says whether the run
+// would start): the settings the run takes from the model and the command line, checked; the
+// linear solver the settings name, with the partition the partitioned solver would use.
+#pragma once
+
+#include "assembly/system.hpp"
+#include "cli/options.hpp"
+#include "solvers/linear_solver.hpp"
+#include "solvers/partitioned.hpp"
+
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace skymbd::cli {
+
+/// The command line's settings over the model's, then the checks of the combination (an
+/// integrator without an error estimate needs a fixed step, ...) and Model::validate().
+/// Throws std::invalid_argument (or ModelError).
+void applyOverrides(Model& m, const RunArgs& a);
+
+/// What `skymbd run --solver partitioned` prints of its partition: a heading (where the
+/// partition comes from, the threads) and describePartition's lines. partition: --partition K.
+std::string describeSolverPartition(const Model& model, const PartitionedSolver& p, std::optional<int> partition);
+
+/// The solver the settings name, analyzed for sys; for partitioned, the partition is printed
+/// (print) and the evaluation gets the same threads.
+std::unique_ptr<LinearSolver> makeSolver(System& sys, const Settings& s, std::optional<int> partition,
+                                         std::optional<int> threads, bool print);
+
+}  // namespace skymbd::cli

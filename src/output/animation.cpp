@@ -1,0 +1,250 @@
+#include "output/animation.hpp"
+
+#include "elements/registry.hpp"
+#include "output/files.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <initializer_list>
+#include <stdexcept>
+#include <string_view>
+
+namespace skymbd::output {
+
+namespace {
+
+// JSON text of a string; '<' escaped too, so that no name can end the page's <script>
+std::string jsonString(const std::string& s) {
+  std::string o = "\"";
+  for (const unsigned char c : s) {
+    if (c == '"' || c == '\\') o += '\\', o += static_cast<char>(c);
+    else if (c < 0x20 || c == '<' || c == '>' || c == '&') {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", c);
+      o += b;
+    } else o += static_cast<char>(c);
+  }
+  return o + "\"";
+}
+
+std::string htmlText(const std::string& s) {
+  std::string o;
+  for (const char c : s) o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
+  return o;
+}
+
+std::string num(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", std::isfinite(x) ? x + 0.0 : 0.0);  // (+ 0: no -0)
+  return b;
+}
+
+std::string vec(const Vec2& v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "[%.17g,%.17g]", v.x(), v.y());
+  return b;
+}
+
+void base64(const unsigned char* p, std::size_t n, std::string& out) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  out.reserve(out.size() + (n + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < n; i += 3) {
+    const std::uint32_t v = (std::uint32_t(p[i]) << 16) | (std::uint32_t(p[i + 1]) << 8) | p[i + 2];
+    out += k[v >> 18], out += k[(v >> 12) & 63], out += k[(v >> 6) & 63], out += k[v & 63];
+  }
+  if (i + 1 == n) {
+    const std::uint32_t v = std::uint32_t(p[i]) << 16;
+    out += k[v >> 18], out += k[(v >> 12) & 63], out += "==";
+  } else if (i + 2 == n) {
+    const std::uint32_t v = (std::uint32_t(p[i]) << 16) | (std::uint32_t(p[i + 1]) << 8);
+    out += k[v >> 18], out += k[(v >> 12) & 63], out += k[(v >> 6) & 63], out += '=';
+  }
+}
+
+std::string base64(const std::vector<float>& v) {
+  std::string s;
+  base64(reinterpret_cast<const unsigned char*>(v.data()), v.size() * sizeof(float), s);
+  return s;
+}
+
+void replaceOnce(std::string& page, const std::string& key, const std::string& value) {
+  const std::size_t at = page.find(key);
+  if (at == std::string::npos) throw std::logic_error("animation page: no placeholder " + key);
+  page.replace(at, key.size(), value);
+}
+
+}  // namespace
+
+Vec2 defaultTracePoint(const Model& model, int body) {
+  Vec2 far = Vec2::Zero();
+  int points = 0;  // distinct points off the centre
+  Vec2 one = Vec2::Zero();
+  const auto see = [&](int b, const Vec2& p) {
+    if (b != body || p.norm() == 0.0) return;
+    if (points == 0) {
+      one = p;
+      points = 1;
+    } else if (points == 1 && p != one) {
+      points = 2;
+    }
+    if (p.norm() > far.norm()) far = p;
+  };
+  for (const Joint& j : model.joints) {
+    if (j.type == JointType::gear) continue;
+    see(j.body_i, j.point_i);
+    see(j.body_j, j.point_j);
+  }
+  for (const Load& l : model.loads)
+    if (l.type == LoadType::spring_damper) {
+      see(l.body, l.point);
+      see(l.body_j, l.point_j);
+    }
+  // one point (a pendulum's link, drawn through its centre to the point mirrored): the free end
+  return points == 1 ? Vec2(-one) : far;
+}
+
+AnimationSummary writeAnimation(const std::string& path, const Model& model, const ResultTable& result,
+                                const AnimationOptions& options) {
+  const int nb = static_cast<int>(model.bodies.size());
+  const int rows = result.rows();
+  const std::string model_name = model.mark.file.empty() ? model.name : model.mark.file;
+  if (rows == 0) throw std::invalid_argument(result.path + ": no rows to animate (the run wrote none)");
+  const int tc = result.find("t");
+  if (tc != 0)
+    throw std::invalid_argument(result.path + ":1: the first column is '" + (result.names.empty() ? "" : result.names[0]) +
+                                "', not t: not a result file of skymbd run");
+  std::vector<int> cols(3 * static_cast<std::size_t>(nb));
+  for (int b = 0; b < nb; ++b)
+    for (int c = 0; c < 3; ++c) {
+      const std::string name = model.bodies[b].name + "." + (c == 0 ? "x" : c == 1 ? "y" : "phi");
+      const int k = result.find(name);
+      if (k < 0)
+        throw std::invalid_argument(result.path + ":1: no column '" + name + "': the result is not of model " + model_name +
+                                    " (run it with this model, or give the model the result was made with)");
+      cols[3 * b + c] = k;
+    }
+  const std::vector<double>& t = result.columns[0];
+  for (int r = 0; r < rows; ++r) {
+    if (!std::isfinite(t[r]))
+      throw std::invalid_argument(result.path + ":" + std::to_string(r + 2) + ": column 't' is empty");
+    if (r > 0 && !(t[r] > t[r - 1]))
+      throw std::invalid_argument(result.path + ":" + std::to_string(r + 2) + ": t = " + num(t[r]) +
+                                  " does not increase (the previous row has " + num(t[r - 1]) + ")");
+    for (int k : cols)
+      if (!std::isfinite(result.columns[k][r]))
+        throw std::invalid_argument(result.path + ":" + std::to_string(r + 2) + ": column '" + result.names[k] +
+                                    "' is empty: a body's position must be in every row");
+  }
+  AnimationSummary sum;
+  sum.rows = rows;
+  sum.trace_body = options.trace_body == -2 ? nb - 1 : options.trace_body;
+  sum.trace_point = options.trace_body == -2 ? defaultTracePoint(model, nb - 1) : options.trace_point;
+  std::vector<std::string> plot = options.plot;
+  if (plot.empty() && sum.trace_body >= 0)
+    plot = {model.bodies[sum.trace_body].name + ".x", model.bodies[sum.trace_body].name + ".y"};
+  std::vector<int> plot_cols;
+  for (const std::string& name : plot) plot_cols.push_back(result.require(name));
+
+  // frames: every stride-th row (and the last) within the budget
+  const std::size_t per_frame = 3 * static_cast<std::size_t>(nb) * sizeof(float);
+  const std::size_t budget = std::max<std::size_t>(options.max_frame_bytes / std::max<std::size_t>(per_frame, 1), 2);
+  sum.stride = static_cast<int>((static_cast<std::size_t>(rows) + budget - 2) / (budget - 1));
+  if (sum.stride < 1) sum.stride = 1;
+  std::vector<int> keep;
+  for (int r = 0; r < rows; r += sum.stride) keep.push_back(r);
+  if (keep.back() != rows - 1) keep.push_back(rows - 1);
+  sum.frames = static_cast<int>(keep.size());
+
+  std::vector<float> frames(keep.size() * 3 * static_cast<std::size_t>(nb));
+  std::size_t at = 0;
+  for (int r : keep)
+    for (int k : cols) frames[at++] = static_cast<float>(result.columns[k][r]);
+  std::vector<float> series(keep.size() * plot_cols.size());
+  at = 0;
+  for (int k : plot_cols)
+    for (int r : keep) series[at++] = static_cast<float>(result.columns[k][r]);  // NaN for an empty cell
+
+  // the model as the page reads it (appended piece by piece: "," + std::string makes GCC 12 warn
+  // falsely of -Wrestrict)
+  std::string js;
+  const auto add = [&js](std::initializer_list<std::string_view> parts) {
+    for (const std::string_view p : parts) js += p;
+  };
+  const auto list = [&](const std::vector<std::string>& names) {
+    js += '[';
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      if (k) js += ',';
+      js += jsonString(names[k]);
+    }
+    js += ']';
+  };
+  add({"{\"name\":", jsonString(model.name), ",\"source\":", jsonString(result.path), ",\"bodies\":"});
+  std::vector<std::string> body_names;
+  for (const Body& b : model.bodies) body_names.push_back(b.name);
+  list(body_names);
+  js += ",\"joints\":[";
+  for (std::size_t k = 0; k < model.joints.size(); ++k) {
+    const Joint& j = model.joints[k];
+    if (k) js += ',';
+    add({"{\"name\":", jsonString(j.name), ",\"type\":", jsonString(elements::jointType(j.type).name), ",\"bi\":",
+         std::to_string(j.body_i), ",\"bj\":", std::to_string(j.body_j), ",\"pi\":", vec(j.point_i), ",\"pj\":",
+         vec(j.point_j), ",\"ax\":", vec(j.axis_i.normalized()), ",\"ratio\":", num(j.ratio), ",\"radius\":",
+         num(j.radius), "}"});
+  }
+  js += "],\"loads\":[";
+  bool first = true;
+  for (const Load& l : model.loads) {
+    if (l.type != LoadType::spring_damper && l.type != LoadType::rotational_spring_damper) continue;
+    if (!first) js += ',';
+    first = false;
+    add({"{\"name\":", jsonString(l.name), ",\"type\":",
+         l.type == LoadType::spring_damper ? "\"spring_damper\"" : "\"rotational_spring_damper\"", ",\"bi\":",
+         std::to_string(l.body), ",\"bj\":", std::to_string(l.body_j), ",\"pi\":", vec(l.point), ",\"pj\":",
+         vec(l.point_j), "}"});
+  }
+  js += "],\"times\":[";
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    if (k) js += ',';
+    js += num(t[keep[k]]);
+  }
+  js += "],\"series\":";
+  list(plot);
+  js += ",\"plot\":";
+  list(plot);
+  js += ",\"trace\":";
+  if (sum.trace_body >= 0)
+    add({"[", std::to_string(sum.trace_body), ",", num(sum.trace_point.x()), ",", num(sum.trace_point.y()), "]"});
+  else
+    js += "null";
+  std::string note;
+  if (sum.stride > 1) {
+    char b[240];
+    std::snprintf(b, sizeof b,
+                  "every %dth of the result's %d report times is shown (the page keeps its data under %zu MB); the "
+                  "motion between them is interpolated",
+                  sum.stride, rows, options.max_frame_bytes >> 20);
+    note = b;
+  }
+  add({",\"note\":", jsonString(note), "}"});
+
+  std::string page = kAnimationPage;
+  replaceOnce(page, "{{TITLE}}", "skymbd: " + htmlText(model.name));
+  replaceOnce(page, "{{MODEL_JSON}}", js);
+  replaceOnce(page, "{{FRAMES_B64}}", base64(frames));
+  replaceOnce(page, "{{SERIES_B64}}", base64(series));
+  sum.bytes = page.size();
+
+  try {
+    writeFileWhole(path, page, "the animation");
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  return sum;
+}
+
+}  // namespace skymbd::output

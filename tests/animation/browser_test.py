@@ -1,0 +1,364 @@
+#!/usr/bin/env python3
+"""The animation page in a real browser: Debian's headless Chromium, driven by chromedriver over
+the WebDriver protocol (stdlib HTTP, no Selenium), loading the page from a file:// URL with the
+network off (a proxy that does not exist; every resource the page asked for is counted).
+
+Checks, against positions this script computes itself from the result CSV and the model file:
+  - the bodies are drawn where the CSV puts them at a time chosen with the slider (pixels of the
+    rod colour along every rod; background where the bodies are at another time, not now);
+  - clicking the slider moves the time (label and drawing), playing advances it at the speed;
+  - the traced point's path and the plots' cursor are where they belong;
+  - the console shows no error (and a deliberate console.error is seen: the check can fail);
+  - a 1000-body chain over 5 s plays at >= 30 frames per second and its file is under 20 MB.
+
+Exit 0 passed, 1 failed, 77 skipped (no chromium or chromedriver: ctest reports it as skipped).
+Usage: browser_test.py --cli build/bin/skymbd --source . --work DIR [--only-small]
+"""
+import argparse
+import base64
+import io
+import json
+import math
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.error
+import urllib.request
+
+import yaml
+from PIL import Image
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+DRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+ROD = (0x2F, 0x5F, 0x8F)
+TRACE = (0xD6, 0x27, 0x28)
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what, flush=True)
+    if not cond:
+        failures.append(what)
+
+
+class WebDriver:
+    def __init__(self, port):
+        self.base = f"http://127.0.0.1:{port}"
+        caps = {"capabilities": {"alwaysMatch": {
+            "browserName": "chrome",
+            "goog:loggingPrefs": {"browser": "ALL"},
+            "goog:chromeOptions": {"binary": CHROMIUM, "args": [
+                "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                "--window-size=1280,1000", "--force-device-scale-factor=1", "--hide-scrollbars",
+                # the network off: every request goes to a proxy that is not there
+                "--proxy-server=http://127.0.0.1:9", "--proxy-bypass-list=<-loopback>",
+                "--no-first-run", "--disable-extensions", "--disable-background-networking"]}}}}
+        self.session = self.call("POST", "/session", caps)["sessionId"]
+
+    def call(self, method, path, body=None, timeout=120):
+        data = None if body is None else json.dumps(body).encode()
+        req = urllib.request.Request(self.base + path, data=data, method=method,
+                                     headers={"Content-Type": "application/json"})
+        try:
+            with urllib.request.urlopen(req, timeout=timeout) as r:
+                return json.loads(r.read() or b"{}").get("value")
+        except urllib.error.HTTPError as e:
+            raise RuntimeError(f"webdriver {method} {path}: {e.read()[:400]!r}")
+
+    def s(self, method, path, body=None):
+        return self.call(method, f"/session/{self.session}{path}", body)
+
+    def go(self, url):
+        self.s("POST", "/url", {"url": url})
+
+    def js(self, script, *args):
+        return self.s("POST", "/execute/sync", {"script": script, "args": list(args)})
+
+    def find(self, css):
+        v = self.s("POST", "/element", {"using": "css selector", "value": css})
+        return next(iter(v.values()))
+
+    def rect(self, el):
+        return self.s("GET", f"/element/{el}/rect")
+
+    def click_at(self, el, dx, dy):
+        """A real pointer click at (dx, dy) from the element's centre."""
+        r = self.rect(el)
+        x, y = r["x"] + r["width"] / 2 + dx, r["y"] + r["height"] / 2 + dy
+        self.s("POST", "/actions", {"actions": [{"type": "pointer", "id": "mouse", "parameters": {"pointerType": "mouse"},
+                                                 "actions": [{"type": "pointerMove", "origin": "viewport", "x": int(x), "y": int(y)},
+                                                             {"type": "pointerDown", "button": 0},
+                                                             {"type": "pointerUp", "button": 0}]}]})
+        self.s("DELETE", "/actions")
+
+    def click(self, el):
+        self.s("POST", f"/element/{el}/click", {})
+
+    def shot(self, el):
+        return Image.open(io.BytesIO(base64.b64decode(self.s("GET", f"/element/{el}/screenshot")))).convert("RGB")
+
+    def log(self):
+        return self.s("POST", "/se/log", {"type": "browser"}) or []
+
+    def quit(self):
+        try:
+            self.call("DELETE", f"/session/{self.session}", timeout=30)
+        except Exception:
+            pass
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def read_csv(path):
+    with open(path) as f:
+        names = f.readline().strip().split(",")
+        rows = [[float(x) if x else math.nan for x in line.strip().split(",")] for line in f if line.strip()]
+    return names, rows
+
+
+def state_at(names, rows, t):
+    """Every column at time t, linear between the report times (as the page plays)."""
+    ts = [r[0] for r in rows]
+    i = max(k for k in range(len(ts)) if ts[k] <= t) if t >= ts[0] else 0
+    j = min(i + 1, len(ts) - 1)
+    a = 0.0 if j == i else (t - ts[i]) / (ts[j] - ts[i])
+    return {n: rows[i][c] + a * (rows[j][c] - rows[i][c]) for c, n in enumerate(names)}
+
+
+def world(state, model, body, s):
+    """Global position of point s of body (a name; 'ground': s itself)."""
+    if body == "ground":
+        return s
+    x, y, phi = state[body + ".x"], state[body + ".y"], state[body + ".phi"]
+    c, sn = math.cos(phi), math.sin(phi)
+    return (x + c * s[0] - sn * s[1], y + sn * s[0] + c * s[1])
+
+
+def rods(model, state):
+    """The segment of every body between its two joint points (the bodies of these tests have two)."""
+    pts = {b["name"]: [] for b in model["bodies"]}
+    for j in model["joints"]:
+        for side in ("i", "j"):
+            b = j.get("body_" + side)
+            if b in pts:
+                pts[b].append(tuple(j.get("point_" + side, (0, 0))))
+    segs = []
+    for b, p in pts.items():
+        if len(p) == 1:  # drawn through the centre to the point mirrored
+            p.append((-p[0][0], -p[0][1]))
+        if len(p) == 2:
+            segs.append((b, world(state, model, b, p[0]), world(state, model, b, p[1])))
+    return segs
+
+
+def near(img, X, Y, colour, tol, r=2):
+    best = 1e9
+    for dx in range(-r, r + 1):
+        for dy in range(-r, r + 1):
+            x, y = int(round(X)) + dx, int(round(Y)) + dy
+            if 0 <= x < img.width and 0 <= y < img.height:
+                best = min(best, max(abs(a - b) for a, b in zip(img.getpixel((x, y)), colour)))
+    return best <= tol
+
+
+def blank(img, X, Y, r=2):
+    return near(img, X, Y, (255, 255, 255), 8, 0) and all(
+        min(img.getpixel((min(max(int(X) + dx, 0), img.width - 1), min(max(int(Y) + dy, 0), img.height - 1)))) > 235
+        for dx in range(-r, r + 1) for dy in range(-r, r + 1))
+
+
+def seg_dist(p, a, b):
+    ax, ay, bx, by = a[0], a[1], b[0], b[1]
+    L2 = (bx - ax) ** 2 + (by - ay) ** 2
+    u = 0 if L2 == 0 else max(0, min(1, ((p[0] - ax) * (bx - ax) + (p[1] - ay) * (by - ay)) / L2))
+    return math.hypot(p[0] - ax - u * (bx - ax), p[1] - ay - u * (by - ay))
+
+
+def page_open(wd, html):
+    wd.go("file://" + os.path.abspath(html))
+    for _ in range(300):
+        if wd.js("return !!(window.skymbd && window.skymbd.ready)"):
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def small_model_checks(wd, args, work):
+    model_path = os.path.join(args.source, "examples", "fourbar.yaml")
+    csv_path, html = os.path.join(work, "fourbar.csv"), os.path.join(work, "fourbar.html")
+    subprocess.run([args.cli, "run", model_path, "-o", csv_path, "--animate", html, "-q"], check=True)
+    with open(model_path) as f:
+        model = yaml.safe_load(f)
+    names, rows = read_csv(csv_path)
+    with open(html) as f:
+        text = f.read()
+    check("http://" not in text and "https://" not in text and "<link" not in text and " src=" not in text,
+          "the page refers to nothing outside itself (no http(s) address, <link> or src=)")
+    check(page_open(wd, html), "the page loads and its script runs (window.skymbd.ready)")
+    check(wd.js("return performance.getEntriesByType('resource').length") == 0, "the page loaded no resource")
+    canvas, slider = wd.find("#view"), wd.find("#slider")
+    T = rows[-1][0]
+
+    def view():
+        return wd.js("return [skymbd.view.scale, skymbd.view.ox, skymbd.view.oy]")
+
+    def to_px(v, p):
+        return v[1] + v[0] * p[0], v[2] - v[0] * p[1]
+
+    # the trace off for the body checks (its line would lie where the bodies were)
+    wd.js("const s = document.getElementById('trace'); s.value = ''; s.dispatchEvent(new Event('change'));")
+    r = wd.rect(slider)
+    times = []
+    for frac in (0.3, 0.7):
+        wd.click_at(slider, (frac - 0.5) * r["width"], 0)
+        t = wd.js("return skymbd.time")
+        times.append(t)
+        label = wd.js("return document.getElementById('time').textContent")
+        check(abs(t - frac * T) < 0.04 * T, f"a click at {frac:.0%} of the slider sets t = {t:.3f} s (of {T} s)")
+        check(label.startswith(f"t = {t:.3f} s"), f"the time label says '{label}'")
+    check(times[1] > times[0] + 0.3 * T, "the slider moves the time forward")
+    v = view()
+    imgs = []
+    for t in times:
+        wd.js("skymbd.setTime(arguments[0])", t)
+        imgs.append(wd.shot(canvas))
+    for k, t in enumerate(times):
+        st = state_at(names, rows, t)
+        segs = rods(model, st)
+        other = rods(model, state_at(names, rows, times[1 - k]))
+        hits = total = 0
+        for _, a, b in segs:
+            for u in (0.2, 0.35, 0.65, 0.8):
+                X, Y = to_px(v, (a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])))
+                total += 1
+                hits += near(imgs[k], X, Y, ROD, 40)
+        check(hits == total, f"t = {t:.3f} s: {hits} of {total} points along the CSV's rods are drawn in the rod colour")
+        # where the bodies are at the other time and not now: background
+        px_segs = [(to_px(v, a), to_px(v, b)) for _, a, b in segs]
+        grounds = [to_px(v, j["point_i"]) for j in model["joints"] if j["body_i"] == "ground"] + \
+                  [to_px(v, j["point_j"]) for j in model["joints"] if j["body_j"] == "ground"]
+        empty = tested = 0
+        for _, a, b in other:
+            for u in [i / 10 for i in range(1, 10)]:
+                P = to_px(v, (a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])))
+                if min(seg_dist(P, pa, pb) for pa, pb in px_segs) < 14 or min(math.hypot(P[0] - g[0], P[1] - g[1]) for g in grounds) < 30:
+                    continue
+                tested += 1
+                empty += blank(imgs[k], *P)
+        check(tested >= 5 and empty == tested,
+              f"t = {t:.3f} s: {empty} of {tested} points where the rods are at t = {times[1 - k]:.3f} s (not now) are background")
+    # the trace: the default point (the follower's joint C) over the frames up to now
+    wd.js("const s = document.getElementById('trace'); s.selectedIndex = [...s.options].findIndex(o => o.value && JSON.parse(o.value)[0] === 2 && JSON.parse(o.value)[1] !== 0); s.dispatchEvent(new Event('change'));")
+    spec = json.loads(wd.js("return document.getElementById('trace').value"))
+    t = times[1]
+    wd.js("skymbd.setTime(arguments[0])", t)
+    img = wd.shot(canvas)
+    now = [(to_px(v, a), to_px(v, b)) for _, a, b in rods(model, state_at(names, rows, t))]
+    body = model["bodies"][spec[0]]["name"]
+    on = tested = 0
+    for row in rows:
+        if row[0] > t - 0.05:
+            break
+        P = to_px(v, world(dict(zip(names, row)), model, body, (spec[1], spec[2])))
+        if min(seg_dist(P, a, b) for a, b in now) < 10:
+            continue
+        tested += 1
+        on += near(img, *P, TRACE, 60)
+    check(tested >= 20 and on >= 0.95 * tested, f"the trace of {body} @ {spec[1]}, {spec[2]}: {on} of {tested} earlier positions drawn in red")
+    # the plots' cursor at the current time
+    plot = wd.find(".plot canvas")
+    fr = wd.js("return skymbd.plots[0].frame")
+    pimg = wd.shot(plot)
+    X = fr["x0"] + (fr["x1"] - fr["x0"]) * t / T
+    Y = (fr["y0"] + fr["y1"]) / 2
+    check(near(pimg, X, Y, TRACE, 60, 1), f"the first plot's cursor is at t = {t:.3f} s (x = {X:.1f} px)")
+    check(not near(pimg, fr["x0"] + (fr["x1"] - fr["x0"]) * (t / T + 0.2), Y, TRACE, 60, 1), "and not elsewhere")
+    # playing: the time advances at the speed chosen
+    wd.js("skymbd.setTime(0)")
+    a = time.monotonic()
+    wd.click(wd.find("#play"))
+    time.sleep(1.5)
+    t_play = wd.js("return skymbd.time")
+    wall = time.monotonic() - a
+    wd.click(wd.find("#play"))
+    check(0.5 * wall < t_play < 1.5 * wall, f"playing at 1x: t = {t_play:.2f} s after {wall:.2f} s of wall time")
+    check(wd.js("return skymbd.playing") is False, "Pause stops it")
+    # the console: a deliberate error is seen (so that the check can fail), and none other
+    wd.js("console.error('skymbd-test-probe')")
+    entries = wd.log()
+    check(any("skymbd-test-probe" in e.get("message", "") for e in entries), "the browser's console log is read")
+    bad = [e["message"] for e in entries if e.get("level") in ("SEVERE", "WARNING") and "skymbd-test-probe" not in e.get("message", "")]
+    check(not bad, "the console shows no error or warning" + (f": {bad[:3]}" if bad else ""))
+    check(wd.js("return skymbd.errors.length") == 0, "no script error was raised")
+
+
+def chain_checks(wd, args, work):
+    model_path, csv_path, html = (os.path.join(work, f) for f in ("chain1000.yaml", "chain1000.csv", "chain1000.html"))
+    with open(model_path, "w") as f:
+        subprocess.run([args.cli, "gen", "chain", "1000"], stdout=f, check=True)
+    subprocess.run([args.cli, "run", model_path, "-o", csv_path, "--t-end", "5", "--report-step", "0.01",
+                    "--integrator", "dopri5", "--error-norm", "rms", "--rtol", "1e-4", "-q"], check=True)
+    subprocess.run([args.cli, "animate", model_path, csv_path, "-o", html], check=True)
+    size = os.path.getsize(html)
+    check(size < 20e6, f"the 1000-body chain's page is {size / 1e6:.2f} MB (< 20 MB)")
+    check(page_open(wd, html), "the 1000-body chain's page loads")
+    frames = wd.js("return skymbd.frames")
+    check(frames == 501, f"it holds every report time ({frames} frames)")
+    wd.js("skymbd.setTime(0); skymbd.play()")
+    time.sleep(3.0)
+    st = wd.js("const s = skymbd.stats; return [s.frames, performance.now() - s.since, s.drawMs, s.maxDrawMs]")
+    wd.js("skymbd.pause()")
+    fps = st[0] / (st[1] / 1000)
+    print(f"     chain1000: {st[0]} frames in {st[1] / 1000:.2f} s, draw {st[2] / max(st[0], 1):.2f} ms mean, {st[3]:.2f} ms worst")
+    check(fps >= 30, f"the 1000-body chain plays at {fps:.1f} frames per second (>= 30)")
+    entries = wd.log()
+    bad = [e["message"] for e in entries if e.get("level") == "SEVERE"]
+    check(not bad, "no console error on the chain's page" + (f": {bad[:3]}" if bad else ""))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cli", required=True)
+    ap.add_argument("--source", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--only-small", action="store_true")
+    args = ap.parse_args()
+    if not (os.path.exists(CHROMIUM) and os.path.exists(DRIVER)):
+        print("skipped: chromium or chromedriver is not installed (Debian packages chromium, chromium-driver)")
+        return 77
+    os.makedirs(args.work, exist_ok=True)
+    port = free_port()
+    drv = subprocess.Popen([DRIVER, f"--port={port}"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wd = None
+    try:
+        for _ in range(100):
+            try:
+                urllib.request.urlopen(f"http://127.0.0.1:{port}/status", timeout=2)
+                break
+            except Exception:
+                time.sleep(0.1)
+        wd = WebDriver(port)
+        small_model_checks(wd, args, args.work)
+        if not args.only_small:
+            chain_checks(wd, args, args.work)
+    finally:
+        if wd:
+            wd.quit()
+        drv.terminate()
+        try:
+            drv.wait(10)
+        except subprocess.TimeoutExpired:
+            drv.kill()
+    print(f"{len(failures)} failed" if failures else "all passed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

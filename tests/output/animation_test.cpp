@@ -1,0 +1,249 @@
+// Result files read back (output::readResultCsv) and the animation page (output::writeAnimation):
+// the numbers in the page are the CSV's, decoded here from its base64 as the page's script does;
+// the page is thinned within its budget; every bad input is one line naming the file and row.
+// The page in a real browser: tests/animation/browser_test.py.
+#include "io/model_io.hpp"
+#include "output/animation.hpp"
+#include "output/csv_reader.hpp"
+#include "output/csv_writer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+namespace skymbd {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path tmp(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("skymbd_animation_test_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d / name;
+}
+
+std::string write(const std::string& name, const std::string& text) {
+  std::ofstream(tmp(name), std::ios::binary) << text;
+  return tmp(name).string();
+}
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// the text between <script id="ID" ...> and </script>
+std::string scriptText(const std::string& page, const std::string& id) {
+  const std::size_t a = page.find("<script id=\"" + id + "\"");
+  EXPECT_NE(a, std::string::npos) << id;
+  const std::size_t b = page.find('>', a) + 1, e = page.find("</script>", b);
+  return page.substr(b, e - b);
+}
+
+std::vector<float> decodeFloats(const std::string& b64) {
+  auto val = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    return c == '+' ? 62 : c == '/' ? 63 : -1;
+  };
+  std::vector<unsigned char> bytes;
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (char c : b64) {
+    const int v = val(c);
+    if (v < 0) continue;
+    acc = (acc << 6) | static_cast<std::uint32_t>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      bytes.push_back(static_cast<unsigned char>(acc >> bits));
+    }
+  }
+  std::vector<float> f(bytes.size() / 4);
+  std::memcpy(f.data(), bytes.data(), f.size() * 4);
+  return f;
+}
+
+// a result of the model written by the CSV writer: body b at row r at (b + r/10, -b, r/100)
+std::string writeResult(const Model& m, int rows, const std::string& name, double dt = 0.05) {
+  const std::string p = tmp(name).string();
+  output::CsvWriter w(p, m, {"J1.fx"});
+  const std::size_t n = 3 * m.bodies.size();
+  std::vector<double> q(n), zero(n, 0.0);
+  for (int r = 0; r < rows; ++r) {
+    for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+      q[3 * b] = static_cast<double>(b) + r / 10.0;
+      q[3 * b + 1] = -static_cast<double>(b);
+      q[3 * b + 2] = r / 100.0;
+    }
+    const double fx = 2.0 * r;
+    w.row(r * dt, q.data(), zero.data(), zero.data(), &fx);
+  }
+  return p;
+}
+
+TEST(ResultCsv, ReadsTheWritersFileBackWithEmptyCellsAsNaN) {
+  const std::string p = write("quoted.csv", "t,\"a,b\",\"say \"\"hi\"\"\",c\n0,1.5,,3\n0.5,-2e-3,+4,5\n\n");
+  const output::ResultTable t = output::readResultCsv(p);
+  ASSERT_EQ(t.names.size(), 4u);
+  EXPECT_EQ(t.names[1], "a,b");
+  EXPECT_EQ(t.names[2], "say \"hi\"");
+  ASSERT_EQ(t.rows(), 2);
+  EXPECT_EQ(t.columns[1][1], -2e-3);
+  EXPECT_TRUE(std::isnan(t.columns[2][0]));
+  EXPECT_EQ(t.columns[2][1], 4.0);
+  EXPECT_EQ(t.find("c"), 3);
+  EXPECT_EQ(t.find("d"), -1);
+}
+
+void expectError(const std::string& path, const std::string& starts, const std::string& has) {
+  try {
+    output::readResultCsv(path);
+    FAIL() << "no error for " << path;
+  } catch (const std::invalid_argument& e) {
+    const std::string w = e.what();
+    EXPECT_EQ(w.rfind(starts, 0), 0u) << w;
+    EXPECT_NE(w.find(has), std::string::npos) << w;
+    EXPECT_EQ(w.find('\n'), std::string::npos) << w;
+  }
+}
+
+TEST(ResultCsv, EveryBadFileIsOneLineWithItsRow) {
+  expectError(tmp("missing.csv").string(), tmp("missing.csv").string() + ": cannot read", "No such file");
+  expectError(write("empty.csv", ""), tmp("empty.csv").string() + ":1: the file is empty", "");
+  expectError(write("short.csv", "t,a,b\n0,1,2\n1,2\n"), tmp("short.csv").string() + ":3: 2 cells", "header has 3");
+  expectError(write("word.csv", "t,a\n0,1\n1,nan\n"), tmp("word.csv").string() + ":3: column 'a'", "not a finite number");
+  expectError(write("inf.csv", "t,a\n0,inf\n"), tmp("inf.csv").string() + ":2: column 'a'", "not a finite number");
+  expectError(write("noname.csv", "t,,b\n"), tmp("noname.csv").string() + ":1: column 2 has no name", "");
+}
+
+TEST(ResultCsv, AMissingColumnNamesTheColumnsLikeIt) {
+  const output::ResultTable t = output::readResultCsv(write("cols.csv", "t,link7.ax,link7.ay,link1.x\n0,1,2,3\n"));
+  try {
+    t.require("link7.axx");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no column 'link7.axx'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("columns like it: link7.ax, link7.ay"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Animation, ThePageHoldsTheResultsNumbers) {
+  const Model m = io::makeChain(3);
+  const int rows = 21;
+  const std::string csv = writeResult(m, rows, "chain3.csv");
+  const std::string html = tmp("chain3.html").string();
+  output::AnimationOptions o;
+  o.plot = {"J1.fx"};
+  const output::AnimationSummary s = output::writeAnimation(html, m, output::readResultCsv(csv), o);
+  EXPECT_EQ(s.frames, rows);
+  EXPECT_EQ(s.stride, 1);
+  const std::string page = slurp(html);
+  EXPECT_EQ(s.bytes, page.size());
+  EXPECT_EQ(page.find("{{"), std::string::npos) << "a placeholder is left";
+  const std::vector<float> q = decodeFloats(scriptText(page, "skymbd-frames"));
+  ASSERT_EQ(q.size(), static_cast<std::size_t>(rows) * 3 * 3);
+  for (int r = 0; r < rows; ++r)
+    for (int b = 0; b < 3; ++b) {
+      const float* v = &q[(static_cast<std::size_t>(r) * 3 + b) * 3];
+      EXPECT_EQ(v[0], static_cast<float>(b + r / 10.0));
+      EXPECT_EQ(v[1], static_cast<float>(-b));
+      EXPECT_EQ(v[2], static_cast<float>(r / 100.0));
+    }
+  const std::vector<float> series = decodeFloats(scriptText(page, "skymbd-series"));
+  ASSERT_EQ(series.size(), static_cast<std::size_t>(rows));
+  for (int r = 0; r < rows; ++r) EXPECT_EQ(series[r], 2.0f * r);
+  const std::string json = scriptText(page, "skymbd-model");
+  EXPECT_NE(json.find("\"bodies\":[\"link1\",\"link2\",\"link3\"]"), std::string::npos) << json.substr(0, 300);
+  EXPECT_NE(json.find("\"times\":[0,0.050000000000000003,0.10000000000000001"), std::string::npos);
+  // the chain's last link has one joint point, (-0.5, 0): its free end is traced
+  EXPECT_EQ(s.trace_body, 2);
+  EXPECT_EQ(s.trace_point, Vec2(0.5, 0.0));
+  EXPECT_NE(json.find("\"trace\":[2,0.5,0]"), std::string::npos);
+}
+
+TEST(Animation, ALongResultIsThinnedWithinTheBudgetKeepingTheLastRow) {
+  const Model m = io::makeChain(2);
+  const int rows = 101;
+  const std::string csv = writeResult(m, rows, "long.csv", 0.01);
+  output::AnimationOptions o;
+  o.max_frame_bytes = 2 * 3 * sizeof(float) * 30;  // 30 frames of 2 bodies
+  const output::AnimationSummary s = output::writeAnimation(tmp("long.html").string(), m, output::readResultCsv(csv), o);
+  EXPECT_LE(s.frames, 30);
+  EXPECT_GE(s.frames, 20);
+  EXPECT_EQ(s.stride, 4);
+  const std::string page = slurp(tmp("long.html").string());
+  const std::vector<float> q = decodeFloats(scriptText(page, "skymbd-frames"));
+  ASSERT_EQ(q.size(), static_cast<std::size_t>(s.frames) * 6);
+  EXPECT_EQ(q[q.size() - 6], static_cast<float>(0 + (rows - 1) / 10.0)) << "the last row is kept";
+  EXPECT_NE(page.find("every 4th of the result's 101 report times"), std::string::npos);
+}
+
+TEST(Animation, ANameCannotEndThePagesScript) {
+  Model m = io::makeChain(1);
+  m.bodies[0].name = "a</script><b>";
+  const std::string csv = writeResult(m, 2, "evil.csv");
+  output::writeAnimation(tmp("evil.html").string(), m, output::readResultCsv(csv), {});
+  const std::string page = slurp(tmp("evil.html").string());
+  EXPECT_EQ(page.find("a</script>"), std::string::npos);
+  EXPECT_NE(page.find("a\\u003c/script\\u003e\\u003cb\\u003e"), std::string::npos);
+}
+
+void expectWriteError(const Model& m, const std::string& csv, const output::AnimationOptions& o, const std::string& has) {
+  const std::string html = tmp("bad.html").string();
+  std::filesystem::remove(html);
+  try {
+    output::writeAnimation(html, m, output::readResultCsv(csv), o);
+    FAIL() << "no error, wanted: " << has;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(has), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+  }
+  EXPECT_FALSE(std::filesystem::exists(html)) << "a failed page is left behind";
+  EXPECT_FALSE(std::filesystem::exists(html + ".part"));
+}
+
+TEST(Animation, AResultOfAnotherModelOrBrokenTimesIsRefused) {
+  const Model chain = io::makeChain(3);
+  const std::string csv = writeResult(chain, 5, "of_chain.csv");
+  expectWriteError(io::makeFourbar(), csv, {}, ":1: no column 'crank.x': the result is not of model");
+  expectWriteError(chain, write("norows.csv", output::csvHeader(chain) + "\n"), {}, "no rows to animate");
+  std::string back = output::csvHeader(chain) + "\n";
+  for (double t : {0.0, 0.1, 0.1}) {
+    back += std::to_string(t);
+    for (int k = 0; k < 27; ++k) back += ",0";
+    back += "\n";
+  }
+  expectWriteError(chain, write("back.csv", back), {}, "back.csv:4: t = 0.10000000000000001 does not increase");
+  expectWriteError(chain, write("notime.csv", "x,link1.x\n0,0\n"), {}, "the first column is 'x', not t");
+  output::AnimationOptions o;
+  o.plot = {"link9.x"};
+  expectWriteError(chain, csv, o, "no column 'link9.x'");
+}
+
+TEST(Animation, AnUnwritablePageIsAnErrorNamingIt) {
+  const Model m = io::makeChain(1);
+  const std::string csv = writeResult(m, 2, "one.csv");
+  try {
+    output::writeAnimation("/nonexistent/dir/a.html", m, output::readResultCsv(csv), {});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("/nonexistent/dir/a.html: cannot write the animation", 0), 0u) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace skymbd
