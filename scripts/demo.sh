@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs the paper's chain7 and fourbar with the paper's settings, then chain6 split into two
 # subsystems (the partitioned solver) against the independent reference, then the examples of the
-# element set (springs, drivers, gears, slots) with reactions and energy columns, and prints a summary.
+# element set (springs, drivers, gears, slots) with reactions and energy columns, the quick-return
+# mechanism checked, animated and plotted, and prints a summary.
 set -euo pipefail
 build=${1:-build}
 out=$build/demo
@@ -25,4 +26,9 @@ for m in slider_crank_spring crank_rocker_driven gear_train quick_return suspens
 done
 echo "-- statics of the suspension (examples/suspension.yaml)"
 "$build/bin/skymbd" statics examples/suspension.yaml -o "$out/suspension-statics.csv"
-echo "results in $out/"
+echo "== what a user looks at: the quick-return mechanism animated (HTML) and plotted (PNG) =="
+"$build/bin/skymbd" check examples/quick_return.yaml
+"$build/bin/skymbd" animate examples/quick_return.yaml "$out/quick_return.csv" -o "$out/quick_return.html" \
+  --plot ram.x,ram.vx --trace link@0.1,0
+"$build/bin/skymbd" plot "$out/quick_return.csv" --y ram.x,ram.vx -o "$out/quick_return.png"
+echo "results in $out/ (open $out/quick_return.html in a web browser)"

@@ -1,9 +1,10 @@
-// `skymbd plot`: the CSV is read here (only the columns asked for are kept), the script and the
+// `skymbd plot`: the CSV is read by output::readResultCsv (only the columns asked for), the script and the
 // data (inline datablocks, one per curve) go to gnuplot's standard input; gnuplot is started
 // without a shell (posix_spawnp) and writes a temporary file next to the output, which is renamed
 // to the output only when gnuplot succeeded. docs/plot.md is the user's documentation.
 #include "cli/plot.hpp"
 
+#include "output/csv_reader.hpp"
 #include "output/files.hpp"
 
 #include "cli/options.hpp"
@@ -16,8 +17,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -40,152 +39,6 @@ namespace fs = std::filesystem;
 
 // user text inside a message: one printable line, cut when long
 std::string show(const std::string& s) { return printable(s, 60, true); }
-
-std::string trim(const std::string& s) {
-  std::size_t b = 0, e = s.size();
-  while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
-  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t')) --e;
-  return s.substr(b, e - b);
-}
-
-// one CSV line split into its cells (RFC 4180: a quoted cell may hold commas and doubled
-// quotes); false when a quote is not closed on the line
-bool splitCsv(const std::string& line, std::vector<std::string>& cells) {
-  cells.clear();
-  std::string cell;
-  std::size_t i = 0;
-  for (;;) {
-    cell.clear();
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    if (i < line.size() && line[i] == '"') {
-      ++i;
-      for (;;) {
-        if (i >= line.size()) return false;
-        if (line[i] == '"') {
-          if (i + 1 < line.size() && line[i + 1] == '"') {
-            cell += '"';
-            i += 2;
-            continue;
-          }
-          ++i;
-          break;
-        }
-        cell += line[i++];
-      }
-      while (i < line.size() && line[i] != ',') cell += line[i++];  // text after the quote
-      cells.push_back(cell);
-    } else {
-      const std::size_t end = std::min(line.find(',', i), line.size());
-      cells.push_back(trim(line.substr(i, end - i)));
-      i = end;
-    }
-    if (i >= line.size()) return true;
-    ++i;  // the comma
-  }
-}
-
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = d[0];
-    d[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = d[j];
-      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) == std::tolower(static_cast<unsigned char>(b[j - 1]));
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, diag + (same ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return d[b.size()];
-}
-
-// "(columns like it: a, b)" or, when none is close, the first columns of the header
-std::string closeColumns(const std::string& name, const std::vector<std::string>& header) {
-  struct Candidate {
-    std::size_t distance, prefix, index;
-  };
-  std::vector<Candidate> c;
-  const std::size_t limit = std::max<std::size_t>(2, name.size() / 3);
-  for (std::size_t k = 0; k < header.size(); ++k) {
-    const std::size_t d = editDistance(name, header[k]);
-    if (d > limit) continue;
-    std::size_t p = 0;
-    while (p < name.size() && p < header[k].size() && name[p] == header[k][p]) ++p;
-    c.push_back({d, p, k});
-  }
-  std::sort(c.begin(), c.end(), [](const Candidate& a, const Candidate& b) {
-    if (a.distance != b.distance) return a.distance < b.distance;
-    if (a.prefix != b.prefix) return a.prefix > b.prefix;
-    return a.index < b.index;
-  });
-  std::string s;
-  if (!c.empty()) {
-    for (std::size_t k = 0; k < std::min<std::size_t>(c.size(), 3); ++k) s += (k ? ", " : "") + show(header[c[k].index]);
-    return "(columns like it: " + s + ")";
-  }
-  for (std::size_t k = 0; k < std::min<std::size_t>(header.size(), 6); ++k) s += (k ? ", " : "") + show(header[k]);
-  if (header.size() > 6) s += ", ... " + std::to_string(header.size()) + " in all";
-  return "(its columns: " + s + ")";
-}
-
-struct Table {
-  std::vector<std::vector<double>> columns;  // the asked-for columns, in the order asked
-  int rows = 0;
-};
-
-// reads the named columns of a CSV result; empty cells and nan / inf are NaN (gaps)
-Table readCsv(const std::string& path, const std::vector<std::string>& names) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw std::invalid_argument(path + ": cannot read: it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot read: " + std::strerror(errno));
-  std::string line;
-  if (!std::getline(in, line)) throw std::invalid_argument(path + ":1: empty file: no header row");
-  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte order mark
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (trim(line).empty()) throw std::invalid_argument(path + ":1: the first line is empty: no header row");
-  std::vector<std::string> header;
-  if (!splitCsv(line, header)) throw std::invalid_argument(path + ":1: a quoted column name is not closed");
-
-  std::vector<std::size_t> at;
-  for (const std::string& n : names) {
-    const auto it = std::find(header.begin(), header.end(), n);
-    if (it == header.end())
-      throw std::invalid_argument(path + ":1: no column '" + show(n) + "' " + closeColumns(n, header));
-    at.push_back(static_cast<std::size_t>(it - header.begin()));
-  }
-
-  Table t;
-  t.columns.resize(names.size());
-  std::vector<std::string> cells;
-  long number = 1;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (trim(line).empty()) continue;
-    const std::string where = path + ":" + std::to_string(number) + ": ";
-    if (!splitCsv(line, cells)) throw std::invalid_argument(where + "a quoted cell is not closed");
-    if (cells.size() != header.size())
-      throw std::invalid_argument(where + std::to_string(cells.size()) + (cells.size() == 1 ? " cell" : " cells") +
-                                  ", the header has " + std::to_string(header.size()));
-    for (std::size_t k = 0; k < at.size(); ++k) {
-      const std::string& cell = cells[at[k]];
-      double v = std::numeric_limits<double>::quiet_NaN();
-      if (!cell.empty()) {
-        const auto parsed = parseDouble(cell);
-        if (!parsed)
-          throw std::invalid_argument(where + "column '" + show(names[k]) + "': '" + show(cell) + "' is not a number");
-        v = *parsed;
-      }
-      t.columns[k].push_back(v);
-    }
-    ++t.rows;
-  }
-  if (in.bad()) throw std::invalid_argument(path + ": read error after line " + std::to_string(number));
-  if (t.rows == 0) throw std::invalid_argument(path + ":1: no data rows after the header");
-  return t;
-}
 
 // the unit of a result column, from its name (docs/plot.md)
 std::string plotUnit(const std::string& column) {
@@ -375,8 +228,16 @@ int cmdPlot(const PlotArgs& a) {
   if (a.x.empty()) throw std::invalid_argument("--x: an empty column name");
   std::vector<std::string> names{a.x};
   names.insert(names.end(), ys.begin(), ys.end());
-  const Table t = readCsv(a.csv, names);
-  const std::vector<double>& x = t.columns[0];
+  output::ReadOptions read;
+  read.columns = names;
+  read.non_finite_as_gap = true;  // nan and inf cells: gaps in the curve
+  const output::ResultTable table = output::readResultCsv(a.csv, read);
+  if (table.rows() == 0) throw std::invalid_argument(a.csv + ":1: no data rows after the header");
+  const int nrows = table.rows();
+  const auto column = [&](const std::string& n) -> const std::vector<double>& {
+    return table.columns[static_cast<std::size_t>(table.find(n))];
+  };
+  const std::vector<double>& x = column(a.x);
 
   // the curves: finite points in runs (a blank line between runs: a gap); the first unit on y1,
   // the others on y2
@@ -385,15 +246,15 @@ int cmdPlot(const PlotArgs& a) {
   std::vector<std::vector<std::string>> on_y2;  // per unit of y2_units
   std::string data, plot;
   for (std::size_t c = 0; c < ys.size(); ++c) {
-    const std::vector<double>& y = t.columns[c + 1];
+    const std::vector<double>& y = column(ys[c]);
     std::string block = "$c" + std::to_string(c + 1) + " << EOD\n", lone;
     const auto finite_at = [&](int r) {
-      return r >= 0 && r < t.rows && std::isfinite(x[static_cast<std::size_t>(r)]) &&
+      return r >= 0 && r < nrows && std::isfinite(x[static_cast<std::size_t>(r)]) &&
              std::isfinite(y[static_cast<std::size_t>(r)]);
     };
     int points = 0;
     bool gap = false;
-    for (int r = 0; r < t.rows; ++r) {
+    for (int r = 0; r < nrows; ++r) {
       if (!finite_at(r)) {
         gap = points > 0;
         continue;
@@ -409,7 +270,7 @@ int cmdPlot(const PlotArgs& a) {
       const auto finite = [](const std::vector<double>& v) {
         return std::any_of(v.begin(), v.end(), [](double e) { return std::isfinite(e); });
       };
-      const std::string rows = std::to_string(t.rows) + (t.rows == 1 ? " row" : " rows");
+      const std::string rows = std::to_string(nrows) + (nrows == 1 ? " row" : " rows");
       const std::string why = !finite(y)   ? "column '" + show(ys[c]) + "' has no finite value in its " + rows
                               : !finite(x) ? "column '" + show(a.x) + "' has no finite value in its " + rows
                                            : "no row where both '" + show(a.x) + "' and '" + show(ys[c]) +
@@ -496,8 +357,8 @@ int cmdPlot(const PlotArgs& a) {
     throw std::invalid_argument(e.what());
   }
   tmp.path.clear();
-  std::printf("wrote %s (%zu %s, %d %s)\n", a.out.c_str(), ys.size(), ys.size() == 1 ? "curve" : "curves", t.rows,
-              t.rows == 1 ? "point" : "points");
+  std::printf("wrote %s (%zu %s, %d %s)\n", a.out.c_str(), ys.size(), ys.size() == 1 ? "curve" : "curves", nrows,
+              nrows == 1 ? "point" : "points");
   return 0;
 }
 

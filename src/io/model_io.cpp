@@ -42,31 +42,11 @@ std::string shown(const std::string& s, std::size_t max_len = 60) { return print
 // a message that is sure to be a single printable line
 std::string oneLine(const std::string& s) { return shown(s, 400); }
 
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = d[0];
-    d[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = d[j];
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return d[b.size()];
-}
-
-// "did you mean 'x'? " for the closest of the names, when close enough
+// "did you mean 'x'? " for the closest of the names, when close enough (namesLike)
 template <class Names>
 std::string suggestion(const std::string& word, const Names& names) {
-  std::string best;
-  std::size_t best_d = 3;
-  for (const char* n : names) {
-    const std::size_t d = editDistance(word, n);
-    if (d < best_d) best_d = d, best = n;
-  }
-  return best.empty() ? std::string() : "did you mean '" + best + "'? ";
+  const std::vector<std::string> like = namesLike(word, std::vector<std::string>(std::begin(names), std::end(names)), 1);
+  return like.empty() ? std::string() : "did you mean '" + like[0] + "'? ";
 }
 
 template <class Names>

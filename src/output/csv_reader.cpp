@@ -1,10 +1,13 @@
 #include "output/csv_reader.hpp"
 
+#include "model/text.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <stdexcept>
@@ -17,44 +20,52 @@ namespace {
   throw std::invalid_argument(path + ":" + std::to_string(line) + ": " + what);
 }
 
-// the fields of one CSV line (RFC 4180: quoted fields, doubled quotes inside)
-bool splitLine(const std::string& s, std::vector<std::string>& out) {
-  out.clear();
-  std::string f;
-  bool quoted = false;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const char c = s[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < s.size() && s[i + 1] == '"') f += '"', ++i;
-      else if (c == '"') quoted = false;
-      else f += c;
-    } else if (c == '"' && f.empty()) {
-      quoted = true;
-    } else if (c == ',') {
-      out.push_back(f);
-      f.clear();
+// user text inside a message: one printable line, cut when long
+std::string show(const std::string& s) { return printable(s, 60, true); }
+
+// one CSV line split into its cells (RFC 4180: a quoted cell may hold commas and doubled
+// quotes; spaces around an unquoted cell are dropped); false when a quote is not closed on the line
+bool splitCsv(const std::string& line, std::vector<std::string>& cells) {
+  cells.clear();
+  std::string cell;
+  std::size_t i = 0;
+  for (;;) {
+    cell.clear();
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    if (i < line.size() && line[i] == '"') {
+      ++i;
+      for (;;) {
+        if (i >= line.size()) return false;
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            cell += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        cell += line[i++];
+      }
+      while (i < line.size() && line[i] != ',') cell += line[i++];  // text after the quote
+      cells.push_back(cell);
     } else {
-      f += c;
+      const std::size_t end = std::min(line.find(',', i), line.size());
+      cells.push_back(trim(line.substr(i, end - i)));
+      i = end;
     }
+    if (i >= line.size()) return true;
+    ++i;  // the comma
   }
-  out.push_back(f);
-  return !quoted;
 }
 
-// edit distance, to name the columns like a missing one
-std::size_t distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t prev = d[0];
-    d[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t cur = d[j];
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      prev = cur;
-    }
-  }
-  return d[b.size()];
+// a cell as a number (a leading + allowed; nan and inf as from_chars reads them); false when it is not one
+bool parseNumber(const std::string& s, double& v) {
+  const char* b = s.data();
+  const char* e = b + s.size();
+  if (b != e && *b == '+') ++b;
+  const auto r = std::from_chars(b, e, v);
+  return r.ec == std::errc() && r.ptr == e;
 }
 
 }  // namespace
@@ -67,56 +78,75 @@ int ResultTable::find(const std::string& name) const {
 int ResultTable::require(const std::string& name) const {
   const int c = find(name);
   if (c >= 0) return c;
-  std::vector<std::pair<std::size_t, std::string>> near;
-  for (const std::string& n : names) near.emplace_back(distance(name, n), n);
-  std::stable_sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::string like;
-  for (std::size_t k = 0; k < near.size() && k < 3 && near[k].first <= std::max<std::size_t>(2, name.size() / 3); ++k)
-    like += (like.empty() ? "" : ", ") + near[k].second;
-  throw std::invalid_argument(path + ": no column '" + name + "'" +
-                              (like.empty() ? " (the columns: t, then <body>.x, .y, .phi, ... per body)"
-                                            : " (columns like it: " + like + ")"));
+  std::string s;
+  const std::vector<std::string> like = namesLike(name, names, 3);
+  if (!like.empty()) {
+    for (std::size_t k = 0; k < like.size(); ++k) s += (k ? ", " : "") + show(like[k]);
+    s = "(columns like it: " + s + ")";
+  } else {
+    for (std::size_t k = 0; k < std::min<std::size_t>(names.size(), 6); ++k) s += (k ? ", " : "") + show(names[k]);
+    if (names.size() > 6) s += ", ... " + std::to_string(names.size()) + " in all";
+    s = "(its columns: " + s + ")";
+  }
+  fail(path, 1, "no column '" + show(name) + "' " + s);
 }
 
-ResultTable readResultCsv(const std::string& path) {
-  std::ifstream in(path);
+ResultTable readResultCsv(const std::string& path, const ReadOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw std::invalid_argument(path + ": cannot read the result file: it is a directory");
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw std::invalid_argument(path + ": cannot read the result file: " + std::strerror(errno));
   ResultTable t;
   t.path = path;
   std::string line;
-  long n = 0;
+  if (!std::getline(in, line)) fail(path, 1, "the file is empty: no header row (skymbd run -o writes one)");
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte order mark
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (trim(line).empty()) fail(path, 1, "the first line is empty: no header row (skymbd run -o writes one)");
+  if (!splitCsv(line, t.names)) fail(path, 1, "a quoted column name is not closed");
+  for (std::size_t c = 0; c < t.names.size(); ++c)
+    if (t.names[c].empty()) fail(path, 1, "column " + std::to_string(c + 1) + " has no name");
+
+  // the columns read: those asked for, or all
+  std::vector<std::size_t> read;
+  if (options.columns.empty()) {
+    for (std::size_t c = 0; c < t.names.size(); ++c) read.push_back(c);
+  } else {
+    for (const std::string& n : options.columns) read.push_back(static_cast<std::size_t>(t.require(n)));
+    std::sort(read.begin(), read.end());
+    read.erase(std::unique(read.begin(), read.end()), read.end());
+  }
+  t.columns.assign(t.names.size(), {});
+
   std::vector<std::string> cells;
+  long n = 1;
   while (std::getline(in, line)) {
     ++n;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (n == 1) {
-      if (line.empty()) fail(path, 1, "empty header: not a result file (skymbd run -o writes one)");
-      if (!splitLine(line, t.names)) fail(path, 1, "a quoted column name is not closed");
-      for (std::size_t c = 0; c < t.names.size(); ++c)
-        if (t.names[c].empty()) fail(path, 1, "column " + std::to_string(c + 1) + " has no name");
-      t.columns.assign(t.names.size(), {});
-      continue;
-    }
-    if (line.empty()) continue;  // a blank line (at the end, say)
-    splitLine(line, cells);
+    if (trim(line).empty()) continue;  // a blank line (at the end, say)
+    if (!splitCsv(line, cells)) fail(path, n, "a quoted cell is not closed");
     if (cells.size() != t.names.size())
-      fail(path, n, std::to_string(cells.size()) + " cells where the header has " + std::to_string(t.names.size()) +
-                        " (a row cut short, or not this file's)");
-    for (std::size_t c = 0; c < cells.size(); ++c) {
+      fail(path, n, std::to_string(cells.size()) + (cells.size() == 1 ? " cell" : " cells") + ", the header has " +
+                        std::to_string(t.names.size()));
+    for (const std::size_t c : read) {
       const std::string& s = cells[c];
       double v = std::numeric_limits<double>::quiet_NaN();
       if (!s.empty()) {
-        const char* b = s.data();
-        const char* e = b + s.size();
-        if (*b == '+') ++b;
-        const auto r = std::from_chars(b, e, v);
-        if (r.ec != std::errc() || r.ptr != e || !std::isfinite(v))
-          fail(path, n, "column '" + t.names[c] + "': '" + s.substr(0, 40) + "' is not a finite number");
+        if (!parseNumber(s, v))
+          fail(path, n, "column '" + show(t.names[c]) + "': '" + show(s) + "' is not " +
+                            (options.non_finite_as_gap ? "a number" : "a finite number"));
+        if (!std::isfinite(v)) {
+          if (!options.non_finite_as_gap)
+            fail(path, n, "column '" + show(t.names[c]) + "': '" + show(s) + "' is not a finite number");
+          v = std::numeric_limits<double>::quiet_NaN();
+        }
       }
       t.columns[c].push_back(v);
     }
+    ++t.row_count;
   }
-  if (n == 0) fail(path, 1, "the file is empty: not a result file (skymbd run -o writes one)");
+  if (in.bad()) throw std::invalid_argument(path + ": read error after line " + std::to_string(n));
   return t;
 }
 

@@ -286,8 +286,11 @@ def small_model_checks(wd, args, work):
     wd.click(wd.find("#play"))
     time.sleep(1.5)
     t_play = wd.js("return skymbd.time")
+    st = wd.js("const s = skymbd.stats; return [s.frames, performance.now() - s.since, s.drawMs]")
     wall = time.monotonic() - a
     wd.click(wd.find("#play"))
+    print(f"     fourbar: {st[0] / (st[1] / 1000):.1f} frames per second (the browser's frame rate here), "
+          f"draw {st[2] / max(st[0], 1):.2f} ms mean")
     check(0.5 * wall < t_play < 1.5 * wall, f"playing at 1x: t = {t_play:.2f} s after {wall:.2f} s of wall time")
     check(wd.js("return skymbd.playing") is False, "Pause stops it")
     # the console: a deliberate error is seen (so that the check can fail), and none other

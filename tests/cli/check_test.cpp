@@ -6,6 +6,8 @@
 // four-bar (exit 2, the driver named); check's exit 0 exactly when a short `skymbd run` of the
 // same model succeeds; C's profile and bandwidth equal to `skymbd matrix`'s for every order; the
 // partition equal to what `skymbd run --solver partitioned` prints; a file that cannot be read.
+#include "cli/cli_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -21,59 +23,19 @@
 namespace {
 
 namespace fs = std::filesystem;
+using namespace skymbd::test;
 
-const std::string kCli = SKYMBD_CLI;
-const std::string kSource = SKYMBD_SOURCE_DIR;
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
 
 std::string example(const std::string& name) { return kSource + "/examples/" + name + ".yaml"; }
 std::string testModel(const std::string& name) { return kSource + "/tests/models/" + name + ".yaml"; }
 
-class Check : public ::testing::Test {
+class Check : public CliFixture<Check> {
+ public:
+  static constexpr const char* kName = "check";
+
  protected:
-  static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("skymbd_check_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  static fs::path path(const std::string& name) { return dir_ / name; }
-
-  static Outcome run(const std::string& args) {
-    const fs::path out = path("stdout.txt"), err = path("stderr.txt");
-    const std::string cmd = "timeout 120 " + quote(kCli) + " " + args + " >" + quote(out.string()) + " 2>" +
-                            quote(err.string()) + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Outcome o;
-    if (WIFEXITED(status)) o.code = WEXITSTATUS(status);
-    o.out = slurp(out);
-    o.err = slurp(err);
-    return o;
-  }
   static Outcome check(const std::string& model) { return run("check " + quote(model)); }
-
-  static fs::path dir_;
 };
-fs::path Check::dir_;
 
 // the line of the report that starts with prefix (empty when there is none)
 std::string line(const std::string& out, const std::string& prefix) {

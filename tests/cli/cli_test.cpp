@@ -7,6 +7,8 @@
 #include "io/model_io.hpp"
 #include "output/csv_writer.hpp"
 
+#include "cli/cli_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -28,74 +30,13 @@ namespace skymbd {
 namespace {
 
 namespace fs = std::filesystem;
+using namespace skymbd::test;
 
-const std::string kCli = SKYMBD_CLI;
-const std::string kSource = SKYMBD_SOURCE_DIR;
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> linesOf(const std::string& s) {
-  std::vector<std::string> lines;
-  std::istringstream in(s);
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
-  return lines;
-}
-
-struct Outcome {
-  int code = -1;        // exit code
-  bool signaled = false;
-  std::string out, err;
+class Cli : public CliFixture<Cli> {
+ public:
+  static constexpr const char* kName = "cli";
 };
-
-class Cli : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("skymbd_cli_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  static fs::path path(const std::string& name) { return dir_ / name; }
-  static std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(path(name), std::ios::binary) << text;
-    return path(name).string();
-  }
-
-  // runs skymbd with the arguments (already quoted where needed); a hang ends after 120 s
-  static Outcome run(const std::string& args) {
-    const fs::path out = path("stdout.txt"), err = path("stderr.txt");
-    const std::string cmd = "timeout 120 " + quote(kCli) + " " + args + " >" + quote(out.string()) + " 2>" +
-                            quote(err.string()) + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Outcome o;
-    if (WIFEXITED(status)) {
-      o.code = WEXITSTATUS(status);
-      o.signaled = o.code >= 124;  // timeout (124) or the shell's 128 + signal
-    } else {
-      o.signaled = true;
-    }
-    o.out = slurp(out);
-    o.err = slurp(err);
-    return o;
-  }
-
-  static fs::path dir_;
-};
-fs::path Cli::dir_;
 
 // stderr is exactly one line "skymbd: FILE:LINE:COL: message"; returns LINE
 int expectFileLineError(const Outcome& o, const std::string& file) {

@@ -6,6 +6,8 @@
 // an unwritable path or a file that is not a PNG is a one-line std::runtime_error naming the file.
 #include "output/png.hpp"
 
+#include "cli/cli_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -23,55 +25,13 @@
 namespace {
 
 namespace fs = std::filesystem;
+using namespace skymbd::test;
 
-const std::string kCli = SKYMBD_CLI;
-const std::string kSource = SKYMBD_SOURCE_DIR;
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Outcome {
-  int code = -1;
-  std::string out, err;
+class Pattern : public CliFixture<Pattern> {
+ public:
+  static constexpr const char* kName = "pattern";
 };
-
-class Pattern : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("skymbd_pattern_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  static fs::path path(const std::string& name) { return dir_ / name; }
-
-  static Outcome run(const std::string& args) {
-    const fs::path out = path("stdout.txt"), err = path("stderr.txt");
-    const std::string cmd = "timeout 120 " + quote(kCli) + " " + args + " >" + quote(out.string()) + " 2>" +
-                            quote(err.string()) + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Outcome o;
-    if (WIFEXITED(status)) o.code = WEXITSTATUS(status);
-    o.out = slurp(out);
-    o.err = slurp(err);
-    return o;
-  }
-
-  static fs::path dir_;
-};
-fs::path Pattern::dir_;
 
 std::uint32_t be32(const std::string& s, std::size_t at) {
   std::uint32_t v = 0;

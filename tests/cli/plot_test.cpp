@@ -8,6 +8,8 @@
 // are skipped where gnuplot is not installed.
 #include "output/png.hpp"
 
+#include "cli/cli_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -28,68 +30,23 @@
 namespace {
 
 namespace fs = std::filesystem;
+using namespace skymbd::test;
 using skymbd::output::Image;
 
-const std::string kCli = SKYMBD_CLI;
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Outcome {
-  int code = -1;
-  std::string out, err;
-};
 
 bool haveGnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
-class Plot : public ::testing::Test {
+class Plot : public CliFixture<Plot> {
+ public:
+  static constexpr const char* kName = "plot";
+
  protected:
-  static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("skymbd_plot_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  static fs::path path(const std::string& name) { return dir_ / name; }
-  static std::string write(const std::string& name, const std::string& text) {
-    std::ofstream(path(name), std::ios::binary) << text;
-    return path(name).string();
-  }
-
-  // runs skymbd with the arguments (already quoted); env: assignments for its environment
-  static Outcome run(const std::string& args, const std::string& env = "") {
-    const fs::path out = path("stdout.txt"), err = path("stderr.txt");
-    const std::string cmd = "timeout 120 env " + env + " " + quote(kCli) + " " + args + " >" + quote(out.string()) +
-                            " 2>" + quote(err.string()) + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Outcome o;
-    if (WIFEXITED(status)) o.code = WEXITSTATUS(status);
-    o.out = slurp(out);
-    o.err = slurp(err);
-    return o;
-  }
-
   // no temporary image of skymbd plot is left in the test directory
   static void expectNoPartialFiles() {
     for (const auto& e : fs::directory_iterator(dir_))
       EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << e.path();
   }
-
-  static fs::path dir_;
 };
-fs::path Plot::dir_;
 
 // t from 0 to 1 in 100 steps, link_1.x = t and link_1.y = 1 - t, link_1.phi = 2 t; data rows
 // gap_first..gap_last (1-based) of link_1.x left empty but for row kept
@@ -285,7 +242,7 @@ TEST_F(Plot, BadInputIsOneLineFileLineAndExitCode2) {
   };
   const std::string good = signalCsv();
   const std::vector<Case> cases = {
-      {"empty.csv", "", "link_1.x", "1", {"empty file", "no header"}},
+      {"empty.csv", "", "link_1.x", "1", {"the file is empty", "no header"}},
       {"blank.csv", "\n1,2\n", "link_1.x", "1", {"no header"}},
       {"typo.csv", good, "link_1.xx", "1", {"no column 'link_1.xx'", "columns like it: link_1.x"}},
       {"far.csv", good, "energy.kinetic", "1", {"no column 'energy.kinetic'", "its columns: t, link_1.x"}},
