@@ -13,9 +13,20 @@ namespace skymbd::cli {
 namespace {
 
 // --trace BODY or BODY@sx,sy
-void parseTrace(const Model& m, const std::string& spec, output::AnimationOptions& o) {
-  if (spec.empty()) return;
+void parseTrace(const Model& m, const std::optional<std::string>& given, output::AnimationOptions& o) {
+  if (!given) return;
+  const std::string& spec = *given;
   const std::size_t at = spec.rfind('@');
+  Vec2 point = Vec2::Zero();
+  if (at != std::string::npos) {
+    const std::string xy = spec.substr(at + 1);
+    const std::size_t comma = xy.find(',');
+    const auto sx = comma == std::string::npos ? std::nullopt : parseDouble(xy.substr(0, comma));
+    const auto sy = comma == std::string::npos ? std::nullopt : parseDouble(xy.substr(comma + 1));
+    if (!sx || !sy || !std::isfinite(*sx) || !std::isfinite(*sy))
+      throw std::invalid_argument("--trace: '" + spec + "' is not BODY@sx,sy with two numbers (a point in the body's frame [m])");
+    point = Vec2(*sx, *sy);
+  }
   const std::string body = spec.substr(0, at);
   const int b = m.findBody(body);
   if (b < 0) {
@@ -25,15 +36,7 @@ void parseTrace(const Model& m, const std::string& spec, output::AnimationOption
                                 (m.bodies.size() > 6 ? ", ..." : "") + ")");
   }
   o.trace_body = b;
-  o.trace_point = Vec2::Zero();
-  if (at == std::string::npos) return;
-  const std::string point = spec.substr(at + 1);
-  const std::size_t comma = point.find(',');
-  const auto sx = comma == std::string::npos ? std::nullopt : parseDouble(point.substr(0, comma));
-  const auto sy = comma == std::string::npos ? std::nullopt : parseDouble(point.substr(comma + 1));
-  if (!sx || !sy || !std::isfinite(*sx) || !std::isfinite(*sy))
-    throw std::invalid_argument("--trace: '" + spec + "' is not BODY@sx,sy with two numbers (a point in the body's frame [m])");
-  o.trace_point = Vec2(*sx, *sy);
+  o.trace_point = point;
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include "model/model.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,7 @@ struct AnimateArgs {
   std::string csv;
   std::string out;
   std::vector<std::string> plot;  ///< columns plotted below the mechanism (empty: the traced body's x and y)
-  std::string trace;              ///< BODY or BODY@sx,sy (a point in the body's frame); empty: the last body's tip
+  std::optional<std::string> trace;  ///< BODY or BODY@sx,sy (a point in the body's frame); none: the last body's tip
 };
 
 /// Returns the exit code; throws ModelError, std::invalid_argument (bad CSV, column, output).

@@ -24,10 +24,13 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <new>
 #include <optional>
+
+#include <unistd.h>
 
 namespace {
 
@@ -96,11 +99,19 @@ int cmdRun(const RunArgs& a) {
     printError("warning: " + a.model + ": integrator " + st.integrator +
                " controls its error in the rms norm (rtol, atol; --tol where they are not given), not the paper norm");
   cli::refuseOverwritingModel(a.model, a.out);
-  if (!a.animate.empty()) {
+  if (!a.animate.empty()) {  // said before the run, not after it
     cli::refuseOverwritingModel(a.model, a.animate);
     std::error_code ec;
     if (a.animate == a.out || std::filesystem::equivalent(a.animate, a.out, ec))
       throw std::invalid_argument(a.animate + ": --animate would overwrite the result file; give another name");
+    // the page is made from the rows read back: -o must be a file (not /dev/stdout, a pipe)
+    if (std::filesystem::exists(a.out, ec) && !std::filesystem::is_regular_file(a.out, ec))
+      throw std::invalid_argument("--animate reads the result back: -o " + a.out + " must be a file, not a device or a pipe");
+    const std::filesystem::path dir = std::filesystem::path(a.animate).parent_path();
+    if (::access(dir.empty() ? "." : dir.c_str(), W_OK) != 0 || std::filesystem::is_directory(a.animate, ec))
+      throw std::invalid_argument(a.animate + ": cannot write the animation there: " +
+                                  (std::filesystem::is_directory(a.animate, ec) ? std::string("it is a directory")
+                                                                                : std::string(std::strerror(errno))));
   }
   System sys(model);
   if (const int code = handleRedundancy(sys, a.model, a.redundant)) return code;
@@ -238,24 +249,35 @@ int cmdRun(const RunArgs& a) {
   const int stopped_by = static_cast<int>(g_signal);  // read once: a signal after the run does not count
   signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
-  // the animation of the rows written, a failed or stopped run's too
+  // the animation of the rows written, a failed or stopped run's too; its failure is said after
+  // the run's own outcome, which keeps its exit code
+  std::string animation_error;
   if (!a.animate.empty() && csv.rows() > 0) {
     csv_file.reset();  // closed: every row is in the file
     cli::AnimateArgs an;
     an.model = a.model;
     an.csv = a.out;
     an.out = a.animate;
-    cli::animateResult(model, an, a.quiet);
+    try {
+      cli::animateResult(model, an, a.quiet);
+    } catch (const std::exception& e) {
+      animation_error = e.what();
+    }
   }
+  const auto sayAnimation = [&animation_error] {
+    if (!animation_error.empty()) printError(animation_error);
+  };
   if (stopped_by) {
     char buf[120];
     std::snprintf(buf, sizeof buf, "interrupted (signal %d) after t = %.9g s: the rows up to then are in ", stopped_by,
                   t_last);
     printError(a.model + ": " + buf + a.out);
+    sayAnimation();
     return 128 + stopped_by;
   }
   if (!r.ok) {
     printError(a.model + ": " + r.error);
+    sayAnimation();
     return kExitFailed;
   }
   if (r.min_pivot_ratio < kPassedSingularPivotRatio) {
@@ -265,7 +287,8 @@ int cmdRun(const RunArgs& a) {
     printError("warning: " + a.model + ": " + buf + (r.min_pivot_joint >= 0 ? sys.jointName(r.min_pivot_joint) + "'" : "") +
                "): the results near it are only as accurate as that matrix allows");
   }
-  return 0;
+  sayAnimation();
+  return animation_error.empty() ? 0 : kExitBadInput;
 }
 
 // static equilibrium from the model's initial position: one row with reactions and efforts

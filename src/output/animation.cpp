@@ -3,6 +3,7 @@
 #include "elements/registry.hpp"
 #include "output/files.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -72,10 +73,27 @@ std::string base64(const std::vector<float>& v) {
   return s;
 }
 
-void replaceOnce(std::string& page, const std::string& key, const std::string& value) {
-  const std::size_t at = page.find(key);
-  if (at == std::string::npos) throw std::logic_error("animation page: no placeholder " + key);
-  page.replace(at, key.size(), value);
+// the page with each placeholder replaced where the template has it: found in the template
+// first, so that a name holding "{{MODEL_JSON}}" is text, never a place to fill in
+std::string fillPage(const std::vector<std::pair<std::string, std::string>>& fills) {
+  const std::string_view tpl = kAnimationPage;
+  std::vector<std::pair<std::size_t, std::size_t>> at;  // (position in the template, fill)
+  for (std::size_t k = 0; k < fills.size(); ++k) {
+    const std::size_t p = tpl.find(fills[k].first);
+    if (p == std::string_view::npos || tpl.find(fills[k].first, p + 1) != std::string_view::npos)
+      throw std::logic_error("animation page: placeholder " + fills[k].first + " not there exactly once");
+    at.emplace_back(p, k);
+  }
+  std::sort(at.begin(), at.end());
+  std::string page;
+  std::size_t from = 0;
+  for (const auto& [p, k] : at) {
+    page.append(tpl.substr(from, p - from));
+    page += fills[k].second;
+    from = p + fills[k].first.size();
+  }
+  page.append(tpl.substr(from));
+  return page;
 }
 
 }  // namespace
@@ -94,9 +112,11 @@ Vec2 defaultTracePoint(const Model& model, int body) {
     }
     if (p.norm() > far.norm()) far = p;
   };
-  for (const Joint& j : model.joints) {
+  for (const Joint& j : model.joints) {  // as the page draws: body_i of a line joint carries a line, not a point
     if (j.type == JointType::gear) continue;
-    see(j.body_i, j.point_i);
+    const bool line = j.type == JointType::point_on_line || j.type == JointType::revolute_translational ||
+                      j.type == JointType::rack_pinion;
+    if (!line) see(j.body_i, j.point_i);
     see(j.body_j, j.point_j);
   }
   for (const Load& l : model.loads)
@@ -232,11 +252,10 @@ AnimationSummary writeAnimation(const std::string& path, const Model& model, con
   }
   add({",\"note\":", jsonString(note), "}"});
 
-  std::string page = kAnimationPage;
-  replaceOnce(page, "{{TITLE}}", "skymbd: " + htmlText(model.name));
-  replaceOnce(page, "{{MODEL_JSON}}", js);
-  replaceOnce(page, "{{FRAMES_B64}}", base64(frames));
-  replaceOnce(page, "{{SERIES_B64}}", base64(series));
+  const std::string page = fillPage({{"{{TITLE}}", "skymbd: " + htmlText(model.name)},
+                                     {"{{MODEL_JSON}}", js},
+                                     {"{{FRAMES_B64}}", base64(frames)},
+                                     {"{{SERIES_B64}}", base64(series)}});
   sum.bytes = page.size();
 
   try {

@@ -8,6 +8,9 @@
 #include <iterator>
 #include <stdexcept>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 namespace skymbd::output {
 
 namespace {
@@ -37,15 +40,36 @@ void writeDirect(const std::string& path, std::string_view bytes, const std::str
 
 void writeFileWhole(const std::string& path, std::string_view bytes, const std::string& what) {
   if (special(path)) return writeDirect(path, bytes, what);
-  const std::string part = path + ".part";
-  try {
-    writeDirect(part, bytes, what);
-  } catch (const std::runtime_error& e) {
-    std::remove(part.c_str());
-    const std::string w = e.what();  // the reason, said against the file asked for
-    fail(path, what, w.substr(w.rfind(": ") + 2));
+  // a temporary file of its own beside path (mkstemp: never an existing file or a link followed),
+  // with the mode path has, or a new file's
+  std::string tmpl = path + ".part-XXXXXX";
+  const int fd = ::mkstemp(tmpl.data());
+  if (fd < 0) fail(path, what, std::strerror(errno));
+  struct stat old {};
+  mode_t mode = 0;
+  if (::stat(path.c_str(), &old) == 0) {
+    mode = old.st_mode & 07777;
+  } else {
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    mode = 0666 & ~mask;
   }
-  moveIntoPlace(part, path, what);
+  ::fchmod(fd, mode);
+  std::FILE* f = ::fdopen(fd, "wb");
+  if (!f) {
+    const int err = errno;
+    ::close(fd);
+    std::remove(tmpl.c_str());
+    fail(path, what, std::strerror(err));
+  }
+  const bool wrote = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0;
+  const int err = errno;
+  if (std::fclose(f) != 0 || !wrote) {
+    const int why = wrote ? errno : err;
+    std::remove(tmpl.c_str());
+    fail(path, what, std::strerror(why));
+  }
+  moveIntoPlace(tmpl, path, what);
 }
 
 void moveIntoPlace(const std::string& tmp, const std::string& path, const std::string& what) {

@@ -1004,6 +1004,15 @@ TEST_F(Cli, AnimateWritesThePageAndRefusesWhatDoesNotFit) {
   const std::string base = "animate " + quote(fourbar) + " " + quote(csv) + " -o " + quote(path("x.html").string());
   fails(base + " --trace rocker", "--trace: no body 'rocker' in the model (its bodies: crank, coupler, follower)");
   fails(base + " --trace crank@1,x", "--trace: 'crank@1,x' is not BODY@sx,sy");
+  fails(base + " --trace ''", "--trace: no body '' in the model");
+  fails(base + " --trace crank@nan,0", "--trace: 'crank@nan,0' is not BODY@sx,sy");
+  // --animate that cannot work is said before the run, which writes nothing
+  fails("run " + quote(fourbar) + " -o /dev/null --animate " + quote(path("x.html").string()),
+        "--animate reads the result back: -o /dev/null must be a file");
+  fails("run " + quote(fourbar) + " -o " + quote(path("never.csv").string()) + " --animate " +
+            quote(path("no/such/dir/a.html").string()),
+        "a.html: cannot write the animation there: No such file or directory");
+  EXPECT_FALSE(fs::exists(path("never.csv")));
   fails(base + " --plot crank.vv", "no column 'crank.vv' (columns like it: crank.vx, crank.vy");
   fails("animate " + quote(chain7) + " " + quote(csv) + " -o " + quote(path("x.html").string()),
         csv + ":1: no column 'link1.x': the result is not of model");

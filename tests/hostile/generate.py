@@ -1707,6 +1707,8 @@ def gen_cmdline(c):
     cmd("animate -o the model", ["animate", "{model}", "/dev/null", "-o", "{model}"], "fail2")
     cmd("animate --trace with no body", ["animate", "{model}", "/dev/null", "-o", "{out}", "--trace", ""], "fail2")
     cmd("animate --trace nan point", ["animate", "{model}", "/dev/null", "-o", "{out}", "--trace", "x@nan,1"], "fail2")
+    cmd("run -o /dev/null --animate", ["run", "{model}", "-o", "/dev/null", "--t-end", "0.1", "--animate", "{out}"],
+        "fail2")
     cmd("run --animate /dev/full", ["run", "{model}", "-o", "{out}", "--t-end", "0.1", "--animate", "/dev/full"], "fail2")
     cmd("run --animate the model", ["run", "{model}", "-o", "{out}", "--t-end", "0.1", "--animate", "{model}"], "fail2")
     cmd("run --animate the result", ["run", "{model}", "-o", "{out}", "--t-end", "0.1", "--animate", "{out}"], "fail2")

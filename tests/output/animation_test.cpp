@@ -202,6 +202,20 @@ TEST(Animation, ANameCannotEndThePagesScript) {
   EXPECT_NE(page.find("a\\u003c/script\\u003e\\u003cb\\u003e"), std::string::npos);
 }
 
+TEST(Animation, ANameHoldingAPlaceholderIsText) {
+  Model m = io::makeChain(2);
+  m.name = "{{MODEL_JSON}} {{TITLE}}";
+  m.bodies[0].name = "{{FRAMES_B64}}";
+  m.bodies[1].name = "{{SERIES_B64}}";
+  const std::string csv = writeResult(m, 3, "placeholder.csv");
+  output::writeAnimation(tmp("placeholder.html").string(), m, output::readResultCsv(csv), {});
+  const std::string page = slurp(tmp("placeholder.html").string());
+  const std::string json = scriptText(page, "skymbd-model");
+  EXPECT_EQ(json.rfind("{\"name\":\"{{MODEL_JSON}} {{TITLE}}\",", 0), 0u) << json.substr(0, 200);
+  EXPECT_NE(json.find("\"bodies\":[\"{{FRAMES_B64}}\",\"{{SERIES_B64}}\"]"), std::string::npos);
+  EXPECT_EQ(decodeFloats(scriptText(page, "skymbd-frames")).size(), 3u * 2 * 3) << "the frames are where they belong";
+}
+
 void expectWriteError(const Model& m, const std::string& csv, const output::AnimationOptions& o, const std::string& has) {
   const std::string html = tmp("bad.html").string();
   std::filesystem::remove(html);
@@ -213,7 +227,8 @@ void expectWriteError(const Model& m, const std::string& csv, const output::Anim
     EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
   }
   EXPECT_FALSE(std::filesystem::exists(html)) << "a failed page is left behind";
-  EXPECT_FALSE(std::filesystem::exists(html + ".part"));
+  for (const auto& e : std::filesystem::directory_iterator(tmp(".").parent_path()))
+    EXPECT_NE(e.path().filename().string().rfind("bad.html.part", 0), 0u) << "a temporary file is left: " << e.path();
 }
 
 TEST(Animation, AResultOfAnotherModelOrBrokenTimesIsRefused) {
