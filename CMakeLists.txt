@@ -9,8 +9,16 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-option(SKYMBD_BUILD_TESTS "Build the tests" ON)
-option(SKYMBD_BUILD_BENCH "Build the benchmarks" ON)
+# as a subproject (add_subdirectory, FetchContent) only the library is built, with no install rules
+option(SKYMBD_BUILD_CLI "Build the command-line program skymbd" ${PROJECT_IS_TOP_LEVEL})
+option(SKYMBD_BUILD_TESTS "Build the tests (they run the CLI too)" ${PROJECT_IS_TOP_LEVEL})
+option(SKYMBD_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(SKYMBD_INSTALL "Install rules: the library, its headers, the CLI, the CMake package" ${PROJECT_IS_TOP_LEVEL})
+if(SKYMBD_BUILD_TESTS AND NOT SKYMBD_BUILD_CLI)
+  message(FATAL_ERROR "SKYMBD_BUILD_TESTS needs SKYMBD_BUILD_CLI (the tests run the command-line program)")
+endif()
+# every stage is compiled position-independent: the installed library is one shared object made of them
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(SKYMBD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
 add_compile_options(-Wall -Wextra)
@@ -32,7 +40,9 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
-find_package(CLI11 REQUIRED)
+if(SKYMBD_BUILD_CLI OR SKYMBD_FUZZ)
+  find_package(CLI11 REQUIRED)
+endif()
 find_package(OpenMP REQUIRED)
 find_package(PNG REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
@@ -124,9 +134,51 @@ if(SKYMBD_SANITIZE)
   target_sources(skymbd_core INTERFACE $<TARGET_OBJECTS:skymbd_lsan>)
 endif()
 
-add_executable(skymbd src/cli/main.cpp src/cli/run_setup.cpp src/cli/pattern.cpp src/cli/check.cpp src/cli/plot.cpp src/cli/animate.cpp
-               src/cli/progress.cpp)
-target_link_libraries(skymbd PRIVATE skymbd::core CLI11::CLI11)
+# the library a program embeds (find_package(skymbd), skymbd::skymbd; docs/api.md): every stage's
+# objects in one shared libskymbd, their third-party libraries linked into it (only Eigen, used by
+# the headers, is the user's); the headers are src/'s, under include/skymbd, and
+# include/skymbd/skymbd.hpp the one to include
+set(SKYMBD_STAGES skymbd_text skymbd_expr skymbd_model skymbd_elements skymbd_linalg skymbd_assembly skymbd_partition
+    skymbd_solvers skymbd_integrate skymbd_analysis skymbd_io skymbd_output)
+# (not in the fuzzing build, whose objects carry libFuzzer's instrumentation)
+if(NOT SKYMBD_FUZZ)
+  add_library(skymbd_shared SHARED)
+  foreach(stage IN LISTS SKYMBD_STAGES)
+    target_sources(skymbd_shared PRIVATE $<TARGET_OBJECTS:${stage}>)
+  endforeach()
+  target_link_libraries(skymbd_shared PRIVATE skymbd_core PUBLIC Eigen3::Eigen)
+  target_include_directories(skymbd_shared PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+    $<INSTALL_INTERFACE:include> $<INSTALL_INTERFACE:include/skymbd>)
+  target_compile_features(skymbd_shared PUBLIC cxx_std_20)
+  set_target_properties(skymbd_shared PROPERTIES OUTPUT_NAME skymbd EXPORT_NAME skymbd VERSION ${PROJECT_VERSION} SOVERSION 0)
+  add_library(skymbd::skymbd ALIAS skymbd_shared)
+endif()
+
+if(SKYMBD_BUILD_CLI)
+  add_executable(skymbd src/cli/main.cpp src/cli/run_setup.cpp src/cli/pattern.cpp src/cli/check.cpp src/cli/plot.cpp
+                 src/cli/animate.cpp src/cli/progress.cpp)
+  target_link_libraries(skymbd PRIVATE skymbd::core CLI11::CLI11)
+endif()
+
+if(SKYMBD_INSTALL AND NOT SKYMBD_FUZZ)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS skymbd_shared EXPORT skymbdTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  if(SKYMBD_BUILD_CLI)
+    install(TARGETS skymbd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+  install(DIRECTORY include/skymbd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skymbd FILES_MATCHING PATTERN "*.hpp"
+          PATTERN "cli" EXCLUDE PATTERN "support" EXCLUDE)
+  install(EXPORT skymbdTargets NAMESPACE skymbd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skymbd)
+  configure_package_config_file(cmake/skymbdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/skymbdConfig.cmake
+                                INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skymbd)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/skymbdConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/skymbdConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/skymbdConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skymbd)
+endif()
 
 if(SKYMBD_BUILD_TESTS)
   enable_testing()

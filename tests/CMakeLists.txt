@@ -79,3 +79,12 @@ if(EXISTS /usr/bin/python3)
                    --source ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/animation ${SKYMBD_BROWSER_ARGS})
   set_tests_properties(animation_browser PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 900)
 endif()
+
+# the installed CMake package used by a program of its own (tests/package/consumer_test.sh,
+# examples/consumer); not under the sanitizers or the fuzzer (the consumer is built without them)
+if(SKYMBD_INSTALL AND NOT SKYMBD_SANITIZE AND NOT SKYMBD_FUZZ)
+  add_test(NAME package_consumer
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/consumer_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/package)
+  set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)
+endif()
