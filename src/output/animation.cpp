@@ -4,12 +4,9 @@
 #include "output/files.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
-#include <filesystem>
 #include <initializer_list>
 #include <stdexcept>
 #include <string_view>
@@ -232,9 +229,7 @@ AnimationSummary writeAnimation(const std::string& path, const Model& model, con
     if (k) js += ',';
     js += num(t[keep[k]]);
   }
-  js += "],\"series\":";
-  list(plot);
-  js += ",\"plot\":";
+  js += "],\"series\":";  // the columns plotted, in order (their data in SERIES_B64)
   list(plot);
   js += ",\"trace\":";
   if (sum.trace_body >= 0)

@@ -994,7 +994,7 @@ TEST_F(Cli, AnimateWritesThePageAndRefusesWhatDoesNotFit) {
   const Outcome a = run("animate " + quote(fourbar) + " " + quote(csv) + " -o " + quote(html) +
                         " --plot crank.phi,coupler.w --trace coupler@1.5,0");
   ASSERT_EQ(a.code, 0) << a.err;
-  EXPECT_NE(slurp(html).find("\"plot\":[\"crank.phi\",\"coupler.w\"],\"trace\":[1,1.5,0]"), std::string::npos);
+  EXPECT_NE(slurp(html).find("\"series\":[\"crank.phi\",\"coupler.w\"],\"trace\":[1,1.5,0]"), std::string::npos);
   const auto fails = [&](const std::string& args, const std::string& has) {
     const Outcome o = run(args);
     EXPECT_EQ(o.code, 2) << args << "\n" << o.err;
