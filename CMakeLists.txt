@@ -38,6 +38,15 @@ if(SKYMBD_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# the Python module (python/): not under the sanitizers or the fuzzer (an extension module would
+# need the sanitizer runtime preloaded into python)
+if(PROJECT_IS_TOP_LEVEL AND NOT SKYMBD_SANITIZE AND NOT SKYMBD_FUZZ)
+  set(skymbd_python_default ON)
+else()
+  set(skymbd_python_default OFF)
+endif()
+option(SKYMBD_BUILD_PYTHON "Build the Python module skymbd (pybind11)" ${skymbd_python_default})
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 if(SKYMBD_BUILD_CLI OR SKYMBD_FUZZ)
@@ -170,14 +179,34 @@ if(SKYMBD_INSTALL AND NOT SKYMBD_FUZZ)
     install(TARGETS skymbd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
   install(DIRECTORY include/skymbd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skymbd FILES_MATCHING PATTERN "*.hpp"
-          PATTERN "cli" EXCLUDE PATTERN "support" EXCLUDE)
+  # the headers skymbd.hpp includes, and no other (the rest is private); the test package_consumer
+  # builds against them alone. The list is what `g++ -M` of skymbd.hpp names under src/.
+  set(SKYMBD_PUBLIC_HEADERS model/model.hpp elements/expression.hpp elements/element.hpp elements/planar.hpp
+      io/model_io.hpp assembly/system.hpp linalg/skyline.hpp solvers/linear_solver.hpp solvers/newton.hpp
+      solvers/schur.hpp integrate/integrator.hpp analysis/analysis.hpp analysis/simulation.hpp
+      analysis/reactions.hpp analysis/redundancy.hpp analysis/statics.hpp output/csv_writer.hpp)
+  foreach(h IN LISTS SKYMBD_PUBLIC_HEADERS)
+    get_filename_component(dir ${h} DIRECTORY)
+    install(FILES src/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skymbd/${dir})
+  endforeach()
   install(EXPORT skymbdTargets NAMESPACE skymbd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skymbd)
   configure_package_config_file(cmake/skymbdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/skymbdConfig.cmake
                                 INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skymbd)
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/skymbdConfigVersion.cmake COMPATIBILITY SameMinorVersion)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/skymbdConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/skymbdConfigVersion.cmake
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skymbd)
+endif()
+
+if(SKYMBD_BUILD_PYTHON)
+  if(SKYMBD_FUZZ)
+    message(FATAL_ERROR "SKYMBD_BUILD_PYTHON needs the shared library, which SKYMBD_FUZZ does not build")
+  endif()
+  # the system's Python (Debian's, with python3-numpy and python3-pytest), not one earlier in PATH
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  add_subdirectory(python)
 endif()
 
 if(SKYMBD_BUILD_TESTS)

@@ -88,3 +88,12 @@ if(SKYMBD_INSTALL AND NOT SKYMBD_SANITIZE AND NOT SKYMBD_FUZZ)
                    ${CMAKE_CURRENT_BINARY_DIR}/package)
   set_tests_properties(package_consumer PROPERTIES TIMEOUT 600)
 endif()
+
+# the Python module (tests/python, pytest): results equal the CLI's to the last bit, a PD loop,
+# errors with the CLI's messages; run on the build tree's python/ directory
+if(SKYMBD_BUILD_PYTHON)
+  add_test(NAME python_module
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 600
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SKYMBD_CLI=$<TARGET_FILE:skymbd>;SKYMBD_SOURCE_DIR=${CMAKE_SOURCE_DIR};PYTHON=${Python3_EXECUTABLE}")
+endif()

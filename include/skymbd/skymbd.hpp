@@ -13,5 +13,6 @@
 #include "analysis/analysis.hpp"      // Analyzer: position, velocity, acceleration analyses
 #include "analysis/simulation.hpp"    // Simulation, SimulationOptions, SimulationResult
 #include "analysis/reactions.hpp"     // computeReactions, reactionColumns
+#include "analysis/redundancy.hpp"    // removeRedundantConstraints, describeRedundancy
 #include "analysis/statics.hpp"       // solveStatics
 #include "output/csv_writer.hpp"      // CsvWriter, csvHeader

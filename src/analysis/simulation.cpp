@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
 namespace skymbd {
 
@@ -30,6 +31,46 @@ Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOption
     : sys_(sys), an_(sys, solver), opt_(options), ev_t_(sys.makeEvaluation()) {
   qdd_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
   lambda_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
+}
+
+void checkRunSettings(const Settings& s) {
+  if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
+    throw std::invalid_argument("integrator " + s.integrator +
+                                " has no error estimate: it needs a fixed step (--fixed-step H, or the model's "
+                                "simulation: fixed_step)");
+  if (refusesFixedStep(s.integrator) && s.fixed_step > 0.0)
+    throw std::invalid_argument("integrator " + s.integrator +
+                                " takes no fixed step (it is a multistep method): use rkf45, dopri5, bs32, rk4 or "
+                                "genalpha with --fixed-step");
+  if (s.fixed_step > s.t_end) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the fixed step %g s is longer than the run (t_end %g s)", s.fixed_step, s.t_end);
+    throw std::invalid_argument(buf);
+  }
+  if (s.t_end / s.report_step > Settings::kMaxReports) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "t_end %g s / report_step %g s makes %.3g report times, more than 1e7: "
+                  "raise --report-step or lower --t-end",
+                  s.t_end, s.report_step, s.t_end / s.report_step);
+    throw std::invalid_argument(buf);
+  }
+}
+
+std::string nonFiniteState(const Model& m, double t, const double* q, const double* qd, const double* qdd) {
+  static const char* names[] = {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"};
+  for (std::size_t b = 0; b < m.bodies.size(); ++b)
+    for (int k = 0; k < 9; ++k) {
+      const double* v = k < 3 ? q : k < 6 ? qd : qdd;
+      const double x = v[3 * b + static_cast<std::size_t>(k % 3)];
+      if (std::isfinite(x)) continue;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.9g", t);
+      return std::string("the state is not finite at t = ") + buf + " s (" + m.bodies[b].name + "." + names[k] +
+             (std::isnan(x) ? " is not a number" : x > 0 ? " is +infinite" : " is -infinite") +
+             "): the model's numbers overflow or the analysis broke down";
+    }
+  return {};
 }
 
 int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& qd) {
@@ -352,6 +393,20 @@ StepStatus Simulation::advance(double h) {
   }
   t_ += h;
   return StepStatus::ok;
+}
+
+void Simulation::setState(double t, const double* q, const double* qd, bool project) {
+  if (!stepper_) throw std::logic_error("setState() before start()");
+  const int nq = sys_.nq();
+  std::vector<double> qv(q, q + nq), qdv(qd, qd + nq);
+  if (project) assemble(t, qv, qdv);
+  std::copy(qv.begin(), qv.end(), y_.begin());
+  std::copy(qdv.begin(), qdv.end(), y_.begin() + nq);
+  std::fill(y_.begin() + 2 * nq, y_.end(), 0.0);
+  t_ = t;
+  IntegratorOptions io = integratorOptions();
+  if (!(io.fixed_step > 0.0)) io.fixed_step = 1.0;
+  stepper_ = makeIntegrator(*this, io);  // no history of the state it replaces
 }
 
 const IntegratorStats& Simulation::stepStats() const {

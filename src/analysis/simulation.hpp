@@ -80,6 +80,17 @@ inline constexpr double kNearSingularPivotRatio = 1e-5;
 inline constexpr double kPassedSingularPivotRatio = 1e-4;
 inline constexpr double kSingularPivotRatio = 1e-8;
 
+/// The checks of a combination of settings that Model::validate() does not make: an integrator
+/// without an error estimate needs a fixed step, a multistep one takes none, the fixed step
+/// fits in the run, at most Settings::kMaxReports report times. Throws std::invalid_argument
+/// with the message `skymbd run` prints.
+void checkRunSettings(const Settings& s);
+
+/// Why a reported state is not finite, naming its first such value ("the state is not finite at
+/// t = 1.5 s (crank.vx is not a number): ..."), as a failed run says it; empty when every value is
+/// finite.
+std::string nonFiniteState(const Model& m, double t, const double* q, const double* qd, const double* qdd);
+
 class Simulation final : public Integrable {
  public:
   /// (t, q, qd, qdd, lambda) at a report time; return false to stop.
@@ -126,6 +137,10 @@ class Simulation final : public Integrable {
   /// projection of q and qd; allocates nothing. On a non-ok status the state is unchanged and
   /// lastError() says why. qdd and lambda of the new state: analyzer().acceleration.
   StepStatus advance(double h);
+  /// Replaces the state of start()/advance() by (t, q, qd), nq values each; project: moved onto
+  /// the constraints first (position then velocity analysis; throws AssemblyError when they
+  /// cannot be met). The integrator starts afresh from it (no history is kept).
+  void setState(double t, const double* q, const double* qd, bool project = true);
   double time() const { return t_; }
   const double* q() const { return y_.data(); }
   const double* qd() const { return y_.data() + sys_.nq(); }

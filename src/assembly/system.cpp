@@ -27,9 +27,11 @@ using elements::frameOf;
 
 System::System(Model model_in) : model_(std::move(model_in)) {
   const Model& model = model_;
+  elements::complete(model_);  // the defaults a model file's reader fills in, for a model built in code
   model_.validate();
   elements::validate(model_);
   nb_ = static_cast<int>(model.bodies.size());
+  applied_.assign(static_cast<std::size_t>(3 * nb_), 0.0);
   const int nj = model.numConstraintElements();
   row0_.assign(static_cast<std::size_t>(nj) + 1, 0);
   end0_.assign(static_cast<std::size_t>(nj) + 1, 0);
@@ -215,9 +217,10 @@ void System::gatherForces(int b0, int b1, Evaluation& ev) const {
   for (int b = b0; b < b1; ++b) {
     const double m = m_[kC * b];
     double* Q = ev.Q.data() + kC * b;
-    Q[0] = m * gx;
-    Q[1] = m * gy;
-    Q[2] = 0.0;
+    const double* A = applied_.data() + kC * b;
+    Q[0] = m * gx + A[0];
+    Q[1] = m * gy + A[1];
+    Q[2] = A[2];
     for (int k = slot0_[b]; k < slot0_[b + 1]; ++k) {
       const double* Ql = ev.Qload.data() + slots_[k];
       Q[0] += Ql[0];
@@ -408,11 +411,14 @@ void System::loadPower(double t, const double* q, const double* qd, double& diss
     dissipated += d;
     input += in;
   }
+  for (int i = 0; i < nq(); ++i) input += applied_[i] * qd[i];
 }
 
 bool System::hasUncountedWork() const {
   for (const Load& l : model_.loads)
     if (elements::forceType(l.type).uncountedWork(l)) return true;
+  for (double a : applied_)
+    if (a != 0.0) return true;
   return !model_.drivers.empty();
 }
 

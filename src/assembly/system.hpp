@@ -133,6 +133,14 @@ class System {
   /// time-varying loads): energy() then changes by that work.
   bool hasUncountedWork() const;
 
+  /// Generalized forces applied from outside the model (a controller in the caller's loop:
+  /// Python's Simulation.applied): nq values, per body fx, fy [N] at the centre of mass in global
+  /// axes and a torque [N m], added to Q at every evaluation until changed; zero when built.
+  /// Their power, applied . qd, counts as input (loadPower); while any is nonzero,
+  /// hasUncountedWork() is true.
+  double* appliedForces() { return applied_.data(); }
+  const double* appliedForces() const { return applied_.data(); }
+
  private:
   void evaluateJoint(int j, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
   template <class Eval>
@@ -167,6 +175,7 @@ class System {
   std::vector<std::vector<int>> body_ends_;  // (nb) blocks touching each body
   std::size_t jac_size_ = 0;
   std::vector<double> m_, m_inv_;            // (nq)
+  std::vector<double> applied_;              // (nq) appliedForces()
   std::vector<Element> elems_;               // (nj + nd)
   struct KindRun {
     int kind, begin, end;  // by_kind_[begin, end) are the elements of this kind

@@ -48,19 +48,6 @@ volatile std::sig_atomic_t g_signal = 0;
 
 void printError(const std::string& message) { std::fprintf(stderr, "skymbd: %s\n", oneLine(message).c_str()); }
 
-// the first value of a state that is not finite, described; empty when all are finite
-std::string nonFinite(const Model& m, const double* q, const double* qd, const double* qdd) {
-  static const char* names[] = {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"};
-  for (std::size_t b = 0; b < m.bodies.size(); ++b)
-    for (int k = 0; k < 9; ++k) {
-      const double* v = k < 3 ? q : k < 6 ? qd : qdd;
-      const double x = v[3 * b + static_cast<std::size_t>(k % 3)];
-      if (!std::isfinite(x))
-        return m.bodies[b].name + "." + names[k] + (std::isnan(x) ? " is not a number" : x > 0 ? " is +infinite" : " is -infinite");
-    }
-  return {};
-}
-
 // --partition and --threads belong to the partitioned solver
 void checkPartitionOptions(const Settings& s, std::optional<int> partition, std::optional<int> threads) {
   if (s.solver != "partitioned" && (partition || threads))
@@ -164,14 +151,8 @@ int cmdRun(const RunArgs& a) {
   SimulationResult r = sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double* lambda) {
     if (g_signal) return false;
     t_last = t;
-    const std::string bad = nonFinite(model, q, qd, qdd);
-    if (!bad.empty()) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.9g", t);
-      overflow = std::string("the state is not finite at t = ") + buf + " s (" + bad +
-                 "): the model's numbers overflow or the analysis broke down";
-      return false;
-    }
+    overflow = nonFiniteState(model, t, q, qd, qdd);
+    if (!overflow.empty()) return false;
     if (a.reactions) computeReactions(sys, sim.analyzer().evaluation(), q, lambda, extra.data());
     if (a.energy) {
       double* e = extra.data() + n_reactions;

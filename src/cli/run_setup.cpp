@@ -1,10 +1,9 @@
 #include "cli/run_setup.hpp"
 
-#include "integrate/integrator.hpp"
+#include "analysis/simulation.hpp"
 #include "partition/partition.hpp"
 
 #include <cstdio>
-#include <stdexcept>
 
 namespace skymbd::cli {
 
@@ -44,28 +43,7 @@ void applyOverrides(Model& m, const RunArgs& a) {
   if (a.rtol) m.settings.rtol = *a.rtol;
   if (a.atol) m.settings.atol = *a.atol;
   if (a.fixed_step) m.settings.fixed_step = *a.fixed_step;
-  const Settings& s = m.settings;
-  if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
-    throw std::invalid_argument("integrator " + s.integrator +
-                                " has no error estimate: it needs a fixed step (--fixed-step H, or the model's "
-                                "simulation: fixed_step)");
-  if (refusesFixedStep(s.integrator) && s.fixed_step > 0.0)
-    throw std::invalid_argument("integrator " + s.integrator +
-                                " takes no fixed step (it is a multistep method): use rkf45, dopri5, bs32, rk4 or "
-                                "genalpha with --fixed-step");
-  if (s.fixed_step > s.t_end) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "the fixed step %g s is longer than the run (t_end %g s)", s.fixed_step, s.t_end);
-    throw std::invalid_argument(buf);
-  }
-  if (s.t_end / s.report_step > Settings::kMaxReports) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf,
-                  "t_end %g s / report_step %g s makes %.3g report times, more than 1e7: "
-                  "raise --report-step or lower --t-end",
-                  s.t_end, s.report_step, s.t_end / s.report_step);
-    throw std::invalid_argument(buf);
-  }
+  checkRunSettings(m.settings);
   m.validate();
 }
 

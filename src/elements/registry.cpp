@@ -26,6 +26,18 @@ std::vector<const char*> listOf(const T& arr) {
   return std::vector<const char*>(std::begin(arr), std::end(arr));
 }
 
+// an element's fields left unset (a default that depends on the model's initial state) filled in:
+// the same rule for a model read from a file and for one built in code (System)
+template <class T, class E>
+void completeElement(const Model& m, E& e) {
+  if constexpr (requires { T::complete(m, e); }) T::complete(m, e);
+}
+template <class F>
+void readForce(const FieldSource& src, Load& l) {
+  F::read(src, l);
+  completeElement<F>(src.model(), l);
+}
+
 template <class J>
 void evaluateJoint(const ConstraintElement& e, const ConstraintView& v) {
   J::evaluate(*e.joint, v);
@@ -41,7 +53,7 @@ ConstraintTypeInfo driverInfo() {
 }
 template <class F>
 ForceTypeInfo forceInfo() {
-  return {F::kName, F::kBodies, listOf(F::kFields), &F::read, &F::write, &F::evaluate, &F::potential, &F::power, &F::uncountedWork};
+  return {F::kName, F::kBodies, listOf(F::kFields), &readForce<F>, &F::write, &F::evaluate, &F::potential, &F::power, &F::uncountedWork};
 }
 
 const std::vector<ConstraintTypeInfo>& jointTable() {
@@ -83,7 +95,21 @@ bool jointTypeByName(const std::string& name, JointType& t) {
   return false;
 }
 void readJoint(const FieldSource& src, Joint& j) {
-  withType<JointTypes>(static_cast<std::size_t>(j.type), [&](auto* type) { std::remove_pointer_t<decltype(type)>::read(src, j); });
+  withType<JointTypes>(static_cast<std::size_t>(j.type), [&](auto* type) {
+    using T = std::remove_pointer_t<decltype(type)>;
+    T::read(src, j);
+    completeElement<T>(src.model(), j);
+  });
+}
+void complete(Model& m) {
+  for (Joint& j : m.joints)
+    withType<JointTypes>(static_cast<std::size_t>(j.type), [&](auto* type) {
+      completeElement<std::remove_pointer_t<decltype(type)>>(m, j);
+    });
+  for (Load& l : m.loads)
+    withType<ForceTypes>(static_cast<std::size_t>(l.type), [&](auto* type) {
+      completeElement<std::remove_pointer_t<decltype(type)>>(m, l);
+    });
 }
 void writeJoint(const Joint& j, FieldSink& out) {
   withType<JointTypes>(static_cast<std::size_t>(j.type), [&](auto* type) { std::remove_pointer_t<decltype(type)>::write(j, out); });
@@ -259,15 +285,16 @@ void SpringDamper::read(const FieldSource& src, Load& l) {
   if (l.body == l.body_j) src.fail("body_j", "the spring joins body '" + src.model().bodyName(l.body) + "' to itself");
   l.point = src.vec2("point_i", false, Vec2::Zero());
   l.point_j = src.vec2("point_j", false, Vec2::Zero());
-  const Model& m = src.model();
   l.stiffness = src.number("stiffness", false, 0.0);
   l.damping = src.number("damping", false, 0.0);
-  l.free_length = src.number("free_length", false,
-                             (initialPoint(m, l.body_j, l.point_j) - initialPoint(m, l.body, l.point)).norm());
+  if (src.has("free_length")) l.free_length = src.number("free_length", true, 0.0);
   l.actuator = src.function("actuator", false, 0.0);
   if (!(l.stiffness >= 0.0)) src.fail("stiffness", "stiffness must not be negative");
   if (!(l.damping >= 0.0)) src.fail("damping", "damping must not be negative");
-  if (!(l.free_length >= 0.0)) src.fail("free_length", "free_length must not be negative");
+  if (l.free_length && !(*l.free_length >= 0.0)) src.fail("free_length", "free_length must not be negative");
+}
+void SpringDamper::complete(const Model& m, Load& l) {
+  if (!l.free_length) l.free_length = (initialPoint(m, l.body_j, l.point_j) - initialPoint(m, l.body, l.point)).norm();
 }
 void SpringDamper::write(const Load& l, FieldSink& out) {
   out.body("body_i", l.body);
@@ -275,13 +302,13 @@ void SpringDamper::write(const Load& l, FieldSink& out) {
   out.body("body_j", l.body_j);
   out.vec2("point_j", l.point_j);
   out.number("stiffness", l.stiffness);
-  out.number("free_length", l.free_length);
+  if (l.free_length) out.number("free_length", *l.free_length);
   out.number("damping", l.damping);
   if (!(l.actuator.isConstant() && l.actuator.value(0.0) == 0.0)) out.function("actuator", l.actuator);
 }
 void SpringDamper::validate(const Load& l, const Model&) {
   if (l.body == l.body_j) throw ModelError(l.mark, "spring '" + l.name + "' joins a body to itself");
-  if (!(l.stiffness >= 0.0) || !(l.damping >= 0.0) || !(l.free_length >= 0.0))
+  if (!(l.stiffness >= 0.0) || !(l.damping >= 0.0) || (l.free_length && !(*l.free_length >= 0.0)))
     throw ModelError(l.mark, "spring '" + l.name + "': stiffness, damping and free_length must not be negative");
 }
 
@@ -289,19 +316,21 @@ void RotationalSpringDamper::read(const FieldSource& src, Load& l) {
   l.body = src.body("body_i", true, kGround);
   l.body_j = src.body("body_j", true, kGround);
   if (l.body == l.body_j) src.fail("body_j", "the spring joins body '" + src.model().bodyName(l.body) + "' to itself");
-  const Model& m = src.model();
   l.stiffness = src.number("stiffness", false, 0.0);
   l.damping = src.number("damping", false, 0.0);
-  l.free_angle = src.number("free_angle", false, initialAngle(m, l.body_j) - initialAngle(m, l.body));
+  if (src.has("free_angle")) l.free_angle = src.number("free_angle", true, 0.0);
   l.actuator = src.function("actuator", false, 0.0);
   if (!(l.stiffness >= 0.0)) src.fail("stiffness", "stiffness must not be negative");
   if (!(l.damping >= 0.0)) src.fail("damping", "damping must not be negative");
+}
+void RotationalSpringDamper::complete(const Model& m, Load& l) {
+  if (!l.free_angle) l.free_angle = initialAngle(m, l.body_j) - initialAngle(m, l.body);
 }
 void RotationalSpringDamper::write(const Load& l, FieldSink& out) {
   out.body("body_i", l.body);
   out.body("body_j", l.body_j);
   out.number("stiffness", l.stiffness);
-  out.number("free_angle", l.free_angle);
+  if (l.free_angle) out.number("free_angle", *l.free_angle);
   out.number("damping", l.damping);
   if (!(l.actuator.isConstant() && l.actuator.value(0.0) == 0.0)) out.function("actuator", l.actuator);
 }

@@ -39,6 +39,10 @@ const ConstraintTypeInfo& jointType(JointType t);
 bool jointTypeByName(const std::string& name, JointType& t);
 void readJoint(const FieldSource& src, Joint& j);
 void writeJoint(const Joint& j, FieldSink& out);
+/// Fills in the fields of joints and loads that were left unset and default to a value at the
+/// model's initial state (Joint::angle, Load::free_length, Load::free_angle): what a model file's
+/// reader does after each element, and System for a model built in code. Set fields are kept.
+void complete(Model& m);
 
 int numDriverTypes();
 const ConstraintTypeInfo& driverType(DriverType t);

@@ -88,7 +88,7 @@ void Model::validate() const {
       throw ModelError(j.mark, "joint '" + j.name + "': body index out of range");
     if (j.body_i == j.body_j)
       throw ModelError(j.mark, "joint '" + j.name + "' joins body '" + bodyName(j.body_i) + "' to itself");
-    if (!finite2(j.point_i) || !finite2(j.point_j) || !std::isfinite(j.angle))
+    if (!finite2(j.point_i) || !finite2(j.point_j) || (j.angle && !std::isfinite(*j.angle)))
       throw ModelError(j.mark, "joint '" + j.name + "': points and angle must be finite");
     if (j.carrier < kGround || j.carrier >= nb) throw ModelError(j.mark, "joint '" + j.name + "': carrier out of range");
     if (!finite2(j.axis_i) || !std::isfinite(j.distance) || !std::isfinite(j.ratio) || !std::isfinite(j.radius))
@@ -112,7 +112,7 @@ void Model::validate() const {
     if (l.body < kGround || l.body >= nb || l.body_j < kGround || l.body_j >= nb)
       throw ModelError(l.mark, "load '" + l.name + "': body out of range");
     if (!finite2(l.point) || !finite2(l.point_j) || !std::isfinite(l.stiffness) || !std::isfinite(l.damping) ||
-        !std::isfinite(l.free_length) || !std::isfinite(l.free_angle))
+        (l.free_length && !std::isfinite(*l.free_length)) || (l.free_angle && !std::isfinite(*l.free_angle)))
       throw ModelError(l.mark, "load '" + l.name + "': values must be finite");
   }
   if (!subsystems.empty()) {

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -71,7 +72,9 @@ struct Joint {
   Vec2 point_i = Vec2::Zero();     ///< s_P_i, in body i's frame (global for the ground)
   Vec2 point_j = Vec2::Zero();     ///< s_P_j, in body j's frame
   Vec2 axis_i = Vec2::UnitX();     ///< line/sliding axis in body i's frame (unit)
-  double angle = 0.0;              ///< translational/fixed: phi_j - phi_i held; gear: offset
+  /// translational/fixed: phi_j - phi_i held; gear: offset. Unset: the value at the model's
+  /// initial state, filled in by elements::complete (a model file read, or a System made)
+  std::optional<double> angle;
   double distance = 0.0;           ///< distance: rod length; revolute_translational: offset from the line
   double ratio = 1.0;              ///< gear: (phi_j - phi_c)' / (phi_i - phi_c)'
   double radius = 0.0;             ///< rack_pinion: pitch radius of the pinion (signed, see the element)
@@ -113,8 +116,10 @@ struct Load {
   TimeFunction torque;         ///< torque: counter-clockwise positive [N m]
   double stiffness = 0.0;      ///< spring_damper [N/m], rotational [N m/rad]
   double damping = 0.0;        ///< [N s/m], [N m s/rad]
-  double free_length = 0.0;    ///< spring_damper [m]
-  double free_angle = 0.0;     ///< rotational_spring_damper [rad]
+  /// spring_damper [m]; unset: the length at the model's initial state (elements::complete)
+  std::optional<double> free_length;
+  /// rotational_spring_damper [rad]; unset: the relative angle at the initial state
+  std::optional<double> free_angle;
   TimeFunction actuator;       ///< added to the tension (moment) [N], [N m]
   SourceMark mark;
   /// force: the components as a vector at t

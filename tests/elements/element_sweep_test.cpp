@@ -377,12 +377,12 @@ double referenceVirtualWork(const Load& l, double t, const std::vector<double>& 
         return (pointAt(qq, l.body_j, l.point_j) - pointAt(qq, l.body, l.point)).norm();
       };
       const double rate = (length(moved(q, qd, kH)) - length(moved(q, qd, -kH))) / (2 * kH);
-      const double f = l.stiffness * (length(q) - l.free_length) + l.damping * rate + l.actuator.value(t);
+      const double f = l.stiffness * (length(q) - *l.free_length) + l.damping * rate + l.actuator.value(t);
       return -f * (length(qp) - length(qm)) / (2 * kH);
     }
     case LoadType::rotational_spring_damper: {  // moment m = k (rel - rel0) + c rel' + actuator resists rel
       auto rel = [&](const std::vector<double>& v) { return angleAt(v, l.body_j) - angleAt(v, l.body); };
-      const double m = l.stiffness * (rel(q) - l.free_angle) + l.damping * rel(qd) + l.actuator.value(t);
+      const double m = l.stiffness * (rel(q) - *l.free_angle) + l.damping * rel(qd) + l.actuator.value(t);
       return -m * (rel(qp) - rel(qm)) / (2 * kH);
     }
     default:

@@ -664,7 +664,7 @@ TEST(ModelFile, NewElementsRoundTrip) {
   EXPECT_EQ(m.loads[0].force_y.value(0.5), -2.0);
   // the distance and the free length default to the initial ones
   EXPECT_NEAR(m.joints[2].distance, 1.1, 1e-15);
-  EXPECT_NEAR(m.loads[1].free_length, std::sqrt(1.5 * 1.5 + 1.0), 1e-15);
+  EXPECT_NEAR(*m.loads[1].free_length, std::sqrt(1.5 * 1.5 + 1.0), 1e-15);
   const std::string written = io::writeModelYaml(m);
   const Model back = io::readModelString(written, "back.yaml");
   EXPECT_EQ(io::writeModelYaml(back), written);
@@ -929,6 +929,98 @@ TEST(ModelFile, ExpressionsWhoseDerivativesCannotBeEvaluatedAreRefusedByDriversO
     EXPECT_EQ(w.rfind("m.yaml:6:48: driver 'd': expression 'sin(sin(", 0), 0u) << w;  // at the position's value
     EXPECT_NE(w.find("its second derivative is too long to evaluate (328801 characters"), std::string::npos) << w;
   }
+}
+
+}  // namespace
+}  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// One construction path: a model built in code with the defaults left unset (Joint::angle,
+// Load::free_length, Load::free_angle) is the model its file is, both when a System is made of
+// it and when it is written and read back.
+TEST(ModelIo, CodeAndFileMakeTheSameModel) {
+  const char* text =
+      "name: defaults\n"
+      "bodies:\n"
+      "  - {name: a, mass: 1, inertia: 0.1, position: [0.5, 0], angle: 0.25}\n"
+      "  - {name: b, mass: 2, inertia: 0.2, position: [1.5, 0.5], angle: 0.75}\n"
+      "  - {name: c, mass: 1, inertia: 0.1, position: [0, -1], angle: -0.5}\n"
+      "  - {name: g, mass: 1, inertia: 0.1, position: [3, 0], angle: 0.3}\n"
+      "joints:\n"
+      "  - {name: p, type: translational, body_i: a, point_i: [0, 0], axis: [1, 0], body_j: b, point_j: [0, 0]}\n"
+      "  - {name: w, type: fixed, body_i: ground, point_i: [0, -1], body_j: c, point_j: [0, 0]}\n"
+      "  - {name: pa, type: revolute, body_i: ground, point_i: [0.5, 0], body_j: a, point_j: [0, 0]}\n"
+      "  - {name: pg, type: revolute, body_i: ground, point_i: [3, 0], body_j: g, point_j: [0, 0]}\n"
+      "  - {name: mesh, type: gear, body_i: a, body_j: g, ratio: -2}\n"
+      "forces:\n"
+      "  - {name: s, type: spring_damper, body_i: a, point_i: [0.1, 0], body_j: c, point_j: [0, 0.2], stiffness: 10}\n"
+      "  - {name: r, type: rotational_spring_damper, body_i: b, body_j: g, stiffness: 5}\n";
+  const Model from_file = io::readModelString(text, "defaults.yaml");
+  Model in_code;
+  in_code.name = "defaults";
+  const auto body = [&](const char* n, double m, double J, Vec2 r, double phi) {
+    Body b;
+    b.name = n, b.mass = m, b.inertia = J, b.position = r, b.angle = phi;
+    in_code.bodies.push_back(b);
+  };
+  body("a", 1, 0.1, {0.5, 0}, 0.25), body("b", 2, 0.2, {1.5, 0.5}, 0.75), body("c", 1, 0.1, {0, -1}, -0.5);
+  body("g", 1, 0.1, {3, 0}, 0.3);
+  const auto joint = [&](const char* n, JointType t, int bi, Vec2 pi, int bj, Vec2 pj) -> Joint& {
+    Joint j;
+    j.name = n, j.type = t, j.body_i = bi, j.point_i = pi, j.body_j = bj, j.point_j = pj;
+    in_code.joints.push_back(j);
+    return in_code.joints.back();
+  };
+  joint("p", JointType::translational, 0, {0, 0}, 1, {0, 0});
+  joint("w", JointType::fixed, kGround, {0, -1}, 2, {0, 0});
+  joint("pa", JointType::revolute, kGround, {0.5, 0}, 0, {0, 0});
+  joint("pg", JointType::revolute, kGround, {3, 0}, 3, {0, 0});
+  joint("mesh", JointType::gear, 0, {0, 0}, 3, {0, 0}).ratio = -2;
+  Load s;
+  s.name = "s", s.type = LoadType::spring_damper, s.body = 0, s.point = {0.1, 0}, s.body_j = 2, s.point_j = {0, 0.2};
+  s.stiffness = 10;
+  in_code.loads.push_back(s);
+  Load r;
+  r.name = "r", r.type = LoadType::rotational_spring_damper, r.body = 1, r.body_j = 3, r.stiffness = 5;
+  in_code.loads.push_back(r);
+  EXPECT_FALSE(in_code.joints[0].angle.has_value());  // unset until completed
+
+  // the defaults: the values at the initial state
+  EXPECT_EQ(*from_file.joints[0].angle, 0.75 - 0.25);
+  EXPECT_EQ(*from_file.joints[1].angle, -0.5);
+  EXPECT_EQ(*from_file.joints[4].angle, 0.3 - (-2) * 0.25);
+  EXPECT_DOUBLE_EQ(*from_file.loads[0].free_length, std::hypot(0.2 * std::sin(0.5) - (0.5 + 0.1 * std::cos(0.25)),
+                                                               (-1 + 0.2 * std::cos(0.5)) - 0.1 * std::sin(0.25)));
+  EXPECT_EQ(*from_file.loads[1].free_angle, 0.3 - 0.75);
+
+  const System a(from_file), b(in_code);
+  for (std::size_t j = 0; j < in_code.joints.size(); ++j) EXPECT_EQ(a.model().joints[j].angle, b.model().joints[j].angle) << j;
+  for (std::size_t l = 0; l < in_code.loads.size(); ++l) {
+    EXPECT_EQ(a.model().loads[l].free_length, b.model().loads[l].free_length) << l;
+    EXPECT_EQ(a.model().loads[l].free_angle, b.model().loads[l].free_angle) << l;
+  }
+  // the same equations: Phi = 0 and the same Q at the initial state
+  std::vector<double> q, qd;
+  a.initialState(q, qd);
+  Evaluation ea = a.makeEvaluation(), eb = b.makeEvaluation();
+  a.evaluate(0.0, q.data(), qd.data(), System::kPhi | System::kForces, ea);
+  b.evaluate(0.0, q.data(), qd.data(), System::kPhi | System::kForces, eb);
+  EXPECT_EQ(ea.Phi, eb.Phi);
+  EXPECT_EQ(ea.Q, eb.Q);
+  EXPECT_EQ(a.potentialEnergy(0.0, q.data()), b.potentialEnergy(0.0, q.data()));
+
+  // written and read back: unset fields stay unset in the file, and read back to the same values
+  const std::string yaml = io::writeModelYaml(in_code);
+  EXPECT_EQ(yaml.find("free_length"), std::string::npos) << yaml;
+  const Model again = io::readModelString(yaml, "again.yaml");
+  for (std::size_t j = 0; j < in_code.joints.size(); ++j) EXPECT_EQ(again.joints[j].angle, from_file.joints[j].angle) << j;
+  for (std::size_t l = 0; l < in_code.loads.size(); ++l) {
+    EXPECT_EQ(again.loads[l].free_length, from_file.loads[l].free_length) << l;
+    EXPECT_EQ(again.loads[l].free_angle, from_file.loads[l].free_angle) << l;
+  }
+  EXPECT_EQ(io::writeModelYaml(again), io::writeModelYaml(from_file));
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The installed package from a program of its own: `cmake --install` of this build into a clean
 # prefix, then examples/consumer configured with find_package(skymbd) against that prefix only,
-# built, and run (a pendulum built in code; it checks its period against the closed form).
+# built, and run (a pendulum built in code; it checks its period against the closed form); the
+# Python package from the prefix too.
 # Usage: consumer_test.sh BUILD_DIR SOURCE_DIR WORK_DIR
 set -euo pipefail
 build=$1 source=$2 work=$3
@@ -23,3 +24,14 @@ step build cmake --build "$work/consumer"
 "$work/consumer/pendulum"
 # the installed CLI runs from the prefix too
 "$work/prefix/bin/skymbd" --version
+# the installed Python package, when the build has one: imported from the prefix alone (its
+# RPATH finds the prefix's libskymbd.so), and the Python example run against it
+pkg=$(find "$work/prefix" -path '*dist-packages/skymbd/__init__.py' | head -1)
+if [ -n "$pkg" ]; then
+  pydir=$(dirname "$(dirname "$pkg")")
+  (cd "$work" && env -u PYTHONPATH PYTHONPATH="$pydir" /usr/bin/python3 -c "
+import skymbd, sys
+assert skymbd.__file__.startswith('$work/prefix'), skymbd.__file__
+print('python:', skymbd.load('$source/examples/fourbar.yaml'))")
+  (cd "$work" && PYTHONPATH="$pydir" /usr/bin/python3 "$source/examples/python/pendulum.py")
+fi

@@ -16,6 +16,8 @@ struct RotationalSpringDamper {
   static constexpr const char* kFields[] = {"body_i", "body_j", "stiffness", "free_angle", "damping", "actuator"};
 
   static void read(const FieldSource& src, Load& l);
+  /// The free_angle left unset: its value at the model's initial state.
+  static void complete(const Model& m, Load& l);
   static void write(const Load& l, FieldSink& out);
   static void validate(const Load& l, const Model& m);
 
@@ -24,7 +26,7 @@ struct RotationalSpringDamper {
   static void evaluate(const Load& el, const ForceView& v) {
     const Frame& fi = *v.f[0];
     const Frame& fj = *v.f[1];
-    const double m = el.stiffness * (fj.phi - fi.phi - el.free_angle) + el.damping * (fj.w - fi.w) + el.actuator.value(v.t);
+    const double m = el.stiffness * (fj.phi - fi.phi - *el.free_angle) + el.damping * (fj.w - fi.w) + el.actuator.value(v.t);
     if (v.what & kWantForces) {
       if (v.Q[0]) v.Q[0][0] = v.Q[0][1] = 0.0, v.Q[0][2] = m;
       if (v.Q[1]) v.Q[1][0] = v.Q[1][1] = 0.0, v.Q[1][2] = -m;
@@ -37,7 +39,7 @@ struct RotationalSpringDamper {
     }
   }
   static double potential(const Load& el, const Frame* const f[2], double) {
-    const double s = f[1]->phi - f[0]->phi - el.free_angle;
+    const double s = f[1]->phi - f[0]->phi - *el.free_angle;
     return 0.5 * el.stiffness * s * s;
   }
   static void power(const Load& el, const Frame* const f[2], double t, double& dissipated, double& input) {

@@ -18,6 +18,8 @@ struct SpringDamper {
                                             "free_length", "damping", "actuator"};
 
   static void read(const FieldSource& src, Load& l);
+  /// The free_length left unset: its value at the model's initial state.
+  static void complete(const Model& m, Load& l);
   static void write(const Load& l, FieldSink& out);
   static void validate(const Load& l, const Model& m);
 
@@ -41,7 +43,7 @@ struct SpringDamper {
     const Frame& fi = *v.f[0];
     const Frame& fj = *v.f[1];
     const Geometry g = geometry(el, fi, fj);
-    const double f = el.stiffness * (g.l - el.free_length) + el.damping * g.ld + el.actuator.value(v.t);
+    const double f = el.stiffness * (g.l - *el.free_length) + el.damping * g.ld + el.actuator.value(v.t);
     const Vec2 F = -f * g.e;  // on body j
     const Vec2 Bi = fi.B(el.point), Bj = fj.B(el.point_j);
     if (v.what & kWantForces) {
@@ -77,7 +79,7 @@ struct SpringDamper {
     }
   }
   static double potential(const Load& el, const Frame* const f[2], double) {
-    const double s = geometry(el, *f[0], *f[1]).l - el.free_length;
+    const double s = geometry(el, *f[0], *f[1]).l - *el.free_length;
     return 0.5 * el.stiffness * s * s;
   }
   static void power(const Load& el, const Frame* const f[2], double t, double& dissipated, double& input) {

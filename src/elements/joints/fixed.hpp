@@ -15,18 +15,20 @@ struct Fixed {
 
   static void read(const FieldSource& src, Joint& j) {
     Revolute::read(src, j);
-    const Model& m = src.model();
-    j.angle = src.number("angle", false, initialAngle(m, j.body_j) - initialAngle(m, j.body_i));
+    if (src.has("angle")) j.angle = src.number("angle", true, 0.0);
+  }
+  static void complete(const Model& m, Joint& j) {
+    if (!j.angle) j.angle = initialAngle(m, j.body_j) - initialAngle(m, j.body_i);
   }
   static void write(const Joint& j, FieldSink& out) {
     Revolute::write(j, out);
-    out.number("angle", j.angle);
+    if (j.angle) out.number("angle", *j.angle);
   }
   static void validate(const Joint&, const Model&) {}
 
   static void evaluate(const Joint& jt, const ConstraintView& v) {
     Revolute::evaluatePoints(jt, v);
-    if (v.what & kWantPhi) v.Phi[2] = v.f[1]->phi - v.f[0]->phi - jt.angle;
+    if (v.what & kWantPhi) v.Phi[2] = v.f[1]->phi - v.f[0]->phi - *jt.angle;
     if (v.what & kWantJacobian) setRow(v.J[0], 2, 0.0, 0.0, -1.0), setRow(v.J[1], 2, 0.0, 0.0, 1.0);
     if (v.what & kWantGamma) v.gamma[2] = 0.0;
     if (v.what & kWantPhiT) v.Phi_t[2] = 0.0;

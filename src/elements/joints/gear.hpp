@@ -20,14 +20,16 @@ struct Gear {
     j.carrier = src.body("carrier", false, kGround);
     j.ratio = src.number("ratio", true, 1.0);
     if (!(j.ratio != 0.0)) src.fail("ratio", "the gear ratio must not be zero");
-    const Model& m = src.model();
+    if (src.has("angle")) j.angle = src.number("angle", true, 0.0);
+  }
+  static void complete(const Model& m, Joint& j) {
     const double pc = initialAngle(m, j.carrier);
-    j.angle = src.number("angle", false, (initialAngle(m, j.body_j) - pc) - j.ratio * (initialAngle(m, j.body_i) - pc));
+    if (!j.angle) j.angle = (initialAngle(m, j.body_j) - pc) - j.ratio * (initialAngle(m, j.body_i) - pc);
   }
   static void write(const Joint& j, FieldSink& out) {
     out.body("carrier", j.carrier);
     out.number("ratio", j.ratio);
-    out.number("angle", j.angle);
+    if (j.angle) out.number("angle", *j.angle);
   }
   /// The carrier differs from both gears, and a revolute joint pins each gear to it.
   static void validate(const Joint& j, const Model& m);
@@ -36,7 +38,7 @@ struct Gear {
     const double n = jt.ratio;
     if (v.what & kWantPhi) {
       const double pc = v.f[2]->phi;
-      v.Phi[0] = (v.f[1]->phi - pc) - n * (v.f[0]->phi - pc) - jt.angle;
+      v.Phi[0] = (v.f[1]->phi - pc) - n * (v.f[0]->phi - pc) - *jt.angle;
     }
     if (v.what & kWantJacobian) {
       setRow(v.J[0], 0, 0.0, 0.0, -n);

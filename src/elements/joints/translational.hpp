@@ -18,21 +18,23 @@ struct Translational {
     j.point_i = src.vec2("point_i", true, Vec2::Zero());
     j.point_j = src.vec2("point_j", true, Vec2::Zero());
     j.axis_i = src.axis("axis", true, Vec2::UnitX());
-    const Model& m = src.model();
-    j.angle = src.number("angle", false, initialAngle(m, j.body_j) - initialAngle(m, j.body_i));
+    if (src.has("angle")) j.angle = src.number("angle", true, 0.0);
+  }
+  static void complete(const Model& m, Joint& j) {
+    if (!j.angle) j.angle = initialAngle(m, j.body_j) - initialAngle(m, j.body_i);
   }
   static void write(const Joint& j, FieldSink& out) {
     out.vec2("point_i", j.point_i);
     out.vec2("point_j", j.point_j);
     out.vec2("axis", j.axis_i);
-    out.number("angle", j.angle);
+    if (j.angle) out.number("angle", *j.angle);
   }
   static void validate(const Joint& j, const Model&);
 
   static void evaluate(const Joint& jt, const ConstraintView& v) {
     const LineCoordinate c = lineCoordinate(*v.f[0], *v.f[1], jt.point_i, jt.point_j, normalOf(jt.axis_i), v.what);
     if (v.what & kWantPhi) {
-      v.Phi[0] = v.f[1]->phi - v.f[0]->phi - jt.angle;
+      v.Phi[0] = v.f[1]->phi - v.f[0]->phi - *jt.angle;
       v.Phi[1] = c.value;
     }
     if (v.what & kWantJacobian) {
