@@ -15,6 +15,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cmath>
@@ -83,8 +84,15 @@ struct Engine {
     if (o.rtol) s.rtol = *o.rtol;
     if (o.atol) s.atol = *o.atol;
     if (o.fixed_step) s.fixed_step = *o.fixed_step;
+    // a value the CLI's options refuse before anything (a negative t_end) said as such, then
+    // the CLI's order: the combination of settings, then the model
+    if (!(s.t_end > 0.0) || !(s.report_step > 0.0) || !(s.fixed_step >= 0.0) || !(s.tol > 0.0)) model.validate();
     checkRunSettings(s);
     model.validate();
+    if (o.partition && (*o.partition < 1 || *o.partition > 100000))
+      throw std::invalid_argument("partition must be 1 to 100000 subsystems, not " + std::to_string(*o.partition));
+    if (o.threads && (*o.threads < 1 || *o.threads > 1024))
+      throw std::invalid_argument("threads must be 1 to 1024, not " + std::to_string(*o.threads));
     if (s.solver != "partitioned" && (o.partition || o.threads))
       throw std::invalid_argument(std::string(o.partition ? "partition" : "threads") +
                                   " applies to the partitioned solver only (add solver='partitioned')");
@@ -221,13 +229,17 @@ py::tuple simulate(const Model& m, const Overrides& o, bool reactions, bool ener
   std::vector<double> extra(extra_names.size(), 0.0);
   auto* rows = new std::vector<double>();
   py::capsule owner(rows, [](void* p) { delete static_cast<std::vector<double>*>(p); });
-  const double expected = std::min(model.settings.t_end / model.settings.report_step + 2.0, 1e6);
+  // room for the rows expected, up to 64 MB at first (a run may stop early; the rest grows)
+  const double expected = std::min(model.settings.t_end / model.settings.report_step + 2.0,
+                                   64e6 / (8.0 * static_cast<double>(ncols)));
   rows->reserve(static_cast<std::size_t>(expected) * ncols);
   std::string overflow;
   SimulationResult r;
   {
     py::gil_scoped_release nogil;
     r = sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double* lambda) {
+      signals.poll();  // a kinematic run evaluates no right-hand side: its reports are polled here
+      if (signals.stop) return false;
       overflow = nonFiniteState(model, t, q, qd, qdd);
       if (!overflow.empty()) return false;
       if (reactions) computeReactions(sys, sim.analyzer().evaluation(), q, lambda, extra.data());
@@ -281,6 +293,16 @@ py::tuple simulate(const Model& m, const Overrides& o, bool reactions, bool ener
   return py::make_tuple(columns, data, info);
 }
 
+/// The reactions the removal of redundant rows leaves undetermined: NaN, as simulate's (the CLI
+/// leaves those cells empty).
+void blankUndetermined(const System& sys, py::array_t<double>& out) {
+  if (sys.removedRows().empty()) return;
+  const std::vector<bool> blank = undeterminedReactions(sys);
+  double* v = out.mutable_data();
+  for (std::size_t k = 0; k < blank.size() && k < static_cast<std::size_t>(out.size()); ++k)
+    if (blank[k]) v[k] = std::nan("");
+}
+
 // ---- one analysis at a given state --------------------------------------------------------
 
 class Analysis {
@@ -323,9 +345,9 @@ class Analysis {
     const VectorIn qin(q, nq(), "q"), qdin(qd, nq(), "qd");
     const double *qv = qin.p, *qdv = qdin.p;
     check(an_.acceleration(t, qv, qdv, nullptr, lambda_.data()), t);
-    const int n = static_cast<int>(reactionColumns(model()).size());
-    py::array_t<double> out(n);
+    py::array_t<double> out(static_cast<py::ssize_t>(reactionColumns(model()).size()));
     computeReactions(system(), an_.evaluation(), qv, lambda_.data(), out.mutable_data());
+    blankUndetermined(system(), out);
     return out;
   }
   /// q moved onto the constraints (position analysis at t).
@@ -363,15 +385,17 @@ class Analysis {
 class Stepper {
   // the steps are fixed: the settings checked as a run with fixed steps of h (any explicit or
   // one-step implicit method; not bdf)
-  static Overrides withStep(Overrides o, double h) {
+  static Overrides withStep(const Model& m, Overrides o, double h) {
     if (!(h > 0.0) || !std::isfinite(h))
       throw std::invalid_argument("step must be a positive number of seconds, not " + std::to_string(h));
     if (!o.fixed_step) o.fixed_step = h;
+    // no t_end: the caller steps as long as it likes (the check of the step against it is moot)
+    if (!o.t_end) o.t_end = std::max(m.settings.t_end, *o.fixed_step);
     return o;
   }
 
  public:
-  Stepper(const Model& m, const Overrides& o, double step) : e_(m, withStep(o, step)), h_(step) {
+  Stepper(const Model& m, const Overrides& o, double step) : e_(m, withStep(m, o, step)), h_(step) {
     SimulationOptions so = SimulationOptions::fromSettings(e_.model.settings);
     sim_ = std::make_unique<Simulation>(*e_.sys, *e_.solver, so);
     sim_->start();
@@ -394,6 +418,7 @@ class Stepper {
   }
   void setState(py::handle q, py::handle qd, std::optional<double> t, bool project) {
     const int nq = e_.sys->nq();
+    if (t && !std::isfinite(*t)) throw std::invalid_argument("t must be a finite time, not " + std::to_string(*t));
     try {
       const VectorIn qin(q, nq, "q"), qdin(qd, nq, "qd");
       sim_->setState(t.value_or(sim_->time()), qin.p, qdin.p, project);
@@ -413,6 +438,7 @@ class Stepper {
     accelerations();
     py::array_t<double> out(static_cast<py::ssize_t>(reactionColumns(e_.model).size()));
     computeReactions(*e_.sys, sim_->analyzer().evaluation(), sim_->q(), lambda_.data(), out.mutable_data());
+    blankUndetermined(*e_.sys, out);
     return out;
   }
   Simulation& sim() { return *sim_; }
@@ -433,6 +459,7 @@ Overrides overridesFrom(const py::kwargs& kw) {
     const std::string key = py::str(item.first);
     const py::handle v = item.second;
     if (v.is_none()) continue;
+    try {
     if (key == "t_end") o.t_end = v.cast<double>();
     else if (key == "report_step") o.report_step = v.cast<double>();
     else if (key == "tol") o.tol = v.cast<double>();
@@ -449,6 +476,10 @@ Overrides overridesFrom(const py::kwargs& kw) {
     else if (key == "threads") o.threads = v.cast<int>();
     else if (key == "redundant") o.redundant = v.cast<std::string>();
     else throw py::type_error("unexpected keyword argument '" + key + "'");
+    } catch (const py::cast_error&) {
+      throw py::type_error(key + " cannot be " + std::string(py::str(py::repr(v))) + " (a " +
+                           std::string(py::str(v.get_type().attr("__name__"))) + ")");
+    }
   }
   return o;
 }

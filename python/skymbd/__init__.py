@@ -44,63 +44,50 @@ def _scalar(value, path):
             return ".nan" if math.isnan(v) else (".inf" if v > 0 else "-.inf")
         return repr(v)  # the shortest text that reads back as the same double
     if isinstance(value, str):
-        return json.dumps(value)  # a YAML double-quoted scalar
+        return json.dumps(value, ensure_ascii=False)  # a double-quoted scalar; control characters escaped
     raise TypeError(f"{path or 'the model'}: a {type(value).__name__} is not a number, a string, a list or a dict")
 
 
+def _plain(v):
+    return v.tolist() if hasattr(v, "tolist") else v  # numpy arrays and scalars
+
+
 def _is_flat(seq):
-    return all(not isinstance(v, (dict, list, tuple)) and not hasattr(v, "tolist") for v in seq)
+    return all(not isinstance(_plain(v), (dict, list, tuple)) for v in seq)
 
 
 def _emit(value, path, indent, lines, paths):
-    """Block YAML, one scalar or key per line; paths[k] is the dict path of line k + 1."""
+    """The value as JSON (which is YAML) laid out one entry per line, its opening bracket
+    already written at the end of lines[-1]: paths[k] is the entry of line k + 1. The reader
+    marks a collection at its opening bracket, an entry at its value, so an error's line names
+    the entry it is about (a missing field: the dict; a bad value: its key)."""
     pad = "  " * indent
-    if hasattr(value, "tolist"):  # numpy arrays and scalars
-        value = value.tolist()
-    if isinstance(value, dict):
-        if not value:
-            lines.append(pad + "{}")
-            paths.append(path)
-        for key, v in value.items():
+    items = list(value.items()) if isinstance(value, dict) else list(enumerate(value))
+    for n, (key, v) in enumerate(items):
+        v = _plain(v)
+        if isinstance(value, dict):
             if not isinstance(key, str):
                 raise TypeError(f"{path or 'the model'}: keys must be strings, not {key!r}")
             sub = f"{path}.{key}" if path else key
-            if hasattr(v, "tolist"):
-                v = v.tolist()
-            if isinstance(v, (dict, list, tuple)) and v and not (isinstance(v, (list, tuple)) and _is_flat(v)):
-                lines.append(f"{pad}{json.dumps(key)}:")
-                paths.append(sub)
-                _emit(v, sub, indent + 1, lines, paths)
-            else:
-                lines.append(f"{pad}{json.dumps(key)}: {_inline(v, sub)}")
-                paths.append(sub)
-    elif isinstance(value, (list, tuple)):
-        for k, v in enumerate(value):
-            sub = f"{path}[{k}]"
-            if hasattr(v, "tolist"):
-                v = v.tolist()
-            if isinstance(v, dict) and v:
-                # the first key on the dash's line
-                first = len(lines)
-                _emit(v, sub, indent + 1, lines, paths)
-                lines[first] = pad + "- " + lines[first][len(pad) + 2:]
-            elif isinstance(v, (list, tuple)) and v and not _is_flat(v):
-                lines.append(pad + "-")
-                paths.append(sub)
-                _emit(v, sub, indent + 1, lines, paths)
-            else:
-                lines.append(f"{pad}- {_inline(v, sub)}")
-                paths.append(sub)
-    else:
-        lines.append(pad + _inline(value, path))
-        paths.append(path)
+            head = f"{pad}{json.dumps(key, ensure_ascii=False)}: "
+        else:
+            sub = f"{path}[{key}]"
+            head = pad
+        comma = "," if n + 1 < len(items) else ""
+        if isinstance(v, dict) or (isinstance(v, (list, tuple)) and not _is_flat(v)):
+            lines.append(head + ("{" if isinstance(v, dict) else "["))
+            paths.append(sub)
+            _emit(v, sub, indent + 1, lines, paths)
+            lines.append(pad + ("}" if isinstance(v, dict) else "]") + comma)
+            paths.append(sub)
+        else:
+            lines.append(head + _inline(v, sub) + comma)
+            paths.append(sub)
 
 
 def _inline(v, path):
-    if isinstance(v, dict):
-        return "{}"
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_scalar(x, f"{path}[{k}]") for k, x in enumerate(v)) + "]"
+        return "[" + ", ".join(_scalar(_plain(x), f"{path}[{k}]") for k, x in enumerate(v)) + "]"
     return _scalar(v, path)
 
 
@@ -109,8 +96,10 @@ def from_dict(d, name="<dict>"):
     the file gives. An error names the entry: ModelError("<dict>: bodies[1].mass: ...")."""
     if not isinstance(d, dict):
         raise TypeError(f"a model is a dict, not a {type(d).__name__}")
-    lines, paths = [], []
-    _emit(d, "", 0, lines, paths)
+    lines, paths = ["{"], [""]
+    _emit(d, "", 1, lines, paths)
+    lines.append("}")
+    paths.append("")
     text = "\n".join(lines) + "\n"
     try:
         return parse(text, name)

@@ -27,8 +27,8 @@ using elements::frameOf;
 
 System::System(Model model_in) : model_(std::move(model_in)) {
   const Model& model = model_;
+  model_.validate();           // first: complete() reads the bodies the elements name
   elements::complete(model_);  // the defaults a model file's reader fills in, for a model built in code
-  model_.validate();
   elements::validate(model_);
   nb_ = static_cast<int>(model.bodies.size());
   applied_.assign(static_cast<std::size_t>(3 * nb_), 0.0);

@@ -319,3 +319,65 @@ def test_ctrl_c_stops_a_run():
         skymbd.simulate(skymbd.chain(200), t_end=1000.0, report_step=1.0)
     assert time.monotonic() - t0 < 30.0
     timer.join()
+
+
+def test_per_state_reactions_leave_the_undetermined_ones_nan():
+    # parallelogram5: a third parallel link, rows removed as redundant at the initial state
+    f = os.path.join(SRC, "tests", "models", "parallelogram5.yaml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = skymbd.simulate(f, t_end=0.1, reactions=True)
+        a = skymbd.Analysis(f)
+        sim = skymbd.Simulation(f)
+    nq = a.nq
+    row = r.data[-1]
+    q = np.array([row[1 + 9 * b + i] for b in range(nq // 3) for i in range(3)])
+    qd = np.array([row[1 + 9 * b + 3 + i] for b in range(nq // 3) for i in range(3)])
+    ref = row[1 + 3 * nq:]
+    assert np.isnan(ref).sum() > 0
+    assert same_bits(a.reactions(q, qd, t=row[0]), ref)
+    assert np.array_equal(np.isnan(sim.reactions()), np.isnan(ref))
+
+
+def test_ctrl_c_stops_a_kinematic_run():
+    import signal
+    import threading
+    import time
+    threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        skymbd.simulate(example("crank_rocker_driven.yaml"), t_end=2000.0, report_step=0.001)
+    assert time.monotonic() - t0 < 20.0
+
+
+def test_from_dict_names_and_paths():
+    d = pendulum_dict()
+    d["bodies"][0]["name"] = "rod\U0001F600"
+    d["joints"][0]["body_j"] = "rod\U0001F600"
+    assert skymbd.from_dict(d).bodies == ["rod\U0001F600"]
+    d = pendulum_dict()
+    del d["bodies"][0]["position"]
+    with pytest.raises(skymbd.ModelError, match=r"^<dict>: bodies\[0\]: .*position"):
+        skymbd.from_dict(d)
+    d = pendulum_dict()
+    d["bodies"][0]["position"] = [[0.5, 0.0]]
+    with pytest.raises(skymbd.ModelError, match=r"^<dict>: bodies\[0\]\.position: "):
+        skymbd.from_dict(d)
+
+
+def test_simulation_settings_checks():
+    d = pendulum_dict()
+    d["simulation"]["t_end"] = 0.001
+    sim = skymbd.Simulation(d, step=0.01)  # t_end is a whole run's, not a stepper's
+    sim.step(n=5)
+    assert sim.t == pytest.approx(0.05)
+    with pytest.raises(ValueError, match="finite"):
+        sim.set_state(sim.q, sim.qd, t=float("nan"))
+    with pytest.raises(ValueError, match="t_end must be positive"):
+        skymbd.simulate(example("fourbar.yaml"), t_end=-1.0)
+    with pytest.raises(ValueError, match="threads must be 1 to 1024"):
+        skymbd.simulate(example("fourbar.yaml"), solver="partitioned", threads=0)
+    with pytest.raises(TypeError, match="max_steps"):
+        skymbd.simulate(example("fourbar.yaml"), max_steps=2 ** 70)
+    with pytest.raises(TypeError, match="t_end"):
+        skymbd.simulate(example("fourbar.yaml"), t_end="long")
