@@ -112,7 +112,7 @@ add_library(skymbd_analysis src/analysis/analysis.cpp src/analysis/simulation.cp
   src/analysis/redundancy.cpp)
 target_link_libraries(skymbd_analysis PUBLIC skymbd_solvers skymbd_integrate)
 
-add_library(skymbd_io src/io/model_io.cpp src/io/ladder.cpp)
+add_library(skymbd_io src/io/model_io.cpp src/io/yaml_tree.cpp src/io/ladder.cpp)
 target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE skymbd_elements skymbd_integrate yaml-cpp)
 
 # the animation page (src/output/animation.html) compiled in as a string; an edit of the page

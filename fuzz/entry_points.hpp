@@ -11,6 +11,7 @@
 #include "assembly/system.hpp"
 #include "cli/options.hpp"
 #include "io/model_io.hpp"
+#include "io/yaml_tree.hpp"
 #include "model/model.hpp"
 #include "analysis/redundancy.hpp"
 #include "solvers/linear_solver.hpp"
@@ -114,8 +115,22 @@ inline void exercise(const Model& m) {
 
 /// The model reader on text, then (when it accepts) the round trip through the writer and the
 /// System built from the model.
+// the reader's fast scanner (io/yaml_tree.hpp), where it takes the text, gives yaml-cpp's tree
+inline void checkFastTree(const std::string& text) {
+  io::yaml::Tree fast, slow;
+  if (!io::yaml::fastTree(text, fast)) return;
+  try {
+    io::yaml::buildTree(text, slow);
+  } catch (const std::exception& e) {
+    throw Finding(std::string("fast scanner: took a text that yaml-cpp rejects: ") + e.what());
+  }
+  const std::string d = io::yaml::treeDifference(fast, slow);
+  detail::require(d.empty(), "fast scanner: its tree differs from yaml-cpp's: " + d);
+}
+
 inline Verdict checkModelText(const std::string& text) {
   if (text.size() > kMaxModelBytes) return Verdict::skipped;
+  checkFastTree(text);
   Model m;
   try {
     m = io::readModelString(text, kModelName);

@@ -354,8 +354,10 @@ int cmdBench(const std::string& path, const std::string& solver_name, const std:
   model.settings.solver = solver_name;
   model.settings.ordering = order;
   checkPartitionOptions(model.settings, partition, threads);
-  System sys(model);
-  auto solver = makeSolver(sys, model.settings, partition, threads, false);
+  // the System keeps the model: moved in, not copied (a million links: 380 MB once, not twice)
+  System sys(std::move(model));
+  const Model& m = sys.model();
+  auto solver = makeSolver(sys, m.settings, partition, threads, false);
   SimulationOptions so;
   Simulation sim(sys, *solver, so);
   std::vector<double> q, qd, qdd(static_cast<std::size_t>(sys.nq()));
@@ -367,7 +369,7 @@ int cmdBench(const std::string& path, const std::string& solver_name, const std:
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < evals; ++k) an.acceleration(0.0, q.data(), qd.data(), qdd.data(), nullptr);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("model=%s solver=%s nq=%d nc=%d matrix=%d evals=%ld\n", model.name.c_str(), solver->name().c_str(),
+  std::printf("model=%s solver=%s nq=%d nc=%d matrix=%d evals=%ld\n", m.name.c_str(), solver->name().c_str(),
               sys.nq(), sys.nc(), solver->matrixSize(), evals);
   std::printf("us_per_eval=%.6g\n", 1e6 * s / static_cast<double>(evals));
   return 0;
@@ -416,7 +418,7 @@ int runCli(int argc, char** argv) {
                         : g.kind == "chain6-split" ? io::makeChain6Split()
                         : g.kind == "ladder"       ? io::makeLadder(g.n, 3)
                                                    : io::makeFourbar();
-        std::cout << io::writeModelYaml(m);
+        io::writeModelYaml(m, std::cout);
         return 0;
       }
       case cli::Command::bench: {

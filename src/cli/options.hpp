@@ -91,7 +91,7 @@ inline constexpr const char* kCommandList = "run, check, statics, matrix, patter
 inline constexpr long kMaxPartition = 100000;
 inline constexpr long kMaxThreads = 1024;
 inline constexpr long kMaxCell = 64;
-inline constexpr long kMaxGenN = 100000;
+inline constexpr long kMaxGenN = 1000000;
 inline constexpr long kMaxSteps = 1000000000000L;
 inline constexpr long kMaxEvals = 1000000000000L;
 
@@ -303,7 +303,7 @@ inline CLI::App* addGenOptions(CLI::App& app, GenArgs& a) {
                   "(chain6 in two subsystems, J4 the interface) or ladder")
       ->required()
       ->check(genKinds());
-  gen->add_option("N", a.n, "links of the chain or of each ladder rail, 1 to 100000 (default 7)")
+  gen->add_option("N", a.n, "links of the chain or of each ladder rail, 1 to 1000000 (default 7)")
       ->transform(positiveCount(kMaxGenN));
   gen->add_option("--stiffness", a.stiffness, "springchain: stiffness of the springs [N m/rad] (default 1e5)")
       ->check(positiveFinite());

@@ -3,6 +3,8 @@
 #include "elements/registry.hpp"
 #include "integrate/integrator.hpp"
 #include "io/rods.hpp"
+#include "io/yaml_tree.hpp"
+#include "model/name_index.hpp"
 #include "model/text.hpp"
 
 #include <yaml-cpp/depthguard.h>
@@ -28,6 +30,8 @@ namespace skymbd::io {
 
 namespace {
 
+using yaml::Node;
+
 // the schema's names
 const char* const kSolvers[] = {"proposed", "conventional", "partitioned"};
 const char* const kOrderings[] = {"natural", "sloan", "rcm", "shuffled"};
@@ -38,6 +42,7 @@ std::string num(double v);  // shortest text that reads back to the same double 
 
 // user text inside a message: one line, printable, not too long
 std::string shown(const std::string& s, std::size_t max_len = 60) { return printable(s, max_len); }
+std::string shown(std::string_view s, std::size_t max_len = 60) { return printable(std::string(s), max_len); }
 
 // a message that is sure to be a single printable line
 std::string oneLine(const std::string& s) { return shown(s, 400); }
@@ -57,68 +62,107 @@ std::string listOf(const Names& names) {
 }
 
 template <class Names>
-bool isOneOf(const std::string& s, const Names& names) {
+bool isOneOf(std::string_view s, const Names& names) {
   for (const char* a : names)
     if (s == a) return true;
   return false;
 }
 
-const char* kindOf(const YAML::Node& n) {
+const char* kindOf(const Node& n) {
   if (n.IsMap()) return "a mapping";
   if (n.IsSequence()) return "a list";
   if (n.IsNull()) return "nothing";
   return "a single value";
 }
 
+// the names of a list of the model (bodies, joints) to their indices
+template <class T>
+class NameMap {
+ public:
+  explicit NameMap(const std::vector<T>& items) : items_(items) {}
+  void reserve(std::size_t n) { index_.reserve(n); }
+  /// False when the name is there already.
+  bool emplace(std::string_view name, int i) { return index_.insert(name, i, nameOf()) < 0; }
+  /// -1 when the name is not there
+  int find(std::string_view name) const { return index_.find(name, nameOf()); }
+  bool count(std::string_view name) const { return find(name) >= 0; }
+
+ private:
+  auto nameOf() const {
+    return [this](int i) -> const std::string& { return items_[static_cast<std::size_t>(i)].name; };
+  }
+  const std::vector<T>& items_;
+  NameIndex index_;
+};
+
+// what a message calls a value ("body 'b' field 'position' x"), put together only when a message
+// is (a model of a million links has ten million values)
+struct What {
+  const std::string& base;
+  const char* key = nullptr;     // " field 'key'"
+  const char* suffix = nullptr;  // " x", " y"
+  std::string str() const {
+    std::string s = base;
+    if (key) s += std::string(" field '") + key + "'";
+    if (suffix) s += suffix;
+    return s;
+  }
+};
+std::string operator+(const What& w, const char* s) { return w.str() + s; }
+
 // reads one YAML document into a Model, keeping the place of every element
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
 
-  SourceMark markOf(const YAML::Node& n) const {
-    const YAML::Mark m = n.Mark();
+  SourceMark markOf(const Node& n) const {
+    const yaml::Mark m = n.mark();
     return {file_, m.line >= 0 ? m.line + 1 : 1, m.column >= 0 ? m.column + 1 : 1};
   }
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& msg) const { throw ModelError(markOf(n), oneLine(msg)); }
+  [[noreturn]] void fail(const Node& n, const std::string& msg) const { throw ModelError(markOf(n), oneLine(msg)); }
 
   // the key node of map[key] (yaml-cpp marks an empty value at the next token, so errors
   // about a value that is not there point at its key)
-  YAML::Node keyOf(const YAML::Node& map, const char* key) const {
+  Node keyOf(const Node& map, const char* key) const {
     for (const auto& kv : map)
       if (kv.first.IsScalar() && kv.first.Scalar() == key) return kv.first;
     return map;
   }
   // where a value is, or its key when the value is empty
-  YAML::Node at(const YAML::Node& map, const char* key) const {
-    const YAML::Node n = map[key];
+  Node at(const Node& map, const char* key) const {
+    const Node n = map[key];
     return n.IsNull() ? keyOf(map, key) : n;
   }
 
   // every key a plain name, none twice, all among keys; a key that other types of the element
   // take (others) is said not to apply to this one (kind)
   template <class Keys>
-  void checkFields(const YAML::Node& map, const std::string& what, const Keys& keys,
+  void checkFields(const Node& map, const std::string& what, const Keys& keys,
                    const std::vector<const char*>& others = {}, const std::string& kind = {}) const {
-    std::set<std::string> seen;
+    // (every key is one of keys, so that at most keys.size() are seen before an error)
+    std::vector<std::string_view> seen;
     for (const auto& kv : map) {
       if (!kv.first.IsScalar()) fail(kv.first, what + ": a field name must be a plain word, got " + kindOf(kv.first));
-      const std::string k = kv.first.Scalar();
+      const std::string_view k = kv.first.Scalar();
       if (!isOneOf(k, keys)) {
         if (isOneOf(k, others))
           fail(kv.first, what + ": field '" + shown(k) + "' does not apply to " + kind + " (its fields: " + listOf(keys) + ")");
-        fail(kv.first, what + ": unknown field '" + shown(k) + "' (" + suggestion(k, keys) + "expected one of: " +
-                           listOf(keys) + ")");
+        fail(kv.first, what + ": unknown field '" + shown(k) + "' (" + suggestion(std::string(k), keys) +
+                           "expected one of: " + listOf(keys) + ")");
       }
-      if (!seen.insert(k).second) fail(kv.first, what + ": field '" + k + "' is given twice");
+      if (std::find(seen.begin(), seen.end(), k) != seen.end())
+        fail(kv.first, what + ": field '" + std::string(k) + "' is given twice");
+      seen.push_back(k);
     }
   }
   template <std::size_t N>
-  void checkFields(const YAML::Node& map, const std::string& what, const char* const (&keys)[N]) const {
+  void checkFields(const Node& map, const std::string& what, const char* const (&keys)[N]) const {
     checkFields(map, what, std::vector<const char*>(keys, keys + N));
   }
 
-  double number(const YAML::Node& n, const std::string& what, const YAML::Node& place) const {
-    if (n.IsNull()) fail(place, what + " has no value (a number is expected)");
+  // n's number; a null is reported at place_key of place (at place itself without a key)
+  double number(const Node& n, const What& what, const Node& place, const char* place_key = nullptr) const {
+    if (n.IsNull()) fail(place_key ? keyOf(place, place_key) : place, what + " has no value (a number is expected)");
     if (!n.IsScalar()) fail(n, what + " must be a number, got " + kindOf(n));
     // a quoted scalar is a string (yaml-cpp tags it "!"), as the documentation says, and so is
     // one tagged !!str
@@ -126,61 +170,62 @@ class Reader {
     if (n.Tag() == kStrTag) fail(n, what + " must be a plain number, got the text (tagged !!str) '" + shown(n.Scalar()) + "'");
     // plain decimal numbers without yaml-cpp's stream conversion (an istringstream per value);
     // anything else (+1, .inf, 0x10, errors) takes that conversion and its messages
-    const std::string& t = n.Scalar();
+    const std::string_view t = n.Scalar();
     double v = 0.0;
     const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
     if (ec == std::errc() && end == t.data() + t.size() && !t.empty() && std::isfinite(v)) return v;
     try {
-      v = n.as<double>();
+      v = YAML::Node(std::string(t)).as<double>();
     } catch (const YAML::Exception&) {
       // a number too large for a double reads as an error, not as infinity
       char* stop = nullptr;
       errno = 0;
-      const double x = std::strtod(t.c_str(), &stop);
-      if (!t.empty() && stop == t.c_str() + t.size() && errno == ERANGE && std::abs(x) > 1.0)
+      const std::string ts(t);
+      const double x = std::strtod(ts.c_str(), &stop);
+      if (!t.empty() && stop == ts.c_str() + ts.size() && errno == ERANGE && std::abs(x) > 1.0)
         fail(n, what + " is out of range, got '" + shown(t) + "'");
       fail(n, what + " must be a number, got '" + shown(t) + "'");
     }
     if (!std::isfinite(v)) fail(n, what + " must be finite, got '" + shown(n.Scalar()) + "'");
     return v;
   }
-  double number(const YAML::Node& map, const char* key, const std::string& what, bool required, double dflt) const {
-    const YAML::Node n = map[key];
+  double number(const Node& map, const char* key, const std::string& what, bool required, double dflt) const {
+    const Node n = map[key];
     if (!n) {
       if (required) fail(map, what + ": missing field '" + key + "'");
       return dflt;
     }
-    return number(n, what + " field '" + std::string(key) + "'", keyOf(map, key));
+    return number(n, What{what, key}, map, key);
   }
-  Vec2 vec2(const YAML::Node& map, const char* key, const std::string& what, bool required, Vec2 dflt) const {
-    const YAML::Node n = map[key];
+  Vec2 vec2(const Node& map, const char* key, const std::string& what, bool required, Vec2 dflt) const {
+    const Node n = map[key];
     if (!n) {
       if (required) fail(map, what + ": missing field '" + key + "'");
       return dflt;
     }
-    const std::string w = what + " field '" + std::string(key) + "'";
+    const What w{what, key};
     if (n.IsNull()) fail(keyOf(map, key), w + " has no value (a list of two numbers [x, y] is expected)");
     if (!n.IsSequence()) fail(n, w + " must be a list of two numbers [x, y], got " + kindOf(n));
     if (n.size() != 2)
       fail(n, w + " must be a list of two numbers [x, y], got " + std::to_string(n.size()) +
                   (n.size() == 1 ? " number" : " numbers"));
-    return Vec2(number(n[0], w + " x", n), number(n[1], w + " y", n));
+    return Vec2(number(n[0], What{what, key, " x"}, n), number(n[1], What{what, key, " y"}, n));
   }
-  std::string text(const YAML::Node& map, const char* key, const std::string& what, bool required,
+  std::string text(const Node& map, const char* key, const std::string& what, bool required,
                    const std::string& dflt = {}) const {
-    const YAML::Node n = map[key];
+    const Node n = map[key];
     if (!n) {
       if (required) fail(map, what + ": missing field '" + key + "'");
       return dflt;
     }
-    const std::string w = what + " field '" + std::string(key) + "'";
+    const What w{what, key};
     if (n.IsNull()) fail(keyOf(map, key), w + " has no value");
     if (!n.IsScalar()) fail(n, w + " must be a name, got " + kindOf(n));
     if (n.Scalar().empty()) fail(n, w + " must be a non-empty name");
-    return n.Scalar();
+    return std::string(n.Scalar());
   }
   template <class Names>
-  std::string choice(const YAML::Node& map, const char* key, const std::string& what, bool required,
+  std::string choice(const Node& map, const char* key, const std::string& what, bool required,
                      const std::string& dflt, const Names& names) const {
     const std::string v = text(map, key, what, required, dflt);
     if (map[key] && !isOneOf(v, names))
@@ -190,18 +235,19 @@ class Reader {
   }
   // a section given with no value ("joints:", "joints: ~"): an error, as every field without a
   // value is (an empty section is written [] or {})
-  [[noreturn]] void emptySection(const YAML::Node& root, const char* key) const {
+  [[noreturn]] void emptySection(const Node& root, const char* key) const {
     const bool map = std::strcmp(key, "simulation") == 0;
     fail(keyOf(root, key), std::string("'") + key + "' has no value (" + (map ? "a mapping" : "a list") +
                                " is expected; write " + (map ? "{}" : "[]") + " for none, or leave the section out)");
   }
-  using BodyIndex = std::unordered_map<std::string, int>;  // body name -> index (not the ground)
-  static int findBody(const BodyIndex& index, const std::string& name) {
+  using BodyIndex = NameMap<Body>;  // body name -> index (not the ground)
+  using JointIndex = NameMap<Joint>;
+  static int findBody(const BodyIndex& index, std::string_view name) {
     if (name == "ground") return kGround;
-    const auto it = index.find(name);
-    return it == index.end() ? -2 : it->second;
+    const int b = index.find(name);
+    return b < 0 ? -2 : b;
   }
-  int bodyRef(const Model& m, const BodyIndex& index, const YAML::Node& map, const char* key,
+  int bodyRef(const Model& m, const BodyIndex& index, const Node& map, const char* key,
               const std::string& what) const {
     const std::string name = text(map, key, what, true);
     const int b = findBody(index, name);
@@ -214,15 +260,16 @@ class Reader {
     return b;
   }
   // a number, or an expression of t in a string
-  TimeFunction function(const YAML::Node& n, const std::string& what, const YAML::Node& place) const {
-    if (n.IsNull()) fail(place, what + " has no value (a number or an expression of t is expected)");
+  TimeFunction function(const Node& n, const What& what, const Node& place, const char* place_key = nullptr) const {
+    if (n.IsNull())
+      fail(place_key ? keyOf(place, place_key) : place, what + " has no value (a number or an expression of t is expected)");
     if (!n.IsScalar()) fail(n, what + " must be a number or an expression of t, got " + kindOf(n));
-    const std::string& t = n.Scalar();
+    const std::string_view t = n.Scalar();
     double v = 0.0;
     const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
     if (ec == std::errc() && end == t.data() + t.size() && !t.empty() && std::isfinite(v)) return TimeFunction(v);
     try {
-      TimeFunction f = TimeFunction::parse(t);
+      TimeFunction f = TimeFunction::parse(std::string(t));
       // a constant that is exact for GiNaC but too large for a double (10^400, exp(1000))
       if (f.isConstant() && !std::isfinite(f.value(0.0)))
         fail(n, what + ": expression '" + shown(t) + "' is a constant too large for a double");
@@ -235,21 +282,22 @@ class Reader {
       throw ModelError(mk, oneLine(what + ": " + e.what()));
     }
   }
-  TimeFunction function(const YAML::Node& map, const char* key, const std::string& what, bool required, double dflt) const {
-    const YAML::Node n = map[key];
+  TimeFunction function(const Node& map, const char* key, const std::string& what, bool required, double dflt) const {
+    const Node n = map[key];
     if (!n) {
       if (required) fail(map, what + ": missing field '" + key + "'");
       return TimeFunction(dflt);
     }
-    return function(n, what + " field '" + std::string(key) + "'", keyOf(map, key));
+    return function(n, What{what, key}, map, key);
   }
 
   // an element's fields, as its read() asks for them (elements/element.hpp)
   class Fields final : public elements::FieldSource {
    public:
-    Fields(const Reader& r, const YAML::Node& map, std::string what, const Model& m, const BodyIndex& bodies,
-           const std::unordered_map<std::string, int>& joints)
-        : r_(r), map_(map), what_(std::move(what)), m_(m), bodies_(bodies), joints_(joints) {}
+    // (what outlives the Fields: a temporary of the element's read call)
+    Fields(const Reader& r, const Node& map, const std::string& what, const Model& m, const BodyIndex& bodies,
+           const JointIndex& joints)
+        : r_(r), map_(map), what_(what), m_(m), bodies_(bodies), joints_(joints) {}
     const Model& model() const override { return m_; }
     bool has(const char* key) const override { return static_cast<bool>(map_[key]); }
     double number(const char* key, bool required, double fallback) const override {
@@ -267,15 +315,15 @@ class Reader {
     }
     int joint(const char* key) const override {
       const std::string name = r_.text(map_, key, what_, true);
-      const auto it = joints_.find(name);
-      if (it == joints_.end()) r_.fail(map_[key], what_ + ": unknown joint '" + shown(name) + "' in '" + key + "'");
-      return it->second;
+      const int j = joints_.find(name);
+      if (j < 0) r_.fail(map_[key], what_ + ": unknown joint '" + shown(name) + "' in '" + key + "'");
+      return j;
     }
     TimeFunction function(const char* key, bool required, double fallback) const override {
       return r_.function(map_, key, what_, required, fallback);
     }
     void functions2(const char* key, bool required, TimeFunction& x, TimeFunction& y) const override {
-      const YAML::Node n = map_[key];
+      const Node n = map_[key];
       if (!n) {
         if (required) r_.fail(map_, what_ + ": missing field '" + key + "'");
         return;
@@ -285,8 +333,8 @@ class Reader {
       if (!n.IsSequence() || n.size() != 2)
         r_.fail(n, w + " must be a list of two numbers or expressions of t [x, y], got " +
                        (n.IsSequence() ? std::to_string(n.size()) + " values" : std::string(kindOf(n))));
-      x = r_.function(n[0], w + " x", n);
-      y = r_.function(n[1], w + " y", n);
+      x = r_.function(n[0], What{what_, key, " x"}, n);
+      y = r_.function(n[1], What{what_, key, " y"}, n);
     }
     int choice(const char* key, bool required, int fallback, const char* const* words) const override {
       std::vector<const char*> names;
@@ -299,30 +347,30 @@ class Reader {
       return static_cast<int>(std::find_if(names.begin(), names.end(), [&](const char* n) { return v == n; }) - names.begin());
     }
     [[noreturn]] void fail(const char* key, const std::string& message) const override {
-      const YAML::Node n = map_[key];
+      const Node n = map_[key];
       r_.fail(n ? (n.IsNull() ? r_.keyOf(map_, key) : n) : map_, what_ + ": " + message);
     }
 
    private:
     const Reader& r_;
-    const YAML::Node& map_;
-    std::string what_;
+    const Node& map_;
+    const std::string& what_;
     const Model& m_;
     const BodyIndex& bodies_;
-    const std::unordered_map<std::string, int>& joints_;
+    const JointIndex& joints_;
   };
 
   // the name of a list element, for messages before its fields are checked
-  static std::string nameOf(const YAML::Node& map) {
-    const YAML::Node n = map["name"];
+  static std::string nameOf(const Node& map) {
+    const Node n = map["name"];
     return n && n.IsScalar() ? shown(n.Scalar(), 40) : std::string();
   }
-  static std::string named(const char* kind, const YAML::Node& map) {
+  static std::string named(const char* kind, const Node& map) {
     const std::string n = nameOf(map);
     return n.empty() ? std::string(kind) : std::string(kind) + " '" + n + "'";
   }
 
-  Model read(const YAML::Node& root) const {
+  Model read(const Node& root) const {
     Model m;
     m.mark = {file_, 1, 1};
     if (!root.IsMap())
@@ -332,11 +380,14 @@ class Reader {
     m.name = text(root, "name", "model", false, "model");
     m.gravity = vec2(root, "gravity", "model", false, Vec2(0.0, -9.81));
 
-    const YAML::Node bodies = root["bodies"];
+    const Node bodies = root["bodies"];
     if (!bodies) fail(root, "model: missing field 'bodies'");
     if (!bodies.IsSequence()) fail(at(root, "bodies"), std::string("'bodies' must be a list, got ") + kindOf(bodies));
     if (bodies.size() == 0) fail(bodies, "'bodies' is empty: a model needs at least one body");
-    BodyIndex names;
+    BodyIndex names(m.bodies);
+    // (a list's size is at most its file's bytes)
+    names.reserve(bodies.size());
+    m.bodies.reserve(bodies.size());
     for (const auto& b : bodies) {
       if (!b.IsMap()) fail(b, std::string("each body must be a mapping, got ") + kindOf(b));
       static const char* const fields[] = {"name", "mass", "inertia", "position", "angle", "velocity", "angular_velocity"};
@@ -346,7 +397,7 @@ class Reader {
       body.name = text(b, "name", "body", true);
       const std::string w = "body '" + shown(body.name) + "'";
       if (body.name == "ground") fail(b["name"], "body name 'ground' is reserved for the ground");
-      if (!names.emplace(body.name, static_cast<int>(m.bodies.size())).second)
+      if (!names.emplace(body.name, static_cast<int>(m.bodies.size())))
         fail(b, "duplicate body name '" + shown(body.name) + "'");
       body.mass = number(b, "mass", w, true, 0.0);
       if (!(body.mass > 0.0)) fail(b["mass"], w + ": mass must be positive, got " + shown(b["mass"].Scalar()));
@@ -356,17 +407,27 @@ class Reader {
       body.angle = number(b, "angle", w, false, 0.0);
       body.velocity = vec2(b, "velocity", w, false, Vec2::Zero());
       body.angular_velocity = number(b, "angular_velocity", w, false, 0.0);
-      m.bodies.push_back(body);
+      m.bodies.push_back(std::move(body));
     }
 
-    const YAML::Node joints = root["joints"];
+    const Node joints = root["joints"];
     if (joints && joints.IsNull()) emptySection(root, "joints");
     if (joints && !joints.IsSequence())
       fail(joints, std::string("'joints' must be a list, got ") + kindOf(joints));
-    std::unordered_map<std::string, int> jindex;  // joint and driver names (one name space)
+    JointIndex jindex(m.joints);  // joint names (the drivers' below: one name space)
+    if (joints && joints.IsSequence()) {
+      jindex.reserve(joints.size());
+      m.joints.reserve(joints.size());
+    }
     std::vector<const char*> joint_names, all_joint_fields;
+    // each type's fields and name for messages, once (not per joint)
+    std::vector<std::vector<const char*>> joint_fields;
+    std::vector<std::string> joint_kinds;
     for (int k = 0; k < elements::numJointTypes(); ++k) {
       const elements::ConstraintTypeInfo& info = elements::jointType(static_cast<JointType>(k));
+      joint_fields.push_back({"name", "type", "body_i", "body_j"});
+      joint_fields.back().insert(joint_fields.back().end(), info.fields.begin(), info.fields.end());
+      joint_kinds.push_back(std::string("a ") + info.name + " joint");
       joint_names.push_back(info.name);
       for (const char* a : info.aliases) joint_names.push_back(a);
       for (const char* f : info.fields) all_joint_fields.push_back(f);
@@ -381,23 +442,21 @@ class Reader {
         if (!elements::jointTypeByName(type, jt.type))
           fail(j["type"], w0 + ": unknown joint type '" + shown(type) + "' (" + suggestion(type, joint_names) +
                               "expected one of: " + listOf(joint_names) + ")");
-        const elements::ConstraintTypeInfo& info = elements::jointType(jt.type);
-        std::vector<const char*> fields = {"name", "type", "body_i", "body_j"};
-        fields.insert(fields.end(), info.fields.begin(), info.fields.end());
-        checkFields(j, w0, fields, all_joint_fields, std::string("a ") + info.name + " joint");
+        const std::size_t t = static_cast<std::size_t>(jt.type);
+        checkFields(j, w0, joint_fields[t], all_joint_fields, joint_kinds[t]);
         jt.name = text(j, "name", "joint", true);
         const std::string w = "joint '" + shown(jt.name) + "'";
-        if (!jindex.emplace(jt.name, static_cast<int>(m.joints.size())).second)
+        if (!jindex.emplace(jt.name, static_cast<int>(m.joints.size())))
           fail(j, "duplicate joint name '" + shown(jt.name) + "'");
         jt.body_i = bodyRef(m, names, j, "body_i", w);
         jt.body_j = bodyRef(m, names, j, "body_j", w);
         if (jt.body_i == jt.body_j)
           fail(j["body_j"], w + " joins body '" + shown(m.bodyName(jt.body_i)) + "' to itself (body_i and body_j must differ)");
         elements::readJoint(Fields(*this, j, w, m, names, jindex), jt);
-        m.joints.push_back(jt);
+        m.joints.push_back(std::move(jt));
       }
 
-    const YAML::Node drivers = root["drivers"];
+    const Node drivers = root["drivers"];
     if (drivers && drivers.IsNull()) emptySection(root, "drivers");
     if (drivers && !drivers.IsSequence())
       fail(drivers, std::string("'drivers' must be a list, got ") + kindOf(drivers));
@@ -409,6 +468,7 @@ class Reader {
         for (const char* f : info.fields) all_driver_fields.push_back(f);
       }
       std::unordered_map<std::string, int> driver_index;
+      std::unordered_map<long long, int> driven_by;  // a coordinate (even) or a joint (odd) -> its first driver
       for (const auto& d : drivers) {
         if (!d.IsMap()) fail(d, std::string("each driver must be a mapping, got ") + kindOf(d));
         Driver dr;
@@ -427,16 +487,19 @@ class Reader {
         if (jindex.count(dr.name) || !driver_index.emplace(dr.name, 0).second)
           fail(d, "duplicate name '" + shown(dr.name) + "' (joints and drivers share one set of names)");
         elements::readDriver(Fields(*this, d, w, m, names, jindex), dr);
-        // two drivers on one coordinate or one joint: redundant (a singular matrix at the start)
-        for (const Driver& o : m.drivers)
-          if (o.type == dr.type && (dr.type == DriverType::coordinate ? o.body == dr.body && o.coordinate == dr.coordinate
-                                                                      : o.joint == dr.joint))
-            fail(d, w + " drives what driver '" + shown(o.name) + "' drives already (redundant drivers)");
+        // two drivers on one coordinate or one joint: redundant (a singular matrix at the start);
+        // what each drives, hashed (the first driver of each)
+        const long long driven = dr.type == DriverType::coordinate ? 2 * (3LL * (dr.body + 1LL) + dr.coordinate)
+                                                                   : 2LL * dr.joint + 1;
+        const auto [first, fresh] = driven_by.emplace(driven, static_cast<int>(m.drivers.size()));
+        if (!fresh)
+          fail(d, w + " drives what driver '" + shown(m.drivers[static_cast<std::size_t>(first->second)].name) +
+                      "' drives already (redundant drivers)");
         m.drivers.push_back(std::move(dr));
       }
     }
 
-    const YAML::Node forces = root["forces"];
+    const Node forces = root["forces"];
     if (forces && forces.IsNull()) emptySection(root, "forces");
     if (forces && !forces.IsSequence())
       fail(forces, std::string("'forces' must be a list, got ") + kindOf(forces));
@@ -467,7 +530,7 @@ class Reader {
       }
     }
 
-    const YAML::Node subs = root["subsystems"];
+    const Node subs = root["subsystems"];
     if (subs && subs.IsNull()) emptySection(root, "subsystems");
     if (subs) {
       if (!subs.IsSequence()) fail(at(root, "subsystems"), std::string("'subsystems' must be a list, got ") + kindOf(subs));
@@ -482,7 +545,7 @@ class Reader {
         sub.name = text(sn, "name", "subsystem", true);
         const std::string w = "subsystem '" + shown(sub.name) + "'";
         if (!snames.insert(sub.name).second) fail(sn, "duplicate subsystem name '" + shown(sub.name) + "'");
-        const YAML::Node list = sn["bodies"];
+        const Node list = sn["bodies"];
         if (!list) fail(sn, w + ": missing field 'bodies'");
         if (!list.IsSequence() || list.size() == 0) fail(list, w + ": 'bodies' must be a non-empty list of body names");
         for (const auto& bn : list) {
@@ -504,7 +567,7 @@ class Reader {
         if (owner[b] < 0) fail(subs, "body '" + shown(m.bodies[b].name) + "' is in no subsystem (each body must be in one)");
     }
 
-    const YAML::Node sim = root["simulation"];
+    const Node sim = root["simulation"];
     if (sim && sim.IsNull()) emptySection(root, "simulation");
     if (sim) {
       if (!sim.IsMap()) fail(sim, std::string("'simulation' must be a mapping, got ") + kindOf(sim));
@@ -625,15 +688,15 @@ void checkRestOfStream(const std::string& text, const std::string& name) {
 // find. Conservative: whatever it does not recognise after that node (a ',' or any other text,
 // '---', block scalars, anchors, tags) sends the file through the full check.
 // (not inlined: inlined into parse(), GCC 12 warns falsely of -Wfree-nonheap-object on its stack)
-[[gnu::noinline]] bool restIsEmpty(const std::string& text, const YAML::Node& root) {
+[[gnu::noinline]] bool restIsEmpty(const std::string& text, const yaml::Node& root) {
   // the node that starts last
   int last = -1;
   bool last_scalar = false;
-  std::vector<YAML::Node> stack{root};
+  std::vector<yaml::Node> stack{root};
   while (!stack.empty()) {
-    const YAML::Node n = stack.back();
+    const yaml::Node n = stack.back();
     stack.pop_back();
-    const int pos = n.Mark().pos;
+    const int pos = n.mark().pos;
     if (pos < 0) return false;
     if (pos > last) last = pos, last_scalar = n.IsScalar();
     if (n.IsMap()) {
@@ -812,45 +875,54 @@ void checkControlCharacters(const std::string& text, const std::string& name) {
       text.compare(0, 4, std::string("\0\0\xfe\xff", 4)) == 0)
     throw ModelError({name, 1, 1}, "the file is UTF-16 or UTF-32 text (it starts with that byte order mark): "
                                    "save it as UTF-8");
-  int line = 1, column = 1;
+  // the line and column of text[at], counted only for a message (a line ends at LF, CR LF or a
+  // lone CR, YAML's line breaks; columns count bytes, as yaml-cpp's)
+  const auto place = [&](std::size_t at) {
+    int line = 1, column = 1;
+    for (std::size_t i = 0; i < at; ++i) {
+      const char c = text[i];
+      if (c == '\n' || (c == '\r' && (i + 1 == text.size() || text[i + 1] != '\n'))) ++line, column = 1;
+      else ++column;
+    }
+    return SourceMark{name, line, column};
+  };
   for (std::size_t i = 0; i < text.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) continue;
     if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      throw ModelError({name, line, column}, std::string("control character ") + buf +
-                                                 (c == 0 ? " (a NUL byte: a binary file, not YAML)" : " (not YAML text)"));
+      throw ModelError(place(i), std::string("control character ") + buf +
+                                     (c == 0 ? " (a NUL byte: a binary file, not YAML)" : " (not YAML text)"));
     }
     if (c >= 0x80) {
       const std::size_t n = utf8Length(text, i);
       if (n == 0) {
         char buf[8];
         std::snprintf(buf, sizeof buf, "\\x%02x", c);
-        throw ModelError({name, line, column}, std::string("byte ") + buf +
-                                                   " is not UTF-8 text (a model file is UTF-8: save it as such)");
+        throw ModelError(place(i), std::string("byte ") + buf + " is not UTF-8 text (a model file is UTF-8: save it as such)");
       }
       i += n - 1;
-      column += static_cast<int>(n);
-      continue;
     }
-    // a line ends at LF, CR LF or a lone CR (YAML's line breaks); columns count bytes, as yaml-cpp's
-    if (c == '\n' || (c == '\r' && (i + 1 == text.size() || text[i + 1] != '\n'))) ++line, column = 1;
-    else ++column;
   }
 }
 
 Model parse(const std::string& text, const std::string& name) {
-  YAML::Node root;
   checkControlCharacters(text, name);
-  checkAliases(text, name);
-  try {
-    root = YAML::Load(text);
-    if (!restIsEmpty(text, root)) checkRestOfStream(text, name);
-  } catch (const YAML::DeepRecursion& e) {
-    throw syntaxError(name, e.mark, "nested too deeply");
-  } catch (const YAML::Exception& e) {
-    throw syntaxError(name, e.mark, e.msg);
+  // the files skymbd writes take the fast scanner, the rest yaml-cpp's parser (io/yaml_tree.hpp)
+  yaml::Tree tree;
+  if (!yaml::fastTree(text, tree)) {
+    checkAliases(text, name);
+    try {
+      yaml::buildTree(text, tree);
+      if (!restIsEmpty(text, tree.root())) checkRestOfStream(text, name);
+    } catch (const YAML::DeepRecursion& e) {
+      throw syntaxError(name, e.mark, "nested too deeply");
+    } catch (const YAML::Exception& e) {
+      throw syntaxError(name, e.mark, e.msg);
+    }
   }
+  const yaml::Node root = tree.root();
   if (!root || root.IsNull()) throw ModelError({name, 1, 1}, "the file is empty (no model in it)");
   try {
     return Reader(name).read(root);
@@ -939,6 +1011,8 @@ Model readModelFile(const std::string& path) {
   if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) > kMaxModelBytes)
     throw ModelError({path, 0, 0}, too_large);
   std::string text;
+  // (a regular file's size up front: no doubling copies of a large file as it is read)
+  if (std::filesystem::is_regular_file(path, ec)) text.reserve(static_cast<std::size_t>(std::filesystem::file_size(path, ec)) + 1);
   std::vector<char> buf(std::size_t{1} << 20);
   while (in) {
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
@@ -954,6 +1028,11 @@ Model readModelString(const std::string& text, const std::string& name) { return
 
 std::string writeModelYaml(const Model& m) {
   std::ostringstream os;
+  writeModelYaml(m, os);
+  return os.str();
+}
+
+void writeModelYaml(const Model& m, std::ostream& os) {
   os << "# skymbd model (schema: docs/model-format.md)\n";
   os << "name: " << yamlName(m.name) << "\n";
   os << "gravity: " << vec(m.gravity) << "\n";
@@ -1011,7 +1090,6 @@ std::string writeModelYaml(const Model& m) {
   if (s.atol != defaults.atol) os << ", atol: " << num(s.atol);
   if (s.fixed_step != defaults.fixed_step) os << ", fixed_step: " << num(s.fixed_step);
   os << "}\n";
-  return os.str();
 }
 
 Model makeSpringChain(int n, double k, double c) {

@@ -3,6 +3,7 @@
 
 #include "model/model.hpp"
 
+#include <iosfwd>
 #include <string>
 
 namespace skymbd::io {
@@ -13,6 +14,8 @@ Model readModelFile(const std::string& path);
 Model readModelString(const std::string& text, const std::string& name = "<string>");
 /// Writes a model as YAML in the documented schema (round-trips through readModelString).
 std::string writeModelYaml(const Model& model);
+/// Same, written into os as it goes (`skymbd gen`: a model of a million links is not held twice).
+void writeModelYaml(const Model& model, std::ostream& os);
 
 /// chainN of shared/mechanisms.md: N rods L = 1, m = 1, pinned end to end, horizontal at rest.
 Model makeChain(int n);

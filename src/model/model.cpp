@@ -1,5 +1,6 @@
 #include "model/model.hpp"
 
+#include "model/name_index.hpp"
 #include "model/text.hpp"
 
 #include <cmath>
@@ -65,12 +66,15 @@ int Model::constraintBodies(int c, int out[3]) const {
 
 void Model::validate() const {
   if (bodies.empty()) throw ModelError(mark, "the model has no bodies");
-  std::set<std::string> names;
+  // names hashed (a million bodies: a tree set of them took a second)
+  NameIndex names;
+  names.reserve(bodies.size());
+  const auto bodyName = [&](int i) -> const std::string& { return bodies[static_cast<std::size_t>(i)].name; };
   for (const auto& b : bodies) {
     if (b.name.empty()) throw ModelError(b.mark, "body without a name");
     checkName(b.mark, "body", b.name);
     if (b.name == "ground") throw ModelError(b.mark, "body name 'ground' is reserved for the ground");
-    if (!names.insert(b.name).second) throw ModelError(b.mark, "duplicate body name '" + b.name + "'");
+    if (names.insert(b.name, static_cast<int>(&b - bodies.data()), bodyName) >= 0) throw ModelError(b.mark, "duplicate body name '" + b.name + "'");
     if (!(b.mass > 0.0) || !std::isfinite(b.mass) || !std::isfinite(1.0 / b.mass))
       throw ModelError(b.mark, "body '" + b.name + "': mass must be positive and finite (and so must 1 / mass)");
     if (!(b.inertia > 0.0) || !std::isfinite(b.inertia) || !std::isfinite(1.0 / b.inertia))
@@ -78,11 +82,13 @@ void Model::validate() const {
     if (!finite2(b.position) || !std::isfinite(b.angle) || !finite2(b.velocity) || !std::isfinite(b.angular_velocity))
       throw ModelError(b.mark, "body '" + b.name + "': initial state must be finite");
   }
-  std::set<std::string> jnames;
+  NameIndex jnames;  // joints, then drivers
+  jnames.reserve(joints.size() + drivers.size());
+  const auto constraintName = [&](int i) -> const std::string& { return this->constraintName(i); };
   for (const auto& j : joints) {
     if (j.name.empty()) throw ModelError(j.mark, "joint without a name");
     checkName(j.mark, "joint", j.name);
-    if (!jnames.insert(j.name).second) throw ModelError(j.mark, "duplicate joint name '" + j.name + "'");
+    if (jnames.insert(j.name, static_cast<int>(&j - joints.data()), constraintName) >= 0) throw ModelError(j.mark, "duplicate joint name '" + j.name + "'");
     const int nb = static_cast<int>(bodies.size());
     if (j.body_i < kGround || j.body_i >= nb || j.body_j < kGround || j.body_j >= nb)
       throw ModelError(j.mark, "joint '" + j.name + "': body index out of range");
@@ -97,7 +103,8 @@ void Model::validate() const {
   for (const auto& d : drivers) {
     if (d.name.empty()) throw ModelError(d.mark, "driver without a name");
     checkName(d.mark, "driver", d.name);
-    if (!jnames.insert(d.name).second) throw ModelError(d.mark, "duplicate joint or driver name '" + d.name + "'");
+    if (jnames.insert(d.name, static_cast<int>(joints.size() + static_cast<std::size_t>(&d - drivers.data())), constraintName) >= 0)
+      throw ModelError(d.mark, "duplicate joint or driver name '" + d.name + "'");
     if (d.type == DriverType::coordinate) {
       if (d.body < 0 || d.body >= static_cast<int>(bodies.size()))
         throw ModelError(d.mark, "driver '" + d.name + "': body out of range");

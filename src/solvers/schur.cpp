@@ -8,7 +8,6 @@
 #include "linalg/ordering.hpp"
 
 #include <algorithm>
-#include <map>
 #include <stdexcept>
 
 namespace skymbd {
@@ -89,6 +88,25 @@ inline void subMinvJty(const double* __restrict J, const double* __restrict y, c
 
 }  // namespace
 
+namespace {
+// (key, value) pairs grouped by key, ascending, each key's values in the order given (CSR: the
+// values of key k are items[start[k], start[k + 1])); in place of a std::map<int, vector<int>>,
+// whose node and vector per key cost ~100 B and a few allocations a body at 10^6 bodies
+struct Buckets {
+  std::vector<int> start, items;
+  Buckets(int nkeys, const std::vector<std::pair<int, int>>& pairs)
+      : start(static_cast<std::size_t>(nkeys) + 1, 0), items(pairs.size()) {
+    for (const auto& kv : pairs) ++start[static_cast<std::size_t>(kv.first) + 1];
+    for (std::size_t k = 0; k < static_cast<std::size_t>(nkeys); ++k) start[k + 1] += start[k];
+    std::vector<int> next(start.begin(), start.end() - 1);
+    for (const auto& kv : pairs) items[static_cast<std::size_t>(next[static_cast<std::size_t>(kv.first)]++)] = kv.second;
+  }
+  int keys() const { return static_cast<int>(start.size()) - 1; }
+  const int* begin(int k) const { return items.data() + start[static_cast<std::size_t>(k)]; }
+  const int* end(int k) const { return items.data() + start[static_cast<std::size_t>(k) + 1]; }
+};
+}  // namespace
+
 void SchurComplement::analyze(const System& sys, const std::vector<int>& joints, const std::vector<int>& bodies,
                               std::string_view ordering, const std::vector<int>& tail_bodies) {
   bodies_ = bodies;
@@ -99,16 +117,20 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   std::vector<char> in_body(static_cast<std::size_t>(sys.numBodies()), 0);
   for (int b : bodies) in_body[b] = 1;
   // joint graph of the set: joints adjacent when they share a body
-  std::map<int, std::vector<int>> on_body;  // body -> local joints
+  std::vector<std::pair<int, int>> body_joint;  // (body, local joint)
   for (int a = 0; a < nj; ++a)
     for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e) {
       if (!in_body[e->body]) throw std::invalid_argument("SchurComplement: a joint reaches a body outside the set");
-      on_body[e->body].push_back(a);
+      body_joint.emplace_back(e->body, a);
     }
   std::vector<std::pair<int, int>> edges;
-  for (const auto& [b, js] : on_body)
-    for (std::size_t p = 0; p < js.size(); ++p)
-      for (std::size_t r = p + 1; r < js.size(); ++r) edges.emplace_back(js[p], js[r]);
+  {
+    const Buckets on_body(sys.numBodies(), body_joint);  // body -> local joints
+    std::vector<std::pair<int, int>>().swap(body_joint);
+    for (int b = 0; b < on_body.keys(); ++b)
+      for (const int* p = on_body.begin(b); p != on_body.end(b); ++p)
+        for (const int* r = p + 1; r != on_body.end(b); ++r) edges.emplace_back(*p, *r);
+  }
   const linalg::Graph g = linalg::Graph::fromEdges(nj, edges);
   std::vector<int> block(static_cast<std::size_t>(nj));
   for (int a = 0; a < nj; ++a) block[a] = sys.jointRows(joints[a]);
@@ -178,13 +200,14 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   }
   std::stable_sort(ends_.begin(), ends_.end(), [](const End& x, const End& y) { return x.rows < y.rows; });
   std::size_t w = 0;
-  std::map<int, std::vector<int>> ends_on_body;
+  std::vector<std::pair<int, int>> body_end;  // (body, end)
+  body_end.reserve(ends_.size());
   end_runs_.clear();
   for (std::size_t k = 0; k < ends_.size(); ++k) {
     End& e = ends_[k];
     e.w_offset = w;
     w += static_cast<std::size_t>(kC * e.rows);
-    ends_on_body[e.body].push_back(static_cast<int>(k));
+    body_end.emplace_back(e.body, static_cast<int>(k));
     if (end_runs_.empty() || end_runs_.back().rows != e.rows) end_runs_.push_back({e.rows, k, k});
     end_runs_.back().end = k + 1;
   }
@@ -207,10 +230,13 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   // into runs by kind, the first into each block assigning (model order within a block)
   std::vector<std::vector<Product>> runs(kRuns);
   std::vector<char> covered(C_.profile(), 0);
-  std::map<std::size_t, int> block_seen;  // c_offset of the blocks written so far
-  for (const auto& [b, es] : ends_on_body)
-    for (int ia : es)
-      for (int ib : es) {
+  std::vector<char> block_seen(C_.profile(), 0);  // at the c_offset of each block written so far
+  const Buckets ends_on_body(sys.numBodies(), body_end);
+  std::vector<std::pair<int, int>>().swap(body_end);
+  for (int b = 0; b < ends_on_body.keys(); ++b)
+    for (const int* pa = ends_on_body.begin(b); pa != ends_on_body.end(b); ++pa)
+      for (const int* pb = ends_on_body.begin(b); pb != ends_on_body.end(b); ++pb) {
+        const int ia = *pa, ib = *pb;
         const End& ea = ends_[ia];
         const End& eb = ends_[ib];
         if (ea.crow0 < eb.crow0 || (ea.crow0 == eb.crow0 && ia != ib)) continue;
@@ -229,7 +255,8 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
           for (int c = 0; c < (diagonal ? r + 1 : eb.rows); ++c) covered[p.c_offset + p.row_off[r] + c] = 1;
         }
         const int kind = diagonal ? 9 + ea.rows - 1 : 3 * (ea.rows - 1) + eb.rows - 1;
-        const bool first = block_seen.emplace(p.c_offset, 1).second;
+        const bool first = !block_seen[p.c_offset];
+        block_seen[p.c_offset] = 1;
         runs[2 * kind + (first ? 0 : 1)].push_back(p);
       }
   products_.clear();

@@ -1666,7 +1666,7 @@ def gen_cmdline(c):
     cmd("--partition 010 (decimal, not octal)", ["run", "{model}", "-o", "{out}", "--solver", "partitioned", "--partition",
                                                  "010", "--t-end", "0.1"], "may", model=S)
     # gen
-    for v, expect in (("0", "fail2"), ("-1", "fail2"), ("99999999999", "fail2"), ("100001", "fail2"), ("1e3", "fail2"),
+    for v, expect in (("0", "fail2"), ("-1", "fail2"), ("99999999999", "fail2"), ("1000001", "fail2"), ("1e3", "fail2"),
                       ("abc", "fail2"), ("", "fail2"), ("010", "succeed"), ("1", "succeed"), ("100000", "succeed")):
         cmd("gen chain '%s'" % v, ["gen", "chain", v], expect, model=None)
     cmd("gen without a kind", ["gen"], "fail1", model=None)
