@@ -120,10 +120,26 @@ target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE skymbd_elements skym
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/output/animation.html SKYMBD_ANIMATION_PAGE)
 configure_file(src/output/animation_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/animation_page.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/output/animation.html)
+# HDF5 results (output/hdf5_writer.hpp, docs/output.md) through the HDF5 C library, serial
+# (Debian libhdf5-dev: pkg-config hdf5-serial; elsewhere CMake's FindHDF5)
+pkg_check_modules(SKYMBD_HDF5 QUIET IMPORTED_TARGET hdf5-serial)
+if(SKYMBD_HDF5_FOUND)
+  add_library(skymbd_hdf5 INTERFACE)
+  target_link_libraries(skymbd_hdf5 INTERFACE PkgConfig::SKYMBD_HDF5)
+else()
+  set(HDF5_PREFER_PARALLEL FALSE)
+  find_package(HDF5 REQUIRED COMPONENTS C)
+  add_library(skymbd_hdf5 INTERFACE)
+  target_include_directories(skymbd_hdf5 INTERFACE ${HDF5_C_INCLUDE_DIRS})
+  target_compile_definitions(skymbd_hdf5 INTERFACE ${HDF5_C_DEFINITIONS})
+  target_link_libraries(skymbd_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
+endif()
 # PNG files (output/png.hpp) through libpng (Debian libpng-dev)
-add_library(skymbd_output src/output/csv_writer.cpp src/output/csv_reader.cpp src/output/matrix_market.cpp
+add_library(skymbd_output src/output/csv_writer.cpp src/output/csv_reader.cpp src/output/result_writer.cpp
+            src/output/hdf5_writer.cpp src/output/hdf5_reader.cpp src/output/hdf5_support.cpp src/output/matrix_market.cpp
             src/output/files.cpp src/output/png.cpp src/output/animation.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/animation_page.cpp)
-target_link_libraries(skymbd_output PUBLIC skymbd_model skymbd_linalg PRIVATE skymbd_elements PNG::PNG)
+target_link_libraries(skymbd_output PUBLIC skymbd_model skymbd_linalg PRIVATE skymbd_elements PNG::PNG skymbd_hdf5)
+target_compile_definitions(skymbd_output PRIVATE SKYMBD_VERSION="${PROJECT_VERSION}")
 
 add_library(skymbd_core INTERFACE)
 target_link_libraries(skymbd_core INTERFACE skymbd_analysis skymbd_io skymbd_output)
@@ -171,7 +187,7 @@ if(SKYMBD_INSTALL AND NOT SKYMBD_FUZZ)
   endif()
   install(DIRECTORY include/skymbd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skymbd FILES_MATCHING PATTERN "*.hpp"
-          PATTERN "cli" EXCLUDE PATTERN "support" EXCLUDE)
+          PATTERN "cli" EXCLUDE PATTERN "support" EXCLUDE PATTERN "hdf5_support.hpp" EXCLUDE)
   install(EXPORT skymbdTargets NAMESPACE skymbd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skymbd)
   configure_package_config_file(cmake/skymbdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/skymbdConfig.cmake
                                 INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skymbd)

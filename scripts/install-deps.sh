@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Installs the Debian packages skymbd needs (build, tests, benchmarks, the Simbody reference in
 # validation/, `make paper`: gnuplot and python3-yaml;
-# skymbd plot: gnuplot; the animation's browser test: chromium and chromium-driver); a no-op when present.
+# skymbd plot: gnuplot; the animation's browser test: chromium and chromium-driver; HDF5 results:
+# libhdf5-dev, and python3-h5py for their test through h5py); a no-op when present.
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
       libsuitesparse-dev libboost-graph-dev libmetis-dev python3-numpy
       libsimbody-dev gnuplot-nox python3-yaml libmuparser-dev libginac-dev
       clang-14 libfuzzer-14-dev libclang-rt-14-dev libomp-14-dev libsundials-dev
-      libpng-dev chromium chromium-driver python3-pil)
+      libpng-dev chromium chromium-driver python3-pil libhdf5-dev python3-h5py)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -42,10 +42,23 @@ add_dependencies(cli_test skymbd)  # runs the built CLI
 skymbd_add_test(pattern_test cli/pattern_test.cpp)
 add_dependencies(pattern_test skymbd)  # runs the built CLI
 skymbd_add_test(animation_test output/animation_test.cpp)
+# HDF5 results read back through the HDF5 C API (tests/output/h5_test_support.hpp)
+skymbd_add_test(hdf5_test output/hdf5_test.cpp)
+target_link_libraries(hdf5_test PRIVATE skymbd_hdf5)
 skymbd_add_test(check_test cli/check_test.cpp)
 add_dependencies(check_test skymbd)  # runs the built CLI
 skymbd_add_test(plot_test cli/plot_test.cpp)
 add_dependencies(plot_test skymbd)  # runs the built CLI
+skymbd_add_test(hdf5_cli_test cli/hdf5_cli_test.cpp)
+target_link_libraries(hdf5_cli_test PRIVATE skymbd_hdf5)
+add_dependencies(hdf5_cli_test skymbd)  # runs the built CLI
+# the HDF5 result read by h5py (Debian python3-h5py), skipped (77) where h5py is not installed
+if(EXISTS /usr/bin/python3)
+  add_test(NAME hdf5_h5py
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/output/h5py_test.py --cli $<TARGET_FILE:skymbd>
+                   --source ${CMAKE_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/h5py)
+  set_tests_properties(hdf5_h5py PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
 
 # skymbd against Simbody (validation/simbody_ref), only where Debian's libsimbody-dev is installed.
 # The Simbody program is configured and built as its own project (no -DNDEBUG from this one; see

@@ -15,3 +15,5 @@
 #include "analysis/reactions.hpp"     // computeReactions, reactionColumns
 #include "analysis/statics.hpp"       // solveStatics
 #include "output/csv_writer.hpp"      // CsvWriter, csvHeader
+#include "output/result_writer.hpp"   // ResultWriter, openResultWriter: CSV or HDF5 by the extension
+#include "output/result_reader.hpp"   // readResult: a CSV or HDF5 result read back

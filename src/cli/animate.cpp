@@ -3,7 +3,7 @@
 #include "cli/options.hpp"
 #include "io/model_io.hpp"
 #include "output/animation.hpp"
-#include "output/csv_reader.hpp"
+#include "output/result_reader.hpp"
 
 #include <cstdio>
 #include <stdexcept>
@@ -49,7 +49,7 @@ void animateResult(const Model& model, const AnimateArgs& a, bool quiet) {
   output::AnimationOptions o;
   o.plot = a.plot;
   parseTrace(model, a.trace, o);
-  const output::ResultTable table = output::readResultCsv(a.csv);
+  const output::ResultTable table = output::readResult(a.csv);
   const output::AnimationSummary s = output::writeAnimation(a.out, model, table, o);
   if (quiet) return;
   std::printf("wrote %s: %d bodies, %d frames", a.out.c_str(), static_cast<int>(model.bodies.size()), s.frames);

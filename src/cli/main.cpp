@@ -18,9 +18,12 @@
 #include "linalg/ordering.hpp"
 #include "model/text.hpp"
 #include "output/csv_writer.hpp"
+#include "output/result_writer.hpp"
 #include "output/matrix_market.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <memory>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -86,6 +89,50 @@ int handleRedundancy(System& sys, const std::string& path, const std::string& po
   return 0;
 }
 
+// --bodies: the bodies' indices in model order (duplicates once); an unknown name is an error
+// that names it, with the closest body's name
+std::vector<int> selectBodies(const Model& m, const std::optional<std::string>& given) {
+  std::vector<int> chosen;
+  if (!given) return chosen;
+  std::vector<std::string> names;
+  for (std::size_t a = 0;;) {
+    const std::size_t b = given->find(',', a);
+    names.push_back(given->substr(a, b == std::string::npos ? std::string::npos : b - a));
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  std::vector<std::string> all;
+  for (const Body& b : m.bodies) all.push_back(b.name);
+  for (const std::string& n : names) {
+    if (n.empty()) throw std::invalid_argument("--bodies: an empty body name (two commas, or a comma at an end)");
+    const int b = m.findBody(n);
+    if (b < 0) {
+      const std::vector<std::string> like = namesLike(n, all, 1);
+      std::string hint;
+      if (!like.empty()) {
+        hint = " (did you mean '" + printable(like[0], 60, true) + "'?)";
+      } else {
+        for (std::size_t k = 0; k < all.size() && k < 6; ++k) hint += (k ? ", " : "") + printable(all[k], 60, true);
+        hint = " (its bodies: " + hint + (all.size() > 6 ? ", ... " + std::to_string(all.size()) + " in all" : "") + ")";
+      }
+      throw std::invalid_argument("--bodies: no body '" + printable(n, 60, true) + "' in the model" + hint);
+    }
+    chosen.push_back(b);
+  }
+  std::sort(chosen.begin(), chosen.end());
+  chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
+  return chosen;
+}
+
+// the Lagrange multipliers' column names: <element>.lambda<k>, k = 1.. the element's rows
+std::vector<std::string> lambdaColumns(const System& sys) {
+  std::vector<std::string> names;
+  names.reserve(static_cast<std::size_t>(sys.nc()));
+  for (int j = 0; j < sys.numJoints(); ++j)
+    for (int k = 0; k < sys.jointRows(j); ++k) names.push_back(sys.jointName(j) + ".lambda" + std::to_string(k + 1));
+  return names;
+}
+
 int cmdRun(const RunArgs& a) {
   Model model = io::readModelFile(a.model);
   applyOverrides(model, a);
@@ -99,6 +146,10 @@ int cmdRun(const RunArgs& a) {
     printError("warning: " + a.model + ": integrator " + st.integrator +
                " controls its error in the rms norm (rtol, atol; --tol where they are not given), not the paper norm");
   cli::refuseOverwritingModel(a.model, a.out);
+  const std::vector<int> bodies = selectBodies(model, a.bodies);
+  if (!a.animate.empty() && !bodies.empty() && bodies.size() < model.bodies.size())
+    throw std::invalid_argument("--animate draws every body: not with --bodies, which leaves some out (animate a run "
+                                "without --bodies)");
   if (!a.animate.empty()) {  // said before the run, not after it
     cli::refuseOverwritingModel(a.model, a.animate);
     std::error_code ec;
@@ -134,19 +185,30 @@ int cmdRun(const RunArgs& a) {
   if (a.energy)
     for (const char* c : {"energy.kinetic", "energy.potential", "energy.dissipated", "energy.input"}) extra_names.push_back(c);
   std::vector<double> extra(extra_names.size(), 0.0);
-  std::optional<output::CsvWriter> csv_file;
+  // the result file: CSV, or HDF5 by its extension (with lambda; the removed rows' as NaN)
+  output::ResultLayout layout;
+  layout.bodies = bodies;
+  layout.extra_columns = extra_names;
+  layout.model_file = a.model;
+  if (output::isHdf5Path(a.out)) {
+    layout.lambda_columns = lambdaColumns(sys);
+    layout.lambda_blank.assign(layout.lambda_columns.size(), false);
+    for (const int r : sys.removedRows()) layout.lambda_blank[static_cast<std::size_t>(r)] = true;
+  }
+  std::unique_ptr<output::ResultWriter> result_file;
   try {
-    csv_file.emplace(a.out, model, extra_names);
+    result_file = output::openResultWriter(a.out, model, layout);
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(e.what());
   }
-  output::CsvWriter& csv = *csv_file;
+  output::ResultWriter& csv = *result_file;
   const int removed = static_cast<int>(sys.removedRows().size());
   if (a.reactions && removed > 0) {  // the reactions the removal leaves undetermined: empty cells
     std::vector<bool> blank = undeterminedReactions(sys);
     blank.resize(extra_names.size(), false);
     csv.setBlankColumns(blank);
   }
+  long report = 0;  // report times seen; every a.every-th is written
   if (!a.quiet && sim.degreesOfFreedom() == 0 && sys.nc() > removed)
     std::printf("no degrees of freedom (%d coordinates, %d constraints): kinematic analysis at each report time\n",
                 sys.nq(), sys.nc() - removed);
@@ -180,7 +242,7 @@ int cmdRun(const RunArgs& a) {
       e[2] = sim.dissipatedEnergy();
       e[3] = sim.inputEnergy();
       const double balance = e[0] + e[1] + e[2] - e[3];
-      if (csv.rows() == 0) balance0 = balance;
+      if (report == 0) balance0 = balance;
       balance_drift = std::max(balance_drift, std::abs(balance - balance0));
     }
     for (double v : extra)
@@ -188,7 +250,7 @@ int cmdRun(const RunArgs& a) {
         overflow = "a reaction or energy is not finite at t = " + std::to_string(t) + " s";
         return false;
       }
-    csv.row(t, q, qd, qdd, extra.data());
+    if (report++ % a.every == 0) csv.row(t, q, qd, qdd, extra.data(), lambda);
     progress.update(t, steps_so_far);
     return true;
   });
@@ -196,6 +258,14 @@ int cmdRun(const RunArgs& a) {
   if (!overflow.empty()) {
     r.ok = false;
     r.error = overflow;
+  }
+  {  // the file ended: every row in it, and (HDF5) how the run ended
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", t_last);
+    const int sig = static_cast<int>(g_signal);
+    csv.finish(sig ? "interrupted by signal " + std::to_string(sig) + " after t = " + buf + " s"
+               : r.ok ? std::string("complete")
+                      : "failed after t = " + std::string(buf) + " s: " + oneLine(r.error));
   }
   if (!a.quiet || !r.ok) {
     std::printf("model %s: %d bodies, %d joints, %d drivers, %d loads, nc = %d%s, solver %s (matrix %d x %d)\n",
@@ -253,7 +323,6 @@ int cmdRun(const RunArgs& a) {
   // the run's own outcome, which keeps its exit code
   std::string animation_error;
   if (!a.animate.empty() && csv.rows() > 0) {
-    csv_file.reset();  // closed: every row is in the file
     cli::AnimateArgs an;
     an.model = a.model;
     an.csv = a.out;
@@ -316,14 +385,23 @@ int cmdStatics(const std::string& path, const std::string& out, bool quiet, cons
         printError(path + ": statics: the equilibrium or its reactions are not finite");
         return kExitFailed;
       }
-  std::optional<output::CsvWriter> csv;
+  output::ResultLayout layout;  // CSV, or HDF5 by the extension (with lambda)
+  layout.extra_columns = cols;
+  layout.model_file = path;
+  if (output::isHdf5Path(out)) {
+    layout.lambda_columns = lambdaColumns(sys);
+    layout.lambda_blank.assign(layout.lambda_columns.size(), false);
+    for (const int row : sys.removedRows()) layout.lambda_blank[static_cast<std::size_t>(row)] = true;
+  }
+  std::unique_ptr<output::ResultWriter> csv;
   try {
-    csv.emplace(out, model, cols);
+    csv = output::openResultWriter(out, model, layout);
   } catch (const std::runtime_error& e) {
     throw std::invalid_argument(e.what());
   }
   if (!sys.removedRows().empty()) csv->setBlankColumns(undeterminedReactions(sys));
-  csv->row(0.0, q.data(), zero.data(), zero.data(), extra.data());
+  csv->row(0.0, q.data(), zero.data(), zero.data(), extra.data(), lambda.data());
+  csv->finish("complete");
   if (!quiet)
     std::printf("static equilibrium of %s after %d Newton iterations: |Phi_q^T lambda - Q| = %.3e, |Phi| = %.3e -> %s\n",
                 model.name.c_str(), r.iterations, r.force_residual, r.constraint_residual, out.c_str());

@@ -94,6 +94,7 @@ inline constexpr long kMaxCell = 64;
 inline constexpr long kMaxGenN = 100000;
 inline constexpr long kMaxSteps = 1000000000000L;
 inline constexpr long kMaxEvals = 1000000000000L;
+inline constexpr long kMaxEvery = 1000000000L;
 
 struct RunArgs {
   std::string model, out;
@@ -108,6 +109,8 @@ struct RunArgs {
   bool energy = false;
   std::string redundant = "remove";
   std::string animate;  ///< also write the animation (HTML) of the run here
+  std::optional<std::string> bodies;  ///< --bodies: only these bodies' columns, comma-separated (none: every body)
+  long every = 1;                   ///< --every: every K-th report time (the first, t = 0, included)
 };
 struct StaticsArgs {
   std::string model, out;
@@ -183,9 +186,12 @@ inline void addRedundantOption(CLI::App& cmd, std::string& value) {
 }
 
 inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
-  auto* run = app.add_subcommand("run", "simulate a model (RKF45 or another integrator) and write the report times as CSV");
+  auto* run = app.add_subcommand("run", "simulate a model (RKF45 or another integrator) and write the report times as CSV or HDF5");
   run->add_option("model", a.model, "model file (YAML or JSON, see docs/model-format.md)")->required();
-  run->add_option("-o,--output", a.out, "result CSV: t, then per body x,y,phi,vx,vy,w,ax,ay,alpha")->required();
+  run->add_option("-o,--output", a.out,
+                  "result file: CSV (t, then per body x,y,phi,vx,vy,w,ax,ay,alpha), or HDF5 when it ends in .h5 or .hdf5 "
+                  "(datasets t, q, qd, qdd, lambda, extra: docs/output.md)")
+      ->required();
   run->add_option("--solver", a.solver, "linear solver: proposed (default), conventional or partitioned")
       ->check(solverNames());
   run->add_option("--partition", a.partition,
@@ -227,6 +233,10 @@ inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
                 "constant)");
   run->add_option("--animate", a.animate,
                   "also write the animation of the run to this HTML file (as skymbd animate does)");
+  run->add_option("--bodies", a.bodies,
+                  "write only these bodies' columns, comma-separated (in model order; the extra columns stay whole)");
+  run->add_option("--every", a.every, "write every K-th report time only (t = 0, then every K-th after it; default 1)")
+      ->transform(positiveCount(kMaxEvery));
   return run;
 }
 
@@ -240,7 +250,7 @@ inline CLI::App* addCheckOptions(CLI::App& app, CheckArgs& a) {
 
 inline CLI::App* addPlotOptions(CLI::App& app, PlotArgs& a) {
   auto* plot = app.add_subcommand("plot", "line plots of a result's columns (gnuplot): PNG or SVG");
-  plot->add_option("result", a.csv, "result CSV (skymbd run -o)")->required();
+  plot->add_option("result", a.csv, "result file, CSV or HDF5 (skymbd run -o)")->required();
   plot->add_option("--y", a.y, "columns to plot, comma-separated (e.g. link7.ax,link7.ay)")->required()->delimiter(',');
   plot->add_option("--x", a.x, "column of the horizontal axis (default t)");
   plot->add_option("-o,--output", a.out, "image file: .png or .svg")->required();
@@ -254,7 +264,7 @@ inline CLI::App* addAnimateOptions(CLI::App& app, AnimateArgs& a) {
   auto* animate = app.add_subcommand(
       "animate", "one self-contained HTML file that plays the mechanism of a result, with plots below it");
   animate->add_option("model", a.model, "model file")->required();
-  animate->add_option("result", a.csv, "result CSV of that model (skymbd run -o)")->required();
+  animate->add_option("result", a.csv, "result file of that model, CSV or HDF5 (skymbd run -o)")->required();
   animate->add_option("-o,--output", a.out, "HTML file")->required();
   animate->add_option("--plot", a.plot,
                       "columns plotted below the mechanism, comma-separated (default: the traced body's x and y)")
@@ -288,9 +298,11 @@ inline CLI::App* addPatternOptions(CLI::App& app, PatternArgs& a) {
 
 inline CLI::App* addStaticsOptions(CLI::App& app, StaticsArgs& a) {
   auto* statics = app.add_subcommand(
-      "statics", "static equilibrium from the model's initial position (drivers held at t = 0): one CSV row with reactions");
+      "statics", "static equilibrium from the model's initial position (drivers held at t = 0): one CSV (or HDF5) row with reactions");
   statics->add_option("model", a.model, "model file")->required();
-  statics->add_option("-o,--output", a.out, "result CSV: the usual columns (velocities 0), reactions and efforts")->required();
+  statics->add_option("-o,--output", a.out,
+                      "result CSV (HDF5 when it ends in .h5 or .hdf5): the usual columns (velocities 0), reactions and efforts")
+      ->required();
   statics->add_flag("-q,--quiet", a.quiet, "print nothing on success (warnings still go to stderr)");
   addRedundantOption(*statics, a.redundant);
   return statics;

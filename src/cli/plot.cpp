@@ -1,4 +1,4 @@
-// `skymbd plot`: the CSV is read by output::readResultCsv (only the columns asked for), the script and the
+// `skymbd plot`: the result (CSV or HDF5) is read by output::readResult (only the columns asked for), the script and the
 // data (inline datablocks, one per curve) go to gnuplot's standard input; gnuplot is started
 // without a shell (posix_spawnp) and writes a temporary file next to the output, which is renamed
 // to the output only when gnuplot succeeded. docs/plot.md is the user's documentation.
@@ -6,6 +6,8 @@
 
 #include "output/csv_reader.hpp"
 #include "output/files.hpp"
+#include "output/result_reader.hpp"
+#include "output/result_writer.hpp"
 
 #include "cli/options.hpp"
 #include "model/text.hpp"
@@ -41,23 +43,7 @@ namespace fs = std::filesystem;
 std::string show(const std::string& s) { return printable(s, 60, true); }
 
 // the unit of a result column, from its name (docs/plot.md)
-std::string plotUnit(const std::string& column) {
-  if (column == "t") return "s";
-  const std::size_t dot = column.rfind('.');
-  if (dot == std::string::npos) return "";
-  const std::string q = column.substr(dot + 1);
-  if (q == "x" || q == "y") return "m";
-  if (q == "phi") return "rad";
-  if (q == "vx" || q == "vy") return "m/s";
-  if (q == "w") return "rad/s";
-  if (q == "ax" || q == "ay") return "m/s^2";
-  if (q == "alpha") return "rad/s^2";
-  if (q == "fx" || q == "fy") return "N";
-  if (q == "tz") return "N m";
-  if (q == "effort") return "N or N m";  // a translational or a rotational driver: not in the CSV
-  if (column.rfind("energy.", 0) == 0) return "J";
-  return "";
-}
+std::string plotUnit(const std::string& column) { return output::columnUnit(column); }
 
 // an axis label: the columns (at most 3 named) and their unit
 std::string axisLabel(const std::vector<std::string>& names, const std::string& unit) {
@@ -231,8 +217,8 @@ int cmdPlot(const PlotArgs& a) {
   output::ReadOptions read;
   read.columns = names;
   read.non_finite_as_gap = true;  // nan and inf cells: gaps in the curve
-  const output::ResultTable table = output::readResultCsv(a.csv, read);
-  if (table.rows() == 0) throw std::invalid_argument(a.csv + ":1: no data rows after the header");
+  const output::ResultTable table = output::readResult(a.csv, read);
+  if (table.rows() == 0) throw std::invalid_argument(table.header() + (table.hdf5 ? ": no data rows" : ": no data rows after the header"));
   const int nrows = table.rows();
   const auto column = [&](const std::string& n) -> const std::vector<double>& {
     return table.columns[static_cast<std::size_t>(table.find(n))];
@@ -275,7 +261,7 @@ int cmdPlot(const PlotArgs& a) {
                               : !finite(x) ? "column '" + show(a.x) + "' has no finite value in its " + rows
                                            : "no row where both '" + show(a.x) + "' and '" + show(ys[c]) +
                                                  "' are finite (" + rows + ")";
-      throw std::invalid_argument(a.csv + ":1: " + why + ": nothing to draw");
+      throw std::invalid_argument(table.header() + ": " + why + ": nothing to draw");
     }
     data += block + "EOD\n";
     if (!lone.empty()) data += "$p" + std::to_string(c + 1) + " << EOD\n" + lone + "EOD\n";

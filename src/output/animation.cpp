@@ -133,28 +133,40 @@ AnimationSummary writeAnimation(const std::string& path, const Model& model, con
   if (rows == 0) throw std::invalid_argument(result.path + ": no rows to animate (the run wrote none)");
   const int tc = result.find("t");
   if (tc != 0)
-    throw std::invalid_argument(result.path + ":1: the first column is '" + (result.names.empty() ? "" : result.names[0]) +
+    throw std::invalid_argument(result.header() + ": the first column is '" + (result.names.empty() ? "" : result.names[0]) +
                                 "', not t: not a result file of skymbd run");
   std::vector<int> cols(3 * static_cast<std::size_t>(nb));
-  for (int b = 0; b < nb; ++b)
+  int found = 0, missing = -1;  // bodies whose x, y, phi are all there; the first that is not
+  for (int b = 0; b < nb; ++b) {
+    bool all = true;
     for (int c = 0; c < 3; ++c) {
-      const std::string name = model.bodies[b].name + "." + (c == 0 ? "x" : c == 1 ? "y" : "phi");
-      const int k = result.find(name);
-      if (k < 0)
-        throw std::invalid_argument(result.path + ":1: no column '" + name + "': the result is not of model " + model_name +
-                                    " (run it with this model, or give the model the result was made with)");
+      const int k = result.find(model.bodies[b].name + "." + (c == 0 ? "x" : c == 1 ? "y" : "phi"));
+      all = all && k >= 0;
       cols[3 * b + c] = k;
     }
+    if (all) ++found;
+    else if (missing < 0) missing = b;
+  }
+  if (missing >= 0) {
+    const std::string name = model.bodies[missing].name;
+    if (found > 0)  // some of the model's bodies: a run with --bodies
+      throw std::invalid_argument(result.header() + ": no columns of body '" + name + "' (" + std::to_string(found) +
+                                  " of the model's " + std::to_string(nb) +
+                                  " bodies are in the result: written with --bodies?): the animation draws every "
+                                  "body; run again without --bodies");
+    throw std::invalid_argument(result.header() + ": no column '" + name + ".x': the result is not of model " + model_name +
+                                " (run it with this model, or give the model the result was made with)");
+  }
   const std::vector<double>& t = result.columns[0];
   for (int r = 0; r < rows; ++r) {
     if (!std::isfinite(t[r]))
-      throw std::invalid_argument(result.path + ":" + std::to_string(r + 2) + ": column 't' is empty");
+      throw std::invalid_argument(result.where(r) + ": column 't' is empty");
     if (r > 0 && !(t[r] > t[r - 1]))
-      throw std::invalid_argument(result.path + ":" + std::to_string(r + 2) + ": t = " + num(t[r]) +
+      throw std::invalid_argument(result.where(r) + ": t = " + num(t[r]) +
                                   " does not increase (the previous row has " + num(t[r - 1]) + ")");
     for (int k : cols)
       if (!std::isfinite(result.columns[k][r]))
-        throw std::invalid_argument(result.path + ":" + std::to_string(r + 2) + ": column '" + result.names[k] +
+        throw std::invalid_argument(result.where(r) + ": column '" + result.names[k] +
                                     "' is empty: a body's position must be in every row");
   }
   AnimationSummary sum;

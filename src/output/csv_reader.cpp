@@ -88,7 +88,7 @@ int ResultTable::require(const std::string& name) const {
     if (names.size() > 6) s += ", ... " + std::to_string(names.size()) + " in all";
     s = "(its columns: " + s + ")";
   }
-  fail(path, 1, "no column '" + show(name) + "' " + s);
+  throw std::invalid_argument(header() + ": no column '" + show(name) + "' " + s);
 }
 
 ResultTable readResultCsv(const std::string& path, const ReadOptions& options) {

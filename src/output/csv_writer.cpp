@@ -17,12 +17,14 @@ std::string field(const std::string& s) {
 }
 }  // namespace
 
-std::string csvHeader(const Model& model, const std::vector<std::string>& extra_columns) {
+std::string csvHeader(const Model& model, const std::vector<std::string>& extra_columns, const std::vector<int>& bodies) {
   // (appended piece by piece: "," + std::string makes GCC 12 warn falsely of -Wrestrict)
   std::string h = "t";
-  for (const Body& b : model.bodies)
+  ResultLayout layout;
+  layout.bodies = bodies;
+  for (const int b : bodiesWritten(model, layout))
     for (const char* q : {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"}) {
-      std::string c = b.name;
+      std::string c = model.bodies[static_cast<std::size_t>(b)].name;
       c += '.';
       c += q;
       h += ',';
@@ -35,11 +37,15 @@ std::string csvHeader(const Model& model, const std::vector<std::string>& extra_
   return h;
 }
 
-CsvWriter::CsvWriter(const std::string& path, const Model& model, const std::vector<std::string>& extra_columns)
-    : nb_(static_cast<int>(model.bodies.size())), nextra_(static_cast<int>(extra_columns.size())), path_(path) {
+CsvWriter::CsvWriter(const std::string& path, const Model& model, const std::vector<std::string>& extra_columns,
+                     const std::vector<int>& bodies)
+    : nextra_(static_cast<int>(extra_columns.size())), path_(path) {
+  ResultLayout layout;
+  layout.bodies = bodies;
+  bodies_ = bodiesWritten(model, layout);
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error(path + ": cannot write the result file: " + std::strerror(errno));
-  std::fprintf(f_, "%s\n", csvHeader(model, extra_columns).c_str());
+  std::fprintf(f_, "%s\n", csvHeader(model, extra_columns, bodies_).c_str());
   if (std::fflush(f_) != 0 || std::ferror(f_)) {
     std::fclose(f_);
     f_ = nullptr;
@@ -51,6 +57,17 @@ CsvWriter::~CsvWriter() {
   if (f_) std::fclose(f_);
 }
 
+void CsvWriter::finish(const std::string&) {
+  if (!f_) return;
+  const int r = std::fclose(f_);
+  f_ = nullptr;
+  if (r != 0) throw std::runtime_error(path_ + ": cannot close the result file: " + std::strerror(errno));
+}
+
+void CsvWriter::row(double t, const double* q, const double* qd, const double* qdd, const double* extra, const double*) {
+  row(t, q, qd, qdd, extra);
+}
+
 void CsvWriter::setBlankColumns(std::vector<bool> blank) {
   if (!blank.empty() && static_cast<int>(blank.size()) != nextra_)
     throw std::invalid_argument("CsvWriter::setBlankColumns: one flag per extra column");
@@ -59,7 +76,8 @@ void CsvWriter::setBlankColumns(std::vector<bool> blank) {
 
 void CsvWriter::row(double t, const double* q, const double* qd, const double* qdd, const double* extra) {
   std::fprintf(f_, "%.17g", t);
-  for (int b = 0; b < nb_; ++b) {
+  if (!f_) throw std::logic_error("CsvWriter::row after finish");
+  for (const int b : bodies_) {
     const int i = 3 * b;
     std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", q[i], q[i + 1], q[i + 2], qd[i],
                  qd[i + 1], qd[i + 2], qdd[i], qdd[i + 1], qdd[i + 2]);

@@ -1,8 +1,11 @@
-// Result files: one CSV row per report time with t and, per body in model order,
-// x, y, phi, vx, vy, w, ax, ay, alpha (centre of mass, global axes, phi not wrapped).
+// Result files: one CSV row per report time with t and, per body in model order (or the bodies
+// chosen: ResultLayout::bodies), x, y, phi, vx, vy, w, ax, ay, alpha (centre of mass, global
+// axes, phi not wrapped), then the extra columns. Numbers as %.17g: read back, every double is
+// the one written.
 #pragma once
 
 #include "model/model.hpp"
+#include "output/result_writer.hpp"
 
 #include <cstdio>
 #include <string>
@@ -10,12 +13,13 @@
 
 namespace skymbd::output {
 
-class CsvWriter {
+class CsvWriter final : public ResultWriter {
  public:
   /// Opens path and writes the header (the bodies' columns, then extra_columns); throws
-  /// std::runtime_error when it cannot.
-  CsvWriter(const std::string& path, const Model& model, const std::vector<std::string>& extra_columns = {});
-  ~CsvWriter();
+  /// std::runtime_error when it cannot. bodies: the bodies written (indices, model order; empty: all).
+  CsvWriter(const std::string& path, const Model& model, const std::vector<std::string>& extra_columns = {},
+            const std::vector<int>& bodies = {});
+  ~CsvWriter() override;
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
 
@@ -23,21 +27,29 @@ class CsvWriter {
   /// Throws std::runtime_error when the file cannot take it (a full disk).
   /// extra: one value per extra column (may be nullptr when there are none).
   void row(double t, const double* q, const double* qd, const double* qdd, const double* extra = nullptr);
-  int rows() const { return rows_; }
+  /// As above (the CSV has no lambda columns: lambda is not looked at).
+  void row(double t, const double* q, const double* qd, const double* qdd, const double* extra,
+           const double* lambda) override;
+  int rows() const override { return rows_; }
   /// Extra columns to leave empty in every row from now on (a value that is not determined,
   /// e.g. the reactions of a joint with rows removed as redundant): one flag per extra column.
-  void setBlankColumns(std::vector<bool> blank);
+  void setBlankColumns(std::vector<bool> blank) override;
+  /// Closes the file (every row has been flushed already).
+  void finish(const std::string& status) override;
+  const char* format() const override { return "CSV"; }
 
  private:
   std::FILE* f_ = nullptr;
-  int nb_ = 0;
+  std::vector<int> bodies_;
   int nextra_ = 0;
   int rows_ = 0;
   std::string path_;
   std::vector<bool> blank_;
 };
 
-/// The CSV header for a model (and extra columns after the bodies').
-std::string csvHeader(const Model& model, const std::vector<std::string>& extra_columns = {});
+/// The CSV header for a model (and extra columns after the bodies'); bodies: the bodies written
+/// (empty: all).
+std::string csvHeader(const Model& model, const std::vector<std::string>& extra_columns = {},
+                      const std::vector<int>& bodies = {});
 
 }  // namespace skymbd::output

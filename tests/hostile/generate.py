@@ -1755,6 +1755,50 @@ def gen_cmdline(c):
         sigterm_after=1.0, timeout=30)
     cmd("run --reactions --energy on the split chain", ["run", "{model}", "-o", "{out}", "--reactions", "--energy"],
         "succeed", model=S)
+    # HDF5 results, --bodies, --every (the "scale" issue; docs/output.md)
+    for v in ("0", "-1", "1.5", "abc", "", "1e3", "99999999999", "0x10", "+", "3 "):
+        cmd("run --every '%s'" % v, ["run", "{model}", "-o", "{out}", "--t-end", "0.1", "--every", v], "fail2")
+    cmd("run --every 3", ["run", "{model}", "-o", "{out}", "--t-end", "0.2", "--every", "3"], "succeed")
+    cmd("run --every 1000000000 (one row)", ["run", "{model}", "-o", "{out}", "--t-end", "0.2", "--every", "1000000000"],
+        "succeed")
+    for v, expect in (("rod", "succeed"), ("rod,rod", "succeed"), ("Rod", "fail2"), ("ground", "fail2"),
+                      ("nobody", "fail2"), ("rod,", "fail2"), (",", "fail2"), ("", "fail"), ("rod,,rod", "fail2"),
+                      ("rod,x\ny", "fail2"), ("r" * 5000, "fail2"), ("%s%n", "fail2")):
+        cmd("run --bodies '%s'" % v[:40], ["run", "{model}", "-o", "{out}", "--t-end", "0.1", "--bodies", v], expect)
+    cmd("run --bodies and --animate", ["run", "{model}", "-o", "{out}", "--t-end", "0.1", "--bodies", "link1",
+                                       "--animate", "{out}.html"], "fail2", model=S)
+    cmd("run --bodies of the split chain to HDF5", ["run", "{model}", "-o", "{out}.h5", "--t-end", "0.1", "--bodies",
+                                                    "link6,link2", "--every", "2"], "succeed", model=S)
+    cmd("run -o .h5", ["run", "{model}", "-o", "{out}.h5", "--t-end", "0.1"], "succeed")
+    cmd("run -o .HDF5 --reactions --energy", ["run", "{model}", "-o", "{out}.HDF5", "--t-end", "0.1", "--reactions",
+                                              "--energy"], "succeed")
+    cmd("run -o .h5 in a missing directory", ["run", "{model}", "-o", "{tmp}/no/such/dir/r.h5", "--t-end", "0.1"], "fail2")
+    cmd("run -o .h5 under /proc", ["run", "{model}", "-o", "/proc/r.h5", "--t-end", "0.1"], "fail2")
+    cmd("run -o a directory named .h5", ["run", "{model}", "-o", "{tmp}/d.h5", "--t-end", "0.1"], "fail2",
+        mkdir="{tmp}/d.h5")
+    cmd("run -o .h5, a 5000-character name", ["run", "{model}", "-o", "{tmp}/" + "x" * 5000 + ".h5", "--t-end", "0.1"],
+        "fail2")
+    cmd("run -o .h5 of a run that fails (--max-steps 1)", ["run", "{model}", "-o", "{out}.h5", "--max-steps", "1"], "fail3",
+        model_error=True)
+    cmd("run -o .h5 stopped by SIGTERM during a long run", ["run", "{model}", "-o", "{out}.h5"], "sigterm", model=L,
+        sigterm_after=1.0, timeout=30)
+    cmd("statics -o .h5", ["statics", "{model}", "-o", "{out}.h5"], "succeed", model=H)
+    # damaged HDF5 results given to plot and animate (run.py makes the file with skymbd run, then damages it)
+    damages = [("truncated to %g of its bytes" % f, {"truncate": f}, "fail2")
+               for f in (0, 0.001, 0.01, 0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99, 0.999)]
+    damages += [("%d random bytes changed (seed %d)" % (n, seed), {"flip": n, "seed": seed}, "may")
+                for n, seed in ((1, 1), (1, 2), (1, 3), (4, 4), (4, 5), (16, 6), (16, 7), (64, 8), (256, 9), (1024, 10))]
+    damages += [("its second half zeroed", {"zero_from": 0.5}, "fail2"), ("its first 512 bytes zeroed", {"zero_to": 512}, "fail2"),
+                ("a CSV named .h5", {"text": "t,rod.x\n0,1\n"}, "fail2"), ("a text named .h5", {"text": "hello\n"}, "fail2"),
+                ("the HDF5 signature alone", {"text": "\x89HDF\r\n\x1a\n"}, "fail2"),
+                ("the file of a failed run (--max-steps 30)", {"failed_run": True}, "may")]
+    for desc, damage, expect in damages:
+        cmd("plot a result .h5 %s" % desc, ["plot", "{result}", "--y", "rod.x,rod.w", "-o", "{out}.png"], expect,
+            h5_result=damage)
+        cmd("animate a result .h5 %s" % desc, ["animate", "{model}", "{result}", "-o", "{out}.html"], expect,
+            h5_result=damage)
+    cmd("plot a directory named .h5", ["plot", "{tmp}/d.h5", "--y", "rod.x", "-o", "{out}.png"], "fail2", mkdir="{tmp}/d.h5")
+    cmd("plot a missing .h5", ["plot", "{tmp}/missing.h5", "--y", "rod.x", "-o", "{out}.png"], "fail2")
 
 
 def main(argv):

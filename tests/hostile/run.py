@@ -32,6 +32,7 @@ import argparse
 import json
 import math
 import os
+import random
 import re
 import shutil
 import signal
@@ -168,6 +169,36 @@ def classify(case, code, timed_out, stdout, stderr, out_file, argv):
     return "OK", ""
 
 
+def make_h5_result(damage, args, values, tmp):
+    """An HDF5 result of skymbd run on the case's model, damaged as the case says; its path."""
+    path = os.path.join(tmp, "result.h5")
+    if "text" in damage:
+        with open(path, "wb") as f:
+            f.write(damage["text"].encode("latin-1"))
+        return path
+    made = os.path.join(tmp, "made.h5")
+    extra = ["--max-steps", "30"] if damage.get("failed_run") else []
+    subprocess.run([args.cli, "run", values["model"], "-q", "--t-end", "0.5", "--report-step", "0.01", "-o", made] + extra,
+                   stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=60)
+    with open(made, "rb") as f:
+        data = bytearray(f.read())
+    if "truncate" in damage:
+        data = data[:int(len(data) * damage["truncate"])]
+    if "flip" in damage:
+        rnd = random.Random(damage["seed"])
+        for _ in range(damage["flip"]):
+            k = rnd.randrange(len(data))
+            data[k] ^= rnd.randrange(1, 256)
+    if "zero_from" in damage:
+        k = int(len(data) * damage["zero_from"])
+        data[k:] = bytes(len(data) - k)
+    if "zero_to" in damage:
+        data[:damage["zero_to"]] = bytes(damage["zero_to"])
+    with open(path, "wb") as f:
+        f.write(bytes(data))
+    return path
+
+
 def run_case(case, args, gen_dir, work):
     tmp = os.path.join(work, "tmp", case["id"])
     shutil.rmtree(tmp, ignore_errors=True)
@@ -193,6 +224,10 @@ def run_case(case, args, gen_dir, work):
         shutil.copyfile(values["model"], path)
         os.chmod(path, 0)
         values["unreadable"] = path
+    if case.get("mkdir"):
+        os.makedirs(substitute(case["mkdir"], values), exist_ok=True)
+    if case.get("h5_result"):
+        values["result"] = make_h5_result(case["h5_result"], args, values, tmp)
     if case.get("copy_model_to"):
         shutil.copyfile(values["model"], substitute(case["copy_model_to"], values))
     argv = [substitute(a, values) for a in case["argv"]]
