@@ -16,3 +16,5 @@
 #include "analysis/redundancy.hpp"    // removeRedundantConstraints, describeRedundancy
 #include "analysis/statics.hpp"       // solveStatics
 #include "output/csv_writer.hpp"      // CsvWriter, csvHeader
+#include "output/result_writer.hpp"   // ResultWriter, openResultWriter: CSV or HDF5 by the extension
+#include "output/result_reader.hpp"   // readResult: a CSV or HDF5 result read back
