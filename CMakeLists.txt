@@ -134,6 +134,11 @@ add_library(skymbd_output src/output/csv_writer.cpp src/output/csv_reader.cpp sr
             src/output/files.cpp src/output/png.cpp src/output/animation.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/animation_page.cpp)
 target_link_libraries(skymbd_output PUBLIC skymbd_model skymbd_linalg PRIVATE skymbd_elements PNG::PNG)
 
+# design studies (skymbd sweep, docs/sweep.md): a study file's runs, each the base model's document
+# with its values written in and read again; one run's outputs; the table
+add_library(skymbd_study src/study/study.cpp)
+target_link_libraries(skymbd_study PUBLIC skymbd_model PRIVATE skymbd_analysis skymbd_io yaml-cpp)
+
 add_library(skymbd_core INTERFACE)
 target_link_libraries(skymbd_core INTERFACE skymbd_analysis skymbd_io skymbd_output)
 add_library(skymbd::core ALIAS skymbd_core)
@@ -166,8 +171,17 @@ endif()
 
 if(SKYMBD_BUILD_CLI)
   add_executable(skymbd src/cli/main.cpp src/cli/run_setup.cpp src/cli/pattern.cpp src/cli/check.cpp src/cli/plot.cpp
-                 src/cli/animate.cpp src/cli/progress.cpp)
-  target_link_libraries(skymbd PRIVATE skymbd::core CLI11::CLI11)
+                 src/cli/animate.cpp src/cli/progress.cpp src/cli/sweep.cpp)
+  target_link_libraries(skymbd PRIVATE skymbd::core skymbd_study CLI11::CLI11)
+  # MPI (Debian's libopenmpi-dev) for `mpirun -np K skymbd sweep`: initialised by the sweep
+  # command only, and only under mpirun; without it the sweep runs in one process
+  # (its C interface: the C++ bindings, deprecated, are not -Wextra clean)
+  enable_language(C)
+  find_package(MPI COMPONENTS C QUIET)
+  if(MPI_C_FOUND)
+    target_link_libraries(skymbd PRIVATE MPI::MPI_C)
+    set_source_files_properties(src/cli/sweep.cpp PROPERTIES COMPILE_DEFINITIONS SKYMBD_HAVE_MPI=1)
+  endif()
 endif()
 
 if(SKYMBD_INSTALL AND NOT SKYMBD_FUZZ)

@@ -221,6 +221,9 @@ inline Verdict checkCommandLine(const std::string& bytes) {
       require(o.pattern.cell == 0 || (o.pattern.cell >= 1 && o.pattern.cell <= kMaxCell), "pattern: --cell out of range");
       break;
     case Command::check: require(!o.check.model.empty(), "check: no model"); break;
+    case Command::sweep:
+      require(!o.sweep.out.empty() && o.sweep.jobs >= 1 && o.sweep.jobs <= kMaxJobs, "sweep: no -o or --jobs out of range");
+      break;
     case Command::plot:
       require(!o.plot.y.empty() && !o.plot.out.empty(), "plot: no --y or no -o");
       require(o.plot.width >= 100 && o.plot.width <= 8192 && o.plot.height >= 100 && o.plot.height <= 8192,

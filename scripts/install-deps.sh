@@ -2,14 +2,16 @@
 # Installs the Debian packages skymbd needs (build, tests, benchmarks, the Simbody reference in
 # validation/, `make paper`: gnuplot and python3-yaml;
 # skymbd plot: gnuplot; the animation's browser test: chromium and chromium-driver; the Python
-# module: python3-dev, pybind11-dev, its tests python3-pytest and python3-pandas); a no-op when present.
+# module: python3-dev, pybind11-dev, its tests python3-pytest and python3-pandas; skymbd sweep under
+# mpirun: libopenmpi-dev, openmpi-bin); a no-op when present.
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev libbenchmark-dev
       libsuitesparse-dev libboost-graph-dev libmetis-dev python3-numpy
       libsimbody-dev gnuplot-nox python3-yaml libmuparser-dev libginac-dev
       clang-14 libfuzzer-14-dev libclang-rt-14-dev libomp-14-dev libsundials-dev
       libpng-dev chromium chromium-driver python3-pil
-      python3-dev pybind11-dev python3-pytest python3-pandas)
+      python3-dev pybind11-dev python3-pytest python3-pandas
+      libopenmpi-dev openmpi-bin)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

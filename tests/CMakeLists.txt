@@ -46,6 +46,13 @@ skymbd_add_test(check_test cli/check_test.cpp)
 add_dependencies(check_test skymbd)  # runs the built CLI
 skymbd_add_test(plot_test cli/plot_test.cpp)
 add_dependencies(plot_test skymbd)  # runs the built CLI
+skymbd_add_test(sweep_test cli/sweep_test.cpp)
+add_dependencies(sweep_test skymbd)  # runs the built CLI
+# the sweep under mpirun (2 ranks, loopback) against the serial sweep: the same table bytes;
+# skipped (77) where mpirun is not installed
+add_test(NAME sweep_mpi COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_mpi_test.sh $<TARGET_FILE:skymbd>
+         ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sweep_mpi)
+set_tests_properties(sweep_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 
 # skymbd against Simbody (validation/simbody_ref), only where Debian's libsimbody-dev is installed.
 # The Simbody program is configured and built as its own project (no -DNDEBUG from this one; see

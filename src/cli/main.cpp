@@ -1,4 +1,4 @@
-// skymbd command line: run, check, statics, matrix, pattern, plot, animate, gen, bench.
+// skymbd command line: run, check, statics, matrix, pattern, plot, animate, gen, bench, sweep.
 // Exit codes: 0 success, 1 usage error, 2 bad model file or option value, 3 the analysis failed,
 // 130 / 143 stopped by SIGINT / SIGTERM.
 #include "analysis/reactions.hpp"
@@ -11,6 +11,7 @@
 #include "cli/pattern.hpp"
 #include "cli/run_setup.hpp"
 #include "cli/progress.hpp"
+#include "cli/sweep.hpp"
 #include "io/ladder.hpp"
 #include "io/model_io.hpp"
 #include "partition/partition.hpp"
@@ -404,6 +405,7 @@ int runCli(int argc, char** argv) {
         const cli::BenchArgs& b = o.bench;
         return cmdBench(b.model, b.solver, b.order, b.evals, b.partition, b.threads);
       }
+      case cli::Command::sweep: return cli::cmdSweep(o.sweep);
       case cli::Command::none: break;
     }
   } catch (const ModelError& e) {

@@ -83,17 +83,18 @@ inline CLI::Validator positiveCount(long max) {
 }
 
 /// The commands, and the limits their count options take.
-enum class Command { none, run, statics, matrix, pattern, gen, bench, check, plot, animate };
+enum class Command { none, run, statics, matrix, pattern, gen, bench, check, plot, animate, sweep };
 
 /// The command names, as `skymbd --help` lists them.
-inline constexpr const char* kCommandNames[] = {"run", "check", "statics", "matrix", "pattern", "plot", "animate", "gen", "bench"};
-inline constexpr const char* kCommandList = "run, check, statics, matrix, pattern, plot, animate, gen or bench";
+inline constexpr const char* kCommandNames[] = {"run", "check", "statics", "matrix", "pattern", "plot", "animate", "gen", "bench", "sweep"};
+inline constexpr const char* kCommandList = "run, check, statics, matrix, pattern, plot, animate, gen, bench or sweep";
 inline constexpr long kMaxPartition = 100000;
 inline constexpr long kMaxThreads = 1024;
 inline constexpr long kMaxCell = 64;
 inline constexpr long kMaxGenN = 100000;
 inline constexpr long kMaxSteps = 1000000000000L;
 inline constexpr long kMaxEvals = 1000000000000L;
+inline constexpr long kMaxJobs = 1024;
 
 struct RunArgs {
   std::string model, out;
@@ -129,6 +130,13 @@ struct BenchArgs {
   std::optional<int> partition, threads;
 };
 
+struct SweepArgs {
+  std::string study, out;
+  int jobs = 1;         ///< runs at a time in this process (threads)
+  bool quiet = false;
+  bool timing = false;  ///< a last column wall_s (the table then differs from one sweep to the next)
+};
+
 /// A parsed command line: the command and its arguments (the other commands' stay at their defaults).
 struct Options {
   Command command = Command::none;
@@ -141,6 +149,7 @@ struct Options {
   CheckArgs check;
   PlotArgs plot;
   AnimateArgs animate;
+  SweepArgs sweep;
 
   /// The model file the command reads (empty for gen).
   std::string modelPath() const {
@@ -153,6 +162,7 @@ struct Options {
       case Command::check: return check.model;
       case Command::plot: return plot.csv;
       case Command::animate: return animate.model;
+      case Command::sweep: return sweep.study;
       default: return {};
     }
   }
@@ -326,6 +336,19 @@ inline CLI::App* addBenchOptions(CLI::App& app, BenchArgs& a) {
   return bench;
 }
 
+inline CLI::App* addSweepOptions(CLI::App& app, SweepArgs& a) {
+  auto* sweep = app.add_subcommand(
+      "sweep", "a design study: many runs of a model with parameters varied (grid, list, random), one CSV row per "
+               "run (docs/sweep.md); in parallel with --jobs, across machines with mpirun");
+  sweep->add_option("study", a.study, "study file (YAML, see docs/sweep.md)")->required();
+  sweep->add_option("-o,--output", a.out, "table CSV: run, parameters, outputs, steps, status, error")->required();
+  sweep->add_option("--jobs", a.jobs, "runs at a time in this process, 1 to 1024 (default 1; under mpirun: per rank)")
+      ->transform(positiveCount(kMaxJobs));
+  sweep->add_flag("-q,--quiet", a.quiet, "print nothing on success (failed runs are still counted on stderr)");
+  sweep->add_flag("--timing", a.timing, "add a last column wall_s: each run's wall time (the table then differs between sweeps)");
+  return sweep;
+}
+
 /// Parses argv (argv[0] the program) into the command and its arguments; runs nothing, prints nothing.
 inline ParseOutcome parseCommandLine(int argc, const char* const* argv) {
   ParseOutcome r;
@@ -349,6 +372,7 @@ inline ParseOutcome parseCommandLine(int argc, const char* const* argv) {
       {Command::check, addCheckOptions(app, o.check)},
       {Command::plot, addPlotOptions(app, o.plot)},
       {Command::animate, addAnimateOptions(app, o.animate)},
+      {Command::sweep, addSweepOptions(app, o.sweep)},
   };
 
   const auto fail = [&r](int code, std::string message) {

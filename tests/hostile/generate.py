@@ -1724,6 +1724,14 @@ def gen_cmdline(c):
     cmd("bench --evals 10", ["bench", "{model}", "--evals", "10"], "succeed")
     cmd("bench --solver bogus", ["bench", "{model}", "--solver", "bogus"], "fail2")
     cmd("bench --threads 2 without partitioned", ["bench", "{model}", "--threads", "2"], "fail2")
+    # sweep: a model file, nothing, a directory as the study file (docs/sweep.md; the study
+    # file's own bad cases: tests/cli/sweep_test.cpp)
+    cmd("sweep a model file as the study", ["sweep", "{model}", "-o", "{out}"], "fail2")
+    cmd("sweep /dev/null as the study", ["sweep", "/dev/null", "-o", "{out}"], "fail2", model=None)
+    cmd("sweep a directory as the study", ["sweep", "{tmp}", "-o", "{out}"], "fail2", model=None)
+    cmd("sweep a missing study", ["sweep", "{tmp}/no/such.yaml", "-o", "{out}"], "fail2", model=None)
+    cmd("sweep without -o", ["sweep", "{model}"], "fail1")
+    cmd("sweep --jobs 0", ["sweep", "{model}", "-o", "{out}", "--jobs", "0"], "fail2")
     cmd("statics without -o", ["statics", "{model}"], "fail1")
     cmd("statics with an extra option", ["statics", "{model}", "-o", "{out}", "--t-end", "1"], "fail1")
     # model paths
