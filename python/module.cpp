@@ -307,11 +307,8 @@ void blankUndetermined(const System& sys, py::array_t<double>& out) {
 
 class Analysis {
  public:
-  Analysis(const Model& m, const Overrides& o) : e_(m, o), an_(*e_.sys, *e_.solver) {
-    const int nq = e_.sys->nq(), nc = e_.sys->nc();
-    q_.resize(nq);
-    lambda_.resize(nc);
-  }
+  Analysis(const Model& m, const Overrides& o)
+      : e_(m, o), an_(*e_.sys, *e_.solver), lambda_(static_cast<std::size_t>(e_.sys->nc())) {}
   System& system() { return *e_.sys; }
   Analyzer& analyzer() { return an_; }
   int nq() const { return e_.sys->nq(); }
@@ -377,7 +374,7 @@ class Analysis {
  private:
   Engine e_;
   Analyzer an_;
-  std::vector<double> q_, lambda_;
+  std::vector<double> lambda_;  // reactions(), timeAcceleration(): lambda of the analysis
 };
 
 // ---- step by step -------------------------------------------------------------------------
