@@ -21,13 +21,15 @@ EOS
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader OMPI_MCA_rmaps_base_oversubscribe=1
 # no network beyond loopback (a container may have none): the shared-memory transport, no ssh
 export OMPI_MCA_plm=isolated OMPI_MCA_btl_vader_single_copy_mechanism=none
-# under the sanitizers (make sanitize): OpenMPI's own allocations left at exit are not ours; the
-# leak check stays on for skymbd's code
-printf 'leak:libmpi.so\nleak:libopen-pal.so\nleak:libopen-rte.so\nleak:libpmix.so\nleak:libhwloc.so\nleak:libevent\nleak:mca_\n' >"$work/lsan.supp"
-export LSAN_OPTIONS="suppressions=$work/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+# under the sanitizers (make sanitize) the serial sweep keeps its leak check; the ranks under
+# mpirun do not: OpenMPI leaves allocations at exit in components it has unloaded by then, whose
+# stacks LeakSanitizer cannot name, so no suppression can match them (measured: 13 KB in 20
+# objects, every frame "<unknown module>"). AddressSanitizer's other checks stay on in the ranks
 "$cli" sweep "$work/study.yaml" -o "$work/serial.csv" -q
+ranks_asan="detect_leaks=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 for np in 2 3; do
-  timeout 300 mpirun --oversubscribe -np $np "$cli" sweep "$work/study.yaml" -o "$work/mpi$np.csv" --jobs 2 -q
+  ASAN_OPTIONS=$ranks_asan timeout 300 mpirun --oversubscribe -x ASAN_OPTIONS -np $np "$cli" sweep "$work/study.yaml" \
+    -o "$work/mpi$np.csv" --jobs 2 -q
   if ! cmp "$work/serial.csv" "$work/mpi$np.csv"; then
     echo "mpirun -np $np: the table differs from the serial one"
     diff "$work/serial.csv" "$work/mpi$np.csv" | head -20
