@@ -31,6 +31,7 @@
 #include <filesystem>
 #include <iostream>
 #include <new>
+#include <sys/resource.h>
 #include <optional>
 
 #include <unistd.h>
@@ -407,30 +408,64 @@ int cmdMatrix(const std::string& path, const std::string& out, const std::string
   return 0;
 }
 
+/// This process's CPU time so far (user + system) [s] and its peak resident set size [MB]
+/// (getrusage; 0 where unknown).
+void processUsage(double& cpu_s, double& peak_mb) {
+  struct rusage ru {};
+  cpu_s = peak_mb = 0.0;
+  if (getrusage(RUSAGE_SELF, &ru) != 0) return;
+  cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+          1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+  peak_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // Linux: kilobytes
+}
+
 int cmdBench(const std::string& path, const std::string& solver_name, const std::string& order, long evals,
              std::optional<int> partition, std::optional<int> threads) {
+  // the set-up's phases: wall and CPU time of each, and the peak memory after it (what a large
+  // model costs before its first step: docs/performance.md, "Loading large models")
+  using Clock = std::chrono::steady_clock;
+  auto wall0 = Clock::now();
+  double cpu0 = 0.0, peak = 0.0;
+  processUsage(cpu0, peak);
+  std::string phases;
+  auto phase = [&](const char* name) {
+    const auto wall = Clock::now();
+    double cpu = 0.0;
+    processUsage(cpu, peak);
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%s%s: %.3f s wall %.3f s cpu %.0f MB peak", phases.empty() ? "phases " : ", ",
+                  name, std::chrono::duration<double>(wall - wall0).count(), cpu - cpu0, peak);
+    phases += buf;
+    wall0 = wall;
+    cpu0 = cpu;
+  };
   Model model = io::readModelFile(path);
   model.settings.solver = solver_name;
   model.settings.ordering = order;
   checkPartitionOptions(model.settings, partition, threads);
+  phase("load");
   // the System keeps the model: moved in, not copied (a million links: 380 MB once, not twice)
   System sys(std::move(model));
   const Model& m = sys.model();
+  phase("system");
   auto solver = makeSolver(sys, m.settings, partition, threads, false);
   SimulationOptions so;
   Simulation sim(sys, *solver, so);
   std::vector<double> q, qd, qdd(static_cast<std::size_t>(sys.nq()));
   sys.initialState(q, qd);
+  phase("setup");
   sim.assemble(0.0, q, qd);
   Analyzer& an = sim.analyzer();
   if (!an.acceleration(0.0, q.data(), qd.data(), qdd.data(), nullptr).ok())
     throw std::runtime_error("acceleration analysis failed at the initial state");
-  const auto t0 = std::chrono::steady_clock::now();
+  phase("first");
+  const auto t0 = Clock::now();
   for (long k = 0; k < evals; ++k) an.acceleration(0.0, q.data(), qd.data(), qdd.data(), nullptr);
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::printf("model=%s solver=%s nq=%d nc=%d matrix=%d evals=%ld\n", m.name.c_str(), solver->name().c_str(),
               sys.nq(), sys.nc(), solver->matrixSize(), evals);
   std::printf("us_per_eval=%.6g\n", 1e6 * s / static_cast<double>(evals));
+  std::printf("%s\n", phases.c_str());
   return 0;
 }
 

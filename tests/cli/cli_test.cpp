@@ -183,6 +183,35 @@ TEST_F(Cli, RunChain7WritesHeaderAnd101Rows) {
   expectNoNanCsv(csv);
 }
 
+// bench times its set-up by phase (what a large model costs before its first step): one line
+// with wall and CPU time and the peak memory after each of load, system, setup, first.
+TEST_F(Cli, BenchReportsItsPhases) {
+  const Outcome o = run("bench " + quote(kSource + "/examples/chain7.yaml") + " --evals 5");
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto lines = linesOf(o.out);
+  ASSERT_EQ(lines.size(), 3u) << o.out;
+  EXPECT_EQ(lines[0].rfind("model=chain7 solver=proposed nq=21 nc=14 matrix=14 evals=5", 0), 0u) << lines[0];
+  EXPECT_EQ(lines[1].rfind("us_per_eval=", 0), 0u) << lines[1];
+  std::istringstream in(lines[2]);
+  std::string word;
+  in >> word;
+  EXPECT_EQ(word, "phases");
+  double last_peak = 0.0;
+  for (const char* name : {"load:", "system:", "setup:", "first:"}) {
+    double wall = -1, cpu = -1, peak = -1;
+    std::string w1, w2, w3, w4, w5, w6, w7;
+    in >> w1 >> wall >> w2 >> w3 >> cpu >> w4 >> w5 >> peak >> w6 >> w7;
+    EXPECT_EQ(w1, name) << lines[2];
+    EXPECT_EQ(w2 + w3 + w4 + w5 + w6, "swallscpu" "MB") << lines[2];
+    EXPECT_GE(wall, 0.0) << name;
+    EXPECT_GE(cpu, 0.0) << name;
+    EXPECT_LT(wall, 60.0) << name;
+    EXPECT_GE(peak, last_peak) << name << ": the peak never falls";
+    EXPECT_GT(peak, 1.0) << name;
+    last_peak = peak;
+  }
+}
+
 // The partitioned solver prints the partition it uses: from the model file, or automatic (METIS)
 // with --partition K; K larger than the bodies is a one-line error, exit 2.
 TEST_F(Cli, PartitionedRunPrintsItsPartition) {
