@@ -63,7 +63,7 @@ struct Engine {
     try {
       build(o);
     } catch (const std::invalid_argument& e) {  // said against the model file, as the CLI says it
-      const std::string what = e.what(), file = model.mark.file;
+      const std::string what = e.what(), file = model.mark.file.str();
       if (file.empty() || what.rfind(file, 0) == 0) throw;
       throw std::invalid_argument(file + ": " + what);
     }
@@ -99,7 +99,7 @@ struct Engine {
     if (o.redundant != "remove" && o.redundant != "error")
       throw std::invalid_argument("redundant must be 'remove' or 'error', not '" + o.redundant + "'");
     if ((o.rtol || o.atol) && s.error_norm != "rms" && !isImplicit(s.integrator))
-      warn(model.mark.file + (model.mark.file.empty() ? "" : ": ") + "rtol and atol apply to the rms norm (error_norm='rms'); " + s.integrator +
+      warn(model.mark.file.str() + (model.mark.file.empty() ? "" : ": ") + "rtol and atol apply to the rms norm (error_norm='rms'); " + s.integrator +
            " with the paper norm uses tol");
     sys = std::make_unique<System>(model);
     const RedundancyReport rep = removeRedundantConstraints(*sys);
@@ -111,7 +111,7 @@ struct Engine {
         for (const std::string& l : lines) all += (all.empty() ? "" : "; ") + l;
         throw std::invalid_argument("redundant constraints (redundant='error'; the default removes them): " + all);
       }
-      for (const std::string& l : lines) warn(model.mark.file + (model.mark.file.empty() ? "" : ": ") + l);
+      for (const std::string& l : lines) warn(model.mark.file.str() + (model.mark.file.empty() ? "" : ": ") + l);
     }
     SolverOptions so;
     so.ordering = s.ordering;
@@ -513,7 +513,7 @@ PYBIND11_MODULE(_skymbd, mod) {
       if (p) std::rethrow_exception(p);
     } catch (const ModelError& e) {
       py::object err = py::reinterpret_borrow<py::object>(model_error.ptr())(e.what());
-      err.attr("file") = e.mark().file;
+      err.attr("file") = e.mark().file.str();
       err.attr("line") = e.mark().line;
       err.attr("column") = e.mark().column;
       err.attr("detail") = e.detail();
@@ -527,7 +527,7 @@ PYBIND11_MODULE(_skymbd, mod) {
 
   py::class_<Model, std::shared_ptr<Model>>(mod, "Model")
       .def_property_readonly("name", [](const Model& m) { return m.name; })
-      .def_property_readonly("file", [](const Model& m) { return m.mark.file; })
+      .def_property_readonly("file", [](const Model& m) { return m.mark.file.str(); })
       .def_property_readonly("bodies", [](const Model& m) { return names(m, 0); })
       .def_property_readonly("joints", [](const Model& m) { return names(m, 1); })
       .def_property_readonly("drivers", [](const Model& m) { return names(m, 2); })

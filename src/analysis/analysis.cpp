@@ -11,11 +11,9 @@ Analyzer::Analyzer(const System& sys, LinearSolver& solver) : sys_(sys), solver_
   r1_.assign(nq, 0.0);
   dz_.assign(nq, 0.0);
   zinit_.assign(nq, 0.0);
-  x_.assign(nq, 0.0);
   r2_.assign(nc, 0.0);
   dmu_.assign(nc, 0.0);
   mu_.assign(nc, 0.0);
-  y_.assign(nc, 0.0);
 }
 
 NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
@@ -102,7 +100,7 @@ linalg::FactorStatus Analyzer::velocity(double t, const double* q, double* qd) {
   const double* m = sys_.massDiag().data();
   for (int i = 0; i < nq; ++i) r1_[i] = m[i] * qd[i];
   for (int i = 0; i < nc; ++i) r2_[i] = -ev_.Phi_t[i];
-  solver_.solve(sys_, ev_, r1_.data(), r2_.data(), qd, y_.data());
+  solver_.solve(sys_, ev_, r1_.data(), r2_.data(), qd, dmu_.data());  // mu' unused
   return st;
 }
 
@@ -111,16 +109,17 @@ linalg::FactorStatus Analyzer::acceleration(double t, const double* q, const dou
   sys_.evaluate(t, q, qd, System::kJacobian | System::kGamma | System::kForces, ev_);
   const linalg::FactorStatus st = solver_.factorize(sys_, ev_);
   if (!st.ok()) return st;
-  solver_.solve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), qdd ? qdd : x_.data(), lambda ? lambda : y_.data());
+  // the position analysis' step buffers take what the caller does not want
+  solver_.solve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), qdd ? qdd : dz_.data(), lambda ? lambda : dmu_.data());
   return st;
 }
 
 void Analyzer::residuals(double t, const double* q, const double* qd, double& pos, double& vel, int* worst_joint) {
   sys_.evaluate(t, q, qd, System::kPhi | System::kJacobian | System::kPhiT, ev_);
   pos = sys_.maxViolation(ev_, worst_joint);
-  sys_.multiplyJacobian(ev_, qd, y_.data());
+  sys_.multiplyJacobian(ev_, qd, dmu_.data());
   vel = 0.0;
-  for (int i = 0; i < sys_.nc(); ++i) vel = std::max(vel, std::abs(y_[i] + ev_.Phi_t[i]));
+  for (int i = 0; i < sys_.nc(); ++i) vel = std::max(vel, std::abs(dmu_[i] + ev_.Phi_t[i]));
 }
 
 std::string Analyzer::describeFailure(const NewtonResult& r) const {

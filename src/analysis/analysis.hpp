@@ -76,7 +76,9 @@ class Analyzer {
   const System& sys_;
   LinearSolver& solver_;
   Evaluation ev_;
-  std::vector<double> r1_, r2_, dz_, dmu_, mu_, zinit_, x_, y_;  // (nq or nc) workspace
+  // (nq or nc) workspace; dz_ and dmu_ also take the solutions a caller does not want (qdd,
+  // lambda, mu'), so the analyses keep six vectors, not eight (a million links: 40 MB)
+  std::vector<double> r1_, r2_, dz_, dmu_, mu_, zinit_;
 };
 
 }  // namespace skymbd

@@ -28,7 +28,10 @@ SimulationOptions SimulationOptions::fromSettings(const Settings& s) {
 }
 
 Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOptions options)
-    : sys_(sys), an_(sys, solver), opt_(options), ev_t_(sys.makeEvaluation()) {
+    : sys_(sys), an_(sys, solver), opt_(options) {
+  // Phi_t for the drivers' power: a second evaluation's buffers only where there are drivers
+  // (a million links without any: 160 MB less)
+  if (!sys.model().drivers.empty()) ev_t_ = sys.makeEvaluation();
   qdd_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
   lambda_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
 }

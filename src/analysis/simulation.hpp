@@ -179,7 +179,7 @@ class Simulation final : public Integrable {
   std::vector<double> y_;
   double t_ = 0.0;
   std::vector<double> qdd_, lambda_;
-  Evaluation ev_t_;                 // Phi_t for the drivers' power
+  Evaluation ev_t_;                 // Phi_t for the drivers' power (sized only when there are drivers)
   const double* extra_ = nullptr;   // energy integrals of the state being reported
 };
 

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <span>
 #include <vector>
 
 namespace skymbd {
@@ -66,7 +67,9 @@ class System {
   const JointEnd* endsEnd(int j) const { return ends_.data() + end0_[j + 1]; }
   const std::vector<JointEnd>& ends() const { return ends_; }
   /// Indices into ends() of every block that touches body b.
-  const std::vector<int>& bodyEnds(int b) const { return body_ends_[b]; }
+  std::span<const int> bodyEnds(int b) const {
+    return {body_ends_.data() + body_end0_[b], static_cast<std::size_t>(body_end0_[b + 1] - body_end0_[b])};
+  }
   std::size_t jacSize() const { return jac_size_; }
   /// Constraint element owning row r.
   int jointOfRow(int r) const;
@@ -172,7 +175,7 @@ class System {
   std::vector<int> row0_;                    // (nj+1) first row of each joint
   std::vector<int> end0_;                    // (nj+1) first entry of each joint in ends_
   std::vector<JointEnd> ends_;               // non-ground joint ends
-  std::vector<std::vector<int>> body_ends_;  // (nb) blocks touching each body
+  std::vector<int> body_end0_, body_ends_;   // CSR (nb + 1, ends): the blocks touching each body, in model order
   std::size_t jac_size_ = 0;
   std::vector<double> m_, m_inv_;            // (nq)
   std::vector<double> applied_;              // (nq) appliedForces()

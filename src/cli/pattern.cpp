@@ -167,7 +167,7 @@ int cmdPattern(const PatternArgs& a) {
     return position[static_cast<std::size_t>(sys.ends()[static_cast<std::size_t>(e)].joint)];
   };
   for (int b = 0; b < sys.numBodies(); ++b) {
-    const std::vector<int>& e = sys.bodyEnds(b);
+    const std::span<const int> e = sys.bodyEnds(b);
     for (std::size_t u = 0; u < e.size(); ++u)
       for (std::size_t v = 0; v < u; ++v) blocks.coupled.emplace_back(block_of_end(e[u]), block_of_end(e[v]));
   }

@@ -113,7 +113,7 @@ std::string operator+(const What& w, const char* s) { return w.str() + s; }
 // reads one YAML document into a Model, keeping the place of every element
 class Reader {
  public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
+  explicit Reader(std::string file) : file_(std::move(file)) {}  // one string for every mark
 
   SourceMark markOf(const Node& n) const {
     const yaml::Mark m = n.mark();
@@ -618,7 +618,7 @@ class Reader {
   }
 
  private:
-  std::string file_;
+  FileName file_;
 };
 
 // Watches one document's events: where its first node is and whether it holds anything.

@@ -12,7 +12,7 @@ namespace skymbd {
 namespace {
 std::string where(const SourceMark& m) {
   std::ostringstream os;
-  os << (m.file.empty() ? "<model>" : m.file);
+  os << (m.file.empty() ? std::string("<model>") : m.file.str());
   if (m.line > 0) os << ':' << m.line << ':' << m.column;
   return os.str();
 }

@@ -6,7 +6,9 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <optional>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -15,9 +17,30 @@ namespace skymbd {
 
 using Vec2 = Eigen::Vector2d;
 
+/// A model file's name, one string shared by every mark made in that file (a string in each
+/// element's mark was an allocation per element: 80 MB at a million links).
+class FileName {
+ public:
+  FileName() = default;
+  FileName(std::string s) : p_(s.empty() ? nullptr : std::make_shared<const std::string>(std::move(s))) {}
+  FileName(const char* s) : FileName(std::string(s)) {}
+  const std::string& str() const { return p_ ? *p_ : empty_(); }
+  operator const std::string&() const { return str(); }
+  bool empty() const { return !p_ || p_->empty(); }
+  friend bool operator==(const FileName& a, const std::string& b) { return a.str() == b; }
+  friend std::ostream& operator<<(std::ostream& os, const FileName& f) { return os << f.str(); }
+
+ private:
+  static const std::string& empty_() {
+    static const std::string e;
+    return e;
+  }
+  std::shared_ptr<const std::string> p_;
+};
+
 /// Where an element was written: file and 1-based line/column (0 when not from a file).
 struct SourceMark {
-  std::string file;
+  FileName file;
   int line = 0;
   int column = 0;
 };

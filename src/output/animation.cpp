@@ -129,7 +129,7 @@ AnimationSummary writeAnimation(const std::string& path, const Model& model, con
                                 const AnimationOptions& options) {
   const int nb = static_cast<int>(model.bodies.size());
   const int rows = result.rows();
-  const std::string model_name = model.mark.file.empty() ? model.name : model.mark.file;
+  const std::string model_name = model.mark.file.empty() ? model.name : model.mark.file.str();
   if (rows == 0) throw std::invalid_argument(result.path + ": no rows to animate (the run wrote none)");
   const int tc = result.find("t");
   if (tc != 0)
