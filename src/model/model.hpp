@@ -16,6 +16,10 @@
 namespace skymbd {
 
 using Vec2 = Eigen::Vector2d;
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+/// A unit quaternion (Euler parameters) scalar first: (w, x, y, z) = (e0, e1, e2, e3).
+using Quat = Eigen::Vector4d;
 
 /// A model file's name, one string shared by every mark made in that file (a string in each
 /// element's mark was an allocation per element: 80 MB at a million links).
@@ -177,9 +181,104 @@ struct Settings {
   double fixed_step = 0.0;           ///< > 0: every step this long, no error control (real time)
 };
 
+// ---- spatial models (issue 14; `dimension: 3` in a model file) -------------------------------
+// Coordinates and conventions: src/elements/spatial/frame.hpp. Axes are right-handed; y is up by
+// default (gravity (0, -9.81, 0)), so that a planar model is the spatial one in the xy plane.
+
+/// A spatial rigid body; its frame sits at the centre of mass.
+struct Body3 {
+  std::string name;
+  double mass = 0.0;                     ///< m [kg]
+  Mat3 inertia = Mat3::Zero();           ///< about the centre of mass in body axes [kg m^2]: symmetric, positive definite
+  Vec3 position = Vec3::Zero();          ///< initial centre of mass r [m]
+  Quat orientation = Quat(1, 0, 0, 0);   ///< initial orientation, body axes to global (unit)
+  Vec3 velocity = Vec3::Zero();          ///< initial r' [m/s]
+  Vec3 angular_velocity = Vec3::Zero();  ///< initial angular velocity in GLOBAL axes [rad/s]
+  SourceMark mark;
+};
+
+/// The spatial joint types (src/elements/spatial/joints.hpp states each one's rows).
+enum class JointType3 {
+  spherical,      ///< P_i = P_j (3 rows)
+  revolute,       ///< P_i = P_j, axis_j parallel to axis_i (5)
+  universal,      ///< P_i = P_j, axis_j normal to axis_i: the two axes of the cross (4)
+  cylindrical,    ///< P_j on the line through P_i along axis_i, axis_j parallel to it (4)
+  translational,  ///< cylindrical and no rotation about the axis (5)
+  fixed,          ///< weld (6)
+  distance,       ///< |P_j - P_i| = distance (1)
+};
+
+/// A spatial joint's geometry, in body axes (global axes for the ground).
+struct JointGeometry3 {
+  Vec3 point_i = Vec3::Zero();  ///< s'_i: P_i in body i
+  Vec3 point_j = Vec3::Zero();  ///< s'_j: P_j in body j
+  Vec3 axis_i = Vec3::UnitZ();  ///< h'_i: the joint axis in body i (unit)
+  Vec3 axis_j = Vec3::UnitZ();  ///< h'_j: the joint axis in body j (universal: the cross's other axis)
+  Vec3 ref_i = Vec3::UnitX();   ///< f'_i: unit, normal to axis_i (the zero of the joint angle)
+  Vec3 ref_j = Vec3::UnitX();   ///< f'_j: unit, normal to axis_j
+  double distance = 1.0;        ///< distance: L > 0
+};
+
+struct Joint3 {
+  std::string name;
+  JointType3 type = JointType3::spherical;
+  int body_i = kGround;  ///< index into SpatialModel::bodies or kGround
+  int body_j = kGround;
+  JointGeometry3 geometry;
+  SourceMark mark;
+};
+
+/// Prescribed motion of a revolute joint (the angle of body j about the axis, from ref_i to
+/// ref_j) or of a translational joint (the slide of P_j along the axis) as f(t).
+struct Driver3 {
+  std::string name;
+  int joint = 0;          ///< index into SpatialModel::joints: revolute or translational
+  TimeFunction position;  ///< f(t) [rad] or [m]
+  SourceMark mark;
+};
+
+enum class LoadType3 {
+  force,                     ///< a force at a body point, components f(t), global or body axes
+  torque,                    ///< a torque on a body, components f(t), global or body axes
+  spring_damper,             ///< translational spring-damper-actuator between two points
+  rotational_spring_damper,  ///< about a revolute joint's axis, on its relative angle
+};
+
+struct Load3 {
+  std::string name;
+  LoadType3 type = LoadType3::force;
+  int body = 0;                 ///< force, torque: the body; two-body elements: body_i (kGround allowed)
+  int body_j = kGround;         ///< spring_damper: the second body
+  int joint = -1;               ///< rotational_spring_damper: the revolute joint (its bodies, axis and angle)
+  Vec3 point = Vec3::Zero();    ///< force: point of application; spring_damper: point_i (body axes)
+  Vec3 point_j = Vec3::Zero();  ///< spring_damper: the point on body_j
+  TimeFunction force[3];        ///< force: components, global axes unless body_frame
+  TimeFunction torque[3];       ///< torque: components, global axes unless body_frame
+  bool body_frame = false;      ///< components in the body's axes (they turn with it)
+  double stiffness = 0.0;       ///< [N/m], [N m/rad]
+  double damping = 0.0;         ///< [N s/m], [N m s/rad]
+  std::optional<double> free_length;  ///< spring_damper [m]; unset: the length at the initial state
+  std::optional<double> free_angle;   ///< rotational [rad]; unset: the angle at the initial state
+  TimeFunction actuator;        ///< added to the tension (moment) [N], [N m]
+  SourceMark mark;
+};
+
+/// The bodies and elements of a spatial model (Model::dimension == 3).
+struct SpatialModel {
+  Vec3 gravity = Vec3(0.0, -9.81, 0.0);
+  std::vector<Body3> bodies;
+  std::vector<Joint3> joints;
+  std::vector<Driver3> drivers;
+  std::vector<Load3> loads;
+};
+
 struct Model {
   std::string name;
   SourceMark mark;             ///< the file as a whole
+  /// 2: planar (bodies, joints, loads, drivers below); 3: spatial (`spatial`; the planar
+  /// vectors stay empty). A model file's top-level `dimension:` (default 2).
+  int dimension = 2;
+  SpatialModel spatial;
   Vec2 gravity = Vec2(0.0, -9.81);
   std::vector<Body> bodies;
   std::vector<Joint> joints;

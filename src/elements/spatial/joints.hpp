@@ -60,16 +60,8 @@
 
 namespace skymbd::elements::spatial {
 
-/// A spatial joint's geometry, in body axes (global axes for the ground).
-struct JointGeometry3 {
-  Vec3 point_i = Vec3::Zero();  ///< s'_i: P_i in body i
-  Vec3 point_j = Vec3::Zero();  ///< s'_j: P_j in body j
-  Vec3 axis_i = Vec3::UnitZ();  ///< h'_i: the joint axis in body i (unit)
-  Vec3 axis_j = Vec3::UnitZ();  ///< h'_j: the joint axis in body j (universal: the cross's other axis)
-  Vec3 ref_i = Vec3::UnitX();   ///< f'_i: unit, normal to axis_i (the zero of the joint angle)
-  Vec3 ref_j = Vec3::UnitX();   ///< f'_j: unit, normal to axis_j
-  double distance = 1.0;        ///< distance: L > 0
-};
+/// A spatial joint's geometry (model.hpp: what a model file gives), in body axes.
+using skymbd::JointGeometry3;
 
 /// A unit vector normal to the unit vector a, chosen deterministically: a x e_k normalised, e_k
 /// the first coordinate axis along which a has its smallest component.
