@@ -80,7 +80,7 @@ target_link_libraries(skymbd_model PUBLIC Eigen3::Eigen skymbd_expr skymbd_text)
 add_library(skymbd_elements src/elements/element.cpp src/elements/registry.cpp)
 target_link_libraries(skymbd_elements PUBLIC skymbd_model)
 
-add_library(skymbd_assembly src/assembly/system.cpp)
+add_library(skymbd_assembly src/assembly/system.cpp src/assembly/system_spatial.cpp)
 target_link_libraries(skymbd_assembly PUBLIC skymbd_elements PRIVATE OpenMP::OpenMP_CXX)
 # glibc's vector sine and cosine (libmvec, x86-64, part of libc6-dev): every body's rotation two
 # at a time, 4x faster than scalar sincos (docs/performance.md, "Kernel"); without it the

@@ -27,6 +27,10 @@ using elements::frameOf;
 
 System::System(Model model_in) : model_(std::move(model_in)) {
   const Model& model = model_;
+  if (model.dimension == 3) {
+    layoutSpatial();
+    return;
+  }
   model_.validate();           // first: complete() reads the bodies the elements name
   elements::complete(model_);  // the defaults a model file's reader fills in, for a model built in code
   elements::validate(model_);
@@ -104,6 +108,7 @@ System::System(Model model_in) : model_(std::move(model_in)) {
 }
 
 std::string System::jointTypeName(int j) const {
+  if (dimension() == 3) return spatialTypeName(elems3_[j].kind);
   const int nj = numModelJoints();
   if (j < nj) return elements::jointType(model_.joints[j].type).name;
   return std::string(elements::driverType(model_.drivers[j - nj].type).name) + " driver";
@@ -130,13 +135,13 @@ void System::setRemovedRows(const std::vector<int>& rows) {
   for (int r : removed_) {
     const int j = jointOfRow(r);
     for (const JointEnd* e = endsBegin(j); e != endsEnd(j); ++e)
-      removed_jac_.push_back(e->offset + static_cast<std::size_t>(kC * (r - row0_[j])));
+      removed_jac_.push_back(e->offset + static_cast<std::size_t>(kw_ * (r - row0_[j])));
   }
 }
 
 void System::maskRemovedRows(unsigned what, Evaluation& ev) const {
   if (what & kJacobian)
-    for (std::size_t o : removed_jac_) std::fill(ev.jac.data() + o, ev.jac.data() + o + kC, 0.0);
+    for (std::size_t o : removed_jac_) std::fill(ev.jac.data() + o, ev.jac.data() + o + kw_, 0.0);
   for (int r : removed_) {
     if (what & kPhiT) ev.Phi_t[r] = 0.0;
     if (what & kGamma) ev.gamma[r] = 0.0;
@@ -152,8 +157,12 @@ Evaluation System::makeEvaluation() const {
   ev.Phi.assign(static_cast<std::size_t>(nc_), 0.0);
   ev.Phi_t.assign(static_cast<std::size_t>(nc_), 0.0);
   ev.gamma.assign(static_cast<std::size_t>(nc_), 0.0);
-  ev.Q.assign(static_cast<std::size_t>(nq()), 0.0);
+  ev.Q.assign(static_cast<std::size_t>(nv()), 0.0);
   ev.jac.assign(jac_size_, 0.0);
+  if (dimension() == 3) {  // 2 x 6 per load; no load Jacobians yet, no planar rotations
+    ev.Qload.assign(12 * loads_.size(), 0.0);
+    return ev;
+  }
   ev.Qload.assign(kLoadSlot * loads_.size(), 0.0);
   ev.Kload.assign(kLoadSlot * kLoadSlot * loads_.size(), 0.0);
   ev.Dload.assign(kLoadSlot * kLoadSlot * loads_.size(), 0.0);
@@ -162,6 +171,7 @@ Evaluation System::makeEvaluation() const {
 }
 
 void System::initialState(std::vector<double>& q, std::vector<double>& qd) const {
+  if (dimension() == 3) return initialStateSpatial(q, qd);
   q.assign(static_cast<std::size_t>(nq()), 0.0);
   qd.assign(static_cast<std::size_t>(nq()), 0.0);
   for (int b = 0; b < nb_; ++b) {
@@ -291,6 +301,7 @@ void System::setThreads(int n, const std::vector<int>& body_group) {
 }
 
 void System::evaluate(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
+  if (kw_ != kC) return evaluateSpatial(t, q, qd, what, ev);
   const int nj = numJoints();
   const int nl = static_cast<int>(loads_.size());
   // each element writes its own rows, blocks and load slots only, each body its own Q (summed
@@ -347,6 +358,16 @@ void System::evaluate(double t, const double* q, const double* qd, unsigned what
 
 void System::multiplyJacobian(const Evaluation& ev, const double* x, double* y) const {
   std::fill(y, y + nc_, 0.0);
+  if (kw_ != kC) {
+    for (const JointEnd& e : ends_) {
+      const double* J = ev.jac.data() + e.offset;
+      const double* xb = x + kw_ * e.body;
+      double* yr = y + row0_[e.joint];
+      for (int r = 0; r < e.rows; ++r)
+        for (int c = 0; c < kw_; ++c) yr[r] += J[kw_ * r + c] * xb[c];
+    }
+    return;
+  }
   for (const JointEnd& e : ends_) {
     const double* J = ev.jac.data() + e.offset;
     const double* xb = x + kC * e.body;
@@ -356,6 +377,16 @@ void System::multiplyJacobian(const Evaluation& ev, const double* x, double* y) 
 }
 
 void System::addJacobianTranspose(const Evaluation& ev, const double* lambda, double* y) const {
+  if (kw_ != kC) {
+    for (const JointEnd& e : ends_) {
+      const double* J = ev.jac.data() + e.offset;
+      const double* lr = lambda + row0_[e.joint];
+      double* yb = y + kw_ * e.body;
+      for (int r = 0; r < e.rows; ++r)
+        for (int c = 0; c < kw_; ++c) yb[c] += J[kw_ * r + c] * lr[r];
+    }
+    return;
+  }
   for (const JointEnd& e : ends_) {
     const double* J = ev.jac.data() + e.offset;
     const double* lr = lambda + row0_[e.joint];
@@ -386,6 +417,7 @@ double System::maxViolation(const Evaluation& ev, int* worst_joint, bool skip_re
 }
 
 double System::kineticEnergy(const double* qd) const {
+  if (dimension() == 3) return kineticEnergySpatial(qd);
   double e = 0.0;
   for (int b = 0; b < nb_; ++b) {
     const double* v = qd + kC * b;
@@ -395,6 +427,7 @@ double System::kineticEnergy(const double* qd) const {
 }
 
 double System::potentialEnergy(double t, const double* q) const {
+  if (dimension() == 3) return potentialEnergySpatial(t, q);
   double e = 0.0;
   for (int b = 0; b < nb_; ++b) e -= m_[kC * b] * (model_.gravity.x() * q[kC * b] + model_.gravity.y() * q[kC * b + 1]);
   for (std::size_t l = 0; l < loads_.size(); ++l) {
@@ -410,6 +443,7 @@ double System::energy(double t, const double* q, const double* qd) const {
 }
 
 void System::loadPower(double t, const double* q, const double* qd, double& dissipated, double& input) const {
+  if (dimension() == 3) return loadPowerSpatial(t, q, qd, dissipated, input);
   dissipated = input = 0.0;
   for (std::size_t l = 0; l < loads_.size(); ++l) {
     const Frame f[2] = {frameOf(loads_[l].body[0], q, qd), frameOf(loads_[l].body[1], q, qd)};
@@ -423,6 +457,7 @@ void System::loadPower(double t, const double* q, const double* qd, double& diss
 }
 
 bool System::hasUncountedWork() const {
+  if (dimension() == 3) return uncountedWorkSpatial();
   for (const Load& l : model_.loads)
     if (elements::forceType(l.type).uncountedWork(l)) return true;
   for (double a : applied_)

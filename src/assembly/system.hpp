@@ -3,7 +3,12 @@
 // elements/element.hpp). Layout (rows, block offsets, incidence, force slots) is computed once
 // when the System is built; evaluate() writes into an Evaluation sized once, allocating nothing.
 //
-// Coordinates: q = (x_b, y_b, phi_b) for every body b in model order (ground excluded).
+// Coordinates: q = (x_b, y_b, phi_b) for every body b in model order (ground excluded), and the
+// velocities the same. A spatial model (Model::dimension 3; issue 14) has q_b = (r, p): 7
+// positions (the centre of mass and a unit quaternion) and v_b = (r', w' in body axes): 6
+// velocities, the width of its Jacobian blocks (src/elements/spatial/frame.hpp); nq() counts
+// positions, nv() velocities (equal for planar models). The solvers take planar models only so
+// far.
 // Rows: the constraint equations of every constraint element — the joints in model order, then
 // the drivers. "Joint" below means a constraint element (numJoints() counts the drivers too).
 #pragma once
@@ -49,11 +54,22 @@ class System {
 
   const Model& model() const { return model_; }
   int numBodies() const { return nb_; }
-  int nq() const { return 3 * nb_; }
+  /// 2 (planar) or 3 (spatial).
+  int dimension() const { return model_.dimension; }
+  /// Position coordinates: 3 per body (x, y, phi), spatial 7 (r, quaternion).
+  int nq() const { return kq_ * nb_; }
+  /// Velocity coordinates (and of qdd, Q, the solvers' x): 3 per body, spatial 6 (r', w').
+  int nv() const { return kw_ * nb_; }
+  /// Velocity coordinates per body: the width of a Jacobian block (3 or 6).
+  int bodyWidth() const { return kw_; }
+  /// Position coordinates per body (3 or 7).
+  int bodyPositionWidth() const { return kq_; }
   int nc() const { return nc_; }
   /// Constraint elements: joints, then drivers.
-  int numJoints() const { return static_cast<int>(elems_.size()); }
-  int numModelJoints() const { return static_cast<int>(model_.joints.size()); }
+  int numJoints() const { return static_cast<int>(row0_.size()) - 1; }
+  int numModelJoints() const {
+    return static_cast<int>(model_.dimension == 3 ? model_.spatial.joints.size() : model_.joints.size());
+  }
   /// Name and type name of constraint element j (a joint, or a driver past the joints).
   const std::string& jointName(int j) const { return model_.constraintName(j); }
   std::string jointTypeName(int j) const;
@@ -86,7 +102,20 @@ class System {
   const std::vector<int>& removedRows() const { return removed_; }
   bool rowRemoved(int r) const { return !removed_.empty() && std::binary_search(removed_.begin(), removed_.end(), r); }
 
-  /// Diagonal of M and of M^-1 (STEP 0), (nq) each.
+  /// Spatial: the mass of body b, its inertia J about the centre of mass in body axes and J^-1
+  /// (9 values each, row-major): M_b = diag(m I, J), constant.
+  double bodyMass(int b) const { return mass_[b]; }
+  const double* inertia(int b) const { return inertia_.data() + 9 * b; }
+  const double* inertiaInverse(int b) const { return inertia_inv_.data() + 9 * b; }
+  /// q (+) dq: the positions moved by a correction of nv() values (planar: q + dq; spatial: r +
+  /// dr and p (x) exp(dtheta / 2) per body, so that every quaternion stays unit).
+  void retract(double* q, const double* dq) const;
+  /// q-dot at (q, v): planar v itself; spatial r' and p-dot = p (x) (0, w') / 2 per body.
+  void positionRate(const double* q, const double* v, double* qdot) const;
+  /// Spatial: every quaternion of q made unit (planar: nothing).
+  void normalizeOrientations(double* q) const;
+
+  /// Diagonal of M and of M^-1 (STEP 0), (nq) each (planar models).
   const std::vector<double>& massDiag() const { return m_; }
   const std::vector<double>& massInvDiag() const { return m_inv_; }
 
@@ -153,6 +182,23 @@ class System {
   void gatherForces(int b0, int b1, Evaluation& ev) const;  // Q of bodies [b0, b1)
   static void rotations(int b0, int b1, const double* q, double* rot);
   void maskRemovedRows(unsigned what, Evaluation& ev) const;
+  // spatial models (system_spatial.cpp)
+  void layoutSpatial();
+  void completeSpatialLoads();
+  void evaluateSpatial(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
+  void initialStateSpatial(std::vector<double>& q, std::vector<double>& qd) const;
+  double kineticEnergySpatial(const double* qd) const;
+  double potentialEnergySpatial(double t, const double* q) const;
+  void loadPowerSpatial(double t, const double* q, const double* qd, double& dissipated, double& input) const;
+  bool uncountedWorkSpatial() const;
+  struct Element3 {  // a spatial constraint element, laid out
+    int kind;        // kSpatial* below
+    int index;       // into SpatialModel::joints or ::drivers
+    int body[2];
+    std::size_t jac[2];
+  };
+  std::vector<Element3> elems3_;
+  static const char* spatialTypeName(int kind);
   struct Group {
     std::vector<int> joints, bodies, loads;
   };
@@ -171,6 +217,8 @@ class System {
 
   Model model_;
   int nb_ = 0;
+  int kq_ = 3, kw_ = 3;                      // position and velocity coordinates per body
+  std::vector<double> mass_, inertia_, inertia_inv_;  // spatial: per body m, J (9), J^-1 (9)
   int nc_ = 0;
   std::vector<int> row0_;                    // (nj+1) first row of each joint
   std::vector<int> end0_;                    // (nj+1) first entry of each joint in ends_

@@ -42,6 +42,11 @@ std::string Model::bodyName(int index) const {
 }
 
 const std::string& Model::constraintName(int c) const {
+  if (dimension == 3) {
+    const auto nj = static_cast<int>(spatial.joints.size());
+    return c < nj ? spatial.joints.at(static_cast<std::size_t>(c)).name
+                  : spatial.drivers.at(static_cast<std::size_t>(c - nj)).name;
+  }
   const auto nj = static_cast<int>(joints.size());
   return c < nj ? joints.at(static_cast<std::size_t>(c)).name : drivers.at(static_cast<std::size_t>(c - nj)).name;
 }

@@ -28,6 +28,7 @@ ConventionalSolver::ConventionalSolver() : impl_(std::make_unique<Impl>()) {}
 ConventionalSolver::~ConventionalSolver() = default;
 
 void ConventionalSolver::analyze(const System& sys) {
+  requirePlanar(sys, "conventional");
   n_ = sys.nq() + sys.nc();
   // the matrix and its LU factors, dense: refused before allocating where they cannot fit
   const double bytes = 2.0 * 8.0 * static_cast<double>(n_) * static_cast<double>(n_);

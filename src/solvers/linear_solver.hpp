@@ -17,6 +17,7 @@
 #include "solvers/schur.hpp"
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -38,6 +39,13 @@ class LinearSolver {
   /// Dimension of the matrix this solver factorises (nc for proposed, 3 nbd + nc for conventional).
   virtual int matrixSize() const = 0;
 };
+
+/// Throws std::invalid_argument unless sys is planar: the solvers' kernels take blocks of 3
+/// columns and a diagonal M so far (spatial models, issue 14: the System evaluates them).
+inline void requirePlanar(const System& sys, const char* solver) {
+  if (sys.dimension() != 2)
+    throw std::invalid_argument(std::string("the ") + solver + " solver does not take spatial models (dimension 3) yet");
+}
 
 /// Names accepted by makeLinearSolver.
 std::vector<std::string> linearSolverNames();

@@ -2,6 +2,7 @@
 
 #include "elements/registry.hpp"
 #include "linalg/ordering.hpp"
+#include "solvers/linear_solver.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -18,6 +19,7 @@ using Mat6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSlot, kSl
 }  // namespace
 
 ImplicitNewton::ImplicitNewton(const System& sys) : sys_(sys) {
+  requirePlanar(sys, "implicit integrators' Newton");
   if (kC != 3) throw std::logic_error("ImplicitNewton: planar bodies only");
   const Model& m = sys.model();
   const int nj = sys.numJoints();

@@ -34,6 +34,7 @@ PartitionedSolver::PartitionedSolver(Partition partition, int threads)
     : partition_(std::move(partition)), threads_(threads > 0 ? threads : omp_get_num_procs()) {}
 
 void PartitionedSolver::analyze(const System& sys) {
+  requirePlanar(sys, "partitioned");
   const Model& m = sys.model();
   if (partition_.body_subsystem.size() != m.bodies.size())
     throw std::invalid_argument("partition does not match the model's bodies");

@@ -10,6 +10,7 @@
 namespace skymbd {
 
 void ProposedSolver::analyze(const System& sys) {
+  requirePlanar(sys, "proposed");
   std::vector<int> joints(static_cast<std::size_t>(sys.numJoints())), bodies(static_cast<std::size_t>(sys.numBodies()));
   std::iota(joints.begin(), joints.end(), 0);
   std::iota(bodies.begin(), bodies.end(), 0);
