@@ -301,7 +301,13 @@ void System::setThreads(int n, const std::vector<int>& body_group) {
 }
 
 void System::evaluate(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
-  if (kw_ != kC) return evaluateSpatial(t, q, qd, what, ev);
+  if (kw_ != kC) evaluateSpatial(t, q, qd, what, ev);
+  else evaluatePlanar(t, q, qd, what, ev);
+}
+
+// (a function of its own: with the spatial branch in it, GCC stopped inlining the planar
+// elements' evaluation into the loop over kinds, +6 % of an acceleration analysis' instructions)
+void System::evaluatePlanar(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
   const int nj = numJoints();
   const int nl = static_cast<int>(loads_.size());
   // each element writes its own rows, blocks and load slots only, each body its own Q (summed
