@@ -140,7 +140,9 @@ inline Verdict checkModelText(const std::string& text) {
   }
   // readModelString validates (Model::validate and the elements' checks): a model it returns
   // has at least one body and every reference in range
-  detail::require(!m.bodies.empty(), "reader: accepted a model without bodies");
+  const bool spatial = m.dimension == 3;  // (its bodies and elements in m.spatial)
+  detail::require(spatial ? !m.spatial.bodies.empty() && m.bodies.empty() : !m.bodies.empty(),
+                  "reader: accepted a model without bodies");
   // the writer round-trips through the reader, and writing again gives the same text
   const std::string yaml = io::writeModelYaml(m);
   Model back;
@@ -151,12 +153,17 @@ inline Verdict checkModelText(const std::string& text) {
   }
   detail::require(back.bodies.size() == m.bodies.size() && back.joints.size() == m.joints.size() &&
                       back.drivers.size() == m.drivers.size() && back.loads.size() == m.loads.size() &&
-                      back.subsystems.size() == m.subsystems.size(),
+                      back.subsystems.size() == m.subsystems.size() && back.dimension == m.dimension &&
+                      back.spatial.bodies.size() == m.spatial.bodies.size() &&
+                      back.spatial.joints.size() == m.spatial.joints.size() &&
+                      back.spatial.drivers.size() == m.spatial.drivers.size() &&
+                      back.spatial.loads.size() == m.spatial.loads.size(),
                   "round trip: element counts differ\n--- written:\n" + yaml);
   const std::string again = io::writeModelYaml(back);
   detail::require(again == yaml, "round trip: writing the model read back gives another text\n--- first:\n" + yaml +
                                      "--- second:\n" + again);
-  if (m.bodies.size() <= kMaxSystemBodies) detail::exercise(m);
+  // (System takes planar models only, as yet: a spatial one is read, written and validated)
+  if (!spatial && m.bodies.size() <= kMaxSystemBodies) detail::exercise(m);
   return Verdict::accepted;
 }
 
@@ -243,7 +250,8 @@ inline Verdict checkCommandLine(const std::string& bytes) {
       break;
     case Command::animate: require(!o.animate.out.empty(), "animate: no -o"); break;
     case Command::gen:
-      require(isOneOf(o.gen.kind, {"chain", "springchain", "fourbar", "chain6-split", "ladder"}), "gen: kind " + o.gen.kind);
+      require(isOneOf(o.gen.kind, {"chain", "springchain", "fourbar", "chain6-split", "ladder", "spatial-chain"}),
+              "gen: kind " + o.gen.kind);
       require(o.gen.n >= 1 && o.gen.n <= kMaxGenN, "gen: N out of range");
       break;
     case Command::bench: {

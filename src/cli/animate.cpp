@@ -1,6 +1,7 @@
 #include "cli/animate.hpp"
 
 #include "cli/options.hpp"
+#include "cli/run_setup.hpp"
 #include "io/model_io.hpp"
 #include "output/animation.hpp"
 #include "output/result_reader.hpp"
@@ -58,7 +59,7 @@ void animateResult(const Model& model, const AnimateArgs& a, bool quiet) {
 }
 
 int cmdAnimate(const AnimateArgs& a) {
-  const Model model = io::readModelFile(a.model);
+  const Model model = readModelFor(a.model, "animated");
   animateResult(model, a, false);
   return 0;
 }

@@ -122,7 +122,7 @@ std::vector<std::string> lambdaColumns(const System& sys) {
 }
 
 int cmdRun(const RunArgs& a) {
-  Model model = io::readModelFile(a.model);
+  Model model = cli::readModelFor(a.model, "run");
   applyOverrides(model, a);
   checkPartitionOptions(model.settings, a.partition, a.threads);
   // options that would do nothing: said, not silently dropped
@@ -344,7 +344,7 @@ int cmdRun(const RunArgs& a) {
 
 // static equilibrium from the model's initial position: one row with reactions and efforts
 int cmdStatics(const std::string& path, const std::string& out, bool quiet, const std::string& redundant) {
-  Model model = io::readModelFile(path);
+  Model model = cli::readModelFor(path, "solved for statics");
   System sys(model);
   cli::refuseOverwritingModel(path, out);
   if (const int code = handleRedundancy(sys, path, redundant)) return code;
@@ -391,7 +391,7 @@ int cmdStatics(const std::string& path, const std::string& out, bool quiet, cons
 }
 
 int cmdMatrix(const std::string& path, const std::string& out, const std::string& order) {
-  Model model = io::readModelFile(path);
+  Model model = cli::readModelFor(path, "assembled into a matrix");
   cli::refuseOverwritingModel(path, out);
   const System sys(model);
   ProposedSolver solver(order);
@@ -439,7 +439,7 @@ int cmdBench(const std::string& path, const std::string& solver_name, const std:
     wall0 = wall;
     cpu0 = cpu;
   };
-  Model model = io::readModelFile(path);
+  Model model = cli::readModelFor(path, "benchmarked");
   model.settings.solver = solver_name;
   model.settings.ordering = order;
   checkPartitionOptions(model.settings, partition, threads);
@@ -511,6 +511,7 @@ int runCli(int argc, char** argv) {
                         : g.kind == "springchain"  ? io::makeSpringChain(g.n, g.stiffness, g.damping)
                         : g.kind == "chain6-split" ? io::makeChain6Split()
                         : g.kind == "ladder"       ? io::makeLadder(g.n, 3)
+                        : g.kind == "spatial-chain" ? io::makeSpatialChain(g.n)
                                                    : io::makeFourbar();
         io::writeModelYaml(m, std::cout);
         return 0;

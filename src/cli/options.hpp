@@ -175,7 +175,7 @@ struct ParseOutcome {
 // the names a choice takes
 inline CLI::Validator solverNames() { return CLI::IsMember({"proposed", "conventional", "partitioned"}); }
 inline CLI::Validator orderingNames() { return CLI::IsMember({"natural", "sloan", "rcm", "shuffled"}); }
-inline CLI::Validator genKinds() { return CLI::IsMember({"chain", "springchain", "fourbar", "chain6-split", "ladder"}); }
+inline CLI::Validator genKinds() { return CLI::IsMember({"chain", "springchain", "fourbar", "chain6-split", "ladder", "spatial-chain"}); }
 
 // each command's options, bound to its struct (which must outlive the app's parse)
 inline void addRedundantOption(CLI::App& cmd, std::string& value) {
@@ -312,7 +312,8 @@ inline CLI::App* addGenOptions(CLI::App& app, GenArgs& a) {
   auto* gen = app.add_subcommand("gen", "print a canonical mechanism as a model file");
   gen->add_option("kind", a.kind,
                   "chain, springchain (chain with a rotational spring-damper at every joint: stiff), fourbar, chain6-split "
-                  "(chain6 in two subsystems, J4 the interface) or ladder")
+                  "(chain6 in two subsystems, J4 the interface), ladder or spatial-chain (the chain as a spatial model, "
+                  "dimension: 3)")
       ->required()
       ->check(genKinds());
   gen->add_option("N", a.n, "links of the chain or of each ladder rail, 1 to 1000000 (default 7)")

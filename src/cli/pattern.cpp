@@ -1,6 +1,7 @@
 #include "cli/pattern.hpp"
 
 #include "analysis/simulation.hpp"
+#include "cli/run_setup.hpp"
 #include "io/model_io.hpp"
 
 #include <algorithm>
@@ -139,7 +140,7 @@ Image drawPattern(const linalg::SkylineMatrix& C, const BlockPattern& blocks, in
 }
 
 int cmdPattern(const PatternArgs& a) {
-  const Model model = io::readModelFile(a.model);
+  const Model model = readModelFor(a.model, "drawn as a matrix pattern");
   refuseOverwritingModel(a.model, a.out);
   const System sys(model);
   ProposedSolver solver(a.order);

@@ -1,11 +1,20 @@
 #include "cli/run_setup.hpp"
 
 #include "analysis/simulation.hpp"
+#include "io/model_io.hpp"
 #include "partition/partition.hpp"
 
 #include <cstdio>
 
 namespace skymbd::cli {
+
+Model readModelFor(const std::string& path, const char* doing) {
+  Model m = io::readModelFile(path);
+  if (m.dimension == 3)
+    throw ModelError({path, 0, 0}, std::string("spatial models (dimension: 3) are read and checked, but cannot be ") + doing +
+                                       " by this build yet");
+  return m;
+}
 
 std::string describeSolverPartition(const Model& model, const PartitionedSolver& p, std::optional<int> partition) {
   char head[160];

@@ -1,6 +1,7 @@
 #include "io/model_io.hpp"
 
 #include "elements/registry.hpp"
+#include "elements/spatial/joints.hpp"
 #include "integrate/integrator.hpp"
 #include "io/rods.hpp"
 #include "io/yaml_tree.hpp"
@@ -11,11 +12,14 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -39,6 +43,14 @@ constexpr double kMaxReports = Settings::kMaxReports;
 const char* const kStrTag = "tag:yaml.org,2002:str";  // !!str
 
 std::string num(double v);  // shortest text that reads back to the same double (below)
+// a computed value in a message: 6 significant digits
+std::string num6(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+void writeSettings(const Settings& s, std::ostream& os);   // (below)
+void writeSpatialYaml(const Model& m, std::ostream& os);  // (below)
 
 // user text inside a message: one line, printable, not too long
 std::string shown(const std::string& s, std::size_t max_len = 60) { return printable(s, max_len); }
@@ -109,6 +121,64 @@ struct What {
   }
 };
 std::string operator+(const What& w, const char* s) { return w.str() + s; }
+
+// The spatial element types of a model file (docs/model-format.md, "Spatial models"), in the
+// order of their enums: names, aliases, and the fields beyond name, type, body_i and body_j (a
+// joint) or name and type (a load).
+struct SpatialJointSchema {
+  JointType3 type;
+  const char* name;
+  std::vector<const char*> aliases;
+  std::vector<const char*> fields;
+};
+const SpatialJointSchema kSpatialJoints[] = {
+    {JointType3::spherical, "spherical", {}, {"point_i", "point_j"}},
+    {JointType3::revolute, "revolute", {"pin", "hinge"}, {"point_i", "point_j", "axis_i", "axis_j", "ref_i", "ref_j"}},
+    {JointType3::universal, "universal", {"cardan", "hooke"}, {"point_i", "point_j", "axis_i", "axis_j"}},
+    {JointType3::cylindrical, "cylindrical", {}, {"point_i", "point_j", "axis_i", "axis_j"}},
+    {JointType3::translational, "translational", {"prismatic", "slider"},
+     {"point_i", "point_j", "axis_i", "axis_j", "ref_i", "ref_j"}},
+    {JointType3::fixed, "fixed", {"weld"}, {"point_i", "point_j", "axis_i", "axis_j", "ref_i", "ref_j"}},
+    {JointType3::distance, "distance", {"rod"}, {"point_i", "point_j", "distance"}},
+};
+struct SpatialLoadSchema {
+  LoadType3 type;
+  const char* name;
+  std::vector<const char*> fields;
+};
+const SpatialLoadSchema kSpatialLoads[] = {
+    {LoadType3::force, "force", {"body", "point", "force", "frame"}},
+    {LoadType3::torque, "torque", {"body", "torque", "frame"}},
+    {LoadType3::spring_damper, "spring_damper",
+     {"body_i", "point_i", "body_j", "point_j", "stiffness", "free_length", "damping", "actuator"}},
+    {LoadType3::rotational_spring_damper, "rotational_spring_damper",
+     {"joint", "stiffness", "free_angle", "damping", "actuator"}},
+};
+const char* spatialJointName(JointType3 t) {
+  for (const SpatialJointSchema& s : kSpatialJoints)
+    if (s.type == t) return s.name;
+  return "?";
+}
+const char* spatialLoadName(LoadType3 t) {
+  for (const SpatialLoadSchema& s : kSpatialLoads)
+    if (s.type == t) return s.name;
+  return "?";
+}
+
+// elements::spatial::completeGeometry, but a vector that is complete already (unit, a reference
+// normal to its axis) to 1e-15 is kept bit for bit: a model written and read back is the same
+void completeKeepingBits(JointGeometry3& g) {
+  JointGeometry3 c = g;
+  elements::spatial::completeGeometry(c);
+  const auto keep = [](Vec3& done, const Vec3& given) {
+    if ((done - given).cwiseAbs().maxCoeff() <= 1e-15) done = given;
+  };
+  keep(c.axis_i, g.axis_i);
+  keep(c.axis_j, g.axis_j);
+  keep(c.ref_i, g.ref_i);
+  keep(c.ref_j, g.ref_j);
+  g = c;
+}
 
 // reads one YAML document into a Model, keeping the place of every element
 class Reader {
@@ -370,14 +440,508 @@ class Reader {
     return n.empty() ? std::string(kind) : std::string(kind) + " '" + n + "'";
   }
 
+  // ---- spatial models (`dimension: 3`; docs/model-format.md, "Spatial models") ---------------
+
+  // the top-level `dimension`: 2 (planar, the default) or 3 (spatial)
+  int dimensionOf(const Node& root) const {
+    const Node n = root["dimension"];
+    if (!n) return 2;
+    static const std::string model = "model";
+    const double d = number(n, What{model, "dimension"}, root, "dimension");
+    if (d != 2.0 && d != 3.0)
+      fail(n, "model field 'dimension' must be 2 (a planar model) or 3 (a spatial model), got " + shown(n.Scalar()));
+    return d == 3.0 ? 3 : 2;
+  }
+
+  // a list of three numbers [x, y, z]
+  Vec3 vec3(const Node& map, const char* key, const std::string& what, bool required, const Vec3& dflt) const {
+    const Node n = map[key];
+    if (!n) {
+      if (required) fail(map, what + ": missing field '" + key + "'");
+      return dflt;
+    }
+    const What w{what, key};
+    if (n.IsNull()) fail(keyOf(map, key), w + " has no value (a list of three numbers [x, y, z] is expected)");
+    if (!n.IsSequence()) fail(n, w + " must be a list of three numbers [x, y, z], got " + kindOf(n));
+    if (n.size() != 3)
+      fail(n, w + " must be a list of three numbers [x, y, z], got " + std::to_string(n.size()) +
+                  (n.size() == 1 ? " number" : " numbers"));
+    return Vec3(number(n[0], What{what, key, " x"}, n), number(n[1], What{what, key, " y"}, n),
+                number(n[2], What{what, key, " z"}, n));
+  }
+  // a unit vector: a vector already unit to 1e-15 is kept bit for bit (so that what the writer
+  // wrote reads back the same), any other is normalised (a is not zero)
+  static Vec3 unit(const Vec3& a) {
+    if (std::abs(a.norm() - 1.0) <= 1e-15) return a;
+    return (a / a.cwiseAbs().maxCoeff()).normalized();  // (no overflow in the norm)
+  }
+  // a direction: a nonzero vector, normalised
+  Vec3 direction(const Node& map, const char* key, const std::string& what, bool required, const Vec3& dflt) const {
+    const Vec3 a = vec3(map, key, what, required, dflt);
+    if (!map[key]) return a;
+    if (!(a.cwiseAbs().maxCoeff() > 0.0)) fail(map[key], what + ": " + key + " must be a nonzero vector, got [0, 0, 0]");
+    return unit(a);
+  }
+  // three numbers or expressions of t [x, y, z]
+  void functions3(const Node& map, const char* key, const std::string& what, bool required, TimeFunction (&out)[3]) const {
+    const Node n = map[key];
+    if (!n) {
+      if (required) fail(map, what + ": missing field '" + key + "'");
+      return;
+    }
+    const What w{what, key};
+    if (n.IsNull()) fail(keyOf(map, key), w + " has no value (a list of three numbers or expressions [x, y, z] is expected)");
+    if (!n.IsSequence() || n.size() != 3)
+      fail(n, w + " must be a list of three numbers or expressions of t [x, y, z], got " +
+                  (n.IsSequence() ? std::to_string(n.size()) + " values" : std::string(kindOf(n))));
+    static const char* const axes[] = {" x", " y", " z"};
+    for (int k = 0; k < 3; ++k) out[k] = function(n[k], What{what, key, axes[k]}, n);
+  }
+
+  // checkFields for a spatial element, after a look for the fields only planar elements have
+  // (each with what to write instead)
+  struct PlanarOnly {
+    const char* key;
+    const char* instead;
+  };
+  void checkSpatialFields(const Node& map, const std::string& what, const std::vector<const char*>& keys,
+                          const std::vector<const char*>& others, const std::string& kind,
+                          const std::vector<PlanarOnly>& planar) const {
+    for (const auto& kv : map) {
+      if (!kv.first.IsScalar()) break;  // checkFields says so
+      const std::string_view k = kv.first.Scalar();
+      if (isOneOf(k, keys) || isOneOf(k, others)) continue;
+      for (const PlanarOnly& p : planar)
+        if (k == p.key)
+          fail(kv.first, what + ": field '" + std::string(k) + "' belongs to planar models (dimension: 2); " + p.instead);
+    }
+    checkFields(map, what, keys, others, kind);
+  }
+
+  using Body3Index = NameMap<Body3>;
+  using Joint3Index = NameMap<Joint3>;
+  int bodyRef3(const Model& m, const Body3Index& index, const Node& map, const char* key, const std::string& what) const {
+    const std::string name = text(map, key, what, true);
+    if (name == "ground") return kGround;
+    const int b = index.find(name);
+    if (b < 0) {
+      std::string known = "ground";
+      for (const Body3& body : m.spatial.bodies) known += ", " + body.name;
+      if (known.size() > 200) known = known.substr(0, 200) + "...";
+      fail(map[key], what + ": unknown body '" + shown(name) + "' in '" + key + "' (the bodies are: " + known + ")");
+    }
+    return b;
+  }
+  static std::string bodyName3(const Model& m, int b) {
+    return b == kGround ? std::string("ground") : m.spatial.bodies[static_cast<std::size_t>(b)].name;
+  }
+  // a body's position and rotation matrix at the model's initial state (the ground: 0, I)
+  static void initialFrame(const Model& m, int b, Vec3& r, Mat3& A) {
+    if (b == kGround) {
+      r = Vec3::Zero();
+      A = Mat3::Identity();
+    } else {
+      const Body3& body = m.spatial.bodies[static_cast<std::size_t>(b)];
+      r = body.position;
+      A = elements::spatial::rotationMatrix(body.orientation);
+    }
+  }
+
+  // inertia: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (the entries of the matrix) or the principal
+  // [Ixx, Iyy, Izz]: symmetric positive definite, its principal moments a triangle
+  Mat3 inertia3(const Node& b, const std::string& w) const {
+    const Node n = b["inertia"];
+    if (!n) fail(b, w + ": missing field 'inertia'");
+    const What wi{w, "inertia"};
+    const std::string shape = "a list of six numbers [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] or of three [Ixx, Iyy, Izz] (principal axes)";
+    if (n.IsNull()) fail(keyOf(b, "inertia"), wi + " has no value (" + shape + " is expected)");
+    if (!n.IsSequence()) fail(n, wi + " must be " + shape + ", got " + kindOf(n));
+    const std::size_t count = n.size();
+    if (count != 3 && count != 6)
+      fail(n, wi + " must be " + shape + ", got " + std::to_string(count) + (count == 1 ? " number" : " numbers"));
+    static const char* const names[] = {" Ixx", " Iyy", " Izz", " Ixy", " Ixz", " Iyz"};
+    double v[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    for (std::size_t k = 0; k < count; ++k) v[k] = number(n[k], What{w, "inertia", names[k]}, n);
+    Mat3 J;
+    J << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+    if (count == 3) {
+      static const char* const diag[] = {"Ixx", "Iyy", "Izz"};
+      for (int k = 0; k < 3; ++k)
+        if (!(v[k] > 0.0))
+          fail(n[k], w + ": inertia is not positive definite: " + diag[k] + " = " + shown(n[k].Scalar()) +
+                         " (the principal moments must be positive)");
+      for (int k = 0; k < 3; ++k) {
+        const int a = (k + 1) % 3, c = (k + 2) % 3;  // the sum of two against the third, k
+        const int lo = std::min(a, c), hi = std::max(a, c);
+        if (v[lo] + v[hi] < v[k] * (1.0 - 1e-9))
+          fail(n, w + ": inertia violates the triangle inequality " + diag[lo] + " + " + diag[hi] + " >= " + diag[k] + " (" +
+                      num(v[lo]) + " + " + num(v[hi]) + " < " + num(v[k]) + "): no rigid body has these principal moments");
+      }
+    }
+    const Eigen::SelfAdjointEigenSolver<Mat3> es(J, Eigen::EigenvaluesOnly);
+    const Vec3 ev = es.eigenvalues();  // ascending
+    const std::string moments = num6(ev[0]) + ", " + num6(ev[1]) + ", " + num6(ev[2]);
+    if (es.info() != Eigen::Success || !ev.allFinite())
+      fail(n, w + ": inertia has no finite principal moments (its numbers are too large)");
+    if (!(ev[0] > 0.0) || !std::isfinite(1.0 / ev[0]))
+      fail(n, w + ": inertia is not positive definite (its principal moments are " + moments + ")");
+    if (ev[0] + ev[1] < ev[2] * (1.0 - 1e-9))
+      fail(n, w + ": inertia violates the triangle inequality of its principal moments I1 + I2 >= I3 (" + moments +
+                  "): no rigid body has them");
+    return J;
+  }
+
+  // orientation: a quaternion [w, x, y, z] or {axis: [x, y, z], angle: a}
+  Quat orientation3(const Node& b, const std::string& w) const {
+    const Node n = b["orientation"];
+    if (!n) return Quat(1.0, 0.0, 0.0, 0.0);
+    const What wo{w, "orientation"};
+    const std::string shape = "a unit quaternion [w, x, y, z] or {axis: [x, y, z], angle: a}";
+    if (n.IsNull()) fail(keyOf(b, "orientation"), wo + " has no value (" + shape + " is expected)");
+    if (n.IsSequence()) {
+      if (n.size() != 4)
+        fail(n, wo + " must be a quaternion of four numbers [w, x, y, z] (or {axis: [x, y, z], angle: a}), got " +
+                    std::to_string(n.size()) + (n.size() == 1 ? " number" : " numbers"));
+      static const char* const names[] = {" w", " x", " y", " z"};
+      Quat q;
+      for (int k = 0; k < 4; ++k) q[k] = number(n[k], What{w, "orientation", names[k]}, n);
+      const double norm = q.norm();
+      if (!(std::abs(norm - 1.0) <= 1e-6))
+        fail(n, wo + " must be a unit quaternion [w, x, y, z], but its norm is " + num(norm) +
+                    " (one within 1e-6 of 1 is normalised)");
+      return std::abs(norm - 1.0) <= 1e-15 ? q : Quat(q / norm);
+    }
+    if (n.IsMap()) {
+      const std::string wa = w + " orientation";
+      static const char* const fields[] = {"axis", "angle"};
+      checkFields(n, wa, fields);
+      const Vec3 axis = vec3(n, "axis", wa, true, Vec3::Zero());
+      if (!(axis.cwiseAbs().maxCoeff() > 0.0)) fail(n["axis"], wa + ": the axis must be a nonzero vector, got [0, 0, 0]");
+      const double angle = number(n, "angle", wa, true, 0.0);
+      return elements::spatial::quatFromAxisAngle(unit(axis), angle);
+    }
+    fail(n, wo + " must be " + shape + ", got " + kindOf(n));
+  }
+
+  void readSpatial(const Node& root, Model& m) const {
+    SpatialModel& sm = m.spatial;
+    if (root["subsystems"])
+      fail(keyOf(root, "subsystems"), "subsystems are not available for spatial models yet (dimension: 3): "
+                                      "remove the 'subsystems' section");
+    sm.gravity = vec3(root, "gravity", "model", false, Vec3(0.0, -9.81, 0.0));
+
+    // bodies
+    const Node bodies = root["bodies"];
+    if (!bodies) fail(root, "model: missing field 'bodies'");
+    if (!bodies.IsSequence()) fail(at(root, "bodies"), std::string("'bodies' must be a list, got ") + kindOf(bodies));
+    if (bodies.size() == 0) fail(bodies, "'bodies' is empty: a model needs at least one body");
+    Body3Index names(sm.bodies);
+    names.reserve(bodies.size());
+    sm.bodies.reserve(bodies.size());
+    static const std::vector<PlanarOnly> body_planar = {
+        {"angle", "a spatial body's attitude is its 'orientation' (a quaternion [w, x, y, z] or {axis: [x, y, z], angle: a})"}};
+    const std::vector<const char*> body_fields = {"name",        "mass",     "inertia",         "position",
+                                                  "orientation", "velocity", "angular_velocity"};
+    for (const auto& b : bodies) {
+      if (!b.IsMap()) fail(b, std::string("each body must be a mapping, got ") + kindOf(b));
+      checkSpatialFields(b, named("body", b), body_fields, {}, {}, body_planar);
+      Body3 body;
+      body.mark = markOf(b);
+      body.name = text(b, "name", "body", true);
+      const std::string w = "body '" + shown(body.name) + "'";
+      if (body.name == "ground") fail(b["name"], "body name 'ground' is reserved for the ground");
+      if (!names.emplace(body.name, static_cast<int>(sm.bodies.size())))
+        fail(b, "duplicate body name '" + shown(body.name) + "'");
+      body.mass = number(b, "mass", w, true, 0.0);
+      if (!(body.mass > 0.0)) fail(b["mass"], w + ": mass must be positive, got " + shown(b["mass"].Scalar()));
+      body.inertia = inertia3(b, w);
+      body.position = vec3(b, "position", w, true, Vec3::Zero());
+      body.orientation = orientation3(b, w);
+      body.velocity = vec3(b, "velocity", w, false, Vec3::Zero());
+      body.angular_velocity = vec3(b, "angular_velocity", w, false, Vec3::Zero());
+      sm.bodies.push_back(std::move(body));
+    }
+
+    // joints
+    const Node joints = root["joints"];
+    if (joints && joints.IsNull()) emptySection(root, "joints");
+    if (joints && !joints.IsSequence()) fail(joints, std::string("'joints' must be a list, got ") + kindOf(joints));
+    Joint3Index jindex(sm.joints);
+    std::vector<const char*> type_names, all_fields, planar_types;
+    // each type's fields and name for messages, once (not per joint)
+    std::vector<std::vector<const char*>> type_fields;
+    std::vector<std::string> type_kinds;
+    for (const SpatialJointSchema& t : kSpatialJoints) {
+      type_names.push_back(t.name);
+      for (const char* a : t.aliases) type_names.push_back(a);
+      for (const char* f : t.fields) all_fields.push_back(f);
+      type_fields.push_back({"name", "type", "body_i", "body_j"});
+      type_fields.back().insert(type_fields.back().end(), t.fields.begin(), t.fields.end());
+      type_kinds.push_back(std::string("a spatial ") + t.name + " joint");
+    }
+    for (int k = 0; k < elements::numJointTypes(); ++k) {
+      const elements::ConstraintTypeInfo& info = elements::jointType(static_cast<JointType>(k));
+      if (!isOneOf(info.name, type_names)) planar_types.push_back(info.name);
+      for (const char* a : info.aliases)
+        if (!isOneOf(a, type_names)) planar_types.push_back(a);
+    }
+    static const std::vector<PlanarOnly> joint_planar = {
+        {"axis", "a spatial joint has 'axis_i' (in body i) and 'axis_j' (in body j)"},
+        {"angle", "a spatial joint holds the relative attitude its 'ref_i' and 'ref_j' give (by default the initial one)"},
+        {"ratio", "gears are planar only"},
+        {"carrier", "gears are planar only"},
+        {"radius", "racks and pinions are planar only"},
+        {"offset", "racks and pinions are planar only"}};
+    if (joints && joints.IsSequence()) {
+      jindex.reserve(joints.size());
+      sm.joints.reserve(joints.size());
+      for (const auto& j : joints) {
+        if (!j.IsMap()) fail(j, std::string("each joint must be a mapping, got ") + kindOf(j));
+        Joint3 jt;
+        jt.mark = markOf(j);
+        const std::string w0 = named("joint", j);
+        const std::string type = text(j, "type", w0, true);
+        if (isOneOf(type, planar_types))
+          fail(j["type"], w0 + ": joint type '" + shown(type) + "' is planar only (dimension: 2); a spatial joint is one of: " +
+                              listOf(type_names));
+        const SpatialJointSchema* schema = nullptr;
+        for (const SpatialJointSchema& t : kSpatialJoints)
+          if (type == t.name || isOneOf(type, t.aliases)) schema = &t;
+        if (!schema)
+          fail(j["type"], w0 + ": unknown joint type '" + shown(type) + "' (" + suggestion(type, type_names) +
+                              "expected one of: " + listOf(type_names) + ")");
+        jt.type = schema->type;
+        const auto t = static_cast<std::size_t>(schema - kSpatialJoints);
+        checkSpatialFields(j, w0, type_fields[t], all_fields, type_kinds[t], joint_planar);
+        jt.name = text(j, "name", "joint", true);
+        const std::string w = "joint '" + shown(jt.name) + "'";
+        if (!jindex.emplace(jt.name, static_cast<int>(sm.joints.size())))
+          fail(j, "duplicate joint name '" + shown(jt.name) + "'");
+        jt.body_i = bodyRef3(m, names, j, "body_i", w);
+        jt.body_j = bodyRef3(m, names, j, "body_j", w);
+        if (jt.body_i == jt.body_j)
+          fail(j["body_j"], w + " joins body '" + shown(bodyName3(m, jt.body_i)) + "' to itself (body_i and body_j must differ)");
+        readJointGeometry(j, w, m, jt);
+        sm.joints.push_back(std::move(jt));
+      }
+    }
+
+    // drivers
+    const Node drivers = root["drivers"];
+    if (drivers && drivers.IsNull()) emptySection(root, "drivers");
+    if (drivers && !drivers.IsSequence()) fail(drivers, std::string("'drivers' must be a list, got ") + kindOf(drivers));
+    if (drivers && drivers.IsSequence()) {
+      const std::vector<const char*> fields = {"name", "type", "joint", "position"};
+      static const std::vector<PlanarOnly> driver_planar = {
+          {"body", "a spatial driver drives a revolute or translational 'joint'"},
+          {"coordinate", "a spatial driver drives a revolute or translational 'joint'"}};
+      static const char* const driver_types[] = {"joint"};
+      std::unordered_map<std::string, int> driver_index;
+      std::vector<int> driven_by(sm.joints.size(), -1);  // a joint's driver
+      for (const auto& d : drivers) {
+        if (!d.IsMap()) fail(d, std::string("each driver must be a mapping, got ") + kindOf(d));
+        Driver3 dr;
+        dr.mark = markOf(d);
+        const std::string w0 = named("driver", d);
+        checkSpatialFields(d, w0, fields, {}, {}, driver_planar);
+        if (d["type"]) {
+          const std::string type = text(d, "type", w0, true);
+          if (type == "coordinate")
+            fail(d["type"], w0 + ": coordinate drivers are planar only (dimension: 2); a spatial driver drives a revolute "
+                                 "or translational joint (type: joint, or leave 'type' out)");
+          choice(d, "type", w0, true, "joint", driver_types);
+        }
+        dr.name = text(d, "name", "driver", true);
+        const std::string w = "driver '" + shown(dr.name) + "'";
+        if (jindex.count(dr.name) || !driver_index.emplace(dr.name, 0).second)
+          fail(d, "duplicate name '" + shown(dr.name) + "' (joints and drivers share one set of names)");
+        dr.joint = jointRef3(jindex, d, "joint", w);
+        const Joint3& jt = sm.joints[static_cast<std::size_t>(dr.joint)];
+        if (jt.type != JointType3::revolute && jt.type != JointType3::translational)
+          fail(d["joint"], w + ": a joint driver needs a revolute or translational joint, and '" + shown(jt.name) + "' is " +
+                               spatialJointName(jt.type));
+        dr.position = function(d, "position", w, true, 0.0);
+        // a driver needs f' and f'' (Phi_t, gamma)
+        if (const std::string why = dr.position.derivativesError(); !why.empty()) fail(d["position"], w + ": " + why);
+        int& first = driven_by[static_cast<std::size_t>(dr.joint)];
+        if (first >= 0)
+          fail(d, w + " drives what driver '" + shown(sm.drivers[static_cast<std::size_t>(first)].name) +
+                      "' drives already (redundant drivers)");
+        first = static_cast<int>(sm.drivers.size());
+        sm.drivers.push_back(std::move(dr));
+      }
+    }
+
+    // forces
+    const Node forces = root["forces"];
+    if (forces && forces.IsNull()) emptySection(root, "forces");
+    if (forces && !forces.IsSequence()) fail(forces, std::string("'forces' must be a list, got ") + kindOf(forces));
+    if (forces && forces.IsSequence()) {
+      std::vector<const char*> force_names, all_force_fields;
+      for (const SpatialLoadSchema& t : kSpatialLoads) {
+        force_names.push_back(t.name);
+        for (const char* f : t.fields) all_force_fields.push_back(f);
+      }
+      for (const auto& f : forces) {
+        if (!f.IsMap()) fail(f, std::string("each force must be a mapping, got ") + kindOf(f));
+        Load3 l;
+        l.mark = markOf(f);
+        const std::string w0 = named("force", f);
+        const std::string type = text(f, "type", w0, true);
+        const SpatialLoadSchema* schema = nullptr;
+        for (const SpatialLoadSchema& t : kSpatialLoads)
+          if (type == t.name) schema = &t;
+        if (!schema)
+          fail(f["type"], w0 + ": unknown load type '" + shown(type) + "' (" + suggestion(type, force_names) +
+                              "expected one of: " + listOf(force_names) + ")");
+        l.type = schema->type;
+        std::vector<const char*> fields = {"name", "type"};
+        fields.insert(fields.end(), schema->fields.begin(), schema->fields.end());
+        checkSpatialFields(f, w0, fields, all_force_fields, std::string("a load of type ") + schema->name, {});
+        l.name = text(f, "name", "force", false, "force" + std::to_string(sm.loads.size() + 1));
+        const std::string w = "force '" + shown(l.name) + "'";
+        readLoad3(f, w, m, names, jindex, l);
+        sm.loads.push_back(std::move(l));
+      }
+    }
+  }
+
+  int jointRef3(const Joint3Index& joints, const Node& map, const char* key, const std::string& what) const {
+    const std::string name = text(map, key, what, true);
+    const int j = joints.find(name);
+    if (j < 0) fail(map[key], what + ": unknown joint '" + shown(name) + "' in '" + key + "'");
+    return j;
+  }
+
+  // a joint's points, axes, references and distance, with their defaults at the initial state
+  void readJointGeometry(const Node& j, const std::string& w, const Model& m, Joint3& jt) const {
+    namespace sp = elements::spatial;
+    JointGeometry3& g = jt.geometry;
+    const JointType3 t = jt.type;
+    Vec3 ri, rj;
+    Mat3 Ai, Aj;
+    initialFrame(m, jt.body_i, ri, Ai);
+    initialFrame(m, jt.body_j, rj, Aj);
+    const bool point_j_default = t == JointType3::cylindrical || t == JointType3::translational || t == JointType3::fixed;
+    g.point_i = vec3(j, "point_i", w, true, Vec3::Zero());
+    // (default: the point of body j at P_i)
+    g.point_j = vec3(j, "point_j", w, !point_j_default, Vec3(Aj.transpose() * (ri + Ai * g.point_i - rj)));
+    if (t == JointType3::distance) {
+      const double initial = (rj + Aj * g.point_j - ri - Ai * g.point_i).norm();
+      g.distance = number(j, "distance", w, false, initial);
+      if (!(g.distance > 0.0)) fail(j[j["distance"] ? "distance" : "point_j"], w + ": the distance must be positive");
+      return;
+    }
+    if (t == JointType3::spherical) return;
+    // the axes: axis_j defaults to axis_i carried into body j at the initial state
+    g.axis_i = direction(j, "axis_i", w, t != JointType3::fixed, Vec3::UnitZ());
+    const Mat3 Aji = Aj.transpose() * Ai;  // body i's axes to body j's, at the initial state
+    if (t == JointType3::universal) {
+      g.axis_j = direction(j, "axis_j", w, true, Vec3::Zero());
+      const double c = (Ai * g.axis_i).dot(Aj * g.axis_j);
+      if (!(std::abs(c) <= 1e-6))
+        fail(j["axis_j"], w + ": the axes of a universal joint (the two axes of its cross) must be normal to each other at "
+                              "the initial state, but axis_i . axis_j = " + num6(c) + " in global axes");
+    } else {
+      g.axis_j = direction(j, "axis_j", w, false, unit(Aji * g.axis_i));
+    }
+    // the references: ref_i defaults to perpendicularTo(axis_i), ref_j to ref_i carried into body j
+    // (the joint's angle is then 0 at the initial state)
+    const auto reference = [&](const char* key, const char* axis_key, const Vec3& axis, const Vec3& dflt) {
+      if (!j[key]) return dflt;
+      const Vec3 f = direction(j, key, w, true, Vec3::Zero());
+      if (!(f.cross(axis).norm() > 1e-6))
+        fail(j[key], w + ": " + key + " must not be parallel to " + axis_key +
+                         " (it gives the zero of the joint's angle, in the plane normal to the axis)");
+      return f;
+    };
+    g.ref_i = reference("ref_i", "axis_i", g.axis_i, sp::perpendicularTo(g.axis_i));
+    g.ref_j = reference("ref_j", "axis_j", g.axis_j, Vec3(Aji * g.ref_i));
+    completeKeepingBits(g);
+  }
+
+  void readLoad3(const Node& f, const std::string& w, const Model& m, const Body3Index& names, const Joint3Index& joints,
+                 Load3& l) const {
+    namespace sp = elements::spatial;
+    static const char* const frames[] = {"global", "body"};
+    const auto frame = [&] { return choice(f, "frame", w, false, "global", frames) == "body"; };
+    const auto nonNegative = [&](const char* key, double v) {
+      if (!(v >= 0.0)) fail(f[key], w + ": " + key + " must not be negative");
+    };
+    switch (l.type) {
+      case LoadType3::force:
+      case LoadType3::torque: {
+        l.body = bodyRef3(m, names, f, "body", w);
+        if (l.body == kGround) fail(f["body"], w + ": a load cannot act on the ground");
+        if (l.type == LoadType3::force) {
+          l.point = vec3(f, "point", w, false, Vec3::Zero());
+          functions3(f, "force", w, true, l.force);
+        } else {
+          functions3(f, "torque", w, true, l.torque);
+        }
+        l.body_frame = frame();
+        return;
+      }
+      case LoadType3::spring_damper: {
+        l.body = bodyRef3(m, names, f, "body_i", w);
+        l.body_j = bodyRef3(m, names, f, "body_j", w);
+        if (l.body == l.body_j) fail(f["body_j"], w + ": the spring joins body '" + shown(bodyName3(m, l.body)) + "' to itself");
+        l.point = vec3(f, "point_i", w, false, Vec3::Zero());
+        l.point_j = vec3(f, "point_j", w, false, Vec3::Zero());
+        l.stiffness = number(f, "stiffness", w, false, 0.0);
+        l.damping = number(f, "damping", w, false, 0.0);
+        Vec3 ri, rj;
+        Mat3 Ai, Aj;
+        initialFrame(m, l.body, ri, Ai);
+        initialFrame(m, l.body_j, rj, Aj);
+        l.free_length = number(f, "free_length", w, false, (rj + Aj * l.point_j - ri - Ai * l.point).norm());
+        l.actuator = function(f, "actuator", w, false, 0.0);
+        nonNegative("stiffness", l.stiffness);
+        nonNegative("damping", l.damping);
+        nonNegative("free_length", *l.free_length);
+        return;
+      }
+      case LoadType3::rotational_spring_damper: {
+        l.joint = jointRef3(joints, f, "joint", w);
+        const Joint3& jt = m.spatial.joints[static_cast<std::size_t>(l.joint)];
+        if (jt.type != JointType3::revolute)
+          fail(f["joint"], w + ": a rotational_spring_damper acts about a revolute joint's axis, and '" + shown(jt.name) +
+                               "' is " + spatialJointName(jt.type));
+        l.body = jt.body_i;
+        l.body_j = jt.body_j;
+        l.stiffness = number(f, "stiffness", w, false, 0.0);
+        l.damping = number(f, "damping", w, false, 0.0);
+        if (f["free_angle"]) {
+          l.free_angle = number(f, "free_angle", w, true, 0.0);
+        } else {
+          sp::Frame3 fi, fj;
+          initialFrame(m, jt.body_i, fi.r, fi.A);
+          initialFrame(m, jt.body_j, fj.r, fj.A);
+          l.free_angle = sp::relativeAngle(jt.geometry, fi, fj, 0).angle();
+        }
+        l.actuator = function(f, "actuator", w, false, 0.0);
+        nonNegative("stiffness", l.stiffness);
+        nonNegative("damping", l.damping);
+        return;
+      }
+    }
+  }
+
   Model read(const Node& root) const {
     Model m;
     m.mark = {file_, 1, 1};
     if (!root.IsMap())
       fail(root, std::string("a model file must be a mapping with 'bodies' and 'joints', got ") + kindOf(root));
-    static const char* const top[] = {"name", "gravity", "bodies", "joints", "drivers", "forces", "subsystems", "simulation"};
+    static const char* const top[] = {"dimension", "name", "gravity", "bodies", "joints", "drivers", "forces", "subsystems", "simulation"};
     checkFields(root, "model", top);
+    m.dimension = dimensionOf(root);
     m.name = text(root, "name", "model", false, "model");
+    if (m.dimension == 3) {
+      readSpatial(root, m);
+      readSimulation(root, m);
+      m.validate();
+      return m;
+    }
     m.gravity = vec2(root, "gravity", "model", false, Vec2(0.0, -9.81));
 
     const Node bodies = root["bodies"];
@@ -567,6 +1131,14 @@ class Reader {
         if (owner[b] < 0) fail(subs, "body '" + shown(m.bodies[b].name) + "' is in no subsystem (each body must be in one)");
     }
 
+    readSimulation(root, m);
+    m.validate();
+    elements::validate(m);
+    return m;
+  }
+
+  // the simulation settings (planar and spatial models alike)
+  void readSimulation(const Node& root, Model& m) const {
     const Node sim = root["simulation"];
     if (sim && sim.IsNull()) emptySection(root, "simulation");
     if (sim) {
@@ -612,9 +1184,6 @@ class Reader {
         fail(sim["report_step"] ? sim["report_step"] : sim["t_end"],
              "simulation: t_end / report_step exceeds 1e7 report times; raise report_step");
     }
-    m.validate();
-    elements::validate(m);
-    return m;
   }
 
  private:
@@ -939,6 +1508,7 @@ std::string num(double v) {
   return std::string(buf, r.ptr);
 }
 std::string vec(const Vec2& v) { return "[" + num(v.x()) + ", " + num(v.y()) + "]"; }
+std::string vec(const Vec3& v) { return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]"; }
 
 // a name as a YAML scalar that reads back as the same text: plain when that is safe, else quoted
 std::string yamlName(const std::string& s) {
@@ -965,6 +1535,19 @@ std::string yamlName(const std::string& s) {
   return q + "\"";
 }
 
+// a time function: a constant as its number, an expression as a quoted string
+std::string functionText(const TimeFunction& f) {
+  if (f.isConstant() && f.text().empty()) return num(f.value(0.0));
+  if (f.isConstant()) {
+    double v = 0.0;
+    const std::string& t = f.text();
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (r.ec == std::errc() && r.ptr == t.data() + t.size()) return num(v);
+  }
+  std::string q = yamlName(f.text());
+  return q.front() == '"' ? q : "\"" + q + "\"";
+}
+
 // an element's fields as ", key: value" in a flow mapping
 class Sink final : public elements::FieldSink {
  public:
@@ -980,18 +1563,7 @@ class Sink final : public elements::FieldSink {
   void word(const char* key, const char* w) override { os_ << ", " << key << ": " << w; }
 
  private:
-  // a constant as its number, an expression as a quoted string
-  static std::string fn(const TimeFunction& f) {
-    if (f.isConstant() && f.text().empty()) return num(f.value(0.0));
-    if (f.isConstant()) {
-      double v = 0.0;
-      const std::string& t = f.text();
-      const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-      if (r.ec == std::errc() && r.ptr == t.data() + t.size()) return num(v);
-    }
-    std::string q = yamlName(f.text());
-    return q.front() == '"' ? q : "\"" + q + "\"";
-  }
+  static std::string fn(const TimeFunction& f) { return functionText(f); }
   std::ostream& os_;
   const Model& m_;
 };
@@ -1033,6 +1605,10 @@ std::string writeModelYaml(const Model& m) {
 }
 
 void writeModelYaml(const Model& m, std::ostream& os) {
+  if (m.dimension == 3) {
+    writeSpatialYaml(m, os);
+    return;
+  }
   os << "# skymbd model (schema: docs/model-format.md)\n";
   os << "name: " << yamlName(m.name) << "\n";
   os << "gravity: " << vec(m.gravity) << "\n";
@@ -1078,7 +1654,13 @@ void writeModelYaml(const Model& m, std::ostream& os) {
       os << "]}\n";
     }
   }
-  const Settings& s = m.settings;
+  writeSettings(m.settings, os);
+}
+
+namespace {
+
+// the simulation settings, one line (planar and spatial models alike)
+void writeSettings(const Settings& s, std::ostream& os) {
   os << "simulation: {t_end: " << num(s.t_end) << ", report_step: " << num(s.report_step) << ", tol: " << num(s.tol)
      << ", nr_tol: " << num(s.nr_tol);
   const Settings defaults;
@@ -1091,6 +1673,89 @@ void writeModelYaml(const Model& m, std::ostream& os) {
   if (s.fixed_step != defaults.fixed_step) os << ", fixed_step: " << num(s.fixed_step);
   os << "}\n";
 }
+
+// a spatial model: every field of every element, in the order of the schema's tables
+void writeSpatialYaml(const Model& m, std::ostream& os) {
+  const SpatialModel& sm = m.spatial;
+  const auto body = [&](int b) {
+    return yamlName(b == kGround ? std::string("ground") : sm.bodies.at(static_cast<std::size_t>(b)).name);
+  };
+  os << "# skymbd model (schema: docs/model-format.md, spatial models)\n";
+  os << "dimension: 3\n";
+  os << "name: " << yamlName(m.name) << "\n";
+  os << "gravity: " << vec(sm.gravity) << "\n";
+  os << "bodies:\n";
+  for (const Body3& b : sm.bodies) {
+    const Mat3& J = b.inertia;
+    const Quat& p = b.orientation;
+    os << "  - {name: " << yamlName(b.name) << ", mass: " << num(b.mass) << ", inertia: [" << num(J(0, 0)) << ", "
+       << num(J(1, 1)) << ", " << num(J(2, 2)) << ", " << num(J(0, 1)) << ", " << num(J(0, 2)) << ", " << num(J(1, 2))
+       << "], position: " << vec(b.position) << ", orientation: [" << num(p[0]) << ", " << num(p[1]) << ", "
+       << num(p[2]) << ", " << num(p[3]) << "], velocity: " << vec(b.velocity)
+       << ", angular_velocity: " << vec(b.angular_velocity) << "}\n";
+  }
+  os << (sm.joints.empty() ? "joints: []\n" : "joints:\n");
+  for (const Joint3& j : sm.joints) {
+    os << "  - {name: " << yamlName(j.name) << ", type: " << spatialJointName(j.type) << ", body_i: " << body(j.body_i)
+       << ", body_j: " << body(j.body_j);
+    const JointGeometry3& g = j.geometry;
+    for (const SpatialJointSchema& t : kSpatialJoints) {
+      if (t.type != j.type) continue;
+      for (const std::string_view f : t.fields) {
+        os << ", " << f << ": ";
+        if (f == "point_i") os << vec(g.point_i);
+        else if (f == "point_j") os << vec(g.point_j);
+        else if (f == "axis_i") os << vec(g.axis_i);
+        else if (f == "axis_j") os << vec(g.axis_j);
+        else if (f == "ref_i") os << vec(g.ref_i);
+        else if (f == "ref_j") os << vec(g.ref_j);
+        else os << num(g.distance);
+      }
+    }
+    os << "}\n";
+  }
+  if (!sm.drivers.empty()) {
+    os << "drivers:\n";
+    for (const Driver3& d : sm.drivers)
+      os << "  - {name: " << yamlName(d.name) << ", type: joint, joint: "
+         << yamlName(sm.joints.at(static_cast<std::size_t>(d.joint)).name) << ", position: " << functionText(d.position)
+         << "}\n";
+  }
+  if (!sm.loads.empty()) {
+    os << "forces:\n";
+    const auto fns = [](const TimeFunction (&f)[3]) {
+      return "[" + functionText(f[0]) + ", " + functionText(f[1]) + ", " + functionText(f[2]) + "]";
+    };
+    for (const Load3& l : sm.loads) {
+      os << "  - {name: " << yamlName(l.name) << ", type: " << spatialLoadName(l.type);
+      switch (l.type) {
+        case LoadType3::force:
+          os << ", body: " << body(l.body) << ", point: " << vec(l.point) << ", force: " << fns(l.force)
+             << ", frame: " << (l.body_frame ? "body" : "global");
+          break;
+        case LoadType3::torque:
+          os << ", body: " << body(l.body) << ", torque: " << fns(l.torque) << ", frame: " << (l.body_frame ? "body" : "global");
+          break;
+        case LoadType3::spring_damper:
+          os << ", body_i: " << body(l.body) << ", point_i: " << vec(l.point) << ", body_j: " << body(l.body_j)
+             << ", point_j: " << vec(l.point_j) << ", stiffness: " << num(l.stiffness);
+          if (l.free_length) os << ", free_length: " << num(*l.free_length);
+          os << ", damping: " << num(l.damping) << ", actuator: " << functionText(l.actuator);
+          break;
+        case LoadType3::rotational_spring_damper:
+          os << ", joint: " << yamlName(sm.joints.at(static_cast<std::size_t>(l.joint)).name)
+             << ", stiffness: " << num(l.stiffness);
+          if (l.free_angle) os << ", free_angle: " << num(*l.free_angle);
+          os << ", damping: " << num(l.damping) << ", actuator: " << functionText(l.actuator);
+          break;
+      }
+      os << "}\n";
+    }
+  }
+  writeSettings(m.settings, os);
+}
+
+}  // namespace
 
 Model makeSpringChain(int n, double k, double c) {
   Model m = makeChain(n);
@@ -1130,6 +1795,58 @@ Model makeChain(int n) {
     j.body_j = i - 1;
     j.point_j = Vec2(-L / 2, 0.0);
     m.joints.push_back(j);
+  }
+  return m;
+}
+
+Model makeSpatialChain(int n, Vec3 axis) {
+  namespace sp = elements::spatial;
+  if (n < 1) throw std::invalid_argument("makeSpatialChain: N must be at least 1");
+  if (!axis.allFinite() || !(axis.cwiseAbs().maxCoeff() > 0.0))
+    throw std::invalid_argument("makeSpatialChain: the axis must be a finite nonzero vector");
+  const Vec3 h = (axis / axis.cwiseAbs().maxCoeff()).normalized();
+  Vec3 u = Vec3::UnitX() - h.x() * h;  // the chain's line: +x made normal to the axis
+  u = u.norm() > 1e-9 ? Vec3(u.normalized()) : sp::perpendicularTo(h);
+  Mat3 R;  // body axes -> global: (u, h x u, h)
+  R.col(0) = u;
+  R.col(1) = h.cross(u);
+  R.col(2) = h;
+  const Quat p = sp::quatFromRotationMatrix(R);
+  const Mat3 A = sp::rotationMatrix(p);
+  Model m;
+  m.dimension = 3;
+  m.name = "spatial-chain" + std::to_string(n);
+  const double L = 1.0, mass = 1.0, radius = 0.01;
+  Mat3 J = Mat3::Zero();
+  J(0, 0) = mass * radius * radius / 2.0;
+  J(1, 1) = J(2, 2) = mass * (3.0 * radius * radius + L * L) / 12.0;
+  SpatialModel& sm = m.spatial;
+  sm.bodies.reserve(static_cast<std::size_t>(n));
+  sm.joints.reserve(static_cast<std::size_t>(n));
+  for (int i = 1; i <= n; ++i) {
+    Body3 b;
+    b.name = "link" + std::to_string(i);
+    b.mass = mass;
+    b.inertia = J;
+    b.position = ((i - 0.5) * L) * u;
+    b.orientation = p;
+    sm.bodies.push_back(b);
+    Joint3 j;
+    j.name = "J";  // (as makeChain: GCC 12 warns falsely of -Wrestrict at "J" + to_string)
+    j.name += std::to_string(i);
+    j.type = JointType3::revolute;
+    j.body_i = i == 1 ? kGround : i - 2;
+    j.body_j = i - 1;
+    JointGeometry3& g = j.geometry;
+    g.point_i = i == 1 ? Vec3::Zero() : Vec3(L / 2, 0.0, 0.0);
+    g.point_j = Vec3(-L / 2, 0.0, 0.0);
+    // the defaults a model file's reader gives: axis_j, ref_j carried from body i at the start
+    g.axis_i = i == 1 ? h : Vec3::UnitZ();
+    g.axis_j = Vec3::UnitZ();
+    g.ref_i = sp::perpendicularTo(g.axis_i);
+    g.ref_j = i == 1 ? Vec3(A.transpose() * g.ref_i) : g.ref_i;
+    completeKeepingBits(g);
+    sm.joints.push_back(j);
   }
   return m;
 }

@@ -19,6 +19,13 @@ void writeModelYaml(const Model& model, std::ostream& os);
 
 /// chainN of shared/mechanisms.md: N rods L = 1, m = 1, pinned end to end, horizontal at rest.
 Model makeChain(int n);
+/// The spatial twin of chainN (`skymbd gen spatial-chain N`): N uniform rods L = 1, m = 1 (thin
+/// cylinders of radius 0.01: inertia [m r^2 / 2, m (3 r^2 + L^2) / 12, the same] about their centres,
+/// the first along the rod), pinned end to end by revolute joints about axis (normalised; global,
+/// the first joint's to the ground at the origin), at rest in a line from the origin along u, the
+/// part of +x normal to axis normalised (perpendicularTo(axis) when axis is along x). Each rod's
+/// body axes are (u, axis x u, axis), so that its joints' axes are +z in body axes.
+Model makeSpatialChain(int n, Vec3 axis = Vec3::UnitZ());
 /// chainN with a rotational spring-damper at every joint (stiffness k N m/rad, damping c
 /// N m s/rad, free at the initial angles: the chain starts at rest in the springs' free shape
 /// and sags under gravity): the stiff model of issue 10 (k = 1e5, c = 1).

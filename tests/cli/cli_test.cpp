@@ -1069,3 +1069,50 @@ TEST_F(Cli, AnimateWritesThePageAndRefusesWhatDoesNotFit) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// Spatial models (dimension: 3): `gen spatial-chain` writes one; every command that needs a System
+// reads and checks it (a bad one: file:line:col, exit 2), then refuses it in one line, exit 2,
+// until System takes spatial models.
+TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
+  const Outcome g = run("gen spatial-chain 3");
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_NE(g.out.find("\ndimension: 3\n"), std::string::npos) << g.out;
+  const std::string file = write("spatial.yaml", g.out);
+  const std::string result = write("spatial_result.csv", "t\n0\n");
+  const std::pair<std::string, std::string> commands[] = {
+      {"run " + quote(file) + " -o " + quote(path("s.csv").string()), "run"},
+      {"check " + quote(file), "checked for a run"},
+      {"statics " + quote(file) + " -o " + quote(path("s_eq.csv").string()), "solved for statics"},
+      {"matrix " + quote(file) + " -o " + quote(path("s.mtx").string()), "assembled into a matrix"},
+      {"pattern " + quote(file) + " -o " + quote(path("s.png").string()), "drawn as a matrix pattern"},
+      {"bench " + quote(file) + " --evals 1", "benchmarked"},
+      {"animate " + quote(file) + " " + quote(result) + " -o " + quote(path("s.html").string()), "animated"},
+  };
+  for (const auto& [args, doing] : commands) {
+    SCOPED_TRACE(args);
+    const Outcome o = run(args);
+    EXPECT_FALSE(o.signaled);
+    EXPECT_EQ(o.code, 2) << o.err;
+    EXPECT_EQ(o.err, "skymbd: " + file + ": spatial models (dimension: 3) are read and checked, but cannot be " + doing +
+                         " by this build yet\n");
+  }
+  EXPECT_FALSE(fs::exists(path("s.csv")));
+  // a bad spatial file: its error, not the refusal
+  const std::string bad = write("spatial_bad.yaml", "dimension: 3\nbodies:\n  - {name: a, mass: 1, inertia: [1, 1, 3], "
+                                                    "position: [0, 0, 0]}\n");
+  for (const std::string& cmd : {"run " + quote(bad) + " -o " + quote(path("b.csv").string()), "check " + quote(bad)}) {
+    const Outcome o = run(cmd);
+    EXPECT_EQ(o.code, 2) << cmd;
+    EXPECT_EQ(expectFileLineError(o, bad), 3) << o.err;
+    EXPECT_NE(o.err.find("triangle inequality"), std::string::npos) << o.err;
+  }
+  const Outcome zero = run("gen spatial-chain 0");
+  EXPECT_EQ(zero.code, 2);
+  EXPECT_EQ(linesOf(zero.err).size(), 1u) << zero.err;
+}
+
+}  // namespace
+}  // namespace skymbd

@@ -1598,6 +1598,65 @@ def gen_subsystems(c):
     case("an unassemblable loop across the interface", base["subsystems"], "fail3", model=m)
 
 
+# ---- 9b. spatial models (dimension: 3) -----------------------------------------------------------
+
+ROD3 = [5.0e-5, 0.0833583333333, 0.0833583333333]  # a 1 kg, 1 m thin cylinder (radius 0.01) along body x
+
+
+def spatial_pendulum():
+    """The spatial double pendulum of docs/model-format.md (spherical joints)."""
+    return {"dimension": 3, "name": "spatial_double", "gravity": [0, -9.81, 0],
+            "bodies": [{"name": "upper", "mass": 1, "inertia": list(ROD3), "position": [0.5, 0, 0]},
+                       {"name": "lower", "mass": 1, "inertia": list(ROD3), "position": [1, -0.5, 0],
+                        "orientation": {"axis": [0, 0, 1], "angle": -1.5707963267948966},
+                        "velocity": [0, 0, -0.5], "angular_velocity": [1, 0, 0]}],
+            "joints": [{"name": "J1", "type": "spherical", "body_i": "ground", "point_i": [0, 0, 0], "body_j": "upper",
+                        "point_j": [-0.5, 0, 0]},
+                       {"name": "J2", "type": "spherical", "body_i": "upper", "point_i": [0.5, 0, 0], "body_j": "lower",
+                        "point_j": [-0.5, 0, 0]}],
+            "simulation": dict(SIM)}
+
+
+def gen_spatial(c):
+    """Spatial model files: valid ones are read and checked (this build then refuses to run them,
+    exit 2, until System takes spatial models: 'may'), damaged ones exit 2."""
+    base = spatial_pendulum()
+    c.model("spatial", "the valid spatial double pendulum", emit(base), "may")
+    c.model("spatial", "the valid spatial double pendulum in block style", emit(base, "block"), "may")
+    c.model("spatial", "the valid spatial double pendulum, checked", emit(base), "may", argv=["check", "{model}"])
+
+    def bad(desc, change):
+        m = copy.deepcopy(base)
+        change(m)
+        c.model("spatial", desc, emit(m), "fail2")
+
+    def body_field(k, field, value):
+        return lambda m: m["bodies"][k].__setitem__(field, value)
+
+    def joint_field(k, field, value):
+        return lambda m: m["joints"][k].__setitem__(field, value)
+
+    bad("dimension 4", lambda m: m.__setitem__("dimension", 4))
+    bad("dimension quoted", lambda m: m.__setitem__("dimension", Raw('"3"')))
+    bad("a 2-vector position", body_field(0, "position", [0.5, 0]))
+    bad("a quaternion of norm 2", body_field(0, "orientation", [2, 0, 0, 0]))
+    bad("a zero rotation axis", body_field(1, "orientation", {"axis": [0, 0, 0], "angle": 1}))
+    bad("inertia not positive definite", body_field(0, "inertia", [1, 1, 1, 2, 0, 0]))
+    bad("inertia against the triangle inequality", body_field(0, "inertia", [1, 1, 3]))
+    bad("a planar angle on a spatial body", body_field(0, "angle", 0.3))
+    bad("a planar inertia (one number)", body_field(0, "inertia", 0.1))
+    bad("universal axes not normal", lambda m: m["joints"][1].update(
+        {"type": "universal", "axis_i": [0, 0, 1], "axis_j": [0, 1, 1]}))
+    bad("a field the spherical joint does not use", joint_field(0, "axis_i", [0, 0, 1]))
+    bad("a driver on a spherical joint", lambda m: m.__setitem__(
+        "drivers", [{"name": "d", "joint": "J1", "position": "2*pi*t"}]))
+    bad("subsystems in a spatial model", lambda m: m.__setitem__(
+        "subsystems", [{"name": "S", "bodies": ["upper", "lower"]}]))
+    bad("a force of two components", lambda m: m.__setitem__(
+        "forces", [{"name": "f", "type": "force", "body": "lower", "force": [0, 1]}]))
+    c.command("spatial", "gen spatial-chain 5", ["gen", "spatial-chain", "5"], "succeed")
+
+
 # ---- 10. command lines --------------------------------------------------------------------------
 
 def gen_cmdline(c):
@@ -1810,7 +1869,7 @@ def main(argv):
         return 1
     c = Campaign(args[0], full)
     for gen in (gen_syntax, gen_types, gen_numeric, gen_refs, gen_elements, gen_expressions, gen_aliases, gen_physics,
-                gen_subsystems, gen_cmdline):
+                gen_subsystems, gen_spatial, gen_cmdline):
         gen(c)
     c.write_manifest()
     counts = {}
