@@ -93,6 +93,7 @@ void withLoad(const SpatialModel& sm, const Load3& l, double t, F&& f) {
 const char* System::spatialTypeName(int kind) { return kNames3[kind]; }
 
 void System::layoutSpatial() {
+  model_.validate();  // the spatial checks (model.cpp); those below guard the layout itself
   const SpatialModel& sm = model_.spatial;
   kq_ = kQ;
   kw_ = kV;

@@ -40,8 +40,13 @@ Model everyElement(std::mt19937& g) {
     Body3 body;
     body.name = "b" + std::to_string(b);
     body.mass = 1.0 + b;
-    Mat3 L = Mat3::Random() * 0.3 + Mat3::Identity();
-    body.inertia = L * L.transpose();
+    // a box of random sides turned by a random rotation: a physical inertia tensor, not diagonal
+    const Vec3 side = Vec3(0.2, 0.3, 0.5) + randomVec(g, 0.1);
+    const double mb = body.mass;
+    const Vec3 I(mb * (side.y() * side.y() + side.z() * side.z()) / 12, mb * (side.x() * side.x() + side.z() * side.z()) / 12,
+                 mb * (side.x() * side.x() + side.y() * side.y()) / 12);
+    const Mat3 R = sp::rotationMatrix(randomQuat(g));
+    body.inertia = R * I.asDiagonal() * R.transpose();
     body.position = randomVec(g);
     body.orientation = randomQuat(g);
     body.velocity = randomVec(g);
@@ -151,7 +156,7 @@ TEST(SpatialSystem, LayoutRowsBlocksAndSizes) {
 TEST(SpatialSystem, InitialStateUnitQuaternionsAndBodyAxisAngularVelocity) {
   std::mt19937 g(2);
   Model m = everyElement(g);
-  m.spatial.bodies[1].orientation *= 3.0;  // not unit: made so
+  m.spatial.bodies[1].orientation *= 1.0 + 5e-10;  // unit to 1e-9 (what validate takes): made unit
   const System sys(m);
   std::vector<double> q, v;
   sys.initialState(q, v);
@@ -307,7 +312,7 @@ TEST(SpatialSystem, PlanarChainReproduced) {
     Body3 body;
     body.name = pb.name;
     body.mass = pb.mass;
-    body.inertia = Vec3(0.3, 0.2, pb.inertia).asDiagonal();
+    body.inertia = Vec3(0.6 * pb.inertia, 0.5 * pb.inertia, pb.inertia).asDiagonal();
     const double phi = std::uniform_real_distribution<double>(-1, 1)(g);
     const Vec2 r = pb.position + Vec2(0.1, -0.2) * static_cast<double>(b);
     body.position = Vec3(r.x(), r.y(), 0.0);
