@@ -1,6 +1,7 @@
 #include "cli/pattern.hpp"
 
 #include "analysis/simulation.hpp"
+#include "cli/run_setup.hpp"
 #include "io/model_io.hpp"
 
 #include <algorithm>
@@ -139,7 +140,7 @@ Image drawPattern(const linalg::SkylineMatrix& C, const BlockPattern& blocks, in
 }
 
 int cmdPattern(const PatternArgs& a) {
-  const Model model = io::readModelFile(a.model);
+  const Model model = readModelFor(a.model, "drawn as a matrix pattern");
   refuseOverwritingModel(a.model, a.out);
   const System sys(model);
   ProposedSolver solver(a.order);
@@ -167,7 +168,7 @@ int cmdPattern(const PatternArgs& a) {
     return position[static_cast<std::size_t>(sys.ends()[static_cast<std::size_t>(e)].joint)];
   };
   for (int b = 0; b < sys.numBodies(); ++b) {
-    const std::vector<int>& e = sys.bodyEnds(b);
+    const std::span<const int> e = sys.bodyEnds(b);
     for (std::size_t u = 0; u < e.size(); ++u)
       for (std::size_t v = 0; v < u; ++v) blocks.coupled.emplace_back(block_of_end(e[u]), block_of_end(e[v]));
   }

@@ -183,6 +183,35 @@ TEST_F(Cli, RunChain7WritesHeaderAnd101Rows) {
   expectNoNanCsv(csv);
 }
 
+// bench times its set-up by phase (what a large model costs before its first step): one line
+// with wall and CPU time and the peak memory after each of load, system, setup, first.
+TEST_F(Cli, BenchReportsItsPhases) {
+  const Outcome o = run("bench " + quote(kSource + "/examples/chain7.yaml") + " --evals 5");
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto lines = linesOf(o.out);
+  ASSERT_EQ(lines.size(), 3u) << o.out;
+  EXPECT_EQ(lines[0].rfind("model=chain7 solver=proposed nq=21 nc=14 matrix=14 evals=5", 0), 0u) << lines[0];
+  EXPECT_EQ(lines[1].rfind("us_per_eval=", 0), 0u) << lines[1];
+  std::istringstream in(lines[2]);
+  std::string word;
+  in >> word;
+  EXPECT_EQ(word, "phases");
+  double last_peak = 0.0;
+  for (const char* name : {"load:", "system:", "setup:", "first:"}) {
+    double wall = -1, cpu = -1, peak = -1;
+    std::string w1, w2, w3, w4, w5, w6, w7;
+    in >> w1 >> wall >> w2 >> w3 >> cpu >> w4 >> w5 >> peak >> w6 >> w7;
+    EXPECT_EQ(w1, name) << lines[2];
+    EXPECT_EQ(w2 + w3 + w4 + w5 + w6, "swallscpu" "MB") << lines[2];
+    EXPECT_GE(wall, 0.0) << name;
+    EXPECT_GE(cpu, 0.0) << name;
+    EXPECT_LT(wall, 60.0) << name;
+    EXPECT_GE(peak, last_peak) << name << ": the peak never falls";
+    EXPECT_GT(peak, 1.0) << name;
+    last_peak = peak;
+  }
+}
+
 // The partitioned solver prints the partition it uses: from the model file, or automatic (METIS)
 // with --partition K; K larger than the bodies is a one-line error, exit 2.
 TEST_F(Cli, PartitionedRunPrintsItsPartition) {
@@ -1036,6 +1065,53 @@ TEST_F(Cli, AnimateWritesThePageAndRefusesWhatDoesNotFit) {
   EXPECT_NE(stopped.out.find("wrote " + path("c7.html").string() + ": 7 bodies, " + std::to_string(rows) + " frames"),
             std::string::npos)
       << stopped.out;
+}
+
+}  // namespace
+}  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// Spatial models (dimension: 3): `gen spatial-chain` writes one; every command that needs a System
+// reads and checks it (a bad one: file:line:col, exit 2), then refuses it in one line, exit 2,
+// until System takes spatial models.
+TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
+  const Outcome g = run("gen spatial-chain 3");
+  ASSERT_EQ(g.code, 0) << g.err;
+  EXPECT_NE(g.out.find("\ndimension: 3\n"), std::string::npos) << g.out;
+  const std::string file = write("spatial.yaml", g.out);
+  const std::string result = write("spatial_result.csv", "t\n0\n");
+  const std::pair<std::string, std::string> commands[] = {
+      {"run " + quote(file) + " -o " + quote(path("s.csv").string()), "run"},
+      {"check " + quote(file), "checked for a run"},
+      {"statics " + quote(file) + " -o " + quote(path("s_eq.csv").string()), "solved for statics"},
+      {"matrix " + quote(file) + " -o " + quote(path("s.mtx").string()), "assembled into a matrix"},
+      {"pattern " + quote(file) + " -o " + quote(path("s.png").string()), "drawn as a matrix pattern"},
+      {"bench " + quote(file) + " --evals 1", "benchmarked"},
+      {"animate " + quote(file) + " " + quote(result) + " -o " + quote(path("s.html").string()), "animated"},
+  };
+  for (const auto& [args, doing] : commands) {
+    SCOPED_TRACE(args);
+    const Outcome o = run(args);
+    EXPECT_FALSE(o.signaled);
+    EXPECT_EQ(o.code, 2) << o.err;
+    EXPECT_EQ(o.err, "skymbd: " + file + ": spatial models (dimension: 3) are read and checked, but cannot be " + doing +
+                         " by this build yet\n");
+  }
+  EXPECT_FALSE(fs::exists(path("s.csv")));
+  // a bad spatial file: its error, not the refusal
+  const std::string bad = write("spatial_bad.yaml", "dimension: 3\nbodies:\n  - {name: a, mass: 1, inertia: [1, 1, 3], "
+                                                    "position: [0, 0, 0]}\n");
+  for (const std::string& cmd : {"run " + quote(bad) + " -o " + quote(path("b.csv").string()), "check " + quote(bad)}) {
+    const Outcome o = run(cmd);
+    EXPECT_EQ(o.code, 2) << cmd;
+    EXPECT_EQ(expectFileLineError(o, bad), 3) << o.err;
+    EXPECT_NE(o.err.find("triangle inequality"), std::string::npos) << o.err;
+  }
+  const Outcome zero = run("gen spatial-chain 0");
+  EXPECT_EQ(zero.code, 2);
+  EXPECT_EQ(linesOf(zero.err).size(), 1u) << zero.err;
 }
 
 }  // namespace
