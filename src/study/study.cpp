@@ -320,6 +320,9 @@ Study readStudyFile(const std::string& path) {
   const std::string model_text = readWhole(st.model_file, err);
   if (!err.empty()) r.fail(model_node, "model: cannot read '" + shown(st.model_file) + "': " + err);
   const Model base = io::readModelFile(st.model_file);  // its own errors, at its lines
+  if (base.dimension == 3)
+    r.fail(model_node, "model: '" + shown(st.model_file) +
+                           "' is a spatial model (dimension: 3): it is read and checked, but cannot be swept by this build yet");
   const Reader mr(st.model_file);
   YAML::Node mdoc = loadDocument(model_text, mr, "model file");
 

@@ -284,6 +284,23 @@ struct Bad {
   const char* says;
 };
 
+// a spatial base model (dimension: 3) is read, then refused at the study's model line: this
+// build cannot run spatial models yet
+TEST_F(Sweep, SpatialModelRefusedAtTheModelLine) {
+  const Outcome g = run("gen spatial-chain 2");
+  ASSERT_EQ(g.code, 0) << g.err;
+  const std::string model = write("spatial2.yaml", g.out);
+  const std::string study =
+      write("spatial_study.yaml", "design: grid\nmodel: " + model + "\nparameters:\n  - {path: bodies.link1.mass, values: [1, 2]}\n");
+  const fs::path out = path("spatial.csv");
+  const Outcome o = run("sweep " + quote(study) + " -o " + quote(out.string()));
+  EXPECT_EQ(o.code, 2) << o.err;
+  ASSERT_EQ(linesOf(o.err).size(), 1u) << o.err;
+  EXPECT_EQ(o.err.rfind("skymbd: " + study + ":2:", 0), 0u) << o.err;
+  EXPECT_NE(o.err.find("spatial model (dimension: 3)"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST_F(Sweep, BadStudyFilesSayWhereAndRunNothing) {
   const std::string head = "model: MODEL\ndesign: grid\nparameters:\n";
   const std::vector<Bad> cases = {
