@@ -60,16 +60,7 @@ System::System(Model model_in) : model_(std::move(model_in)) {
     end0_[j + 1] = static_cast<int>(ends_.size());
   }
   nc_ = row0_[nj];
-  // the ends of each body in CSR arrays (a vector per body was an allocation per body: 200 MB at
-  // a million links), in model order
-  body_end0_.assign(static_cast<std::size_t>(nb_) + 1, 0);
-  for (const JointEnd& e : ends_) ++body_end0_[e.body + 1];
-  for (int b = 0; b < nb_; ++b) body_end0_[b + 1] += body_end0_[b];
-  body_ends_.resize(ends_.size());
-  {
-    std::vector<int> fill(body_end0_.begin(), body_end0_.end() - 1);
-    for (std::size_t k = 0; k < ends_.size(); ++k) body_ends_[fill[ends_[k].body]++] = static_cast<int>(k);
-  }
+  layoutBodyEnds();
   for (int kind = 0, n = 0; n < nj; ++kind) {
     const int begin = static_cast<int>(by_kind_.size());
     for (int j = 0; j < nj; ++j)
@@ -105,6 +96,17 @@ System::System(Model model_in) : model_(std::move(model_in)) {
     m_inv_[kC * b] = m_inv_[kC * b + 1] = 1.0 / body.mass;
     m_inv_[kC * b + 2] = 1.0 / body.inertia;
   }
+}
+
+void System::layoutBodyEnds() {
+  // the ends of each body in CSR arrays (a vector per body was an allocation per body: 200 MB at
+  // a million links), in model order
+  body_end0_.assign(static_cast<std::size_t>(nb_) + 1, 0);
+  for (const JointEnd& e : ends_) ++body_end0_[e.body + 1];
+  for (int b = 0; b < nb_; ++b) body_end0_[b + 1] += body_end0_[b];
+  body_ends_.resize(ends_.size());
+  std::vector<int> fill(body_end0_.begin(), body_end0_.end() - 1);
+  for (std::size_t k = 0; k < ends_.size(); ++k) body_ends_[fill[ends_[k].body]++] = static_cast<int>(k);
 }
 
 std::string System::jointTypeName(int j) const {

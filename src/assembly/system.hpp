@@ -183,6 +183,7 @@ class System {
   static void rotations(int b0, int b1, const double* q, double* rot);
   void maskRemovedRows(unsigned what, Evaluation& ev) const;
   // spatial models (system_spatial.cpp)
+  void layoutBodyEnds();  // body_end0_, body_ends_ from ends_
   void evaluatePlanar(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
   void layoutSpatial();
   void completeSpatialLoads();

@@ -139,14 +139,7 @@ void System::layoutSpatial() {
     end0_[c + 1] = static_cast<int>(ends_.size());
   }
   nc_ = row0_[nj + nd];
-  body_end0_.assign(static_cast<std::size_t>(nb_) + 1, 0);
-  for (const JointEnd& e : ends_) ++body_end0_[e.body + 1];
-  for (int b = 0; b < nb_; ++b) body_end0_[b + 1] += body_end0_[b];
-  body_ends_.resize(ends_.size());
-  {
-    std::vector<int> fill(body_end0_.begin(), body_end0_.end() - 1);
-    for (std::size_t k = 0; k < ends_.size(); ++k) body_ends_[fill[ends_[k].body]++] = static_cast<int>(k);
-  }
+  layoutBodyEnds();
   // loads: two slots of 6 each, summed per body in model order
   std::vector<std::vector<int>> body_slots(static_cast<std::size_t>(nb_));
   for (std::size_t l = 0; l < sm.loads.size(); ++l) {
