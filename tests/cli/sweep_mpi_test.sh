@@ -26,7 +26,7 @@ export OMPI_MCA_plm=isolated OMPI_MCA_btl_vader_single_copy_mechanism=none
 # stacks LeakSanitizer cannot name, so no suppression can match them (measured: 13 KB in 20
 # objects, every frame "<unknown module>"). AddressSanitizer's other checks stay on in the ranks
 "$cli" sweep "$work/study.yaml" -o "$work/serial.csv" -q
-ranks_asan="detect_leaks=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+ranks_asan="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"  # last: a later option wins
 for np in 2 3; do
   ASAN_OPTIONS=$ranks_asan timeout 300 mpirun --oversubscribe -x ASAN_OPTIONS -np $np "$cli" sweep "$work/study.yaml" \
     -o "$work/mpi$np.csv" --jobs 2 -q
