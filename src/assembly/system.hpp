@@ -115,9 +115,22 @@ class System {
   /// Spatial: every quaternion of q made unit (planar: nothing).
   void normalizeOrientations(double* q) const;
 
-  /// Diagonal of M and of M^-1 (STEP 0), (nq) each (planar models).
+  /// Diagonal of M (nv): planar (m, m, I) per body, spatial (m, m, m, Jxx, Jyy, Jzz).
   const std::vector<double>& massDiag() const { return m_; }
+  /// Diagonal of M^-1 (STEP 0), (nq): planar models only (empty for spatial ones).
   const std::vector<double>& massInvDiag() const { return m_inv_; }
+  /// M^-1 per body, as the solvers' kernels take it: planar the diagonal (3 values per body,
+  /// massInvDiag()), spatial 12 values per body: 1/m three times, then J^-1 row-major.
+  const std::vector<double>& massInverse() const { return kw_ == 3 ? m_inv_ : minv_blocks_; }
+  /// Values per body in massInverse(): 3 or 12.
+  int massInverseWidth() const { return kw_ == 3 ? 3 : 12; }
+  /// out = M v (nv values each; out must not alias v).
+  void multiplyMass(const double* v, double* out) const;
+  /// out = M^-1 v (nv values each; out must not alias v).
+  void multiplyMassInverse(const double* v, double* out) const;
+  /// The tangent difference dq (nv) with q0 (+) dq = q (retract): planar q - q0; spatial r - r0
+  /// and the body-axis rotation vector 2 log(p0* (x) p) per body (|angle| <= pi).
+  void positionDifference(const double* q, const double* q0, double* dq) const;
 
   /// Threads evaluate() may use (OpenMP, over joints and bodies; 1 = serial, the default).
   /// body_group (empty, or a group index >= 0 per body, e.g. a partition's subsystems): then
@@ -227,7 +240,8 @@ class System {
   std::vector<JointEnd> ends_;               // non-ground joint ends
   std::vector<int> body_end0_, body_ends_;   // CSR (nb + 1, ends): the blocks touching each body, in model order
   std::size_t jac_size_ = 0;
-  std::vector<double> m_, m_inv_;            // (nq)
+  std::vector<double> m_, m_inv_;            // (nv) diagonal of M, planar: of M^-1
+  std::vector<double> minv_blocks_;          // spatial: massInverse(), 12 per body
   std::vector<double> applied_;              // (nq) appliedForces()
   std::vector<Element> elems_;               // (nj + nd)
   struct KindRun {

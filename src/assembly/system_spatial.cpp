@@ -181,6 +181,17 @@ void System::layoutSpatial() {
         inertia_inv_[9 * b + 3 * r + c] = 0.5 * (inv(r, c) + inv(c, r));
       }
   }
+  // the diagonal of M, and M^-1 per body as the solvers take it (massInverse)
+  m_.resize(static_cast<std::size_t>(kV * nb_));
+  minv_blocks_.resize(12 * static_cast<std::size_t>(nb_));
+  for (int b = 0; b < nb_; ++b) {
+    for (int k = 0; k < 3; ++k) {
+      m_[kV * b + k] = mass_[b];
+      m_[kV * b + 3 + k] = inertia_[9 * b + 4 * k];
+      minv_blocks_[12 * b + k] = 1.0 / mass_[b];
+    }
+    std::copy(inertia_inv_.begin() + 9 * b, inertia_inv_.begin() + 9 * b + 9, minv_blocks_.begin() + 12 * b + 3);
+  }
 }
 
 void System::completeSpatialLoads() {
@@ -237,6 +248,53 @@ void System::positionRate(const double* q, const double* v, double* qdot) const 
   for (int b = 0; b < nb_; ++b) {
     for (int k = 0; k < 3; ++k) qdot[kQ * b + k] = v[kV * b + k];
     sp::quaternionRate(q + kQ * b + 3, v + kV * b + 3, qdot + kQ * b + 3);
+  }
+}
+
+void System::multiplyMass(const double* v, double* out) const {
+  if (kw_ == 3) {
+    for (int i = 0; i < nv(); ++i) out[i] = m_[i] * v[i];
+    return;
+  }
+  for (int b = 0; b < nb_; ++b) {
+    const double* x = v + kV * b;
+    double* y = out + kV * b;
+    const double* J = inertia_.data() + 9 * b;
+    for (int k = 0; k < 3; ++k) {
+      y[k] = mass_[b] * x[k];
+      y[3 + k] = J[3 * k] * x[3] + J[3 * k + 1] * x[4] + J[3 * k + 2] * x[5];
+    }
+  }
+}
+
+void System::multiplyMassInverse(const double* v, double* out) const {
+  if (kw_ == 3) {
+    for (int i = 0; i < nv(); ++i) out[i] = m_inv_[i] * v[i];
+    return;
+  }
+  for (int b = 0; b < nb_; ++b) {
+    const double* x = v + kV * b;
+    double* y = out + kV * b;
+    const double* Mi = minv_blocks_.data() + 12 * b;
+    for (int k = 0; k < 3; ++k) {
+      y[k] = Mi[k] * x[k];
+      y[3 + k] = Mi[3 + 3 * k] * x[3] + Mi[4 + 3 * k] * x[4] + Mi[5 + 3 * k] * x[5];
+    }
+  }
+}
+
+void System::positionDifference(const double* q, const double* q0, double* dq) const {
+  if (kw_ == 3) {
+    for (int i = 0; i < nq(); ++i) dq[i] = q[i] - q0[i];
+    return;
+  }
+  for (int b = 0; b < nb_; ++b) {
+    const double* x = q + kQ * b;
+    const double* x0 = q0 + kQ * b;
+    for (int k = 0; k < 3; ++k) dq[kV * b + k] = x[k] - x0[k];
+    const Vec3 th = sp::quatLog(
+        sp::quatProduct(sp::quatConjugate(Quat(x0[3], x0[4], x0[5], x0[6])), Quat(x[3], x[4], x[5], x[6])));
+    for (int k = 0; k < 3; ++k) dq[kV * b + 3 + k] = th[k];
   }
 }
 

@@ -397,3 +397,45 @@ TEST(SpatialSystem, RetractKeepsQuaternionsUnitAndSolversRefuseForNow) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+TEST(SpatialSystem, MassProductsAndTangentDifference) {
+  std::mt19937 g(9);
+  const System sys(everyElement(g));
+  std::vector<double> q, v;
+  sys.initialState(q, v);
+  const int nv = sys.nv();
+  // M v against the blocks diag(m I, J) built here, and M^-1 (M v) = v
+  std::vector<double> x(nv), Mx(nv), back(nv);
+  for (double& d : x) d = std::uniform_real_distribution<double>(-1, 1)(g);
+  sys.multiplyMass(x.data(), Mx.data());
+  for (int b = 0; b < sys.numBodies(); ++b) {
+    const Body3& body = sys.model().spatial.bodies[b];
+    const Vec3 w(x[6 * b + 3], x[6 * b + 4], x[6 * b + 5]);
+    const Vec3 Jw = body.inertia * w;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_DOUBLE_EQ(Mx[6 * b + k], body.mass * x[6 * b + k]);
+      EXPECT_NEAR(Mx[6 * b + 3 + k], Jw[k], 1e-14 * (1 + std::abs(Jw[k])));
+      EXPECT_DOUBLE_EQ(sys.massDiag()[6 * b + k], body.mass);
+      EXPECT_DOUBLE_EQ(sys.massDiag()[6 * b + 3 + k], body.inertia(k, k));
+    }
+  }
+  sys.multiplyMassInverse(Mx.data(), back.data());
+  for (int i = 0; i < nv; ++i) EXPECT_NEAR(back[i], x[i], 1e-12) << i;
+  // positionDifference inverts the retraction: q0 (+) dq = q  <=>  q - q0 = dq (angles below pi)
+  std::vector<double> q1 = q, d(nv);
+  sys.retract(q1.data(), x.data());
+  sys.positionDifference(q1.data(), q.data(), d.data());
+  for (int i = 0; i < nv; ++i) EXPECT_NEAR(d[i], x[i], 1e-12) << i;
+  // the same rotation from the other quaternion sign
+  std::vector<double> q2 = q1;
+  for (int b = 0; b < sys.numBodies(); ++b)
+    for (int k = 3; k < 7; ++k) q2[7 * b + k] = -q2[7 * b + k];
+  sys.positionDifference(q2.data(), q.data(), d.data());
+  for (int i = 0; i < nv; ++i) EXPECT_NEAR(d[i], x[i], 1e-12) << i;
+}
+
+}  // namespace
+}  // namespace skymbd
