@@ -89,6 +89,8 @@ struct Engine {
     if (!(s.t_end > 0.0) || !(s.report_step > 0.0) || !(s.fixed_step >= 0.0) || !(s.tol > 0.0)) model.validate();
     checkRunSettings(s);
     model.validate();
+    if (model.dimension == 3)
+      throw std::invalid_argument("spatial models (dimension: 3) are not available in Python yet: run them with skymbd run");
     if (o.partition && (*o.partition < 1 || *o.partition > 100000))
       throw std::invalid_argument("partition must be 1 to 100000 subsystems, not " + std::to_string(*o.partition));
     if (o.threads && (*o.threads < 1 || *o.threads > 1024))

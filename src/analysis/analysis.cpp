@@ -7,9 +7,10 @@
 namespace skymbd {
 
 Analyzer::Analyzer(const System& sys, LinearSolver& solver) : sys_(sys), solver_(solver), ev_(sys.makeEvaluation()) {
-  const auto nq = static_cast<std::size_t>(sys.nq()), nc = static_cast<std::size_t>(sys.nc());
-  r1_.assign(nq, 0.0);
-  dz_.assign(nq, 0.0);
+  const auto nq = static_cast<std::size_t>(sys.nq()), nv = static_cast<std::size_t>(sys.nv()),
+             nc = static_cast<std::size_t>(sys.nc());
+  r1_.assign(nv, 0.0);
+  dz_.assign(nv, 0.0);
   zinit_.assign(nq, 0.0);
   r2_.assign(nc, 0.0);
   dmu_.assign(nc, 0.0);
@@ -17,9 +18,11 @@ Analyzer::Analyzer(const System& sys, LinearSolver& solver) : sys_(sys), solver_
 }
 
 NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
-  const int nq = sys_.nq(), nc = sys_.nc();
-  const double* m = sys_.massDiag().data();
+  const int nq = sys_.nq(), nv = sys_.nv(), nc = sys_.nc();
   NewtonResult res;
+  // spatial models: every quaternion unit before the projection (an integration step leaves
+  // them off by its truncation error); the corrections keep them so (System::retract)
+  sys_.normalizeOrientations(q);
   std::copy(q, q + nq, zinit_.begin());
   std::fill(mu_.begin(), mu_.end(), 0.0);
   double last_step = HUGE_VAL, last_residual = HUGE_VAL;
@@ -58,18 +61,18 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
       res.flag = NewtonResult::Flag::singular;
       return res;
     }
-    // Eq. 10: R1 = -(M (Z - Z_init) + Phi_q^T mu), R2 = -Phi
-    for (int i = 0; i < nq; ++i) r1_[i] = m[i] * (q[i] - zinit_[i]);
+    // Eq. 10: R1 = -(M (Z - Z_init) + Phi_q^T mu), R2 = -Phi; Z - Z_init in the tangent space
+    // (spatial: the rotation vectors from Z_init's orientations, in body axes), in dz_ for now
+    sys_.positionDifference(q, zinit_.data(), dz_.data());
+    sys_.multiplyMass(dz_.data(), r1_.data());
     sys_.addJacobianTranspose(ev_, mu_.data(), r1_.data());
-    for (int i = 0; i < nq; ++i) r1_[i] = -r1_[i];
+    for (int i = 0; i < nv; ++i) r1_[i] = -r1_[i];
     for (int i = 0; i < nc; ++i) r2_[i] = -ev_.Phi[i];
     solver_.solve(sys_, ev_, r1_.data(), r2_.data(), dz_.data(), dmu_.data());
-    // Eq. 11
+    // Eq. 11: Z (+) dZ
     last_step = 0.0;
-    for (int i = 0; i < nq; ++i) {
-      q[i] += dz_[i];
-      last_step = std::max(last_step, std::abs(dz_[i]));
-    }
+    for (int i = 0; i < nv; ++i) last_step = std::max(last_step, std::abs(dz_[i]));
+    sys_.retract(q, dz_.data());
     for (int i = 0; i < nc; ++i) mu_[i] += dmu_[i];
   }
 }
@@ -92,13 +95,12 @@ NewtonResult Analyzer::assemble(double t, double* q, double rel_tol, int max_ite
 }
 
 linalg::FactorStatus Analyzer::velocity(double t, const double* q, double* qd) {
-  const int nq = sys_.nq(), nc = sys_.nc();
+  const int nc = sys_.nc();
   sys_.evaluate(t, q, nullptr, System::kJacobian | System::kPhiT, ev_);
   const linalg::FactorStatus st = solver_.factorize(sys_, ev_);
   if (!st.ok()) return st;
   // Eq. 13: R1' = M Y_init, R2' = -Phi_t
-  const double* m = sys_.massDiag().data();
-  for (int i = 0; i < nq; ++i) r1_[i] = m[i] * qd[i];
+  sys_.multiplyMass(qd, r1_.data());
   for (int i = 0; i < nc; ++i) r2_[i] = -ev_.Phi_t[i];
   solver_.solve(sys_, ev_, r1_.data(), r2_.data(), qd, dmu_.data());  // mu' unused
   return st;
@@ -164,7 +166,7 @@ std::string Analyzer::zeroPivotCause() const {
 int Analyzer::constraintRow(int solver_row) const {
   // rows of the augmented matrix past nq are constraint rows
   int row = solver_row;
-  if (solver_.matrixSize() == sys_.nq() + sys_.nc()) row -= sys_.nq();
+  if (solver_.matrixSize() == sys_.nv() + sys_.nc()) row -= sys_.nv();
   return row >= 0 && row < sys_.nc() ? row : -1;
 }
 

@@ -39,7 +39,8 @@ class Analyzer {
   Analyzer(const System& sys, LinearSolver& solver);
 
   /// Position analysis, Eqs. 5-11: q (in: Z_init, out: Z) moved to Phi(Z) = 0 by the smallest
-  /// mass-weighted distance. Converged when |Phi|_inf <= tol and the last |dZ|_inf <= tol
+  /// mass-weighted distance (spatial models: in the tangent space, Z = Z_init (+) dZ, the
+  /// quaternions made unit first and kept unit). Converged when |Phi|_inf <= tol and the last |dZ|_inf <= tol
   /// (|Phi| over the rows not removed as redundant: System::removeRows).
   /// Where |Phi| fails to halve in an iteration, the projection restarts from the current point.
   NewtonResult position(double t, double* q, double tol, int max_iter);
@@ -76,7 +77,7 @@ class Analyzer {
   const System& sys_;
   LinearSolver& solver_;
   Evaluation ev_;
-  // (nq or nc) workspace; dz_ and dmu_ also take the solutions a caller does not want (qdd,
+  // (nv, nq for zinit_, or nc) workspace; dz_ and dmu_ also take the solutions a caller does not want (qdd,
   // lambda, mu'), so the analyses keep six vectors, not eight (a million links: 40 MB)
   std::vector<double> r1_, r2_, dz_, dmu_, mu_, zinit_;
 };

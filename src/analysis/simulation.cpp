@@ -31,8 +31,8 @@ Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOption
     : sys_(sys), an_(sys, solver), opt_(options) {
   // Phi_t for the drivers' power: a second evaluation's buffers only where there are drivers
   // (a million links without any: 160 MB less)
-  if (!sys.model().drivers.empty()) ev_t_ = sys.makeEvaluation();
-  qdd_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
+  if (sys.numJoints() > sys.numModelJoints()) ev_t_ = sys.makeEvaluation();
+  qdd_.assign(static_cast<std::size_t>(sys.nv()), 0.0);
   lambda_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
 }
 
@@ -62,18 +62,33 @@ void checkRunSettings(const Settings& s) {
 
 std::string nonFiniteState(const Model& m, double t, const double* q, const double* qd, const double* qdd) {
   static const char* names[] = {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"};
-  for (std::size_t b = 0; b < m.bodies.size(); ++b)
-    for (int k = 0; k < 9; ++k) {
-      const double* v = k < 3 ? q : k < 6 ? qd : qdd;
-      const double x = v[3 * b + static_cast<std::size_t>(k % 3)];
+  // spatial: q 7, qd and qdd 6 per body (the angular ones in body axes; named as the columns)
+  static const char* names3[] = {"x",  "y",  "z",  "qw", "qx", "qy", "qz", "vx",     "vy",     "vz",
+                                 "wx", "wy", "wz", "ax", "ay", "az", "alphax", "alphay", "alphaz"};
+  const bool spatial = m.dimension == 3;
+  const std::size_t nb = spatial ? m.spatial.bodies.size() : m.bodies.size();
+  const int per = spatial ? 19 : 9;
+  for (std::size_t b = 0; b < nb; ++b)
+    for (int k = 0; k < per; ++k) {
+      double x;
+      if (!spatial) x = (k < 3 ? q : k < 6 ? qd : qdd)[3 * b + static_cast<std::size_t>(k % 3)];
+      else if (k < 7) x = q[7 * b + static_cast<std::size_t>(k)];
+      else x = (k < 13 ? qd : qdd)[6 * b + static_cast<std::size_t>((k - 7) % 6)];
       if (std::isfinite(x)) continue;
       char buf[64];
       std::snprintf(buf, sizeof buf, "%.9g", t);
-      return std::string("the state is not finite at t = ") + buf + " s (" + m.bodies[b].name + "." + names[k] +
+      return std::string("the state is not finite at t = ") + buf + " s (" + m.bodyName(static_cast<int>(b)) + "." +
+             (spatial ? names3[k] : names[k]) +
              (std::isnan(x) ? " is not a number" : x > 0 ? " is +infinite" : " is -infinite") +
              "): the model's numbers overflow or the analysis broke down";
     }
   return {};
+}
+
+void refuseImplicitOnSpatial(const System& sys, const std::string& method) {
+  if (sys.dimension() == 3 && isImplicit(method))
+    throw std::invalid_argument("integrator " + method +
+                                " does not take spatial models (dimension: 3) yet: use rkf45, dopri5, bs32 or rk4");
 }
 
 int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& qd) {
@@ -155,18 +170,20 @@ StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
   }
   if (opt_.progress && (++progress_count_ & 31u) == 0)
     opt_.progress(t, running_ ? running_->stats().steps : stepStats().steps);
+  const int nv = sys_.nv();
   const linalg::FactorStatus st = an_.acceleration(t, y, y + nq, ydot + nq, lambda_.data());
   watch(st, t);
   if (!st.ok()) {
     last_error_ = "acceleration analysis: " + an_.describeFailure(st);
     return StepStatus::recoverable;
   }
-  std::copy(y + nq, y + 2 * nq, ydot);
+  // q' from the velocities (spatial: r' and the quaternions' rates p (x) (0, w') / 2)
+  sys_.positionRate(y, y + nq, ydot);
   if (opt_.track_energy) {
     double dissipated = 0.0, input = 0.0;
     sys_.loadPower(t, y, y + nq, dissipated, input);
-    ydot[2 * nq] = dissipated;
-    ydot[2 * nq + 1] = input + driverPower(t, y, lambda_.data());
+    ydot[nq + nv] = dissipated;
+    ydot[nq + nv + 1] = input + driverPower(t, y, lambda_.data());
   }
   return StepStatus::ok;
 }
@@ -175,7 +192,7 @@ void Simulation::makeNewton() {
   if (newton_) return;
   newton_ = std::make_unique<ImplicitNewton>(sys_);
   ev_newton_ = sys_.makeEvaluation();
-  newton_r1_.assign(static_cast<std::size_t>(sys_.nq()), 0.0);
+  newton_r1_.assign(static_cast<std::size_t>(sys_.nv()), 0.0);
   newton_r2_.assign(static_cast<std::size_t>(sys_.nc()), 0.0);
 }
 
@@ -220,12 +237,12 @@ StepStatus Simulation::newtonSolve(const double* b, double* x) {
     return StepStatus::fatal;
   }
   newton_->solve(ev_newton_, newton_gamma_, b, b + nq, x, x + nq);
-  for (int i = 2 * nq; i < stateSize(); ++i) x[i] = b[i];  // the energy integrals: not stiff
+  for (int i = nq + sys_.nv(); i < stateSize(); ++i) x[i] = b[i];  // the energy integrals: not stiff
   return StepStatus::ok;
 }
 
 double Simulation::driverPower(double t, const double* q, const double* lambda) {
-  if (sys_.model().drivers.empty()) return 0.0;
+  if (sys_.numJoints() == sys_.numModelJoints()) return 0.0;
   sys_.evaluate(t, q, nullptr, System::kPhiT, ev_t_);
   double p = 0.0;
   for (int r = sys_.rowStart(sys_.numModelJoints()); r < sys_.nc(); ++r) p += lambda[r] * ev_t_.Phi_t[r];
@@ -246,13 +263,15 @@ std::vector<double> Simulation::reportTimes() const {
 SimulationResult Simulation::runKinematic(const Sink& sink, std::vector<double>& q, std::vector<double>& qd,
                                           SimulationResult res, std::chrono::steady_clock::time_point start) {
   res.kinematic = true;
-  const int nq = sys_.nq();
-  std::vector<double> qdd(static_cast<std::size_t>(nq), 0.0), qs, qds, qdds(qdd);
-  // (q, qd) at t from the solution at t0 (q, qd, qdd there): a Taylor step, then position,
-  // velocity and acceleration analyses; the error text, or empty
+  const int nq = sys_.nq(), nv = sys_.nv();
+  std::vector<double> qdd(static_cast<std::size_t>(nv), 0.0), qs, qds, qdds(qdd), dx(qdd);
+  // (q, qd) at t from the solution at t0 (q, qd, qdd there): a Taylor step (in the tangent
+  // space: System::retract), then position, velocity and acceleration analyses; the error text,
+  // or empty
   auto solveAt = [&](double t0, double t, std::vector<double>& x, std::vector<double>& xd, std::vector<double>& xdd) {
     const double h = t - t0;
-    for (int i = 0; i < nq; ++i) x[i] += h * xd[i] + 0.5 * h * h * xdd[i];
+    for (int i = 0; i < nv; ++i) dx[i] = h * xd[i] + 0.5 * h * h * xdd[i];
+    sys_.retract(x.data(), dx.data());
     const double scale = coordinateScale(x.data(), nq);
     const std::string at = "kinematic analysis at t = " + std::to_string(t) + " s: ";
     recent_ = {};
@@ -376,6 +395,7 @@ void Simulation::start() {
   std::copy(qd.begin(), qd.end(), y_.begin() + nq);
   t_ = 0.0;
   IntegratorOptions io = integratorOptions();
+  refuseImplicitOnSpatial(sys_, io.method);
   if (refusesFixedStep(io.method))
     throw std::invalid_argument("advance() takes one step at a time: integrator " + io.method +
                                 " is a multistep method (use rkf45, dopri5, bs32, rk4 or genalpha)");
@@ -400,12 +420,13 @@ StepStatus Simulation::advance(double h) {
 
 void Simulation::setState(double t, const double* q, const double* qd, bool project) {
   if (!stepper_) throw std::logic_error("setState() before start()");
-  const int nq = sys_.nq();
-  std::vector<double> qv(q, q + nq), qdv(qd, qd + nq);
+  const int nq = sys_.nq(), nv = sys_.nv();
+  std::vector<double> qv(q, q + nq), qdv(qd, qd + nv);
   if (project) assemble(t, qv, qdv);
+  else sys_.normalizeOrientations(qv.data());
   std::copy(qv.begin(), qv.end(), y_.begin());
   std::copy(qdv.begin(), qdv.end(), y_.begin() + nq);
-  std::fill(y_.begin() + 2 * nq, y_.end(), 0.0);
+  std::fill(y_.begin() + nq + nv, y_.end(), 0.0);
   t_ = t;
   IntegratorOptions io = integratorOptions();
   if (!(io.fixed_step > 0.0)) io.fixed_step = 1.0;
@@ -433,6 +454,7 @@ SimulationResult Simulation::run(const Sink& sink) {
   std::copy(qd.begin(), qd.end(), y.begin() + nq);
   const std::vector<double> times = reportTimes();
 
+  refuseImplicitOnSpatial(sys_, opt_.integrator);
   const std::unique_ptr<Integrator> integrator = makeIntegrator(*this, integratorOptions());
   Integrator& rk = *integrator;
   running_ = &rk;
@@ -465,7 +487,7 @@ SimulationResult Simulation::run(const Sink& sink) {
       return false;
     }
     ++res.reports;
-    extra_ = opt_.track_energy ? ys + 2 * nq : nullptr;
+    extra_ = opt_.track_energy ? ys + nq + sys_.nv() : nullptr;
     const bool go_on = sink(t, qs, vs, qdd_.data(), lambda_.data());
     extra_ = nullptr;
     return go_on;

@@ -91,6 +91,10 @@ void checkRunSettings(const Settings& s);
 /// finite.
 std::string nonFiniteState(const Model& m, double t, const double* q, const double* qd, const double* qdd);
 
+/// Throws std::invalid_argument when method is implicit and sys spatial (their Newton matrix is
+/// planar so far).
+void refuseImplicitOnSpatial(const System& sys, const std::string& method);
+
 class Simulation final : public Integrable {
  public:
   /// (t, q, qd, qdd, lambda) at a report time; return false to stop.
@@ -104,8 +108,8 @@ class Simulation final : public Integrable {
   /// freedom (every one driven: nc = nq) is solved by kinematic analysis at each report time
   /// instead (position by Newton, then velocity and acceleration; lambda gives the efforts).
   SimulationResult run(const Sink& sink);
-  /// Degrees of freedom by Grübler's count: nq - nc, the rows removed as redundant not counted.
-  int degreesOfFreedom() const { return sys_.nq() - sys_.nc() + static_cast<int>(sys_.removedRows().size()); }
+  /// Degrees of freedom by Grübler's count: nv - nc, the rows removed as redundant not counted.
+  int degreesOfFreedom() const { return sys_.nv() - sys_.nc() + static_cast<int>(sys_.removedRows().size()); }
   /// Within a sink call with track_energy: the energy dissipated and supplied since t = 0.
   double dissipatedEnergy() const { return extra_ ? extra_[0] : 0.0; }
   double inputEnergy() const { return extra_ ? extra_[1] : 0.0; }
@@ -114,8 +118,9 @@ class Simulation final : public Integrable {
   double driverPower(double t, const double* q, const double* lambda);
 
   // Integrable
-  int stateSize() const override { return 2 * sys_.nq() + (opt_.track_energy ? 2 : 0); }
-  int controlledSize() const override { return 2 * sys_.nq(); }
+  /// y = (q, v, the energy integrals): nq + nv (+ 2) values; spatial models q 7 and v 6 per body.
+  int stateSize() const override { return sys_.nq() + sys_.nv() + (opt_.track_energy ? 2 : 0); }
+  int controlledSize() const override { return sys_.nq() + sys_.nv(); }
   StepStatus rhs(double t, const double* y, double* ydot) override;
   StepStatus project(double t, double* y) override;
   std::string lastError() const override { return last_error_; }
@@ -123,7 +128,8 @@ class Simulation final : public Integrable {
   bool hasNewton() const override { return true; }
   StepStatus newtonSetup(double t, const double* y, double gamma) override;
   StepStatus newtonSolve(const double* b, double* x) override;
-  int secondOrderSize() const override { return sys_.nq(); }
+  /// q' = v (planar models); 0 for spatial ones, whose q' is not v (generalized-alpha refuses them).
+  int secondOrderSize() const override { return sys_.nq() == sys_.nv() ? sys_.nq() : 0; }
   StepStatus accelerationNewtonSetup(double t, const double* y, double c_q, double c_v) override;
   StepStatus accelerationNewtonSolve(const double* r, double* x) override;
 
@@ -137,7 +143,7 @@ class Simulation final : public Integrable {
   /// projection of q and qd; allocates nothing. On a non-ok status the state is unchanged and
   /// lastError() says why. qdd and lambda of the new state: analyzer().acceleration.
   StepStatus advance(double h);
-  /// Replaces the state of start()/advance() by (t, q, qd), nq values each; project: moved onto
+  /// Replaces the state of start()/advance() by (t, q, qd), q nq values, qd nv; project: moved onto
   /// the constraints first (position then velocity analysis; throws AssemblyError when they
   /// cannot be met). The integrator starts afresh from it (no history is kept).
   void setState(double t, const double* q, const double* qd, bool project = true);

@@ -91,7 +91,7 @@ std::vector<int> selectBodies(const Model& m, const std::optional<std::string>& 
     a = b + 1;
   }
   std::vector<std::string> all;
-  for (const Body& b : m.bodies) all.push_back(b.name);
+  for (int b = 0; b < m.numBodies(); ++b) all.push_back(m.bodyName(b));
   for (const std::string& n : names) {
     if (n.empty()) throw std::invalid_argument("--bodies: an empty body name (two commas, or a comma at an end)");
     const int b = m.findBody(n);
@@ -123,8 +123,12 @@ std::vector<std::string> lambdaColumns(const System& sys) {
 }
 
 int cmdRun(const RunArgs& a) {
-  Model model = cli::readModelFor(a.model, "run");
+  Model model = cli::readModelFor(a.model, "run", true);
   applyOverrides(model, a);
+  if (model.dimension == 3) {  // what spatial runs do not have yet (issue 14)
+    if (a.reactions) throw std::invalid_argument("--reactions: not available for spatial models (dimension: 3) yet");
+    if (!a.animate.empty()) throw std::invalid_argument("--animate: not available for spatial models (dimension: 3) yet");
+  }
   checkPartitionOptions(model.settings, a.partition, a.threads);
   // options that would do nothing: said, not silently dropped
   const Settings& st = model.settings;
@@ -136,7 +140,7 @@ int cmdRun(const RunArgs& a) {
                " controls its error in the rms norm (rtol, atol; --tol where they are not given), not the paper norm");
   cli::refuseOverwritingModel(a.model, a.out);
   const std::vector<int> bodies = selectBodies(model, a.bodies);
-  if (!a.animate.empty() && !bodies.empty() && bodies.size() < model.bodies.size())
+  if (!a.animate.empty() && !bodies.empty() && static_cast<int>(bodies.size()) < model.numBodies())
     throw std::invalid_argument("--animate draws every body: not with --bodies, which leaves some out (animate a run "
                                 "without --bodies)");
   if (!a.animate.empty()) {  // said before the run, not after it
@@ -200,7 +204,7 @@ int cmdRun(const RunArgs& a) {
   long report = 0;  // report times seen; every a.every-th is written
   if (!a.quiet && sim.degreesOfFreedom() == 0 && sys.nc() > removed)
     std::printf("no degrees of freedom (%d coordinates, %d constraints): kinematic analysis at each report time\n",
-                sys.nq(), sys.nc() - removed);
+                sys.nv(), sys.nc() - removed);
   std::string overflow;  // set when a state is not finite: the row is not written and the run stops
   double balance0 = 0.0, balance_drift = 0.0;  // kinetic + potential + dissipated - input (--energy)
   // SIGINT / SIGTERM: the run stops at the next report, its rows complete and flushed
@@ -253,7 +257,7 @@ int cmdRun(const RunArgs& a) {
   if (!a.quiet || !r.ok) {
     std::printf("model %s: %d bodies, %d joints, %d drivers, %d loads, nc = %d%s, solver %s (matrix %d x %d)\n",
                 model.name.c_str(), sys.numBodies(), sys.numModelJoints(), sys.numJoints() - sys.numModelJoints(),
-                static_cast<int>(model.loads.size()), sys.nc(),
+                static_cast<int>(model.dimension == 3 ? model.spatial.loads.size() : model.loads.size()), sys.nc(),
                 removed ? (" (" + std::to_string(removed) + " removed as redundant)").c_str() : "", solver->name().c_str(),
                 solver->matrixSize(), solver->matrixSize());
     std::printf("steps %ld accepted, %ld rejected, %ld failed, %ld evaluations; wall %.6f s\n", r.stats.steps,
@@ -440,7 +444,7 @@ int cmdBench(const std::string& path, const std::string& solver_name, const std:
     wall0 = wall;
     cpu0 = cpu;
   };
-  Model model = cli::readModelFor(path, "benchmarked");
+  Model model = cli::readModelFor(path, "benchmarked", true);
   model.settings.solver = solver_name;
   model.settings.ordering = order;
   checkPartitionOptions(model.settings, partition, threads);
@@ -452,7 +456,7 @@ int cmdBench(const std::string& path, const std::string& solver_name, const std:
   auto solver = makeSolver(sys, m.settings, partition, threads, false);
   SimulationOptions so;
   Simulation sim(sys, *solver, so);
-  std::vector<double> q, qd, qdd(static_cast<std::size_t>(sys.nq()));
+  std::vector<double> q, qd, qdd(static_cast<std::size_t>(sys.nv()));
   sys.initialState(q, qd);
   phase("setup");
   sim.assemble(0.0, q, qd);

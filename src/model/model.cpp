@@ -34,13 +34,15 @@ ModelError::ModelError(const SourceMark& mark, const std::string& message)
 
 int Model::findBody(const std::string& n) const {
   if (n == "ground") return kGround;
-  for (std::size_t i = 0; i < bodies.size(); ++i)
-    if (bodies[i].name == n) return static_cast<int>(i);
+  for (int i = 0; i < numBodies(); ++i)
+    if (bodyName(i) == n) return i;
   return -2;
 }
 
 std::string Model::bodyName(int index) const {
-  return index == kGround ? std::string("ground") : bodies.at(static_cast<std::size_t>(index)).name;
+  if (index == kGround) return "ground";
+  return dimension == 3 ? spatial.bodies.at(static_cast<std::size_t>(index)).name
+                        : bodies.at(static_cast<std::size_t>(index)).name;
 }
 
 const std::string& Model::constraintName(int c) const {

@@ -287,6 +287,8 @@ struct Model {
   std::vector<Subsystem> subsystems;  ///< empty, or every body in exactly one
   Settings settings;
 
+  /// Bodies (ground excluded), planar or spatial.
+  int numBodies() const { return static_cast<int>(dimension == 3 ? spatial.bodies.size() : bodies.size()); }
   /// Index of the body called name, kGround for "ground", -2 when there is none.
   int findBody(const std::string& name) const;
   /// Name of a body index ("ground" for kGround).

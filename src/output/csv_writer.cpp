@@ -23,8 +23,8 @@ std::string csvHeader(const Model& model, const std::vector<std::string>& extra_
   ResultLayout layout;
   layout.bodies = bodies;
   for (const int b : bodiesWritten(model, layout))
-    for (const char* q : {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"}) {
-      std::string c = model.bodies[static_cast<std::size_t>(b)].name;
+    for (const char* q : bodyQuantities(model).names) {
+      std::string c = model.bodyName(b);
       c += '.';
       c += q;
       h += ',';
@@ -39,10 +39,11 @@ std::string csvHeader(const Model& model, const std::vector<std::string>& extra_
 
 CsvWriter::CsvWriter(const std::string& path, const Model& model, const std::vector<std::string>& extra_columns,
                      const std::vector<int>& bodies)
-    : nextra_(static_cast<int>(extra_columns.size())), path_(path) {
+    : model_(&model), nextra_(static_cast<int>(extra_columns.size())), path_(path) {
   ResultLayout layout;
   layout.bodies = bodies;
   bodies_ = bodiesWritten(model, layout);
+  values_.assign(static_cast<std::size_t>(bodyQuantities(model).size()), 0.0);
   f_ = std::fopen(path.c_str(), "w");
   if (!f_) throw std::runtime_error(path + ": cannot write the result file: " + std::strerror(errno));
   std::fprintf(f_, "%s\n", csvHeader(model, extra_columns, bodies_).c_str());
@@ -78,9 +79,14 @@ void CsvWriter::row(double t, const double* q, const double* qd, const double* q
   std::fprintf(f_, "%.17g", t);
   if (!f_) throw std::logic_error("CsvWriter::row after finish");
   for (const int b : bodies_) {
-    const int i = 3 * b;
-    std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", q[i], q[i + 1], q[i + 2], qd[i],
-                 qd[i + 1], qd[i + 2], qdd[i], qdd[i + 1], qdd[i + 2]);
+    if (model_->dimension != 3) {
+      const int i = 3 * b;
+      std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", q[i], q[i + 1], q[i + 2], qd[i],
+                   qd[i + 1], qd[i + 2], qdd[i], qdd[i + 1], qdd[i + 2]);
+      continue;
+    }
+    bodyValues(*model_, b, q, qd, qdd, values_.data());
+    for (double v : values_) std::fprintf(f_, ",%.17g", v);
   }
   for (int k = 0; k < nextra_; ++k) {
     if (!blank_.empty() && blank_[k]) std::fputc(',', f_);

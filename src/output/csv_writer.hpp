@@ -1,6 +1,6 @@
 // Result files: one CSV row per report time with t and, per body in model order (or the bodies
 // chosen: ResultLayout::bodies), x, y, phi, vx, vy, w, ax, ay, alpha (centre of mass, global
-// axes, phi not wrapped), then the extra columns. Numbers as %.17g: read back, every double is
+// axes, phi not wrapped; spatial models: the 19 columns of bodyQuantities), then the extra columns. Numbers as %.17g: read back, every double is
 // the one written.
 #pragma once
 
@@ -40,7 +40,9 @@ class CsvWriter final : public ResultWriter {
 
  private:
   std::FILE* f_ = nullptr;
+  const Model* model_;           // given to the constructor: it must outlive the writer
   std::vector<int> bodies_;
+  std::vector<double> values_;   // one body's columns (spatial rows)
   int nextra_ = 0;
   int rows_ = 0;
   std::string path_;

@@ -142,7 +142,8 @@ ResultTable readHdf5Here(const std::string& path, const ReadOptions& options) {
   openSource(path, file.get(), "qdd", true, qdd);
   openSource(path, file.get(), "extra", false, extra);
   openSource(path, file.get(), "lambda", false, lambda);
-  if (qd.cols != q.cols || qdd.cols != q.cols)
+  const bool spatial_shape = q.cols % 7 == 0 && qd.cols == q.cols / 7 * 6 && q.cols != qd.cols;
+  if ((qd.cols != q.cols && !spatial_shape) || qdd.cols != qd.cols)
     fail(path, "datasets 'q', 'qd' and 'qdd' have " + std::to_string(q.cols) + ", " + std::to_string(qd.cols) + " and " +
                    std::to_string(qdd.cols) + " columns: not a result of skymbd run");
   std::vector<Source*> sources{&t, &q, &qd, &qdd};
@@ -157,7 +158,8 @@ ResultTable readHdf5Here(const std::string& path, const ReadOptions& options) {
   table.path = path;
   table.hdf5 = true;
   table.row_count = static_cast<int>(rows);
-  // the columns in a CSV's order: t, per body x, y, phi, vx, vy, w, ax, ay, alpha, the extra
+  // the columns in a CSV's order: t, per body x, y, phi, vx, vy, w, ax, ay, alpha (spatial: its
+  // 19), the extra
   // columns; then lambda's. at[c]: (source, column in it)
   std::vector<std::pair<Source*, hsize_t>> at;
   const auto add = [&](Source* s, hsize_t c) {
@@ -165,7 +167,14 @@ ResultTable readHdf5Here(const std::string& path, const ReadOptions& options) {
     at.emplace_back(s, c);
   };
   add(&t, 0);
-  if (q.cols % 3 == 0) {
+  const hsize_t nb3 = q.cols / 7;  // spatial: q 7 and qd, qdd 6 per body
+  if (spatial_shape) {
+    for (hsize_t b = 0; b < nb3; ++b) {
+      for (hsize_t k = 0; k < 7; ++k) add(&q, 7 * b + k);
+      for (Source* s : {&qd, &qdd})
+        for (hsize_t k = 0; k < 6; ++k) add(s, 6 * b + k);
+    }
+  } else if (q.cols % 3 == 0) {
     for (hsize_t b = 0; b < q.cols; b += 3)
       for (Source* s : {&q, &qd, &qdd})
         for (hsize_t k = 0; k < 3; ++k) add(s, b + k);

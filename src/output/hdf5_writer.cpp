@@ -20,12 +20,13 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::vector<std::string> bodyColumns(const Model& m, const std::vector<int>& bodies, const char* a, const char* b,
-                                     const char* c) {
+// the column names of the bodies' quantities [first, first + n) (bodyQuantities)
+std::vector<std::string> bodyColumns(const Model& m, const std::vector<int>& bodies, int first, int n) {
   std::vector<std::string> names;
-  names.reserve(3 * bodies.size());
+  names.reserve(static_cast<std::size_t>(n) * bodies.size());
+  const BodyQuantities& bq = bodyQuantities(m);
   for (const int k : bodies)
-    for (const char* s : {a, b, c}) names.push_back(m.bodies[static_cast<std::size_t>(k)].name + "." + s);
+    for (int i = first; i < first + n; ++i) names.push_back(m.bodyName(k) + "." + bq.names[static_cast<std::size_t>(i)]);
   return names;
 }
 
@@ -69,7 +70,7 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Model& model, const Result
 
   const std::vector<std::string> body_names = [&] {
     std::vector<std::string> n;
-    for (const int b : bodies_) n.push_back(model.bodies[static_cast<std::size_t>(b)].name);
+    for (const int b : bodies_) n.push_back(model.bodyName(b));
     return n;
   }();
   const hid_t root = static_cast<hid_t>(file_);
@@ -86,7 +87,12 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Model& model, const Result
   nlambda_ = static_cast<int>(layout.lambda_columns.size());
   lambda_blank_ = layout.lambda_blank;
   lambda_blank_.resize(static_cast<std::size_t>(nlambda_), false);
-  const int nq = 3 * static_cast<int>(bodies_.size());
+  const BodyQuantities& bq = bodyQuantities(model);
+  const int nq = bq.positions * static_cast<int>(bodies_.size()), nv = bq.velocities * static_cast<int>(bodies_.size());
+  if (model.dimension == 3) {
+    model_ = &model;
+    values_.assign(static_cast<std::size_t>(bq.size()), 0.0);
+  }
   capacity_ = std::min({chunkRows(0), chunkRows(nq), nextra_ ? chunkRows(nextra_) : 4096,
                         nlambda_ ? chunkRows(nlambda_) : 4096});
 
@@ -115,13 +121,13 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Model& model, const Result
     if (!named) fail(cannot + h5::lastError());
     s.buf.assign(static_cast<std::size_t>(capacity_) * static_cast<std::size_t>(std::max(columns, 1)), 0.0);
   };
-  const std::vector<std::string> qc = bodyColumns(model, bodies_, "x", "y", "phi"),
-                                  qdc = bodyColumns(model, bodies_, "vx", "vy", "w"),
-                                  qddc = bodyColumns(model, bodies_, "ax", "ay", "alpha");
+  const std::vector<std::string> qc = bodyColumns(model, bodies_, 0, bq.positions),
+                                  qdc = bodyColumns(model, bodies_, bq.positions, bq.velocities),
+                                  qddc = bodyColumns(model, bodies_, bq.positions + bq.velocities, bq.velocities);
   make(t_, "t", 0, {}, {});
   make(q_, "q", nq, qc, unitsOf(qc));
-  make(qd_, "qd", nq, qdc, unitsOf(qdc));
-  make(qdd_, "qdd", nq, qddc, unitsOf(qddc));
+  make(qd_, "qd", nv, qdc, unitsOf(qdc));
+  make(qdd_, "qdd", nv, qddc, unitsOf(qddc));
   if (nlambda_ > 0)
     make(lambda_, "lambda", nlambda_, layout.lambda_columns,
          std::vector<std::string>(static_cast<std::size_t>(nlambda_), "N or N m"));
@@ -164,11 +170,19 @@ void Hdf5Writer::row(double t, const double* q, const double* qd, const double* 
   if (finished_ || file_ < 0) throw std::logic_error("Hdf5Writer::row after finish");
   const std::size_t r = static_cast<std::size_t>(gathered_);
   t_.buf[r] = t;
-  const std::size_t nq = static_cast<std::size_t>(q_.columns);
+  const std::size_t nq = static_cast<std::size_t>(q_.columns), nv = static_cast<std::size_t>(qd_.columns);
   double* a = q_.buf.data() + r * nq;
-  double* b = qd_.buf.data() + r * nq;
-  double* c = qdd_.buf.data() + r * nq;
+  double* b = qd_.buf.data() + r * nv;
+  double* c = qdd_.buf.data() + r * nv;
   for (const int body : bodies_) {
+    if (model_) {  // spatial: the columns of bodyValues (angular ones in global axes)
+      bodyValues(*model_, body, q, qd, qdd, values_.data());
+      const double* v = values_.data();
+      a = std::copy(v, v + 7, a);
+      b = std::copy(v + 7, v + 13, b);
+      c = std::copy(v + 13, v + 19, c);
+      continue;
+    }
     const std::size_t i = 3 * static_cast<std::size_t>(body);
     for (std::size_t k = 0; k < 3; ++k) {
       *a++ = q[i + k];

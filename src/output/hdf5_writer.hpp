@@ -55,6 +55,8 @@ class Hdf5Writer final : public ResultWriter {
   std::string path_;
   std::int64_t file_ = -1;
   std::vector<int> bodies_;
+  const Model* model_ = nullptr;  // spatial models (they must outlive the writer), else nullptr
+  std::vector<double> values_;     // one spatial body's columns
   Set t_, q_, qd_, qdd_, extra_, lambda_;
   std::vector<bool> blank_, lambda_blank_;
   int nextra_ = 0, nlambda_ = 0;

@@ -30,11 +30,27 @@ struct ResultLayout {
 /// The body indices a layout writes: layout.bodies, or 0..nb-1 when it is empty.
 std::vector<int> bodiesWritten(const Model& model, const ResultLayout& layout);
 
+/// The quantities of a body's columns (`<body>.<quantity>`), in the files' order, and how many
+/// of them are positions and velocities (the rest are accelerations). Planar: x, y, phi, vx, vy,
+/// w, ax, ay, alpha (3, 3). Spatial: x, y, z, qw, qx, qy, qz (the centre of mass and the
+/// quaternion body -> global), vx, vy, vz, wx, wy, wz (the angular velocity in global axes),
+/// ax, ay, az, alphax, alphay, alphaz (the angular acceleration in global axes) (7, 6).
+struct BodyQuantities {
+  std::vector<const char*> names;
+  int positions = 3, velocities = 3;
+  int size() const { return static_cast<int>(names.size()); }
+};
+const BodyQuantities& bodyQuantities(const Model& model);
+/// The values of body b's columns (bodyQuantities order) at a state (q, qd, qdd as the analyses
+/// hold them: spatial angular velocities and accelerations in body axes, turned here to global
+/// axes: w = A(p) w', alpha = A(p) w'-dot).
+void bodyValues(const Model& model, int b, const double* q, const double* qd, const double* qdd, double* out);
+
 class ResultWriter {
  public:
   virtual ~ResultWriter() = default;
-  /// Writes one report: t, the full state of every body (q, qd, qdd of size 3 nb, model order;
-  /// only the layout's bodies are written), one value per extra column (nullptr when there are
+  /// Writes one report: t, the full state of every body (q of size nq, qd and qdd of size nv as
+  /// the System holds them, model order; only the layout's bodies are written: bodyValues), one value per extra column (nullptr when there are
   /// none), lambda (one per constraint row, nullptr when the layout has no lambda columns).
   /// Throws std::runtime_error "path: ..." when the file cannot take it.
   virtual void row(double t, const double* q, const double* qd, const double* qdd, const double* extra,

@@ -1076,6 +1076,7 @@ namespace {
 // Spatial models (dimension: 3): `gen spatial-chain` writes one; every command that needs a System
 // reads and checks it (a bad one: file:line:col, exit 2), then refuses it in one line, exit 2,
 // until System takes spatial models.
+// (run and bench take spatial models: SpatialRun below)
 TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
   const Outcome g = run("gen spatial-chain 3");
   ASSERT_EQ(g.code, 0) << g.err;
@@ -1083,12 +1084,10 @@ TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
   const std::string file = write("spatial.yaml", g.out);
   const std::string result = write("spatial_result.csv", "t\n0\n");
   const std::pair<std::string, std::string> commands[] = {
-      {"run " + quote(file) + " -o " + quote(path("s.csv").string()), "run"},
       {"check " + quote(file), "checked for a run"},
       {"statics " + quote(file) + " -o " + quote(path("s_eq.csv").string()), "solved for statics"},
       {"matrix " + quote(file) + " -o " + quote(path("s.mtx").string()), "assembled into a matrix"},
       {"pattern " + quote(file) + " -o " + quote(path("s.png").string()), "drawn as a matrix pattern"},
-      {"bench " + quote(file) + " --evals 1", "benchmarked"},
       {"animate " + quote(file) + " " + quote(result) + " -o " + quote(path("s.html").string()), "animated"},
   };
   for (const auto& [args, doing] : commands) {
@@ -1099,7 +1098,6 @@ TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
     EXPECT_EQ(o.err, "skymbd: " + file + ": spatial models (dimension: 3) are read and checked, but cannot be " + doing +
                          " by this build yet\n");
   }
-  EXPECT_FALSE(fs::exists(path("s.csv")));
   // a bad spatial file: its error, not the refusal
   const std::string bad = write("spatial_bad.yaml", "dimension: 3\nbodies:\n  - {name: a, mass: 1, inertia: [1, 1, 3], "
                                                     "position: [0, 0, 0]}\n");
