@@ -22,6 +22,6 @@ foreach(cfg RELEASE RELWITHDEBINFO MINSIZEREL DEBUG)
 endforeach()
 
 add_executable(simbody_ref simbody_ref.cpp)
-target_compile_options(simbody_ref PRIVATE -O2 -g -UNDEBUG)
+target_compile_options(simbody_ref PRIVATE -O2 -g -UNDEBUG -Wall -Wextra)
 target_include_directories(simbody_ref PRIVATE ${Simbody_INCLUDE_DIR})
 target_link_libraries(simbody_ref PRIVATE ${Simbody_LIBRARIES})
