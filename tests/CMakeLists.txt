@@ -32,6 +32,7 @@ skymbd_add_test(elements_physics_test analysis/elements_physics_test.cpp)
 skymbd_add_test(redundancy_test analysis/redundancy_test.cpp)
 skymbd_add_test(independent_chain_test reference/independent_chain_test.cpp)
 skymbd_add_test(reference_test reference/reference_test.cpp)
+skymbd_add_test(spatial_dynamics_test reference/spatial_dynamics_test.cpp)
 # replaces operator new to count allocations, which AddressSanitizer's allocator does not allow
 if(NOT SKYMBD_SANITIZE)
   skymbd_add_test(no_allocation_test analysis/no_allocation_test.cpp)

@@ -6,6 +6,7 @@
 #include "io/ladder.hpp"
 #include "io/model_io.hpp"
 #include "output/csv_writer.hpp"
+#include "output/result_reader.hpp"
 
 #include "cli/cli_support.hpp"
 
@@ -1110,6 +1111,79 @@ TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
   const Outcome zero = run("gen spatial-chain 0");
   EXPECT_EQ(zero.code, 2);
   EXPECT_EQ(linesOf(zero.err).size(), 1u) << zero.err;
+}
+
+}  // namespace
+}  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// skymbd run on a spatial model: the 19 columns per body (docs/output.md), unit quaternions,
+// the angular velocity in global axes (about the chain's z axes: wz only), every row finite; the
+// HDF5 result holds the same numbers; what spatial runs do not have yet is refused in one line
+TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
+  const Outcome g = run("gen spatial-chain 3");
+  ASSERT_EQ(g.code, 0) << g.err;
+  const std::string file = write("spatial_run.yaml", g.out);
+  const fs::path csv = path("spatial_run.csv"), h5 = path("spatial_run.h5");
+  const Outcome o = run("run " + quote(file) + " -o " + quote(csv.string()) + " --t-end 1");
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_TRUE(o.err.empty()) << o.err;
+  EXPECT_NE(o.out.find("wrote 21 rows"), std::string::npos) << o.out;
+  const auto lines = linesOf(slurp(csv));
+  ASSERT_EQ(lines.size(), 22u);
+  std::string header = "t";
+  for (const char* b : {"link1", "link2", "link3"})
+    for (const char* q : {"x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz", "ax", "ay", "az",
+                          "alphax", "alphay", "alphaz"})
+      header += std::string(",") + b + "." + q;
+  EXPECT_EQ(lines[0], header);
+  std::vector<std::vector<double>> rows;
+  for (std::size_t r = 1; r < lines.size(); ++r) {
+    std::istringstream row(lines[r]);
+    std::vector<double> v;
+    for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 1u + 19u * 3u) << "row " << r;
+    for (int b = 0; b < 3; ++b) {
+      const double* x = v.data() + 1 + 19 * b;
+      EXPECT_NEAR(std::hypot(std::hypot(x[3], x[4]), std::hypot(x[5], x[6])), 1.0, 1e-14);
+      for (int k : {2, 4, 5, 9, 10, 11, 15, 16, 17}) EXPECT_NEAR(x[k], 0.0, 1e-9) << "row " << r << " column " << k;
+      if (r > 1) {
+        EXPECT_GT(std::abs(x[12]), 1e-3) << "row " << r;  // wz: it swings
+      }
+    }
+    rows.push_back(v);
+  }
+  // the same run into HDF5, read back (as plot reads it): the CSV's columns and values
+  const Outcome oh = run("run " + quote(file) + " -o " + quote(h5.string()) + " --t-end 1");
+  ASSERT_EQ(oh.code, 0) << oh.err;
+  const output::ResultTable t = output::readResult(h5.string());
+  ASSERT_EQ(t.rows(), 21);
+  std::string names = "t";
+  for (std::size_t c = 1; c < t.names.size(); ++c) names += "," + t.names[c];
+  EXPECT_EQ(names, header);
+  for (std::size_t c = 0; c < t.names.size(); ++c)
+    for (int r = 0; r < t.rows(); ++r) ASSERT_EQ(t.columns[c][r], rows[r][c]) << t.names[c] << " row " << r;
+  const Outcome p = run("plot " + quote(h5.string()) + " --y link3.qz,link3.wz -o " + quote(path("s.png").string()));
+  EXPECT_EQ(p.code, 0) << p.err;
+  // refused in one line, exit 2
+  const std::pair<std::string, std::string> refused[] = {
+      {" --reactions", "--reactions: not available for spatial models (dimension: 3) yet"},
+      {" --integrator bdf", "integrator bdf does not take spatial models (dimension: 3) yet: use rkf45, dopri5, bs32 or rk4"},
+      {" --animate " + quote(path("s.html").string()), "--animate: not available for spatial models (dimension: 3) yet"},
+  };
+  for (const auto& [extra, message] : refused) {
+    SCOPED_TRACE(extra);
+    const Outcome r = run("run " + quote(file) + " -o " + quote(path("refused.csv").string()) + extra);
+    EXPECT_EQ(r.code, 2) << r.err;
+    ASSERT_EQ(linesOf(r.err).size(), 1u) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
+  // bench on a spatial model
+  const Outcome b = run("bench " + quote(file) + " --evals 3");
+  EXPECT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.out.find("nq=21 nc=15"), std::string::npos) << b.out;
 }
 
 }  // namespace

@@ -146,4 +146,103 @@ TEST_F(SimbodyReference, FourbarAgreesOverTenSeconds) {
   EXPECT_LE(g.acceleration, 1e-4);
 }
 
+// ---- spatial models (issue 14): examples/spatial/, written by simbody_ref with its mechanism ----
+
+// max differences of every column of Simbody's header: positions (x, y, z) [m], quaternions (up
+// to sign, per row) and velocities (linear, angular in global axes) absolute, accelerations
+// relative to each column's range
+struct SpatialAgreement {
+  double position = 0.0, orientation = 0.0, velocity = 0.0, acceleration = 0.0;
+  int times = 0;
+};
+
+SpatialAgreement spatialAgreement(const Table& sky, const Table& sim) {
+  SpatialAgreement a;
+  std::vector<std::pair<std::size_t, std::size_t>> match;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < sim.rows.size(); ++i) {
+    while (k < sky.rows.size() && sky.rows[k][0] < sim.rows[i][0] - 1e-9) ++k;
+    if (k < sky.rows.size() && std::abs(sky.rows[k][0] - sim.rows[i][0]) <= 1e-9) match.emplace_back(k, i);
+  }
+  a.times = static_cast<int>(match.size());
+  const auto suffix = [](const std::string& s) { return s.substr(s.rfind('.') + 1); };
+  for (std::size_t c = 1; c < sim.header.size(); ++c) {
+    const std::string& name = sim.header[c];
+    const std::string q = suffix(name);
+    const int sc = sky.column(name);
+    EXPECT_GE(sc, 0) << name;
+    if (sc < 0) continue;
+    const bool quat = q == "qw" || q == "qx" || q == "qy" || q == "qz";
+    const bool acc = q == "ax" || q == "ay" || q == "az" || q.rfind("alpha", 0) == 0;
+    const bool vel = q[0] == 'v' || q[0] == 'w';
+    const std::string body = name.substr(0, name.rfind('.'));
+    const int sim_qw = sim.column(body + ".qw"), sky_qw = sky.column(body + ".qw");
+    double lo = INFINITY, hi = -INFINITY, diff = 0.0;
+    for (const auto& [ks, ib] : match) {
+      const double v = sim.rows[ib][c];
+      double x = sky.rows[ks][static_cast<std::size_t>(sc)];
+      if (quat) {  // the sign of the whole quaternion: the one closer to Simbody's
+        double dot = 0.0;
+        for (int e = 0; e < 4; ++e) dot += sim.rows[ib][sim_qw + e] * sky.rows[ks][sky_qw + e];
+        if (dot < 0) x = -x;
+      }
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+      diff = std::max(diff, std::abs(x - v));
+    }
+    if (acc) a.acceleration = std::max(a.acceleration, hi > lo ? diff / (hi - lo) : diff);
+    else if (quat) a.orientation = std::max(a.orientation, diff);
+    else if (vel) a.velocity = std::max(a.velocity, diff);
+    else a.position = std::max(a.position, diff);
+  }
+  return a;
+}
+
+class SimbodySpatial : public SimbodyReference {
+ protected:
+  // skymbd on examples/spatial/<model>.yaml at tol, Simbody's mechanism at accuracy 1e-12
+  SpatialAgreement compareSpatial(const std::string& model, const std::string& mech, double tol, double t_end,
+                                  double dt, int times) {
+    const fs::path sky = dir_ / "skymbd.csv", sim = dir_ / "simbody.csv";
+    char opts[160];
+    std::snprintf(opts, sizeof opts, " --tol %g --nr-tol %g --t-end %g --report-step %g", tol, tol, t_end, dt);
+    const std::string a = quote(kCli) + " run " + quote(kSource + "/examples/spatial/" + model + ".yaml") + " -o " +
+                          quote(sky.string()) + " -q" + opts;
+    std::snprintf(opts, sizeof opts, " --accuracy 1e-12 --t-end %g --dt %g", t_end, dt);
+    const std::string b = quote(kSimbody) + " " + mech + " -o " + quote(sim.string()) + opts + " >/dev/null 2>&1";
+    EXPECT_EQ(std::system(a.c_str()), 0) << a;
+    EXPECT_EQ(std::system(b.c_str()), 0) << b;
+    const SpatialAgreement g = spatialAgreement(readCsv(sky), readCsv(sim));
+    EXPECT_EQ(g.times, times);
+    std::printf("%s over [0, %g] s at tol %g: positions %.3e m, quaternions %.3e, velocities %.3e, accelerations "
+                "%.3e of the range\n",
+                model.c_str(), t_end, tol, g.position, g.orientation, g.velocity, g.acceleration);
+    return g;
+  }
+};
+
+TEST_F(SimbodySpatial, DoublePendulumOnSphericalJointsAgreesOverFiveSeconds) {
+  const SpatialAgreement g = compareSpatial("double_pendulum", "spatial-double-pendulum", 1e-12, 5.0, 0.01, 501);
+  EXPECT_LE(g.position, 1e-7);
+  EXPECT_LE(g.orientation, 1e-7);
+  EXPECT_LE(g.velocity, 1e-7);
+  EXPECT_LE(g.acceleration, 1e-7);
+}
+
+TEST_F(SimbodySpatial, SpatialFourbarRssrAgreesOverFiveSeconds) {
+  const SpatialAgreement g = compareSpatial("rssr", "spatial-fourbar", 1e-12, 5.0, 0.01, 501);
+  EXPECT_LE(g.position, 1e-7);
+  EXPECT_LE(g.orientation, 1e-7);
+  EXPECT_LE(g.velocity, 1e-7);
+  EXPECT_LE(g.acceleration, 1e-7);
+}
+
+TEST_F(SimbodySpatial, ChainOnRevoluteJointsWithTurnedAxesAgrees) {
+  const SpatialAgreement g = compareSpatial("spatial_chain7_revolute", "spatial-chain 7", 1e-12, 5.0, 0.01, 501);
+  EXPECT_LE(g.position, 1e-7);
+  EXPECT_LE(g.orientation, 1e-7);
+  EXPECT_LE(g.velocity, 1e-7);
+  EXPECT_LE(g.acceleration, 1e-7);
+}
+
 }  // namespace
