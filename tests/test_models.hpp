@@ -1,10 +1,12 @@
 // Small models shared by the tests.
 #pragma once
 
+#include "elements/spatial/joints.hpp"
 #include "model/model.hpp"
 
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace skymbd::fixtures {
@@ -119,6 +121,123 @@ inline std::vector<double> randomVector(std::mt19937_64& rng, int n, double a) {
   std::vector<double> v(static_cast<std::size_t>(n));
   for (auto& x : v) x = u(rng);
   return v;
+}
+
+/// prefix followed by k (not "b" + to_string: GCC 12 warns falsely of -Wrestrict there)
+inline std::string numbered(const char* prefix, int k) {
+  std::string s = prefix;
+  s += std::to_string(k);
+  return s;
+}
+
+// ---- spatial models (dimension 3) ----------------------------------------------------------
+
+inline Vec3 randomVec3(std::mt19937& g, double s = 1.0) {
+  std::uniform_real_distribution<double> u(-s, s);
+  return Vec3(u(g), u(g), u(g));
+}
+inline Quat randomQuat(std::mt19937& g) {
+  std::normal_distribution<double> n;
+  Quat p(n(g), n(g), n(g), n(g));
+  return p / p.norm();
+}
+
+/// A body of mass `mass` at a random state: the inertia of a box of random sides turned by a
+/// random rotation (physical, not diagonal), random position, orientation and velocities.
+inline Body3 randomBody3(std::mt19937& g, const std::string& name, double mass) {
+  namespace sp = elements::spatial;
+  Body3 body;
+  body.name = name;
+  body.mass = mass;
+  const Vec3 side = Vec3(0.2, 0.3, 0.5) + randomVec3(g, 0.1);
+  const double mb = body.mass;
+  const Vec3 I(mb * (side.y() * side.y() + side.z() * side.z()) / 12, mb * (side.x() * side.x() + side.z() * side.z()) / 12,
+               mb * (side.x() * side.x() + side.y() * side.y()) / 12);
+  const Mat3 R = sp::rotationMatrix(randomQuat(g));
+  body.inertia = R * I.asDiagonal() * R.transpose();
+  body.position = randomVec3(g);
+  body.orientation = randomQuat(g);
+  body.velocity = randomVec3(g);
+  body.angular_velocity = randomVec3(g, 2.0);
+  return body;
+}
+
+/// A spatial joint of random geometry (completed: unit axes, references normal to them).
+inline Joint3 randomJoint3(std::mt19937& g, const std::string& name, JointType3 type, int body_i, int body_j) {
+  Joint3 j;
+  j.name = name;
+  j.type = type;
+  j.body_i = body_i;
+  j.body_j = body_j;
+  j.geometry.point_i = randomVec3(g, 0.5);
+  j.geometry.point_j = randomVec3(g, 0.5);
+  j.geometry.axis_i = randomVec3(g).normalized();
+  j.geometry.axis_j = randomVec3(g).normalized();
+  j.geometry.ref_i = randomVec3(g);
+  j.geometry.ref_j = randomVec3(g);
+  j.geometry.distance = 0.7;
+  elements::spatial::completeGeometry(j.geometry);
+  return j;
+}
+
+/// Three bodies, every spatial joint type, both drivers and every load type. Not assembled (the
+/// derivatives hold anywhere), and with 30 rows on 18 velocities not of full rank.
+inline Model spatialEveryElement(std::mt19937& g) {
+  Model m;
+  m.dimension = 3;
+  m.name = "every";
+  m.spatial.gravity = Vec3(0.3, -9.81, 0.2);
+  for (int b = 0; b < 3; ++b) m.spatial.bodies.push_back(randomBody3(g, numbered("b", b), 1.0 + b));
+  const JointType3 types[] = {JointType3::spherical,   JointType3::revolute, JointType3::universal,
+                              JointType3::cylindrical, JointType3::translational, JointType3::fixed,
+                              JointType3::distance};
+  int k = 0;
+  for (JointType3 t : types) {
+    int bi = k % 3 == 0 ? kGround : (k % 3) - 1;
+    const int bj = (k + 1) % 3;
+    if (bi == bj) bi = kGround;
+    m.spatial.joints.push_back(randomJoint3(g, numbered("j", k), t, bi, bj));
+    ++k;
+  }
+  Driver3 d1;
+  d1.name = "turn";
+  d1.joint = 1;  // revolute
+  d1.position = TimeFunction::parse("0.3 + 0.5 * sin(2 * t)");
+  Driver3 d2;
+  d2.name = "slide";
+  d2.joint = 4;  // translational
+  d2.position = TimeFunction::parse("0.1 * t * t");
+  m.spatial.drivers = {d1, d2};
+  Load3 f;
+  f.name = "push";
+  f.type = LoadType3::force;
+  f.body = 0;
+  f.point = Vec3(0.1, 0.2, -0.3);
+  f.force[0] = TimeFunction(1.0), f.force[1] = TimeFunction(-2.0), f.force[2] = TimeFunction(0.5);
+  Load3 tq;
+  tq.name = "twist";
+  tq.type = LoadType3::torque;
+  tq.body = 2;
+  tq.body_frame = true;
+  tq.torque[0] = TimeFunction(0.2), tq.torque[1] = TimeFunction(0.0), tq.torque[2] = TimeFunction(-0.4);
+  Load3 s;
+  s.name = "spring";
+  s.type = LoadType3::spring_damper;
+  s.body = 0;
+  s.body_j = 1;
+  s.point = Vec3(0.2, 0.0, 0.1);
+  s.point_j = Vec3(-0.1, 0.3, 0.0);
+  s.stiffness = 50.0;
+  s.damping = 2.0;
+  Load3 r;
+  r.name = "coil";
+  r.type = LoadType3::rotational_spring_damper;
+  r.joint = 1;
+  r.stiffness = 7.0;
+  r.damping = 0.5;
+  r.free_angle = 0.2;
+  m.spatial.loads = {f, tq, s, r};
+  return m;
 }
 
 }  // namespace skymbd::fixtures

@@ -17,6 +17,9 @@ Analyzer::Analyzer(const System& sys, LinearSolver& solver) : sys_(sys), solver_
 }
 
 NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
+  // planar only so far: q is moved by q += dz and M is its diagonal (a spatial model would need
+  // System::retract and multiplyMass); acceleration() takes both
+  requirePlanar(sys_, "position analysis");
   const int nq = sys_.nq(), nc = sys_.nc();
   const double* m = sys_.massDiag().data();
   NewtonResult res;
@@ -92,6 +95,7 @@ NewtonResult Analyzer::assemble(double t, double* q, double rel_tol, int max_ite
 }
 
 linalg::FactorStatus Analyzer::velocity(double t, const double* q, double* qd) {
+  requirePlanar(sys_, "velocity analysis");  // (as position(): M taken as its diagonal)
   const int nq = sys_.nq(), nc = sys_.nc();
   sys_.evaluate(t, q, nullptr, System::kJacobian | System::kPhiT, ev_);
   const linalg::FactorStatus st = solver_.factorize(sys_, ev_);
@@ -162,9 +166,9 @@ std::string Analyzer::zeroPivotCause() const {
 }
 
 int Analyzer::constraintRow(int solver_row) const {
-  // rows of the augmented matrix past nq are constraint rows
+  // rows of the augmented matrix past nv are constraint rows
   int row = solver_row;
-  if (solver_.matrixSize() == sys_.nq() + sys_.nc()) row -= sys_.nq();
+  if (solver_.matrixSize() == sys_.nv() + sys_.nc()) row -= sys_.nv();
   return row >= 0 && row < sys_.nc() ? row : -1;
 }
 

@@ -42,6 +42,7 @@ class Analyzer {
   /// mass-weighted distance. Converged when |Phi|_inf <= tol and the last |dZ|_inf <= tol
   /// (|Phi| over the rows not removed as redundant: System::removeRows).
   /// Where |Phi| fails to halve in an iteration, the projection restarts from the current point.
+  /// Planar models only so far (std::invalid_argument), as velocity(); acceleration() takes both.
   NewtonResult position(double t, double* q, double tol, int max_iter);
   /// Position analysis held to rel_tol times the size of the coordinates (max(1, |q|_inf)) where
   /// they end up: a body given far away and pulled in by its joints is held to the scale where it

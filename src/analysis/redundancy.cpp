@@ -43,9 +43,21 @@ std::vector<int> rowsOf(const std::vector<RedundantRow>& v) {
 namespace {
 
 // The size of the mechanism at q: the largest distance of a body from their centroid (1 when
-// they all coincide).
+// they all coincide). Spatial: of the centres r (the first 3 of each body's 7 positions).
 double sizeOf(const System& sys, const double* q) {
   const int nb = sys.numBodies();
+  if (sys.dimension() == 3) {
+    const int kq = sys.bodyPositionWidth();
+    double c[3] = {0.0, 0.0, 0.0}, size2 = 0.0;
+    for (int b = 0; b < nb; ++b)
+      for (int k = 0; k < 3; ++k) c[k] += q[kq * b + k] / nb;
+    for (int b = 0; b < nb; ++b) {
+      double d2 = 0.0;
+      for (int k = 0; k < 3; ++k) d2 += (q[kq * b + k] - c[k]) * (q[kq * b + k] - c[k]);
+      size2 = std::max(size2, d2);
+    }
+    return size2 > 0.0 ? std::sqrt(size2) : 1.0;
+  }
   double size = 0.0, cx = 0.0, cy = 0.0;
   for (int b = 0; b < nb; ++b) cx += q[kC * b] / nb, cy += q[kC * b + 1] / nb;
   for (int b = 0; b < nb; ++b) size = std::max(size, std::hypot(q[kC * b] - cx, q[kC * b + 1] - cy));
@@ -53,7 +65,8 @@ double sizeOf(const System& sys, const double* q) {
 }
 
 // Phi_q W Phi_q^T at (t, q) over every joint and body, W = diag(1, 1, 1/L^2) per body (L the
-// mechanism's size): the rank of Phi_q does not depend on the metric, and this one leaves the
+// mechanism's size; spatial diag(1, 1, 1, 1/L^2, 1/L^2, 1/L^2), in massInverse()'s layout
+// of 12 values per body): the rank of Phi_q does not depend on the metric, and this one leaves the
 // masses out (a mass ratio of 1e18 makes C = Phi_q M^-1 Phi_q^T singular in double precision
 // without any dependent row). In model order, so that the later of two dependent rows is the
 // one found (the pin given second), or Sloan's where model order would make the profile far
@@ -71,8 +84,19 @@ void assembleGram(const System& sys, double t, const double* q, SchurComplement&
   }
   if (!sloan) sc.analyze(sys, joints, bodies, "natural");
   const double L = sizeOf(sys, q);
-  std::vector<double> w(static_cast<std::size_t>(sys.nq()), 1.0);
-  for (int b = 0; b < sys.numBodies(); ++b) w[kC * b + 2] = 1.0 / (L * L);
+  std::vector<double> w;
+  if (sys.dimension() == 3) {
+    const int mw = sys.massInverseWidth();  // 1, 1, 1, then a 3 x 3 block
+    w.assign(static_cast<std::size_t>(mw * sys.numBodies()), 0.0);
+    for (int b = 0; b < sys.numBodies(); ++b)
+      for (int k = 0; k < 3; ++k) {
+        w[mw * b + k] = 1.0;
+        w[mw * b + 3 + 4 * k] = 1.0 / (L * L);
+      }
+  } else {
+    w.assign(static_cast<std::size_t>(sys.nq()), 1.0);
+    for (int b = 0; b < sys.numBodies(); ++b) w[kC * b + 2] = 1.0 / (L * L);
+  }
   Evaluation ev = sys.makeEvaluation();
   sys.evaluate(t, q, nullptr, System::kJacobian, ev);
   sc.assemble(ev, w.data());
@@ -157,6 +181,8 @@ bool assembleRemoving(System& sys, std::vector<double>& x, const RedundancyOptio
 }  // namespace
 
 RedundancyReport removeRedundantConstraints(System& sys, const RedundancyOptions& o) {
+  // planar only: it assembles by the position analysis and moves q off it by 3 coordinates a body
+  requirePlanar(sys, "redundancy analysis at the initial state (removeRedundantConstraints)");
   RedundancyReport rep;
   const std::vector<int> before = sys.removedRows();
   std::vector<double> q, qd;

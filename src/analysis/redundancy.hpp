@@ -3,8 +3,9 @@
 // model order: joints, then drivers) adds nothing to the constraint manifold but makes
 // C = Phi_q M^-1 Phi_q^T singular. Such rows are found exactly by a rank-revealing LDL^T
 // (SkylineMatrix::factorizeDroppingDependent) of G = Phi_q W Phi_q^T, the Gram matrix of the
-// rows in the metric W = diag(1, 1, 1/L^2) per body (L the mechanism's size; the masses left
-// out, so that extreme mass ratios do not pass for dependence): its pivot d_i / G_ii is sin^2
+// rows in the metric W = diag(1, 1, 1/L^2) per body (spatial diag(1, 1, 1, 1/L^2, 1/L^2, 1/L^2):
+// L the mechanism's size; the masses left out, so that extreme mass ratios do not pass for
+// dependence): its pivot d_i / G_ii is sin^2
 // of the angle between row i and the span of the rows before it. They are removed from the
 // System (System::removeRows) and reported with the joints they depend on. The removed rows' Phi is still evaluated, so a redundancy that is not consistent
 // (a loop that cannot close with the row removed) still fails the residual checks.
@@ -56,7 +57,8 @@ struct RedundancyReport {
 /// t = 0); where the matrix is singular there, or the assembled state has dependent rows,
 /// removes them from sys and assembles again. Leaves sys with the rows removed (when the
 /// report is not singular). A state that does not assemble for any other reason is left to the
-/// analyses to report.
+/// analyses to report. Planar models only (std::invalid_argument for a spatial one):
+/// findDependentRows and minPivotRatio take both.
 RedundancyReport removeRedundantConstraints(System& sys, const RedundancyOptions& options = {});
 
 /// One line per element with redundant rows, e.g. "joint 'pin2' (revolute): rows 1, 2 of 2

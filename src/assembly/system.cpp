@@ -294,7 +294,11 @@ void System::setThreads(int n, const std::vector<int>& body_group) {
         if (bodies[k] != kGround) return body_group[bodies[k]];
       return 0;
     };
-    for (int j = 0; j < numJoints(); ++j) groups[groupOf(elems_[j].body, elems_[j].nbody)].joints.push_back(j);
+    // (a spatial model's elements are in elems3_; its evaluation is serial and reads no groups)
+    for (int j = 0; j < numJoints(); ++j) {
+      const bool spatial = kw_ != kC;
+      groups[spatial ? groupOf(elems3_[j].body, 2) : groupOf(elems_[j].body, elems_[j].nbody)].joints.push_back(j);
+    }
     for (std::size_t l = 0; l < loads_.size(); ++l)
       groups[groupOf(loads_[l].body, loads_[l].nbody)].loads.push_back(static_cast<int>(l));
   }

@@ -7,8 +7,8 @@
 // velocities the same. A spatial model (Model::dimension 3; issue 14) has q_b = (r, p): 7
 // positions (the centre of mass and a unit quaternion) and v_b = (r', w' in body axes): 6
 // velocities, the width of its Jacobian blocks (src/elements/spatial/frame.hpp); nq() counts
-// positions, nv() velocities (equal for planar models). The solvers take planar models only so
-// far.
+// positions, nv() velocities (equal for planar models). The linear solvers take both; the
+// analyses, the integrators and the implicit Newton matrix planar models only so far.
 // Rows: the constraint equations of every constraint element — the joints in model order, then
 // the drivers. "Joint" below means a constraint element (numJoints() counts the drivers too).
 #pragma once
@@ -29,7 +29,7 @@ struct JointEnd {
   int end = 0;              ///< index among the element's bodies (0 body_i, 1 body_j, 2 the carrier)
   int body = 0;
   int rows = 0;
-  std::size_t offset = 0;   ///< rows x 3 block, row-major, in Evaluation::jac
+  std::size_t offset = 0;   ///< rows x bodyWidth() block, row-major, in Evaluation::jac
 };
 
 /// Values at one state; buffers sized by System::makeEvaluation().
@@ -157,9 +157,9 @@ class System {
   /// Evaluates the requested quantities at (t, q, qd). Allocates nothing.
   void evaluate(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
 
-  /// y = Phi_q x   (x: nq, y: nc).
+  /// y = Phi_q x   (x: nv, y: nc).
   void multiplyJacobian(const Evaluation& ev, const double* x, double* y) const;
-  /// y += Phi_q^T lambda   (lambda: nc, y: nq).
+  /// y += Phi_q^T lambda   (lambda: nc, y: nv).
   void addJacobianTranspose(const Evaluation& ev, const double* lambda, double* y) const;
   /// Largest |Phi| and the joint where it is; skip_removed: over the rows not removed only.
   double maxViolation(const Evaluation& ev, int* worst_joint = nullptr, bool skip_removed = false) const;

@@ -54,6 +54,14 @@ const std::string& Model::constraintName(int c) const {
 }
 
 int Model::constraintBodies(int c, int out[3]) const {
+  if (dimension == 3) {
+    const auto nj3 = static_cast<int>(spatial.joints.size());
+    const Joint3& j = spatial.joints.at(static_cast<std::size_t>(
+        c < nj3 ? c : spatial.drivers.at(static_cast<std::size_t>(c - nj3)).joint));
+    out[0] = j.body_i;
+    out[1] = j.body_j;
+    return 2;
+  }
   const auto nj = static_cast<int>(joints.size());
   if (c < nj) {
     const Joint& j = joints.at(static_cast<std::size_t>(c));

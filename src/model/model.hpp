@@ -291,11 +291,18 @@ struct Model {
   int findBody(const std::string& name) const;
   /// Name of a body index ("ground" for kGround).
   std::string bodyName(int index) const;
-  /// Joints, then drivers: the constraint elements, in the order of their rows.
-  int numConstraintElements() const { return static_cast<int>(joints.size() + drivers.size()); }
+  /// Bodies of the model, planar or spatial (Model::spatial).
+  int numBodies() const { return static_cast<int>(dimension == 3 ? spatial.bodies.size() : bodies.size()); }
+  /// Joints, then drivers: the constraint elements, in the order of their rows (planar or
+  /// spatial, as constraintName and constraintBodies).
+  int numConstraintElements() const {
+    return static_cast<int>(dimension == 3 ? spatial.joints.size() + spatial.drivers.size()
+                                           : joints.size() + drivers.size());
+  }
   /// Name of constraint element c (a joint, or a driver past the joints).
   const std::string& constraintName(int c) const;
-  /// The bodies constraint element c acts on (ground included, as kGround): n of them, at most 3.
+  /// The bodies constraint element c acts on (ground included, as kGround): n of them, at most 3
+  /// (a spatial element: 2, a driver those of its joint).
   int constraintBodies(int c, int bodies[3]) const;
   /// Checks every value (element-specific checks: elements::validate); throws ModelError
   /// naming the element and its place.

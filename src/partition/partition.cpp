@@ -11,7 +11,7 @@ namespace skymbd {
 Partition partitionFromModel(const Model& model) {
   if (model.subsystems.empty()) throw std::invalid_argument("the model has no subsystems section");
   Partition p;
-  p.body_subsystem.assign(model.bodies.size(), -1);
+  p.body_subsystem.assign(static_cast<std::size_t>(model.numBodies()), -1);
   for (std::size_t k = 0; k < model.subsystems.size(); ++k) {
     p.names.push_back(model.subsystems[k].name);
     for (int b : model.subsystems[k].bodies) p.body_subsystem[b] = static_cast<int>(k);
@@ -20,7 +20,7 @@ Partition partitionFromModel(const Model& model) {
 }
 
 Partition partitionAutomatic(const Model& model, int k) {
-  const int nb = static_cast<int>(model.bodies.size());
+  const int nb = model.numBodies();  // planar or spatial
   if (k < 1 || k > nb)
     throw std::invalid_argument("cannot partition " + std::to_string(nb) + " bodies into " + std::to_string(k) +
                                 " subsystems");

@@ -1,6 +1,7 @@
-// The conventional baseline: the augmented matrix [M Phi_q^T; Phi_q 0] of size 3 nbd + nc,
-// assembled densely and factorised by Eigen's partial-pivoting LU. The one exception to "no
-// allocation per evaluation": above about 25 links Eigen's blocked LU takes its matrix-product
+// The conventional baseline: the augmented matrix [M Phi_q^T; Phi_q 0] of size nv + nc (3 or 6
+// velocities per body; a spatial body's mass block is diag(m I, J), J full), assembled densely
+// and factorised by Eigen's partial-pivoting LU. The one exception to "no allocation per
+// evaluation": above about 25 links Eigen's blocked LU takes its matrix-product
 // workspace from the heap (malloc) on every factorisation; this is the baseline, kept as Eigen has it.
 #include "solvers/linear_solver.hpp"
 
@@ -14,10 +15,6 @@
 
 namespace skymbd {
 
-namespace {
-constexpr int kC = elements::kBodyCoords;  // coordinates per body
-}  // namespace
-
 struct ConventionalSolver::Impl {
   Eigen::MatrixXd K;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
@@ -28,8 +25,7 @@ ConventionalSolver::ConventionalSolver() : impl_(std::make_unique<Impl>()) {}
 ConventionalSolver::~ConventionalSolver() = default;
 
 void ConventionalSolver::analyze(const System& sys) {
-  requirePlanar(sys, "conventional");
-  n_ = sys.nq() + sys.nc();
+  n_ = sys.nv() + sys.nc();
   // the matrix and its LU factors, dense: refused before allocating where they cannot fit
   const double bytes = 2.0 * 8.0 * static_cast<double>(n_) * static_cast<double>(n_);
   const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
@@ -49,20 +45,29 @@ void ConventionalSolver::analyze(const System& sys) {
 
 linalg::FactorStatus ConventionalSolver::factorize(const System& sys, const Evaluation& ev) {
   Eigen::MatrixXd& K = impl_->K;
-  const int nq = sys.nq();
+  const int nv = sys.nv(), w = sys.bodyWidth();
   K.setZero();
-  for (int i = 0; i < nq; ++i) K(i, i) = sys.massDiag()[i];
+  // M: planar its diagonal, spatial the blocks diag(m I, J) (J full, in body axes)
+  if (sys.dimension() == 3) {
+    for (int b = 0; b < sys.numBodies(); ++b)
+      for (int r = 0; r < 3; ++r) {
+        K(w * b + r, w * b + r) = sys.bodyMass(b);
+        for (int c = 0; c < 3; ++c) K(w * b + 3 + r, w * b + 3 + c) = sys.inertia(b)[3 * r + c];
+      }
+  } else {
+    for (int i = 0; i < nv; ++i) K(i, i) = sys.massDiag()[i];
+  }
   for (const JointEnd& e : sys.ends()) {
     const double* J = ev.jac.data() + e.offset;
-    const int r0 = nq + sys.rowStart(e.joint);
+    const int r0 = nv + sys.rowStart(e.joint);
     for (int r = 0; r < e.rows; ++r)
-      for (int c = 0; c < kC; ++c) {
-        K(r0 + r, kC * e.body + c) = J[kC * r + c];
-        K(kC * e.body + c, r0 + r) = J[kC * r + c];
+      for (int c = 0; c < w; ++c) {
+        K(r0 + r, w * e.body + c) = J[w * r + c];
+        K(w * e.body + c, r0 + r) = J[w * r + c];
       }
   }
   // rows removed as redundant have a zero Jacobian row: -1 on their diagonal gives y = -r2
-  for (int r : sys.removedRows()) K(nq + r, nq + r) = -1.0;
+  for (int r : sys.removedRows()) K(nv + r, nv + r) = -1.0;
   impl_->lu.compute(K);
   // a zero (or non-finite) pivot of U means the augmented matrix is singular
   // each pivot against the largest entry of its row of U, so that scale elsewhere does not matter
@@ -87,12 +92,12 @@ linalg::FactorStatus ConventionalSolver::factorize(const System& sys, const Eval
 
 void ConventionalSolver::solve(const System& sys, const Evaluation&, const double* r1, const double* r2, double* x,
                                double* y) {
-  const int nq = sys.nq(), nc = sys.nc();
-  for (int i = 0; i < nq; ++i) impl_->rhs[i] = r1[i];
-  for (int i = 0; i < nc; ++i) impl_->rhs[nq + i] = r2[i];
+  const int nv = sys.nv(), nc = sys.nc();
+  for (int i = 0; i < nv; ++i) impl_->rhs[i] = r1[i];
+  for (int i = 0; i < nc; ++i) impl_->rhs[nv + i] = r2[i];
   impl_->sol.noalias() = impl_->lu.solve(impl_->rhs);
-  for (int i = 0; i < nq; ++i) x[i] = impl_->sol[i];
-  for (int i = 0; i < nc; ++i) y[i] = impl_->sol[nq + i];
+  for (int i = 0; i < nv; ++i) x[i] = impl_->sol[i];
+  for (int i = 0; i < nc; ++i) y[i] = impl_->sol[nv + i];
 }
 
 }  // namespace skymbd

@@ -9,7 +9,8 @@
 // velocity:     r1 = M Y_init, r2 = -Phi_t -> x = Y,  y = mu'
 //
 // Implementations are chosen by name (makeLinearSolver). analyze() lays out all structure once;
-// factorize() and solve() allocate nothing.
+// factorize() and solve() allocate nothing. Planar and spatial systems (x, r1 of nv() values:
+// a spatial M is block diagonal, diag(m I, J) per body) alike.
 #pragma once
 
 #include "assembly/system.hpp"
@@ -32,19 +33,20 @@ class LinearSolver {
   virtual void analyze(const System& sys) = 0;
   /// Factorises the coefficient matrix at the Jacobian held in ev.
   virtual linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) = 0;
-  /// Solves the augmented system with the last factorisation. x: nq, y: nc (model row order).
+  /// Solves the augmented system with the last factorisation. x, r1: nv; y, r2: nc (model row order).
   /// x must not alias r1, nor y r2.
   virtual void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
                      double* y) = 0;
-  /// Dimension of the matrix this solver factorises (nc for proposed, 3 nbd + nc for conventional).
+  /// Dimension of the matrix this solver factorises (nc for proposed, nv + nc for conventional).
   virtual int matrixSize() const = 0;
 };
 
-/// Throws std::invalid_argument unless sys is planar: the solvers' kernels take blocks of 3
-/// columns and a diagonal M so far (spatial models, issue 14: the System evaluates them).
-inline void requirePlanar(const System& sys, const char* solver) {
+/// Throws std::invalid_argument unless sys is planar: for what takes blocks of 3 columns and a
+/// diagonal M only so far (the implicit integrators' Newton matrix, solvers/newton.cpp; the
+/// planar analyses). The linear solvers take spatial models.
+inline void requirePlanar(const System& sys, const char* what) {
   if (sys.dimension() != 2)
-    throw std::invalid_argument(std::string("the ") + solver + " solver does not take spatial models (dimension 3) yet");
+    throw std::invalid_argument(std::string("the ") + what + " does not take spatial models (dimension 3) yet");
 }
 
 /// Names accepted by makeLinearSolver.
@@ -87,7 +89,7 @@ class ProposedSolver final : public LinearSolver {
   std::vector<int> crow_;  // (nc) model row -> C row
 };
 
-/// The conventional baseline: the augmented matrix of size 3 nbd + nc by dense LU (Eigen).
+/// The conventional baseline: the augmented matrix of size nv + nc by dense LU (Eigen).
 class ConventionalSolver final : public LinearSolver {
  public:
   ConventionalSolver();

@@ -19,7 +19,9 @@ using Mat6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSlot, kSl
 }  // namespace
 
 ImplicitNewton::ImplicitNewton(const System& sys) : sys_(sys) {
-  requirePlanar(sys, "implicit integrators' Newton");
+  // planar only: its extra rows G and the load Jacobians K, D are laid out for 3 columns and a
+  // diagonal M (spatial loads have no dQ/dq yet)
+  requirePlanar(sys, "implicit integrators' Newton solver");
   if (kC != 3) throw std::logic_error("ImplicitNewton: planar bodies only");
   const Model& m = sys.model();
   const int nj = sys.numJoints();

@@ -11,7 +11,8 @@
 namespace skymbd {
 
 namespace {
-constexpr int kC = elements::kBodyCoords;  // coordinates per body
+constexpr int kC = elements::kBodyCoords;  // velocities per planar body
+constexpr int kW = 6;                      // per spatial body
 }  // namespace
 
 namespace {
@@ -34,10 +35,12 @@ PartitionedSolver::PartitionedSolver(Partition partition, int threads)
     : partition_(std::move(partition)), threads_(threads > 0 ? threads : omp_get_num_procs()) {}
 
 void PartitionedSolver::analyze(const System& sys) {
-  requirePlanar(sys, "partitioned");
   const Model& m = sys.model();
-  if (partition_.body_subsystem.size() != m.bodies.size())
+  if (partition_.body_subsystem.size() != static_cast<std::size_t>(sys.numBodies()))
     throw std::invalid_argument("partition does not match the model's bodies");
+  for (int s : partition_.body_subsystem)
+    if (s < 0 || s >= partition_.count()) throw std::invalid_argument("partition: a body without a subsystem");
+  width_ = sys.bodyWidth();
   classes_ = classifyJoints(m, partition_);
   const int K = partition_.count();
   subs_.assign(static_cast<std::size_t>(K), Sub{});
@@ -80,7 +83,7 @@ void PartitionedSolver::analyze(const System& sys) {
 
   // subsystems: bodies, inboard joints, the interface rows that touch them
   std::vector<std::vector<int>> bodies(static_cast<std::size_t>(K));
-  for (std::size_t b = 0; b < m.bodies.size(); ++b) bodies[partition_.body_subsystem[b]].push_back(static_cast<int>(b));
+  for (int b = 0; b < sys.numBodies(); ++b) bodies[partition_.body_subsystem[b]].push_back(b);
   for (int s = 0; s < K; ++s) {
     Sub& sub = subs_[s];
     if (bodies[s].empty()) throw std::invalid_argument("subsystem '" + partition_.names[s] + "' has no bodies");
@@ -99,13 +102,22 @@ void PartitionedSolver::analyze(const System& sys) {
   // small systems: thread start-up and barriers cost more than the subsystems' work
   parallel_ = threads_ > 1 && K > 1 && sys.numBodies() >= kParallelMinBodies;
   g_.assign(static_cast<std::size_t>(nf), 0.0);
-  t1_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
+  t1_.assign(static_cast<std::size_t>(sys.nv()), 0.0);
   tx_ = t1_;
 }
 
 // r1 += scale * (row irow of Phi_FJ)^T on the subsystem's bodies
 void PartitionedSolver::applyInterfaceRow(const Sub& sub, const Evaluation& ev, int irow, double scale,
                                           double* r1) const {
+  if (width_ == kW) {
+    for (const InterfaceEnd& e : sub.iends) {
+      const int r = irow - e.irow0;
+      if (r < 0 || r >= e.rows) continue;
+      const double* J = ev.jac.data() + e.jac_offset + kW * r;
+      for (int c = 0; c < kW; ++c) r1[kW * e.body + c] += scale * J[c];
+    }
+    return;
+  }
   for (const InterfaceEnd& e : sub.iends) {
     const int r = irow - e.irow0;
     if (r < 0 || r >= e.rows) continue;
@@ -117,6 +129,16 @@ void PartitionedSolver::applyInterfaceRow(const Sub& sub, const Evaluation& ev, 
 // (row irow of Phi_FJ) . x over the subsystem's bodies
 double PartitionedSolver::interfaceRowDot(const Sub& sub, const Evaluation& ev, int irow, const double* x) const {
   double s = 0.0;
+  if (width_ == kW) {
+    for (const InterfaceEnd& e : sub.iends) {
+      const int r = irow - e.irow0;
+      if (r < 0 || r >= e.rows) continue;
+      const double* J = ev.jac.data() + e.jac_offset + kW * r;
+      const double* xb = x + kW * e.body;
+      s += J[0] * xb[0] + J[1] * xb[1] + J[2] * xb[2] + J[3] * xb[3] + J[4] * xb[4] + J[5] * xb[5];
+    }
+    return s;
+  }
   for (const InterfaceEnd& e : sub.iends) {
     const int r = irow - e.irow0;
     if (r < 0 || r >= e.rows) continue;
@@ -128,7 +150,7 @@ double PartitionedSolver::interfaceRowDot(const Sub& sub, const Evaluation& ev, 
 }
 
 linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evaluation& ev) {
-  const double* minv = sys.massInvDiag().data();
+  const double* minv = sys.massInverse().data();
   const int K = partition_.count();
   // STEP 0 per subsystem, and its share of S = Phi_FJ M̄^-1 Phi_FJ^T (STEPs 2-3)
   forSubsystems(parallel_, threads_, K, [&](int s) {
@@ -139,7 +161,7 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
     for (std::size_t a = 0; a < n; ++a) {
       // M̄_Si^-1 [Phi_FJ,a^T; 0] at the interface bodies: from the tail of C_Si alone
       for (int b : sub.schur.tailBodies())
-        for (int c = kC * b; c < kC * b + kC; ++c) t1_[c] = 0.0;
+        for (int c = width_ * b; c < width_ * b + width_; ++c) t1_[c] = 0.0;
       applyInterfaceRow(sub, ev, sub.irows[a], 1.0, t1_.data());
       sub.schur.solveTail(ev, minv, t1_.data(), tx_.data());
       for (std::size_t b = 0; b < n; ++b) sub.s_local[a * n + b] = interfaceRowDot(sub, ev, sub.irows[b], tx_.data());
@@ -178,7 +200,7 @@ linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evalu
 
 void PartitionedSolver::solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
                               double* y) {
-  const double* minv = sys.massInvDiag().data();
+  const double* minv = sys.massInverse().data();
   const int K = partition_.count();
   // M̄^-1 r̄ per subsystem with lambda_FJ = 0: final where the interface does not reach; where
   // it does, x at the interface bodies only (the forward sweep is kept for the second half)
@@ -199,7 +221,7 @@ void PartitionedSolver::solve(const System& sys, const Evaluation& ev, const dou
     Sub& sub = subs_[s];
     if (sub.irows.empty()) return;  // untouched by the interface: already final
     for (int b : sub.schur.tailBodies())
-      for (int c = kC * b; c < kC * b + kC; ++c) t1_[c] = r1[c];
+      for (int c = width_ * b; c < width_ * b + width_; ++c) t1_[c] = r1[c];
     for (int k : sub.irows) applyInterfaceRow(sub, ev, k, -g_[srow_[k]], t1_.data());
     sub.schur.solveFinish(ev, minv, t1_.data(), r2, x, y);
   });

@@ -9,7 +9,9 @@
 // the forward sweep and the tail of y; solveFinish: the tail of the forward sweep again with
 // r̄ - Phi_FJ^T lambda_FJ, and the backward sweep). Subsystem work runs in parallel on OpenMP
 // threads (static schedule); every sum is taken in a fixed order, so results do not depend on
-// the thread count.
+// the thread count. Planar and spatial systems alike (M̄^-1 of a spatial subsystem through its
+// 6-column SchurComplement); the partition comes from partitionAutomatic or is built in code
+// (spatial model files take no subsystems section yet).
 #pragma once
 
 #include "partition/partition.hpp"
@@ -55,6 +57,7 @@ class PartitionedSolver final : public LinearSolver {
   Partition partition_;
   JointClasses classes_;
   int threads_;
+  int width_ = 3;             // velocities per body (3 or 6)
   bool parallel_ = false;
   static constexpr int kParallelMinBodies = 256;  // fewer: the subsystems run one after another
   std::vector<Sub> subs_;
@@ -64,7 +67,7 @@ class PartitionedSolver final : public LinearSolver {
   std::vector<int> s2m_;           // (nf) model row of each S row
   linalg::SkylineMatrix S_;
   std::vector<double> g_;     // (nf) interface right-hand side / lambda_FJ, S order
-  std::vector<double> t1_, tx_;  // (nq) workspace, each subsystem touches its bodies only
+  std::vector<double> t1_, tx_;  // (nv) workspace, each subsystem touches its bodies only
 };
 
 }  // namespace skymbd

@@ -1,5 +1,6 @@
-// The proposed solver (section 3 of the method). With M^-1 diagonal per body (STEP 0), the
-// augmented system reduces to the Schur complement
+// The proposed solver (section 3 of the method). With M^-1 block diagonal (STEP 0: per body
+// the diagonal of a planar body, diag(1/m I, J^-1) of a spatial one), the augmented system
+// reduces to the Schur complement
 //     C y = Phi_q M^-1 r1 - r2,   C = Phi_q M^-1 Phi_q^T,   x = M^-1 (r1 - Phi_q^T y),
 // of size nc, over every joint and body (solvers/schur.hpp). Joints are ordered by Sloan's
 // algorithm on the joint graph, which fixes the skyline envelope once.
@@ -10,7 +11,6 @@
 namespace skymbd {
 
 void ProposedSolver::analyze(const System& sys) {
-  requirePlanar(sys, "proposed");
   std::vector<int> joints(static_cast<std::size_t>(sys.numJoints())), bodies(static_cast<std::size_t>(sys.numBodies()));
   std::iota(joints.begin(), joints.end(), 0);
   std::iota(bodies.begin(), bodies.end(), 0);
@@ -20,15 +20,17 @@ void ProposedSolver::analyze(const System& sys) {
   for (std::size_t c = 0; c < m.size(); ++c) crow_[m[c]] = static_cast<int>(c);
 }
 
-void ProposedSolver::assemble(const System& sys, const Evaluation& ev) { schur_.assemble(ev, sys.massInvDiag().data()); }
+void ProposedSolver::assemble(const System& sys, const Evaluation& ev) {
+  schur_.assemble(ev, sys.massInverse().data());
+}
 
 linalg::FactorStatus ProposedSolver::factorize(const System& sys, const Evaluation& ev) {
-  return schur_.factorize(ev, sys.massInvDiag().data());
+  return schur_.factorize(ev, sys.massInverse().data());
 }
 
 void ProposedSolver::solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
                            double* y) {
-  schur_.solve(ev, sys.massInvDiag().data(), r1, r2, x, y);
+  schur_.solve(ev, sys.massInverse().data(), r1, r2, x, y);
 }
 
 }  // namespace skymbd

@@ -19,7 +19,7 @@ std::unique_ptr<LinearSolver> makeLinearSolver(std::string_view name, std::strin
 std::unique_ptr<LinearSolver> makeLinearSolver(std::string_view name, const Model& model, const SolverOptions& o) {
   if (name != "partitioned") return makeLinearSolver(name, o.ordering);
   Partition p = o.partition > 0 ? partitionAutomatic(model, o.partition)
-                : model.subsystems.empty() ? partitionAutomatic(model, std::min<int>(2, static_cast<int>(model.bodies.size())))
+                : model.subsystems.empty() ? partitionAutomatic(model, std::min(2, model.numBodies()))
                                            : partitionFromModel(model);
   return std::make_unique<PartitionedSolver>(std::move(p), o.threads);
 }

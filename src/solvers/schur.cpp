@@ -86,6 +86,104 @@ inline void subMinvJty(const double* __restrict J, const double* __restrict y, c
   x[2] -= mi[2] * s2;
 }
 
+// the spatial kernels: 6 columns (r', w'), M^-1 per body as 12 values (1/m three times, J^-1
+// row-major, symmetric)
+constexpr int kW = 6;    // velocities per spatial body
+constexpr int kMi = 12;  // values per body of a spatial M^-1
+
+// W = J M^-1 for the R (or rows) rows of one block: the translational part times 1/m, the
+// rotational part times J^-1
+template <int R>
+inline void blockTimesMinv(const double* __restrict J, const double* __restrict mi, double* __restrict W, int rows) {
+  const int n = R ? R : rows;
+  const double* Ji = mi + 3;
+  for (int r = 0; r < n; ++r) {
+    const double* j = J + kW * r;
+    double* w = W + kW * r;
+    w[0] = j[0] * mi[0];
+    w[1] = j[1] * mi[1];
+    w[2] = j[2] * mi[2];
+    for (int k = 0; k < 3; ++k) w[3 + k] = j[3] * Ji[k] + j[4] * Ji[3 + k] + j[5] * Ji[6 + k];
+  }
+}
+
+// C(row r, col c) (+)= sum_k W(r, k) J(c, k) for every product of a run: RA rows of a against
+// rb rows of b (the lower part when Diagonal, rb = RA)
+template <int RA, bool Diagonal, bool Assign, class Product>
+void runProducts6(int rb, const Product* p, const Product* end, const double* __restrict W, const double* __restrict J,
+                  double* __restrict C) {
+  for (; p != end; ++p) {
+    const double* w = W + p->w_offset;
+    const double* j = J + p->j_offset;
+    double* C0 = C + p->c_offset;
+    for (int r = 0; r < RA; ++r) {
+      double* Crow = C0 + p->row_off[r];
+      const double* wr = w + kW * r;
+      const double w0 = wr[0], w1 = wr[1], w2 = wr[2], w3 = wr[3], w4 = wr[4], w5 = wr[5];
+      for (int c = 0; c < (Diagonal ? r + 1 : rb); ++c) {
+        const double* jc = j + kW * c;
+        const double v = w0 * jc[0] + w1 * jc[1] + w2 * jc[2] + w3 * jc[3] + w4 * jc[4] + w5 * jc[5];
+        if constexpr (Assign) Crow[c] = v;
+        else Crow[c] += v;
+      }
+    }
+  }
+}
+
+template <bool Diagonal, bool Assign, class Product>
+void runKind6(int ra, int rb, const Product* b, const Product* e, const double* W, const double* J, double* C) {
+  switch (ra) {
+    case 1: runProducts6<1, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 2: runProducts6<2, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 3: runProducts6<3, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 4: runProducts6<4, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 5: runProducts6<5, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 6: runProducts6<6, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    default: break;
+  }
+}
+
+// out(r) += J(r, :) . x
+template <int R>
+inline void addJx6(const double* __restrict J, const double* __restrict x, double* __restrict out, int rows) {
+  const int n = R ? R : rows;
+  const double x0 = x[0], x1 = x[1], x2 = x[2], x3 = x[3], x4 = x[4], x5 = x[5];
+  for (int r = 0; r < n; ++r) {
+    const double* j = J + kW * r;
+    out[r] += j[0] * x0 + j[1] * x1 + j[2] * x2 + j[3] * x3 + j[4] * x4 + j[5] * x5;
+  }
+}
+
+// x -= M^-1 J^T y
+template <int R>
+inline void subMinvJty6(const double* __restrict J, const double* __restrict y, const double* __restrict mi,
+                        double* __restrict x, int rows) {
+  const int n = R ? R : rows;
+  double s[kW] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  for (int r = 0; r < n; ++r)
+    for (int k = 0; k < kW; ++k) s[k] += J[kW * r + k] * y[r];
+  const double* Ji = mi + 3;
+  x[0] -= mi[0] * s[0];
+  x[1] -= mi[1] * s[1];
+  x[2] -= mi[2] * s[2];
+  for (int k = 0; k < 3; ++k) x[3 + k] -= Ji[3 * k] * s[3] + Ji[3 * k + 1] * s[4] + Ji[3 * k + 2] * s[5];
+}
+
+// x = M^-1 r1 on the bodies given (out of line: the planar callers keep their code as it was)
+[[gnu::noinline]] void minvTimesSpatial(const std::vector<int>& bodies, const double* __restrict m_inv,
+                                        const double* __restrict r1, double* __restrict x) {
+  for (int b : bodies) {
+    const double* mi = m_inv + kMi * b;
+    const double* Ji = mi + 3;
+    const double* rb = r1 + kW * b;
+    double* xb = x + kW * b;
+    xb[0] = mi[0] * rb[0];
+    xb[1] = mi[1] * rb[1];
+    xb[2] = mi[2] * rb[2];
+    for (int k = 0; k < 3; ++k) xb[3 + k] = Ji[3 * k] * rb[3] + Ji[3 * k + 1] * rb[4] + Ji[3 * k + 2] * rb[5];
+  }
+}
+
 }  // namespace
 
 namespace {
@@ -109,6 +207,8 @@ struct Buckets {
 
 void SchurComplement::analyze(const System& sys, const std::vector<int>& joints, const std::vector<int>& bodies,
                               std::string_view ordering, const std::vector<int>& tail_bodies) {
+  width_ = sys.bodyWidth();
+  if (width_ != kC && width_ != kW) throw std::invalid_argument("SchurComplement: bodies of 3 or 6 velocities only");
   bodies_ = bodies;
   tail_bodies_ = tail_bodies;
   bodies_consecutive_ = consecutive(bodies_);
@@ -206,7 +306,7 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   for (std::size_t k = 0; k < ends_.size(); ++k) {
     End& e = ends_[k];
     e.w_offset = w;
-    w += static_cast<std::size_t>(kC * e.rows);
+    w += static_cast<std::size_t>(width_ * e.rows);
     body_end.emplace_back(e.body, static_cast<int>(k));
     if (end_runs_.empty() || end_runs_.back().rows != e.rows) end_runs_.push_back({e.rows, k, k});
     end_runs_.back().end = k + 1;
@@ -227,8 +327,11 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   }
 
   // products: each ordered pair of blocks on a common body in the lower triangle of C, sorted
-  // into runs by kind, the first into each block assigning (model order within a block)
+  // into runs by kind, the first into each block assigning (model order within a block).
+  // Spatial kinds: off-diagonal (ra, rb) = 6 (ra - 1) + rb - 1, diagonal (r, r) = 36 + r - 1
+  constexpr int kKinds6 = 42;
   std::vector<std::vector<Product>> runs(kRuns);
+  std::vector<std::vector<Product6>> runs6(width_ == kW ? 2 * kKinds6 : 0);
   std::vector<char> covered(C_.profile(), 0);
   std::vector<char> block_seen(C_.profile(), 0);  // at the c_offset of each block written so far
   const Buckets ends_on_body(sys.numBodies(), body_end);
@@ -240,11 +343,27 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
         const End& ea = ends_[ia];
         const End& eb = ends_[ib];
         if (ea.crow0 < eb.crow0 || (ea.crow0 == eb.crow0 && ia != ib)) continue;
-        if (ea.rows > Product::kMaxRows || eb.rows > Product::kMaxRows || ea.rows < 1 || eb.rows < 1)
+        const int max_rows = width_ == kW ? Product6::kMaxRows : Product::kMaxRows;
+        if (ea.rows > max_rows || eb.rows > max_rows || ea.rows < 1 || eb.rows < 1)
           throw std::invalid_argument("SchurComplement: joint with too many rows");
         if (ea.w_offset > UINT32_MAX || eb.jac_offset > UINT32_MAX)
           throw std::invalid_argument("SchurComplement: Jacobian larger than 2^32 entries");
         const bool diagonal = ea.crow0 == eb.crow0;
+        if (width_ == kW) {
+          Product6 p{};
+          p.w_offset = static_cast<std::uint32_t>(ea.w_offset);
+          p.j_offset = static_cast<std::uint32_t>(eb.jac_offset);
+          p.c_offset = C_.pos(ea.crow0, eb.crow0);
+          for (int r = 0; r < ea.rows; ++r) {
+            p.row_off[r] = static_cast<std::int32_t>(C_.pos(ea.crow0 + r, eb.crow0) - p.c_offset);
+            for (int c = 0; c < (diagonal ? r + 1 : eb.rows); ++c) covered[p.c_offset + p.row_off[r] + c] = 1;
+          }
+          const int kind = diagonal ? 36 + ea.rows - 1 : 6 * (ea.rows - 1) + eb.rows - 1;
+          const bool first = !block_seen[p.c_offset];
+          block_seen[p.c_offset] = 1;
+          runs6[2 * kind + (first ? 0 : 1)].push_back(p);
+          continue;
+        }
         Product p{};
         p.w_offset = static_cast<std::uint32_t>(ea.w_offset);
         p.j_offset = static_cast<std::uint32_t>(eb.jac_offset);
@@ -268,6 +387,17 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
       runs_.push_back({kind, mode == 0, products_.size(), products_.size() + run.size()});
       products_.insert(products_.end(), run.begin(), run.end());
     }
+  products6_.clear();
+  runs6_.clear();
+  for (int mode = 0; mode < 2 && width_ == kW; ++mode)
+    for (int kind = 0; kind < kKinds6; ++kind) {
+      const std::vector<Product6>& run = runs6[2 * kind + mode];
+      if (run.empty()) continue;
+      const bool diagonal = kind >= 36;
+      const int ra = diagonal ? kind - 35 : kind / 6 + 1, rb = diagonal ? ra : kind % 6 + 1;
+      runs6_.push_back({ra, rb, diagonal, mode == 0, products6_.size(), products6_.size() + run.size()});
+      products6_.insert(products6_.end(), run.begin(), run.end());
+    }
   gaps_.clear();
   for (std::size_t k = 0; k < covered.size();) {
     if (covered[k]) {
@@ -282,6 +412,10 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
 }
 
 void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
+  if (width_ == kW) {
+    assembleSpatial(ev, m_inv);  // (out of line, as the other spatial sweeps)
+    return;
+  }
   // STEP 2: W = Phi_q M^-1, block by block
   forEndRuns([&](auto rows, const End* b, const End* e) {
     for (; b != e; ++b) {
@@ -311,6 +445,30 @@ void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
   for (std::size_t p : removed_diag_) Cv[p] = 1.0;
 }
 
+void SchurComplement::assembleSpatial(const Evaluation& ev, const double* m_inv) {
+  // STEP 2 as in assemble(), with M^-1 per body a 6 x 6 block: diag(1/m I, J^-1)
+  forEndRuns6([&](auto rows, const End* b, const End* e) {
+    for (; b != e; ++b)
+      blockTimesMinv<rows()>(ev.jac.data() + b->jac_offset, m_inv + kMi * b->body, W_.data() + b->w_offset, b->rows);
+  });
+  // STEP 3 as in assemble()
+  C_.markUnfactorized();
+  double* Cv = C_.data();
+  for (const auto& [b, e] : gaps_) std::fill(Cv + b, Cv + e, 0.0);
+  for (const Run6& r : runs6_) {
+    const Product6* b = products6_.data() + r.begin;
+    const Product6* e = products6_.data() + r.end;
+    if (r.diagonal) {
+      if (r.assign) runKind6<true, true>(r.rows_a, r.rows_b, b, e, W_.data(), ev.jac.data(), Cv);
+      else runKind6<true, false>(r.rows_a, r.rows_b, b, e, W_.data(), ev.jac.data(), Cv);
+    } else {
+      if (r.assign) runKind6<false, true>(r.rows_a, r.rows_b, b, e, W_.data(), ev.jac.data(), Cv);
+      else runKind6<false, false>(r.rows_a, r.rows_b, b, e, W_.data(), ev.jac.data(), Cv);
+    }
+  }
+  for (std::size_t p : removed_diag_) Cv[p] = 1.0;
+}
+
 linalg::FactorStatus SchurComplement::factorize(const Evaluation& ev, const double* m_inv) {
   assemble(ev, m_inv);
   // STEP 6 (factor part): skyline LDL^T
@@ -321,10 +479,14 @@ linalg::FactorStatus SchurComplement::factorize(const Evaluation& ev, const doub
 }
 
 namespace {
-// out(rows of e) += Phi_q^e x_body
+// out(rows of e) += Phi_q^e x_body (width: velocities per body, 3 or 6)
 template <class End>
-inline void addEndJx(const End& e, const double* jac, const double* x, double* out) {
+inline void addEndJx(const End& e, int width, const double* jac, const double* x, double* out) {
   const double* J = jac + e.jac_offset;
+  if (width == kW) {
+    addJx6<0>(J, x + kW * e.body, out, e.rows);
+    return;
+  }
   switch (e.rows) {
     case 1: addJx<1>(J, x + kC * e.body, out, 1); break;
     case 2: addJx<2>(J, x + kC * e.body, out, 2); break;
@@ -334,8 +496,12 @@ inline void addEndJx(const End& e, const double* jac, const double* x, double* o
 }
 // x_body -= M^-1 (Phi_q^e)^T y(rows of e)
 template <class End>
-inline void subEndMinvJty(const End& e, const double* jac, const double* y, const double* m_inv, double* x) {
+inline void subEndMinvJty(const End& e, int width, const double* jac, const double* y, const double* m_inv, double* x) {
   const double* J = jac + e.jac_offset;
+  if (width == kW) {
+    subMinvJty6<0>(J, y, m_inv + kMi * e.body, x + kW * e.body, e.rows);
+    return;
+  }
   switch (e.rows) {
     case 2: subMinvJty<2>(J, y, m_inv + kC * e.body, x + kC * e.body, 2); break;
     case 3: subMinvJty<3>(J, y, m_inv + kC * e.body, x + kC * e.body, 3); break;
@@ -350,8 +516,12 @@ bool SchurComplement::consecutive(const std::vector<int>& bodies) {
   return !bodies.empty();
 }
 
-void SchurComplement::minvTimes(const std::vector<int>& bodies, bool consecutive, const double* m_inv, const double* r1,
-                                double* x) {
+void SchurComplement::minvTimes(const std::vector<int>& bodies, bool consecutive, int width, const double* m_inv,
+                                const double* r1, double* x) {
+  if (width == kW) {
+    minvTimesSpatial(bodies, m_inv, r1, x);
+    return;
+  }
   // bodies b0, b0 + 1, ... (the proposed solver's: all of them): one flat loop
   if (consecutive) {
     const int c1 = kC * (bodies.back() + 1);
@@ -369,9 +539,20 @@ void SchurComplement::loadRhs(const Evaluation& ev, const double* r2, const doub
     for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_offset_ + i];
   else
     for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
+  if (width_ == kW) {
+    addJxSpatial(ev, x);
+    return;
+  }
   const double* jac = ev.jac.data();
   forEndRuns([&](auto rows, const End* b, const End* e) {
     for (; b != e; ++b) addJx<rows()>(jac + b->jac_offset, x + kC * b->body, rhs_.data() + b->crow0, b->rows);
+  });
+}
+
+void SchurComplement::addJxSpatial(const Evaluation& ev, const double* x) {
+  const double* jac = ev.jac.data();
+  forEndRuns6([&](auto rows, const End* b, const End* e) {
+    for (; b != e; ++b) addJx6<rows()>(jac + b->jac_offset, x + kW * b->body, rhs_.data() + b->crow0, b->rows);
   });
 }
 
@@ -382,10 +563,23 @@ void SchurComplement::unloadSolution(const Evaluation& ev, const double* m_inv, 
   else
     for (int i = 0; i < n; ++i) y[c2m_[i]] = rhs_[i];
   // STEPs 7-9: x -= M^-1 Phi_q^T y
+  if (width_ == kW) {
+    subMinvJtySpatial(ev, m_inv, x);
+    return;
+  }
   const double* jac = ev.jac.data();
   forEndRuns([&](auto rows, const End* b, const End* e) {
     for (; b != e; ++b)
       subMinvJty<rows()>(jac + b->jac_offset, rhs_.data() + b->crow0, m_inv + kC * b->body, x + kC * b->body, b->rows);
+  });
+}
+
+void SchurComplement::subMinvJtySpatial(const Evaluation& ev, const double* m_inv, double* x) const {
+  const double* jac = ev.jac.data();
+  forEndRuns6([&](auto rows, const End* b, const End* e) {
+    for (; b != e; ++b)
+      subMinvJty6<rows()>(jac + b->jac_offset, rhs_.data() + b->crow0, m_inv + kMi * b->body, x + kW * b->body,
+                          b->rows);
   });
 }
 
@@ -394,12 +588,13 @@ void SchurComplement::finishTail(const Evaluation& ev, const double* m_inv, doub
   const int p = tail_row_;
   C_.diagonalSolve(ytail_.data(), p);
   C_.backwardSolve(ytail_.data(), p);
-  for (int k : tail_body_ends_) subEndMinvJty(ends_[k], ev.jac.data(), ytail_.data() + ends_[k].crow0, m_inv, x);
+  for (int k : tail_body_ends_)
+    subEndMinvJty(ends_[k], width_, ev.jac.data(), ytail_.data() + ends_[k].crow0, m_inv, x);
 }
 
 void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x,
                             double* y) {
-  minvTimes(bodies_, bodies_consecutive_, m_inv, r1, x);
+  minvTimes(bodies_, bodies_consecutive_, width_, m_inv, r1, x);
   loadRhs(ev, r2, x);
   // STEP 6 (solve part)
   C_.solveInPlace(rhs_.data());
@@ -408,10 +603,10 @@ void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const dou
 
 void SchurComplement::solveTail(const Evaluation& ev, const double* m_inv, const double* r1, double* x) {
   const int n = C_.size(), p = tail_row_;
-  minvTimes(tail_bodies_, tail_consecutive_, m_inv, r1, x);
+  minvTimes(tail_bodies_, tail_consecutive_, width_, m_inv, r1, x);
   // Phi_q M^-1 r1 is zero above the tail; so is the forward sweep
   for (int i = p; i < n; ++i) ytail_[i] = 0.0;
-  for (int k : tail_body_ends_) addEndJx(ends_[k], ev.jac.data(), x, ytail_.data() + ends_[k].crow0);
+  for (int k : tail_body_ends_) addEndJx(ends_[k], width_, ev.jac.data(), x, ytail_.data() + ends_[k].crow0);
   C_.forwardSolve(ytail_.data(), p, true);
   finishTail(ev, m_inv, x);
 }
@@ -419,7 +614,7 @@ void SchurComplement::solveTail(const Evaluation& ev, const double* m_inv, const
 void SchurComplement::solveBegin(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2,
                                  double* x) {
   const int n = C_.size(), p = tail_row_;
-  minvTimes(bodies_, bodies_consecutive_, m_inv, r1, x);
+  minvTimes(bodies_, bodies_consecutive_, width_, m_inv, r1, x);
   loadRhs(ev, r2, x);
   // the whole forward sweep (kept in rhs_), the tail of y from a copy of its tail
   C_.forwardSolve(rhs_.data());
@@ -431,10 +626,10 @@ void SchurComplement::solveFinish(const Evaluation& ev, const double* m_inv, con
                                   double* x, double* y) {
   const int n = C_.size(), p = tail_row_;
   // M^-1 r1 at the tail bodies again (elsewhere x still holds it from solveBegin)
-  minvTimes(tail_bodies_, tail_consecutive_, m_inv, r1, x);
+  minvTimes(tail_bodies_, tail_consecutive_, width_, m_inv, r1, x);
   // the tail rows of the right-hand side, and of the forward sweep, anew
   for (int i = p; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
-  for (int k : tail_row_ends_) addEndJx(ends_[k], ev.jac.data(), x, rhs_.data() + ends_[k].crow0);
+  for (int k : tail_row_ends_) addEndJx(ends_[k], width_, ev.jac.data(), x, rhs_.data() + ends_[k].crow0);
   C_.forwardSolve(rhs_.data(), p);
   C_.diagonalSolve(rhs_.data());
   C_.backwardSolve(rhs_.data());

@@ -11,6 +11,11 @@
 // rows of the forward sweep, and x on those bodies depends only on those rows of y. solveTail,
 // solveBegin and solveFinish use this: M̄^-1 applied to such a vector costs the tail only, and
 // a solve whose r1 changes on the tail bodies half way through costs one full solve, not two.
+//
+// Planar and spatial systems (System::bodyWidth() 3 or 6): m_inv is System::massInverse(), the
+// diagonal of M^-1 (3 per body) or its blocks (12 per body: 1/m three times, J^-1 row-major);
+// r1 and x have nv() entries. The planar kernels unroll 3 columns and a diagonal M^-1; the
+// spatial ones 6 columns, the rotational part times J^-1.
 #pragma once
 
 #include "assembly/system.hpp"
@@ -61,6 +66,8 @@ class SchurComplement {
   const std::vector<int>& jointOrder() const { return joint_order_; }
   const std::vector<int>& bodies() const { return bodies_; }
   int rows() const { return C_.size(); }
+  /// Velocities per body of the system analysed: 3 (planar) or 6 (spatial).
+  int width() const { return width_; }
 
  private:
   struct End {
@@ -81,14 +88,33 @@ class SchurComplement {
   // then assign (0) or add (1)
   static constexpr int kKinds = 12;
   static constexpr int kRuns = 2 * kKinds;
+  // spatial models: the same for 6-column blocks of up to 6 rows, in runs of one (rows of a,
+  // rows of b, diagonal or not) and one mode, writing ones first
+  struct Product6 {
+    static constexpr int kMaxRows = 6;
+    std::size_t c_offset;
+    std::uint32_t w_offset, j_offset;
+    std::int32_t row_off[kMaxRows];
+  };
+  struct Run6 {
+    int rows_a, rows_b;
+    bool diagonal, assign;
+    std::size_t begin, end;  // products6_[begin, end)
+  };
   // the pieces of solve(), shared by the tail solves
   static bool consecutive(const std::vector<int>& bodies);  // b0, b0 + 1, ..., not empty
-  static void minvTimes(const std::vector<int>& bodies, bool consecutive, const double* m_inv, const double* r1,
-                        double* x);
+  static void minvTimes(const std::vector<int>& bodies, bool consecutive, int width, const double* m_inv,
+                        const double* r1, double* x);
   void loadRhs(const Evaluation& ev, const double* r2, const double* x);
   void unloadSolution(const Evaluation& ev, const double* m_inv, double* x, double* y) const;
   void finishTail(const Evaluation& ev, const double* m_inv, double* x);
+  // the spatial sweeps (assemble, rhs_ += Phi_q x, x -= M^-1 Phi_q^T rhs_), out of line so that
+  // the planar ones compile as they did alone
+  [[gnu::noinline]] void assembleSpatial(const Evaluation& ev, const double* m_inv);
+  [[gnu::noinline]] void addJxSpatial(const Evaluation& ev, const double* x);
+  [[gnu::noinline]] void subMinvJtySpatial(const Evaluation& ev, const double* m_inv, double* x) const;
 
+  int width_ = 3;  // velocities per body (3 or 6), from analyze()
   std::vector<int> bodies_;
   bool bodies_consecutive_ = false, tail_consecutive_ = false;
   std::vector<int> joint_order_;
@@ -115,6 +141,24 @@ class SchurComplement {
       }
     }
   }
+  /// The same for spatial blocks: rows 1 to 6 as integral constants (a function of its own, so
+  /// that the planar sweeps keep their three cases)
+  template <class F>
+  void forEndRuns6(F&& f) const {
+    for (const EndRun& r : end_runs_) {
+      const End* b = ends_.data() + r.begin;
+      const End* e = ends_.data() + r.end;
+      switch (r.rows) {
+        case 1: f(std::integral_constant<int, 1>{}, b, e); break;
+        case 2: f(std::integral_constant<int, 2>{}, b, e); break;
+        case 3: f(std::integral_constant<int, 3>{}, b, e); break;
+        case 4: f(std::integral_constant<int, 4>{}, b, e); break;
+        case 5: f(std::integral_constant<int, 5>{}, b, e); break;
+        case 6: f(std::integral_constant<int, 6>{}, b, e); break;
+        default: f(std::integral_constant<int, 0>{}, b, e); break;
+      }
+    }
+  }
   std::vector<int> tail_bodies_;
   std::vector<int> tail_body_ends_;  // ends on tail bodies
   std::vector<int> tail_row_ends_;   // ends of the joints whose rows are in the tail
@@ -127,8 +171,10 @@ class SchurComplement {
     std::size_t begin, end;  // products_[begin, end)
   };
   std::vector<Run> runs_;                          // the runs that are not empty, writing ones first
+  std::vector<Product6> products6_;                // spatial: the runs, one after another
+  std::vector<Run6> runs6_;                        // spatial: as runs_
   std::vector<std::pair<std::size_t, std::size_t>> gaps_;  // [begin, end) of C entries no product writes
-  std::vector<double> W_;       // Phi_q M^-1 per end (STEP 2)
+  std::vector<double> W_;       // Phi_q M^-1 per end (STEP 2), width_ columns
   std::vector<double> rhs_;     // (rows)
   std::vector<std::size_t> removed_diag_;  // C positions of the diagonals of removed rows
   linalg::SkylineMatrix C_;

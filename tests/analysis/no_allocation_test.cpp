@@ -12,6 +12,7 @@
 #include "alloc_counter.hpp"
 
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -147,6 +148,37 @@ TEST(Partitioned, AnalysesDoNotAllocateSeriallyOrOnThreads) {
     sys.setThreads(c.threads, solver.partition().body_subsystem);
     solver.analyze(sys);
     expectNoAllocation(sys, solver, c.m.name + " K=" + std::to_string(c.K) + " threads=" + std::to_string(c.threads));
+  }
+}
+
+// Spatial models (6-column blocks, M^-1 per body a 6 x 6 block): the evaluation, every solver's
+// factorisation and solve and the acceleration analysis allocate nothing (the other analyses
+// and the integrators take planar models only so far)
+TEST(Spatial, EvaluationFactorisationSolveAndAccelerationDoNotAllocate) {
+  const Model m = io::makeSpatialChain(8, Vec3(0.2, 0.4, 1.0));
+  const System sys(m);
+  std::vector<std::unique_ptr<LinearSolver>> solvers;
+  solvers.push_back(makeLinearSolver("proposed"));
+  solvers.push_back(makeLinearSolver("conventional"));
+  solvers.push_back(std::make_unique<PartitionedSolver>(partitionAutomatic(m, 2), 1));
+  for (auto& solver : solvers) {
+    solver->analyze(sys);
+    Analyzer an(sys, *solver);
+    Evaluation ev = sys.makeEvaluation();
+    std::vector<double> q, qd;
+    sys.initialState(q, qd);
+    const std::vector<double> r1(static_cast<std::size_t>(sys.nv()), 1.0), r2(static_cast<std::size_t>(sys.nc()), 0.5);
+    std::vector<double> x(r1.size()), y(r2.size());
+    const auto once = [&] {
+      sys.evaluate(0.0, q.data(), qd.data(), System::kAll, ev);
+      ASSERT_TRUE(solver->factorize(sys, ev).ok());
+      solver->solve(sys, ev, r1.data(), r2.data(), x.data(), y.data());
+      ASSERT_TRUE(an.acceleration(0.0, q.data(), qd.data(), x.data(), y.data()).ok());
+    };
+    once();
+    Counting c;
+    once();
+    EXPECT_EQ(c.count(), 0) << solver->name();
   }
 }
 

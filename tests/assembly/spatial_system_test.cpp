@@ -7,6 +7,7 @@
 #include "elements/spatial/joints.hpp"
 #include "io/model_io.hpp"
 #include "solvers/linear_solver.hpp"
+#include "test_models.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,102 +20,9 @@ namespace {
 
 namespace sp = elements::spatial;
 
-Vec3 randomVec(std::mt19937& g, double s = 1.0) {
-  std::uniform_real_distribution<double> u(-s, s);
-  return Vec3(u(g), u(g), u(g));
-}
-Quat randomQuat(std::mt19937& g) {
-  std::normal_distribution<double> n;
-  Quat p(n(g), n(g), n(g), n(g));
-  return p / p.norm();
-}
-
 // three bodies, every joint type, both drivers and every load type (not assembled: the
-// derivatives hold anywhere)
-Model everyElement(std::mt19937& g) {
-  Model m;
-  m.dimension = 3;
-  m.name = "every";
-  m.spatial.gravity = Vec3(0.3, -9.81, 0.2);
-  for (int b = 0; b < 3; ++b) {
-    Body3 body;
-    body.name = "b" + std::to_string(b);
-    body.mass = 1.0 + b;
-    // a box of random sides turned by a random rotation: a physical inertia tensor, not diagonal
-    const Vec3 side = Vec3(0.2, 0.3, 0.5) + randomVec(g, 0.1);
-    const double mb = body.mass;
-    const Vec3 I(mb * (side.y() * side.y() + side.z() * side.z()) / 12, mb * (side.x() * side.x() + side.z() * side.z()) / 12,
-                 mb * (side.x() * side.x() + side.y() * side.y()) / 12);
-    const Mat3 R = sp::rotationMatrix(randomQuat(g));
-    body.inertia = R * I.asDiagonal() * R.transpose();
-    body.position = randomVec(g);
-    body.orientation = randomQuat(g);
-    body.velocity = randomVec(g);
-    body.angular_velocity = randomVec(g, 2.0);
-    m.spatial.bodies.push_back(body);
-  }
-  const JointType3 types[] = {JointType3::spherical,   JointType3::revolute, JointType3::universal,
-                              JointType3::cylindrical, JointType3::translational, JointType3::fixed,
-                              JointType3::distance};
-  int k = 0;
-  for (JointType3 t : types) {
-    Joint3 j;
-    j.name = "j" + std::to_string(k);
-    j.type = t;
-    j.body_i = k % 3 == 0 ? kGround : (k % 3) - 1;
-    j.body_j = (k + 1) % 3;
-    if (j.body_i == j.body_j) j.body_i = kGround;
-    j.geometry.point_i = randomVec(g, 0.5);
-    j.geometry.point_j = randomVec(g, 0.5);
-    j.geometry.axis_i = randomVec(g).normalized();
-    j.geometry.axis_j = randomVec(g).normalized();
-    j.geometry.ref_i = randomVec(g);
-    j.geometry.ref_j = randomVec(g);
-    j.geometry.distance = 0.7;
-    sp::completeGeometry(j.geometry);
-    m.spatial.joints.push_back(j);
-    ++k;
-  }
-  Driver3 d1;
-  d1.name = "turn";
-  d1.joint = 1;  // revolute
-  d1.position = TimeFunction::parse("0.3 + 0.5 * sin(2 * t)");
-  Driver3 d2;
-  d2.name = "slide";
-  d2.joint = 4;  // translational
-  d2.position = TimeFunction::parse("0.1 * t * t");
-  m.spatial.drivers = {d1, d2};
-  Load3 f;
-  f.name = "push";
-  f.type = LoadType3::force;
-  f.body = 0;
-  f.point = Vec3(0.1, 0.2, -0.3);
-  f.force[0] = TimeFunction(1.0), f.force[1] = TimeFunction(-2.0), f.force[2] = TimeFunction(0.5);
-  Load3 tq;
-  tq.name = "twist";
-  tq.type = LoadType3::torque;
-  tq.body = 2;
-  tq.body_frame = true;
-  tq.torque[0] = TimeFunction(0.2), tq.torque[1] = TimeFunction(0.0), tq.torque[2] = TimeFunction(-0.4);
-  Load3 s;
-  s.name = "spring";
-  s.type = LoadType3::spring_damper;
-  s.body = 0;
-  s.body_j = 1;
-  s.point = Vec3(0.2, 0.0, 0.1);
-  s.point_j = Vec3(-0.1, 0.3, 0.0);
-  s.stiffness = 50.0;
-  s.damping = 2.0;
-  Load3 r;
-  r.name = "coil";
-  r.type = LoadType3::rotational_spring_damper;
-  r.joint = 1;
-  r.stiffness = 7.0;
-  r.damping = 0.5;
-  r.free_angle = 0.2;
-  m.spatial.loads = {f, tq, s, r};
-  return m;
-}
+// derivatives hold anywhere); tests/test_models.hpp
+Model everyElement(std::mt19937& g) { return fixtures::spatialEveryElement(g); }
 
 // Phi of sys at (t, q)
 std::vector<double> phiAt(const System& sys, double t, const std::vector<double>& q) {
@@ -371,7 +279,7 @@ TEST(SpatialSystem, PlanarChainReproduced) {
   EXPECT_NEAR(s3.potentialEnergy(0.0, q.data()), s2.potentialEnergy(0.0, qp.data()), 1e-13);
 }
 
-TEST(SpatialSystem, RetractKeepsQuaternionsUnitAndSolversRefuseForNow) {
+TEST(SpatialSystem, RetractKeepsQuaternionsUnitAndSolversTakeSpatialModels) {
   std::mt19937 g(8);
   const System sys(everyElement(g));
   std::vector<double> q, v;
@@ -389,9 +297,10 @@ TEST(SpatialSystem, RetractKeepsQuaternionsUnitAndSolversRefuseForNow) {
   const double h = 1e-6;
   const auto qp = moved(sys, q, v, h), qm = moved(sys, q, v, -h);
   for (int i = 0; i < 21; ++i) EXPECT_NEAR(qdot[i], (qp[i] - qm[i]) / (2 * h), 1e-8);
+  // the linear solvers lay out spatial models (tests/solvers/spatial_solver_test.cpp solves them)
   for (const char* name : {"proposed", "conventional"}) {
     auto solver = makeLinearSolver(name);
-    EXPECT_THROW(solver->analyze(sys), std::invalid_argument) << name;
+    EXPECT_NO_THROW(solver->analyze(sys)) << name;
   }
 }
 
