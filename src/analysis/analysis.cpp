@@ -164,7 +164,7 @@ std::string Analyzer::zeroPivotCause() const {
 }
 
 int Analyzer::constraintRow(int solver_row) const {
-  // rows of the augmented matrix past nq are constraint rows
+  // rows of the augmented matrix past nv are constraint rows
   int row = solver_row;
   if (solver_.matrixSize() == sys_.nv() + sys_.nc()) row -= sys_.nv();
   return row >= 0 && row < sys_.nc() ? row : -1;

@@ -1160,10 +1160,13 @@ TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
   ASSERT_EQ(oh.code, 0) << oh.err;
   const output::ResultTable t = output::readResult(h5.string());
   ASSERT_EQ(t.rows(), 21);
+  // (then the Lagrange multipliers, which the CSV has not)
+  ASSERT_EQ(t.names.size(), 1u + 57u + 15u);
+  EXPECT_EQ(t.names.back(), "J3.lambda5");
   std::string names = "t";
-  for (std::size_t c = 1; c < t.names.size(); ++c) names += "," + t.names[c];
+  for (std::size_t c = 1; c < 58; ++c) names += "," + t.names[c];
   EXPECT_EQ(names, header);
-  for (std::size_t c = 0; c < t.names.size(); ++c)
+  for (std::size_t c = 0; c < 58; ++c)
     for (int r = 0; r < t.rows(); ++r) ASSERT_EQ(t.columns[c][r], rows[r][c]) << t.names[c] << " row " << r;
   const Outcome p = run("plot " + quote(h5.string()) + " --y link3.qz,link3.wz -o " + quote(path("s.png").string()));
   EXPECT_EQ(p.code, 0) << p.err;
