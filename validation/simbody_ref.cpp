@@ -16,8 +16,12 @@
 //          --integrator NAME  merson (default) | fehlberg | cpodes
 //          --interpolate      allow the integrator to interpolate to report times
 //                             (default: it steps exactly onto every report time)
-//          --time-forward K   no integration: time K forward-dynamics evaluations (realize
+//          --time-forward [K] no integration: time K forward-dynamics evaluations (realize
 //                             Acceleration from Position) at the initial state, print us_per_realize
+//          --evals K          the K of --time-forward (default 1000)
+//          --dump FILE        spatial --time-forward: write every body's global angular velocity,
+//                             centre-of-mass velocity, angular and centre-of-mass acceleration at
+//                             the timed state (validation/peer_check.py compares MuJoCo and DART)
 //          --model FILE       spatial cases: write the skymbd model file (dimension: 3)
 //          --qw-positive      spatial cases: write every quaternion with qw >= 0 (default: the
 //                             sign continuous in time, qw >= 0 at t = 0)
@@ -60,6 +64,7 @@ struct Options {
     std::string integrator = "merson";
     bool interpolate = false;
     long timeForward = 0;  // > 0: time this many forward-dynamics realizations instead
+    std::string dump;      // spatial --time-forward: the bodies' velocities and accelerations
     std::string model;     // spatial: write the skymbd model file here
     bool spherical = false;   // spatial-chain: spherical joints instead of revolute ones
     bool qwPositive = false;  // spatial: qw >= 0 in every row instead of a continuous sign
@@ -79,8 +84,10 @@ struct Options {
                  "       simbody_ref spatial-chain N [--spherical] [-o out.csv] [--model m.yaml] [...]\n"
                  "  further options: --ctol TOL (default = accuracy), --integrator "
                  "merson|fehlberg|cpodes, --interpolate,\n"
-                 "  --time-forward K (no -o: time K forward-dynamics realizations at the initial state,\n"
-                 "  print us_per_realize; compare skymbd bench)\n");
+                 "  --time-forward [K] | --time-forward --evals K (no -o: time K forward-dynamics\n"
+                 "  realizations at the initial state, default K = 1000, print us_per_realize; compare\n"
+                 "  skymbd bench), --dump FILE (spatial, with --time-forward: the bodies' global w, v,\n"
+                 "  alpha, a at that state)\n");
     std::exit(1);
 }
 
@@ -106,6 +113,7 @@ Options parse(int argc, char** argv) {
         usage("mechanism must be chain, fourbar, spatial-double-pendulum, spatial-fourbar, heavy-top or "
               "spatial-chain");
     }
+    long evals = 0;
     for (; i < argc; ++i) {
         std::string a = argv[i];
         auto val = [&](const char* what) -> const char* {
@@ -122,10 +130,29 @@ Options parse(int argc, char** argv) {
         else if (a == "--model" && o.isSpatial()) o.model = val("--model");
         else if (a == "--spherical" && o.mech == "spatial-chain") o.spherical = true;
         else if (a == "--qw-positive" && o.isSpatial()) o.qwPositive = true;
-        else if (a == "--time-forward") o.timeForward = static_cast<long>(toDouble(val("--time-forward"), "--time-forward"));
+        else if (a == "--time-forward") {
+            // K is optional: a number right after it, else --evals K or the default
+            char* end = nullptr;
+            const double k = i + 1 < argc ? std::strtod(argv[i + 1], &end) : 0;
+            if (i + 1 < argc && end != argv[i + 1] && *end == '\0') {
+                o.timeForward = static_cast<long>(k);
+                ++i;
+                if (o.timeForward <= 0) usage("--time-forward K needs K >= 1");
+            } else if (o.timeForward <= 0) {
+                o.timeForward = 1000;
+            }
+        } else if (a == "--evals") {
+            evals = static_cast<long>(toDouble(val("--evals"), "--evals"));
+            if (evals <= 0) usage("--evals needs K >= 1");
+        } else if (a == "--dump" && o.isSpatial()) o.dump = val("--dump");
         else if (a == "-h" || a == "--help") usage(nullptr);
         else usage(("unknown argument " + a).c_str());
     }
+    if (evals > 0) {
+        if (o.timeForward <= 0) usage("--evals goes with --time-forward");
+        o.timeForward = evals;
+    }
+    if (!o.dump.empty() && o.timeForward <= 0) usage("--dump goes with --time-forward");
     if (o.out.empty() && o.timeForward <= 0 && o.model.empty())
         usage(o.isSpatial() ? "-o out.csv or --model m.yaml is required" : "-o out.csv is required");
     if (o.dt < 0) o.dt = o.isSpatial() ? 0.01 : (o.mech == "fourbar") ? 0.02 : 0.05;
@@ -703,7 +730,11 @@ int runSpatial(const Options& o, const std::string& command) {
                      "|dv| = %.2e m/s, |dw| = %.2e rad/s; joints of the file at the start: %.2e; "
                      "loop closure %.2e m, %.2e m/s\n",
                      M.name.c_str(), dp, dR, dv, dw, dj, c[0], c[1]);
-        if (!(std::max({dp, dR, dv, dw, dj, c[0], c[1]}) < 1e-12))
+        // The chain's orientations are products of N rotations (R_k = R_(k-1) Rot(a_k, 0.3)), in the
+        // file and in Simbody alike, and their round-off grows with N (|dr| 1.3e-10 m at N = 1024,
+        // 1.9e-7 m at N = 10^4; about 2e-19 N^3): the tolerance grows like N^3 from 1e-12 (N <= 100).
+        const double tol = o.mech == "spatial-chain" ? std::max(1e-12, 1e-18 * std::pow(double(o.n), 3)) : 1e-12;
+        if (!(std::max({dp, dR, dv, dw, dj, c[0], c[1]}) < tol))
             throw std::runtime_error("the Simbody initial state does not reproduce the model");
     }
     if (o.out.empty() && o.timeForward <= 0) return 0;  // --model only
@@ -714,6 +745,23 @@ int runSpatial(const Options& o, const std::string& command) {
         if (rest)
             for (int i = 0; i < state.getNU(); ++i) state.updU()[i] = 0.1 * (1 + i % 3);
         system.realize(state, Stage::Acceleration);
+        if (!o.dump.empty()) {
+            FILE* f = std::fopen(o.dump.c_str(), "w");
+            if (!f) throw std::runtime_error("cannot open " + o.dump);
+            std::fprintf(f, "# simbody_ref %s: body wx wy wz vx vy vz alphax alphay alphaz ax ay az x y z ex ey ez "
+                            "(global axes; v, a of the centre of mass; x y z the centre of mass, e the body x axis)\n",
+                         M.name.c_str());
+            for (size_t b = 0; b < nb; ++b) {
+                const Vec3 vals[6] = {mobod[b].getBodyAngularVelocity(state), mobod[b].getBodyOriginVelocity(state),
+                                      mobod[b].getBodyAngularAcceleration(state),
+                                      mobod[b].getBodyOriginAcceleration(state), mobod[b].getBodyOriginLocation(state),
+                                      Vec3(mobod[b].getBodyRotation(state).x())};
+                std::fprintf(f, "%s", M.bodies[b].name.c_str());
+                for (const Vec3& x : vals) std::fprintf(f, " %.17g %.17g %.17g", x[0], x[1], x[2]);
+                std::fprintf(f, "\n");
+            }
+            if (std::fclose(f) != 0) throw std::runtime_error("error writing " + o.dump);
+        }
         const auto f0 = std::chrono::steady_clock::now();
         for (long k = 0; k < o.timeForward; ++k) {
             state.invalidateAllCacheAtOrAbove(Stage::Position);
@@ -722,6 +770,7 @@ int runSpatial(const Options& o, const std::string& command) {
         const auto f1 = std::chrono::steady_clock::now();
         std::printf("us_per_realize=%.6g\n",
                     1e6 * std::chrono::duration<double>(f1 - f0).count() / static_cast<double>(o.timeForward));
+        std::printf("evals=%ld nq=%d nu=%d\n", o.timeForward, state.getNQ(), state.getNU());
         return 0;
     }
 
