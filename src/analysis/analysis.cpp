@@ -112,7 +112,22 @@ linalg::FactorStatus Analyzer::acceleration(double t, const double* q, const dou
   const linalg::FactorStatus st = solver_.factorize(sys_, ev_);
   if (!st.ok()) return st;
   // the position analysis' step buffers take what the caller does not want
-  solver_.solve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), qdd ? qdd : dz_.data(), lambda ? lambda : dmu_.data());
+  double* x = qdd ? qdd : dz_.data();
+  double* y = lambda ? lambda : dmu_.data();
+  solver_.solve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), x, y);
+  if (sys_.dimension() == 3) {
+    // refinement: r1 = Q - M x - Phi_q^T y, r2 = gamma - Phi_q x; (dx, dy) into the position
+    // analysis' zinit_ and mu_, free here
+    const int nv = sys_.nv(), nc = sys_.nc();
+    sys_.multiplyMass(x, r1_.data());
+    sys_.addJacobianTranspose(ev_, y, r1_.data());
+    for (int i = 0; i < nv; ++i) r1_[i] = ev_.Q[i] - r1_[i];
+    sys_.multiplyJacobian(ev_, x, r2_.data());
+    for (int i = 0; i < nc; ++i) r2_[i] = ev_.gamma[i] - r2_[i];
+    solver_.solve(sys_, ev_, r1_.data(), r2_.data(), zinit_.data(), mu_.data());
+    for (int i = 0; i < nv; ++i) x[i] += zinit_[i];
+    for (int i = 0; i < nc; ++i) y[i] += mu_[i];
+  }
   return st;
 }
 

@@ -43,7 +43,6 @@ class Analyzer {
   /// quaternions made unit first and kept unit). Converged when |Phi|_inf <= tol and the last |dZ|_inf <= tol
   /// (|Phi| over the rows not removed as redundant: System::removeRows).
   /// Where |Phi| fails to halve in an iteration, the projection restarts from the current point.
-  /// Planar models only so far (std::invalid_argument), as velocity(); acceleration() takes both.
   NewtonResult position(double t, double* q, double tol, int max_iter);
   /// Position analysis held to rel_tol times the size of the coordinates (max(1, |q|_inf)) where
   /// they end up: a body given far away and pulled in by its joints is held to the scale where it
@@ -52,7 +51,12 @@ class Analyzer {
   NewtonResult assemble(double t, double* q, double rel_tol, int max_iter);
   /// Velocity analysis, Eqs. 12-13: qd (in: Y_init, out: Y) projected onto Phi_q Y = -Phi_t.
   linalg::FactorStatus velocity(double t, const double* q, double* qd);
-  /// Acceleration analysis, Eq. 16 and Eq. 20: qdd and lambda (either may be nullptr).
+  /// Acceleration analysis, Eq. 16 and Eq. 20: qdd and lambda (either may be nullptr). Spatial
+  /// models: then one step of iterative refinement on the augmented system (its residual, solved
+  /// again with the same factorisation, added), since C = Phi_q M^-1 Phi_q^T squares the
+  /// conditioning and a thin body's 1/J (a rod's spin) makes its entries span 10^4 or more: the
+  /// rounding left in the accelerations is then the augmented matrix's, not C's (measured: the
+  /// 7-link spatial chain at tol 1e-11, whose steps collapsed without it).
   linalg::FactorStatus acceleration(double t, const double* q, const double* qd, double* qdd, double* lambda);
 
   /// max |Phi| and max |Phi_q qd + Phi_t| at a state.

@@ -136,11 +136,11 @@ struct Differences {
   int rows = 0;
 };
 
-Differences againstChain7Reference(const Mat3& R, const std::string& solver) {
+Differences againstChain7Reference(const Mat3& R, const std::string& solver, double t_end = 5.0) {
   const Table ref = readCsv(std::string(SKYMBD_REFERENCE_DIR) + "/chain7.csv");
-  const Trajectory run = simulate(chain7(R), solver, 1e-10, 5.0, 0.05);
+  const Trajectory run = simulate(chain7(R), solver, 1e-10, t_end, 0.05);
   EXPECT_TRUE(run.result.ok) << run.result.error;
-  EXPECT_EQ(run.t.size(), ref.rows.size());
+  EXPECT_EQ(run.t.size(), static_cast<std::size_t>(std::lround(t_end / 0.05)) + 1);
   Differences d;
   std::vector<double> phi_prev(7, 0.0);
   for (std::size_t i = 0; i < std::min(run.t.size(), ref.rows.size()); ++i) {
@@ -165,10 +165,13 @@ Differences againstChain7Reference(const Mat3& R, const std::string& solver) {
 }
 
 TEST(SpatialReference, Chain7InThePlaneMatchesThePlanarReference) {
+  // the conventional solver (a dense LU of the 77 x 77 augmented matrix: 20 s for the 5 s here)
+  // over the first second
   for (const char* solver : {"proposed", "conventional"}) {
     SCOPED_TRACE(solver);
-    const Differences d = againstChain7Reference(Mat3::Identity(), solver);
-    EXPECT_EQ(d.rows, 101);
+    const bool dense = std::string(solver) == "conventional";
+    const Differences d = againstChain7Reference(Mat3::Identity(), solver, dense ? 1.0 : 5.0);
+    EXPECT_EQ(d.rows, dense ? 21 : 101);
     EXPECT_LT(d.pos, 1e-8);
     EXPECT_LT(d.vel, 1e-8);
     EXPECT_LT(d.acc, 1e-8);
@@ -328,6 +331,25 @@ TEST(SpatialTop, ConservesEnergyVerticalMomentumAndSpinAndNutatesBetweenTheClose
   EXPECT_LT(umax, hi + 1e-9);
   EXPECT_NEAR(umin, lo, 1e-5);
   EXPECT_NEAR(umax, hi, 1e-5);
+}
+
+}  // namespace
+}  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// A chain of thin rods (J_xx = 5e-5 kg m^2, spin about each rod's axis held by its revolute
+// joints) at tol 1e-12: the acceleration analysis' refinement of spatial solves keeps the
+// rounding of the spin accelerations below what the error test sees. Without it the steps
+// collapsed from the first one (1.8 million steps for 1.5e-4 s).
+TEST(SpatialReference, ThinRodsRunAtTightTolerances) {
+  const Model m = io::readModelFile(std::string(SKYMBD_SOURCE_DIR) + "/examples/spatial/spatial_chain7_revolute.yaml");
+  const Trajectory run = simulate(m, "proposed", 1e-12, 0.5, 0.05);
+  ASSERT_TRUE(run.result.ok) << run.result.error;
+  EXPECT_EQ(run.t.size(), 11u);
+  EXPECT_LT(run.result.stats.rejected, 10);
+  EXPECT_LT(run.result.stats.steps, 20000);
 }
 
 }  // namespace

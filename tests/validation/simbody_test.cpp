@@ -238,10 +238,10 @@ TEST_F(SimbodySpatial, SpatialFourbarRssrAgreesOverFiveSeconds) {
 }
 
 TEST_F(SimbodySpatial, ChainOnRevoluteJointsWithTurnedAxesAgrees) {
-  // at 1e-10: from 1e-11 on the paper norm's error per unit step meets the rounding of the rods'
-  // spin accelerations (J_xx = 5e-5 kg m^2: C's entries span 2e4) as the chain whips, and the
-  // steps collapse (at 1e-11 at t = 1.69 s, at 1e-12 at once)
-  const SpatialAgreement g = compareSpatial("spatial_chain7_revolute", "spatial-chain 7", 1e-10, 5.0, 0.01, 501);
+  // at 1e-12: without the acceleration analysis' refinement of spatial solves (Analyzer), the
+  // rounding of the rods' spin accelerations (J_xx = 5e-5 kg m^2: C's entries span 2e4) met the
+  // paper norm's error per unit step from 1e-11 on as the chain whips, and the steps collapsed
+  const SpatialAgreement g = compareSpatial("spatial_chain7_revolute", "spatial-chain 7", 1e-12, 5.0, 0.01, 501);
   EXPECT_LE(g.position, 1e-7);
   EXPECT_LE(g.orientation, 1e-7);
   EXPECT_LE(g.velocity, 1e-7);
