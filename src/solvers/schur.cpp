@@ -349,34 +349,24 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
         if (ea.w_offset > UINT32_MAX || eb.jac_offset > UINT32_MAX)
           throw std::invalid_argument("SchurComplement: Jacobian larger than 2^32 entries");
         const bool diagonal = ea.crow0 == eb.crow0;
-        if (width_ == kW) {
-          Product6 p{};
+        // p into its run: kinds off-diagonal (ra, rb) = n (ra - 1) + rb - 1, diagonal (r, r) =
+        // n^2 + r - 1 for blocks of up to n rows (3 planar, 6 spatial)
+        const auto place = [&](auto p, int n, auto& into) {
           p.w_offset = static_cast<std::uint32_t>(ea.w_offset);
           p.j_offset = static_cast<std::uint32_t>(eb.jac_offset);
+          // C(crow_a + r, ccol_b + c) = C[c_offset + row_off[r] + c]
           p.c_offset = C_.pos(ea.crow0, eb.crow0);
           for (int r = 0; r < ea.rows; ++r) {
             p.row_off[r] = static_cast<std::int32_t>(C_.pos(ea.crow0 + r, eb.crow0) - p.c_offset);
             for (int c = 0; c < (diagonal ? r + 1 : eb.rows); ++c) covered[p.c_offset + p.row_off[r] + c] = 1;
           }
-          const int kind = diagonal ? 36 + ea.rows - 1 : 6 * (ea.rows - 1) + eb.rows - 1;
+          const int kind = diagonal ? n * n + ea.rows - 1 : n * (ea.rows - 1) + eb.rows - 1;
           const bool first = !block_seen[p.c_offset];
           block_seen[p.c_offset] = 1;
-          runs6[2 * kind + (first ? 0 : 1)].push_back(p);
-          continue;
-        }
-        Product p{};
-        p.w_offset = static_cast<std::uint32_t>(ea.w_offset);
-        p.j_offset = static_cast<std::uint32_t>(eb.jac_offset);
-        // C(crow_a + r, ccol_b + c) = C[c_offset + row_off[r] + c]
-        p.c_offset = C_.pos(ea.crow0, eb.crow0);
-        for (int r = 0; r < ea.rows; ++r) {
-          p.row_off[r] = static_cast<std::int32_t>(C_.pos(ea.crow0 + r, eb.crow0) - p.c_offset);
-          for (int c = 0; c < (diagonal ? r + 1 : eb.rows); ++c) covered[p.c_offset + p.row_off[r] + c] = 1;
-        }
-        const int kind = diagonal ? 9 + ea.rows - 1 : 3 * (ea.rows - 1) + eb.rows - 1;
-        const bool first = !block_seen[p.c_offset];
-        block_seen[p.c_offset] = 1;
-        runs[2 * kind + (first ? 0 : 1)].push_back(p);
+          into[2 * kind + (first ? 0 : 1)].push_back(p);
+        };
+        if (width_ == kW) place(Product6{}, Product6::kMaxRows, runs6);
+        else place(Product{}, Product::kMaxRows, runs);
       }
   products_.clear();
   runs_.clear();

@@ -221,20 +221,21 @@ class SimbodySpatial : public SimbodyReference {
   }
 };
 
+void expectWithin(const SpatialAgreement& g, double tol) {
+  EXPECT_LE(g.position, tol);
+  EXPECT_LE(g.orientation, tol);
+  EXPECT_LE(g.velocity, tol);
+  EXPECT_LE(g.acceleration, tol);
+}
+
 TEST_F(SimbodySpatial, DoublePendulumOnSphericalJointsAgreesOverFiveSeconds) {
   const SpatialAgreement g = compareSpatial("double_pendulum", "spatial-double-pendulum", 1e-12, 5.0, 0.01, 501);
-  EXPECT_LE(g.position, 1e-7);
-  EXPECT_LE(g.orientation, 1e-7);
-  EXPECT_LE(g.velocity, 1e-7);
-  EXPECT_LE(g.acceleration, 1e-7);
+  expectWithin(g, 1e-7);
 }
 
 TEST_F(SimbodySpatial, SpatialFourbarRssrAgreesOverFiveSeconds) {
   const SpatialAgreement g = compareSpatial("rssr", "spatial-fourbar", 1e-12, 5.0, 0.01, 501);
-  EXPECT_LE(g.position, 1e-7);
-  EXPECT_LE(g.orientation, 1e-7);
-  EXPECT_LE(g.velocity, 1e-7);
-  EXPECT_LE(g.acceleration, 1e-7);
+  expectWithin(g, 1e-7);
 }
 
 TEST_F(SimbodySpatial, ChainOnRevoluteJointsWithTurnedAxesAgrees) {
@@ -242,10 +243,7 @@ TEST_F(SimbodySpatial, ChainOnRevoluteJointsWithTurnedAxesAgrees) {
   // rounding of the rods' spin accelerations (J_xx = 5e-5 kg m^2: C's entries span 2e4) met the
   // paper norm's error per unit step from 1e-11 on as the chain whips, and the steps collapsed
   const SpatialAgreement g = compareSpatial("spatial_chain7_revolute", "spatial-chain 7", 1e-12, 5.0, 0.01, 501);
-  EXPECT_LE(g.position, 1e-7);
-  EXPECT_LE(g.orientation, 1e-7);
-  EXPECT_LE(g.velocity, 1e-7);
-  EXPECT_LE(g.acceleration, 1e-7);
+  expectWithin(g, 1e-7);
 }
 
 }  // namespace
