@@ -61,26 +61,33 @@ void checkRunSettings(const Settings& s) {
 }
 
 std::string nonFiniteState(const Model& m, double t, const double* q, const double* qd, const double* qdd) {
+  const auto say = [&](const std::string& column, double x) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", t);
+    return std::string("the state is not finite at t = ") + buf + " s (" + column +
+           (std::isnan(x) ? " is not a number" : x > 0 ? " is +infinite" : " is -infinite") +
+           "): the model's numbers overflow or the analysis broke down";
+  };
+  if (m.dimension == 3) {
+    // q 7, qd and qdd 6 per body (the angular ones in body axes; named as the columns)
+    static const char* names3[] = {"x",  "y",  "z",  "qw", "qx", "qy", "qz", "vx",     "vy",     "vz",
+                                   "wx", "wy", "wz", "ax", "ay", "az", "alphax", "alphay", "alphaz"};
+    for (std::size_t b = 0; b < m.spatial.bodies.size(); ++b) {
+      for (std::size_t k = 0; k < 7; ++k)
+        if (!std::isfinite(q[7 * b + k])) return say(m.spatial.bodies[b].name + "." + names3[k], q[7 * b + k]);
+      for (std::size_t k = 0; k < 6; ++k) {
+        if (!std::isfinite(qd[6 * b + k])) return say(m.spatial.bodies[b].name + "." + names3[7 + k], qd[6 * b + k]);
+        if (!std::isfinite(qdd[6 * b + k])) return say(m.spatial.bodies[b].name + "." + names3[13 + k], qdd[6 * b + k]);
+      }
+    }
+    return {};
+  }
   static const char* names[] = {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"};
-  // spatial: q 7, qd and qdd 6 per body (the angular ones in body axes; named as the columns)
-  static const char* names3[] = {"x",  "y",  "z",  "qw", "qx", "qy", "qz", "vx",     "vy",     "vz",
-                                 "wx", "wy", "wz", "ax", "ay", "az", "alphax", "alphay", "alphaz"};
-  const bool spatial = m.dimension == 3;
-  const std::size_t nb = spatial ? m.spatial.bodies.size() : m.bodies.size();
-  const int per = spatial ? 19 : 9;
-  for (std::size_t b = 0; b < nb; ++b)
-    for (int k = 0; k < per; ++k) {
-      double x;
-      if (!spatial) x = (k < 3 ? q : k < 6 ? qd : qdd)[3 * b + static_cast<std::size_t>(k % 3)];
-      else if (k < 7) x = q[7 * b + static_cast<std::size_t>(k)];
-      else x = (k < 13 ? qd : qdd)[6 * b + static_cast<std::size_t>((k - 7) % 6)];
-      if (std::isfinite(x)) continue;
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.9g", t);
-      return std::string("the state is not finite at t = ") + buf + " s (" + m.bodyName(static_cast<int>(b)) + "." +
-             (spatial ? names3[k] : names[k]) +
-             (std::isnan(x) ? " is not a number" : x > 0 ? " is +infinite" : " is -infinite") +
-             "): the model's numbers overflow or the analysis broke down";
+  for (std::size_t b = 0; b < m.bodies.size(); ++b)
+    for (int k = 0; k < 9; ++k) {
+      const double* v = k < 3 ? q : k < 6 ? qd : qdd;
+      const double x = v[3 * b + static_cast<std::size_t>(k % 3)];
+      if (!std::isfinite(x)) return say(m.bodies[b].name + "." + names[k], x);
     }
   return {};
 }
