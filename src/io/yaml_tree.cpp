@@ -416,6 +416,9 @@ bool fastTree(std::string_view text, Tree& out) {
   out.clear();
   // offsets are 32 bits, marks int (the reader takes 512 MiB at most)
   if (text.size() >= (std::size_t{1} << 31)) return false;
+  // A NUL byte is yaml-cpp's to judge: among the first four bytes it reads as UTF-16 or UTF-32
+  // (yaml-cpp guesses the encoding from them: "#\0..." is UTF-16LE), even inside a comment.
+  if (text.find('\0') != std::string_view::npos) return false;
   out.setSource(text);
   Scanner sc{text.data(), text.size()};
   sc.out = &out;

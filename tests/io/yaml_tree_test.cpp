@@ -94,6 +94,8 @@ TEST(YamlTree, FastScannerAgreesWithYamlCppOrDeclines) {
       {"", false},
       {"# only a comment\n", false},
       {"\xef\xbb\xbf" "a: 1\n", false},      // a byte order mark
+      {std::string("#\0e c\xff\xff\na: 1\n", 13), false},  // NUL: yaml-cpp reads UTF-16LE (fuzz finding)
+      {std::string("a: 1 # \0\nb: 2\n", 14), false},
       {"a: [" + std::string(40, '[') + std::string(41, ']') + "\n", false},  // deeper than the scanner goes
       {"a: {x: 1, x: 2}\na: 3\n", true},    // duplicate keys: kept, for the reader to report
   };
