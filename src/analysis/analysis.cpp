@@ -116,15 +116,18 @@ linalg::FactorStatus Analyzer::acceleration(double t, const double* q, const dou
   double* y = lambda ? lambda : dmu_.data();
   solver_.solve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), x, y);
   if (sys_.dimension() == 3) {
-    // refinement: r1 = Q - M x - Phi_q^T y, r2 = gamma - Phi_q x; (dx, dy) into the position
-    // analysis' zinit_ and mu_, free here
+    // refinement of the constraint rows: r2 = gamma - Phi_q x, solved with r1 = 0, (dx, dy) into
+    // the position analysis' zinit_ and mu_, free here. The rows of M x + Phi_q^T y = Q hold to
+    // the rounding of x = M^-1 (Q - Phi_q^T y) by construction; the error of y, from C's
+    // squared conditioning, shows in r2 (with r1 too the steps and results agree to 1e-12 in
+    // positions on the thin rods of spatial_chain7 at tol 1e-12, session 11)
     const int nv = sys_.nv(), nc = sys_.nc();
-    sys_.multiplyMass(x, r1_.data());
-    sys_.addJacobianTranspose(ev_, y, r1_.data());
-    for (int i = 0; i < nv; ++i) r1_[i] = ev_.Q[i] - r1_[i];
     sys_.multiplyJacobian(ev_, x, r2_.data());
     for (int i = 0; i < nc; ++i) r2_[i] = ev_.gamma[i] - r2_[i];
-    solver_.solve(sys_, ev_, r1_.data(), r2_.data(), zinit_.data(), mu_.data());
+    if (!solver_.solveZeroFirst(sys_, ev_, r2_.data(), zinit_.data(), mu_.data())) {
+      std::fill(r1_.begin(), r1_.begin() + nv, 0.0);
+      solver_.solve(sys_, ev_, r1_.data(), r2_.data(), zinit_.data(), mu_.data());
+    }
     for (int i = 0; i < nv; ++i) x[i] += zinit_[i];
     for (int i = 0; i < nc; ++i) y[i] += mu_[i];
   }

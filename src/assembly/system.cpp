@@ -372,11 +372,12 @@ void System::multiplyJacobian(const Evaluation& ev, const double* x, double* y) 
   std::fill(y, y + nc_, 0.0);
   if (kw_ != kC) {
     for (const JointEnd& e : ends_) {
-      const double* J = ev.jac.data() + e.offset;
-      const double* xb = x + kw_ * e.body;
-      double* yr = y + row0_[e.joint];
-      for (int r = 0; r < e.rows; ++r)
-        for (int c = 0; c < kw_; ++c) yr[r] += J[kw_ * r + c] * xb[c];
+      const double* __restrict J = ev.jac.data() + e.offset;
+      const double* __restrict xb = x + 6 * e.body;
+      double* __restrict yr = y + row0_[e.joint];
+      const double x0 = xb[0], x1 = xb[1], x2 = xb[2], x3 = xb[3], x4 = xb[4], x5 = xb[5];
+      for (int r = 0; r < e.rows; ++r, J += 6)
+        yr[r] += J[0] * x0 + J[1] * x1 + J[2] * x2 + J[3] * x3 + J[4] * x4 + J[5] * x5;
     }
     return;
   }
@@ -391,11 +392,15 @@ void System::multiplyJacobian(const Evaluation& ev, const double* x, double* y) 
 void System::addJacobianTranspose(const Evaluation& ev, const double* lambda, double* y) const {
   if (kw_ != kC) {
     for (const JointEnd& e : ends_) {
-      const double* J = ev.jac.data() + e.offset;
-      const double* lr = lambda + row0_[e.joint];
-      double* yb = y + kw_ * e.body;
-      for (int r = 0; r < e.rows; ++r)
-        for (int c = 0; c < kw_; ++c) yb[c] += J[kw_ * r + c] * lr[r];
+      const double* __restrict J = ev.jac.data() + e.offset;
+      const double* __restrict lr = lambda + row0_[e.joint];
+      double* __restrict yb = y + 6 * e.body;
+      double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0, s5 = 0.0;
+      for (int r = 0; r < e.rows; ++r, J += 6) {
+        const double l = lr[r];
+        s0 += J[0] * l, s1 += J[1] * l, s2 += J[2] * l, s3 += J[3] * l, s4 += J[4] * l, s5 += J[5] * l;
+      }
+      yb[0] += s0, yb[1] += s1, yb[2] += s2, yb[3] += s3, yb[4] += s4, yb[5] += s5;
     }
     return;
   }

@@ -32,7 +32,7 @@ SkylineMatrix::SkylineMatrix(const std::vector<int>& first_col)
   values_.assign(p, 0.0);
   inv_d_.assign(static_cast<std::size_t>(n_), 0.0);
   stride_ = static_cast<std::size_t>(bandwidth());
-  work_.assign(kMaxGroup * stride_, 0.0);
+  work_.assign(kMaxFactorGroup * stride_, 0.0);
 }
 
 int SkylineMatrix::bandwidth() const {
@@ -231,6 +231,12 @@ template <int R, bool Drop>
       case 2: return factorGroup<R, Drop, 2>(p, i0, f);
       case 3: return factorGroup<R, Drop, 3>(p, i0, f);
       case 4: return factorGroup<R, Drop, 4>(p, i0, f);
+      case 5:
+        if constexpr (R >= 3) return factorGroup<R, Drop, 5>(p, i0, f);  // (a spatial joint's rows after one of 5)
+        break;
+      case 6:
+        if constexpr (R >= 3) return factorGroup<R, Drop, 6>(p, i0, f);
+        break;
       default: break;
     }
   }
@@ -249,12 +255,16 @@ FactorStatus SkylineMatrix::factor(double pivot_tol, std::vector<int>* dropped,
   for (int i = 0; i < n_;) {
     const int f = first[i];
     int r = 1;
-    while (r < kMaxGroup && i + r < n_ && first[i + r] == f) ++r;
-    static_assert(kMaxGroup == 3);
+    while (r < kMaxFactorGroup && i + r < n_ && first[i + r] == f) ++r;
+    static_assert(kMaxFactorGroup == 6);
+    // (the sums run in the same order whatever the grouping: the factors are the same bits)
     switch (r) {
       case 1: ok = factorGroupOf<1, Drop>(p, i, f); break;
       case 2: ok = factorGroupOf<2, Drop>(p, i, f); break;
-      default: ok = factorGroupOf<3, Drop>(p, i, f); break;
+      case 3: ok = factorGroupOf<3, Drop>(p, i, f); break;
+      case 4: ok = factorGroupOf<4, Drop>(p, i, f); break;
+      case 5: ok = factorGroupOf<5, Drop>(p, i, f); break;
+      default: ok = factorGroupOf<6, Drop>(p, i, f); break;
     }
     if (!ok) break;
     i += r;

@@ -57,7 +57,7 @@ class SkylineMatrix {
   /// In-place LDL^T. pivot_tol (> 0): a pivot with |d_i| <= pivot_tol * |A(i,i)| is zero.
   /// Allocates nothing. Consecutive rows with the same first column (a joint's rows) are
   /// factorised together, so when a pivot fails, the rows after it that share its first column
-  /// (at most two) may hold partial results; the rows before it hold their factors.
+  /// (at most five) may hold partial results; the rows before it hold their factors.
   /// The solves use the 1 / D_i this stores next to the matrix: after writing new values into
   /// the envelope, factorise again before solving.
   FactorStatus factorize(double pivot_tol = 1e-13);
@@ -103,13 +103,14 @@ class SkylineMatrix {
   // factorisation and of diagonalSolve use it instead of dividing by D_i)
   std::vector<double> inv_d_;
   // factorisation scratch, sized at construction: g(i, k) = L(i, k) D(k) of the rows being
-  // factorised, kMaxGroup rows of stride_ = bandwidth() entries
+  // factorised, kMaxFactorGroup rows of stride_ = bandwidth() entries
   std::vector<double> work_;
   std::size_t stride_ = 0;
   bool factorized_ = false;
-  // consecutive rows with the same first column (a joint's rows) are factorised together, up to
-  // this many at once
+  // consecutive rows with the same first column (a joint's rows) are solved together, up to
+  // kMaxGroup at once, and factorised together up to kMaxFactorGroup (a spatial joint's 6)
   static constexpr int kMaxGroup = 3;
+  static constexpr int kMaxFactorGroup = 6;
   template <bool Drop>
   FactorStatus factor(double tol, std::vector<int>* dropped, std::vector<std::vector<double>>* multipliers);
 };

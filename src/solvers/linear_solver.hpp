@@ -37,6 +37,12 @@ class LinearSolver {
   /// x must not alias r1, nor y r2.
   virtual void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
                      double* y) = 0;
+  /// solve() with r1 = 0, where the solver has a cheaper path for it (the refinement of a spatial
+  /// acceleration analysis: the residual of the constraint rows only). Returns false, and
+  /// writes nothing, where it has none: the caller then calls solve() with a zero r1.
+  virtual bool solveZeroFirst(const System&, const Evaluation&, const double* /*r2*/, double* /*x*/, double* /*y*/) {
+    return false;
+  }
   /// Dimension of the matrix this solver factorises (nc for proposed, nv + nc for conventional).
   virtual int matrixSize() const = 0;
 };
@@ -73,6 +79,7 @@ class ProposedSolver final : public LinearSolver {
   linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) override;
   void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
              double* y) override;
+  bool solveZeroFirst(const System& sys, const Evaluation& ev, const double* r2, double* x, double* y) override;
   int matrixSize() const override { return schur_.rows(); }
 
   /// Assembles C at ev without factorising it (for inspection: matrix, pattern).

@@ -33,4 +33,9 @@ void ProposedSolver::solve(const System& sys, const Evaluation& ev, const double
   schur_.solve(ev, sys.massInverse().data(), r1, r2, x, y);
 }
 
+bool ProposedSolver::solveZeroFirst(const System& sys, const Evaluation& ev, const double* r2, double* x, double* y) {
+  schur_.solveZeroFirst(ev, sys.massInverse().data(), r2, x, y);
+  return true;
+}
+
 }  // namespace skymbd

@@ -108,9 +108,10 @@ inline void blockTimesMinv(const double* __restrict J, const double* __restrict 
 }
 
 // C(row r, col c) (+)= sum_k W(r, k) J(c, k) for every product of a run: RA rows of a against
-// rb rows of b (the lower part when Diagonal, rb = RA)
-template <int RA, bool Diagonal, bool Assign, class Product>
-void runProducts6(int rb, const Product* p, const Product* end, const double* __restrict W, const double* __restrict J,
+// RB rows of b (the lower part when Diagonal, RB = RA); both sizes known, so that the loops
+// unroll whole
+template <int RA, int RB, bool Diagonal, bool Assign, class Product>
+void runProducts6(const Product* p, const Product* end, const double* __restrict W, const double* __restrict J,
                   double* __restrict C) {
   for (; p != end; ++p) {
     const double* w = W + p->w_offset;
@@ -120,7 +121,7 @@ void runProducts6(int rb, const Product* p, const Product* end, const double* __
       double* Crow = C0 + p->row_off[r];
       const double* wr = w + kW * r;
       const double w0 = wr[0], w1 = wr[1], w2 = wr[2], w3 = wr[3], w4 = wr[4], w5 = wr[5];
-      for (int c = 0; c < (Diagonal ? r + 1 : rb); ++c) {
+      for (int c = 0; c < (Diagonal ? r + 1 : RB); ++c) {
         const double* jc = j + kW * c;
         const double v = w0 * jc[0] + w1 * jc[1] + w2 * jc[2] + w3 * jc[3] + w4 * jc[4] + w5 * jc[5];
         if constexpr (Assign) Crow[c] = v;
@@ -130,15 +131,32 @@ void runProducts6(int rb, const Product* p, const Product* end, const double* __
   }
 }
 
+template <int RA, bool Diagonal, bool Assign, class Product>
+void runRowsB6(int rb, const Product* b, const Product* e, const double* W, const double* J, double* C) {
+  if constexpr (Diagonal) {
+    runProducts6<RA, RA, true, Assign>(b, e, W, J, C);
+    return;
+  }
+  switch (rb) {
+    case 1: runProducts6<RA, 1, false, Assign>(b, e, W, J, C); break;
+    case 2: runProducts6<RA, 2, false, Assign>(b, e, W, J, C); break;
+    case 3: runProducts6<RA, 3, false, Assign>(b, e, W, J, C); break;
+    case 4: runProducts6<RA, 4, false, Assign>(b, e, W, J, C); break;
+    case 5: runProducts6<RA, 5, false, Assign>(b, e, W, J, C); break;
+    case 6: runProducts6<RA, 6, false, Assign>(b, e, W, J, C); break;
+    default: break;
+  }
+}
+
 template <bool Diagonal, bool Assign, class Product>
 void runKind6(int ra, int rb, const Product* b, const Product* e, const double* W, const double* J, double* C) {
   switch (ra) {
-    case 1: runProducts6<1, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    case 2: runProducts6<2, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    case 3: runProducts6<3, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    case 4: runProducts6<4, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    case 5: runProducts6<5, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    case 6: runProducts6<6, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 1: runRowsB6<1, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 2: runRowsB6<2, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 3: runRowsB6<3, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 4: runRowsB6<4, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 5: runRowsB6<5, Diagonal, Assign>(rb, b, e, W, J, C); break;
+    case 6: runRowsB6<6, Diagonal, Assign>(rb, b, e, W, J, C); break;
     default: break;
   }
 }
@@ -587,6 +605,18 @@ void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const dou
   minvTimes(bodies_, bodies_consecutive_, width_, m_inv, r1, x);
   loadRhs(ev, r2, x);
   // STEP 6 (solve part)
+  C_.solveInPlace(rhs_.data());
+  unloadSolution(ev, m_inv, x, y);
+}
+
+void SchurComplement::solveZeroFirst(const Evaluation& ev, const double* m_inv, const double* r2, double* x,
+                                     double* y) {
+  for (int b : bodies_) std::fill(x + width_ * b, x + width_ * (b + 1), 0.0);
+  const int n = C_.size();
+  if (c2m_offset_ >= 0)
+    for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_offset_ + i];
+  else
+    for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
   C_.solveInPlace(rhs_.data());
   unloadSolution(ev, m_inv, x, y);
 }

@@ -42,6 +42,8 @@ class SchurComplement {
   linalg::FactorStatus factorize(const Evaluation& ev, const double* m_inv);
   /// Reads r1 at its bodies and r2 at its rows; writes x at its bodies and y at its rows.
   void solve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x, double* y);
+  /// solve() with r1 = 0 (not read): C y = -r2, x = -M^-1 Phi_q^T y; half the sweeps.
+  void solveZeroFirst(const Evaluation& ev, const double* m_inv, const double* r2, double* x, double* y);
 
   /// x at the tail bodies of M̄^-1 [r1; 0] for r1 zero off the tail bodies (read there only).
   /// Costs the trailing rows of C only.
