@@ -129,6 +129,38 @@ target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE skymbd_elements skym
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/output/animation.html SKYMBD_ANIMATION_PAGE)
 configure_file(src/output/animation_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/animation_page.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/output/animation.html)
+# the spatial models' page (src/output/animation_spatial.html) draws with three.js, embedded in
+# the page so that it stays one file that loads nothing: Debian's libjs-three (r111 in Debian 12),
+# read here; without it configure stops (give another copy with -DSKYMBD_THREE_JS=FILE)
+find_file(SKYMBD_THREE_JS three.min.js PATHS /usr/share/javascript/three /usr/share/nodejs/three/build
+          NO_DEFAULT_PATH DOC "three.js (three.min.js) embedded in the spatial animation page")
+if(NOT SKYMBD_THREE_JS OR NOT EXISTS "${SKYMBD_THREE_JS}")
+  message(FATAL_ERROR "three.js not found: the spatial animation page (skymbd animate on a model with dimension: 3) "
+                      "embeds it. Install Debian's libjs-three (apt-get install libjs-three, or scripts/install-deps.sh), "
+                      "or give the file with -DSKYMBD_THREE_JS=/path/to/three.min.js")
+endif()
+file(READ ${SKYMBD_THREE_JS} SKYMBD_THREE_SOURCE)
+string(REGEX MATCH "REVISION *= *\"([0-9]+)[^\"]*\"" SKYMBD_THREE_REVISION_MATCH "${SKYMBD_THREE_SOURCE}")
+set(SKYMBD_THREE_REVISION "${CMAKE_MATCH_1}")
+if(SKYMBD_THREE_REVISION STREQUAL "")
+  message(FATAL_ERROR "${SKYMBD_THREE_JS}: not three.js (no REVISION in it)")
+endif()
+if(SKYMBD_THREE_REVISION LESS 100)
+  message(FATAL_ERROR "${SKYMBD_THREE_JS}: three.js r${SKYMBD_THREE_REVISION}; the spatial animation page needs r100 or later")
+endif()
+string(FIND "${SKYMBD_THREE_SOURCE}" ")skymbd_three\"" SKYMBD_THREE_DELIM)
+string(TOLOWER "${SKYMBD_THREE_SOURCE}" SKYMBD_THREE_LOWER)
+string(FIND "${SKYMBD_THREE_LOWER}" "</script" SKYMBD_THREE_ENDS_SCRIPT)
+string(FIND "${SKYMBD_THREE_LOWER}" "<!--" SKYMBD_THREE_COMMENT)
+unset(SKYMBD_THREE_LOWER)
+if(NOT SKYMBD_THREE_DELIM EQUAL -1 OR NOT SKYMBD_THREE_ENDS_SCRIPT EQUAL -1 OR NOT SKYMBD_THREE_COMMENT EQUAL -1)
+  message(FATAL_ERROR "${SKYMBD_THREE_JS}: holds text that would end the page's script; cannot be embedded")
+endif()
+message(STATUS "three.js r${SKYMBD_THREE_REVISION} for the spatial animation page: ${SKYMBD_THREE_JS}")
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/output/animation_spatial.html SKYMBD_ANIMATION_SPATIAL_PAGE)
+configure_file(src/output/animation_spatial_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/animation_spatial_page.cpp @ONLY)
+unset(SKYMBD_THREE_SOURCE)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/output/animation_spatial.html ${SKYMBD_THREE_JS})
 # HDF5 results (output/hdf5_writer.hpp, docs/output.md) through the HDF5 C library, serial
 # (Debian libhdf5-dev: pkg-config hdf5-serial; elsewhere CMake's FindHDF5)
 pkg_check_modules(SKYMBD_HDF5 QUIET IMPORTED_TARGET hdf5-serial)
@@ -146,7 +178,8 @@ endif()
 # PNG files (output/png.hpp) through libpng (Debian libpng-dev)
 add_library(skymbd_output src/output/csv_writer.cpp src/output/csv_reader.cpp src/output/result_writer.cpp
             src/output/hdf5_writer.cpp src/output/hdf5_reader.cpp src/output/hdf5_support.cpp src/output/matrix_market.cpp
-            src/output/files.cpp src/output/png.cpp src/output/animation.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/animation_page.cpp)
+            src/output/files.cpp src/output/png.cpp src/output/animation.cpp src/output/animation_spatial.cpp
+            ${CMAKE_CURRENT_BINARY_DIR}/generated/animation_page.cpp ${CMAKE_CURRENT_BINARY_DIR}/generated/animation_spatial_page.cpp)
 target_link_libraries(skymbd_output PUBLIC skymbd_model skymbd_linalg PRIVATE skymbd_elements PNG::PNG skymbd_hdf5)
 target_compile_definitions(skymbd_output PRIVATE SKYMBD_VERSION="${PROJECT_VERSION}")
 

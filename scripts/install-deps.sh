@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages skymbd needs (build, tests, benchmarks, the Simbody reference in
 # validation/, `make paper`: gnuplot and python3-yaml;
-# skymbd plot: gnuplot; the animation's browser test: chromium and chromium-driver; the Python
+# skymbd plot: gnuplot; the animation's browser test: chromium and chromium-driver; the spatial
+# animation page: libjs-three (three.js, embedded in the page at build time); the Python
 # module: python3-dev, pybind11-dev, its tests python3-pytest and python3-pandas; HDF5 results:
 # libhdf5-dev, and python3-h5py for their test through h5py; skymbd sweep under mpirun:
 # libopenmpi-dev, openmpi-bin); a no-op when present.
@@ -10,7 +11,7 @@ pkgs=(cmake g++ make libeigen3-dev libyaml-cpp-dev libcli11-dev libgtest-dev lib
       libsuitesparse-dev libboost-graph-dev libmetis-dev python3-numpy
       libsimbody-dev gnuplot-nox python3-yaml libmuparser-dev libginac-dev
       clang-14 libfuzzer-14-dev libclang-rt-14-dev libomp-14-dev libsundials-dev
-      libpng-dev chromium chromium-driver python3-pil libhdf5-dev python3-h5py
+      libpng-dev chromium chromium-driver python3-pil libjs-three libhdf5-dev python3-h5py
       python3-dev pybind11-dev python3-pytest python3-pandas
       libopenmpi-dev openmpi-bin)
 missing=()

@@ -91,6 +91,8 @@ add_subdirectory(hostile)
 # the animation page in headless Chromium (tests/animation/browser_test.py; Debian's chromium and
 # chromium-driver, python3-pil, python3-yaml): skipped where they are not installed. Alone on
 # the machine (its frame rate is measured); under the sanitizers without the 1000-body chain.
+# The spatial page (three.js) in a second session with WebGL by SwiftShader, and in a third
+# without WebGL (its notice).
 if(EXISTS /usr/bin/python3)
   set(SKYMBD_BROWSER_ARGS)
   if(SKYMBD_SANITIZE)

@@ -17,7 +17,7 @@ struct AnimateArgs {
   std::string csv;
   std::string out;
   std::vector<std::string> plot;  ///< columns plotted below the mechanism (empty: the traced body's x and y)
-  std::optional<std::string> trace;  ///< BODY or BODY@sx,sy (a point in the body's frame); none: the last body's tip
+  std::optional<std::string> trace;  ///< BODY or BODY@sx,sy (spatial: BODY@sx,sy,sz; a point in the body's frame); none: the last body's tip
 };
 
 /// Returns the exit code; throws ModelError, std::invalid_argument (bad CSV, column, output).

@@ -127,7 +127,6 @@ int cmdRun(const RunArgs& a) {
   applyOverrides(model, a);
   if (model.dimension == 3) {  // what spatial runs do not have yet (issue 14)
     if (a.reactions) throw std::invalid_argument("--reactions: not available for spatial models (dimension: 3) yet");
-    if (!a.animate.empty()) throw std::invalid_argument("--animate: not available for spatial models (dimension: 3) yet");
   }
   checkPartitionOptions(model.settings, a.partition, a.threads);
   // options that would do nothing: said, not silently dropped

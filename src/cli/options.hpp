@@ -277,11 +277,11 @@ inline CLI::App* addAnimateOptions(CLI::App& app, AnimateArgs& a) {
   animate->add_option("result", a.csv, "result file of that model, CSV or HDF5 (skymbd run -o)")->required();
   animate->add_option("-o,--output", a.out, "HTML file")->required();
   animate->add_option("--plot", a.plot,
-                      "columns plotted below the mechanism, comma-separated (default: the traced body's x and y)")
+                      "columns plotted below the mechanism, comma-separated (default: the traced body's x and y; spatial: x, y, z)")
       ->delimiter(',');
   animate->add_option("--trace", a.trace,
-                      "the point whose path is drawn: BODY (its centre) or BODY@sx,sy (in the body's frame; default: the "
-                      "last body's farthest joint point)");
+                      "the point whose path is drawn: BODY (its centre) or BODY@sx,sy (a spatial model: BODY@sx,sy,sz; in "
+                      "the body's frame; default: the last body's farthest joint point)");
   return animate;
 }
 

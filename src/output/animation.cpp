@@ -13,7 +13,7 @@
 
 namespace skymbd::output {
 
-namespace {
+namespace detail {
 
 // JSON text of a string; '<' escaped too, so that no name can end the page's <script>
 std::string jsonString(const std::string& s) {
@@ -35,17 +35,13 @@ std::string htmlText(const std::string& s) {
   return o;
 }
 
-std::string num(double x) {
+std::string jsonNumber(double x) {
   char b[32];
   std::snprintf(b, sizeof b, "%.17g", std::isfinite(x) ? x + 0.0 : 0.0);  // (+ 0: no -0)
   return b;
 }
 
-std::string vec(const Vec2& v) {
-  char b[64];
-  std::snprintf(b, sizeof b, "[%.17g,%.17g]", v.x(), v.y());
-  return b;
-}
+namespace {
 
 void base64(const unsigned char* p, std::size_t n, std::string& out) {
   static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -64,6 +60,8 @@ void base64(const unsigned char* p, std::size_t n, std::string& out) {
   }
 }
 
+}  // namespace
+
 std::string base64(const std::vector<float>& v) {
   std::string s;
   base64(reinterpret_cast<const unsigned char*>(v.data()), v.size() * sizeof(float), s);
@@ -72,8 +70,8 @@ std::string base64(const std::vector<float>& v) {
 
 // the page with each placeholder replaced where the template has it: found in the template
 // first, so that a name holding "{{MODEL_JSON}}" is text, never a place to fill in
-std::string fillPage(const std::vector<std::pair<std::string, std::string>>& fills) {
-  const std::string_view tpl = kAnimationPage;
+std::string fillPage(const char* page_template, const std::vector<std::pair<std::string, std::string>>& fills) {
+  const std::string_view tpl = page_template;
   std::vector<std::pair<std::size_t, std::size_t>> at;  // (position in the template, fill)
   for (std::size_t k = 0; k < fills.size(); ++k) {
     const std::size_t p = tpl.find(fills[k].first);
@@ -91,6 +89,43 @@ std::string fillPage(const std::vector<std::pair<std::string, std::string>>& fil
   }
   page.append(tpl.substr(from));
   return page;
+}
+
+std::vector<int> framesKept(int rows, std::size_t per_frame, std::size_t max_frame_bytes, int& stride) {
+  const std::size_t budget = std::max<std::size_t>(max_frame_bytes / std::max<std::size_t>(per_frame, 1), 2);
+  stride = static_cast<int>((static_cast<std::size_t>(rows) + budget - 2) / (budget - 1));
+  if (stride < 1) stride = 1;
+  std::vector<int> keep;
+  for (int r = 0; r < rows; r += stride) keep.push_back(r);
+  if (keep.back() != rows - 1) keep.push_back(rows - 1);
+  return keep;
+}
+
+void checkTimes(const ResultTable& result) {
+  const std::vector<double>& t = result.columns[0];
+  for (int r = 0; r < result.rows(); ++r) {
+    if (!std::isfinite(t[r]))
+      throw std::invalid_argument(result.where(r) + ": column 't' is empty");
+    if (r > 0 && !(t[r] > t[r - 1]))
+      throw std::invalid_argument(result.where(r) + ": t = " + jsonNumber(t[r]) +
+                                  " does not increase (the previous row has " + jsonNumber(t[r - 1]) + ")");
+  }
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::base64;
+using detail::jsonString;
+using detail::htmlText;
+
+std::string num(double x) { return detail::jsonNumber(x); }
+
+std::string vec(const Vec2& v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "[%.17g,%.17g]", v.x(), v.y());
+  return b;
 }
 
 }  // namespace
@@ -127,6 +162,7 @@ Vec2 defaultTracePoint(const Model& model, int body) {
 
 AnimationSummary writeAnimation(const std::string& path, const Model& model, const ResultTable& result,
                                 const AnimationOptions& options) {
+  if (model.dimension == 3) return writeSpatialAnimation(path, model, result, options);
   const int nb = static_cast<int>(model.bodies.size());
   const int rows = result.rows();
   const std::string model_name = model.mark.file.empty() ? model.name : model.mark.file.str();
@@ -137,10 +173,13 @@ AnimationSummary writeAnimation(const std::string& path, const Model& model, con
                                 "', not t: not a result file of skymbd run");
   std::vector<int> cols(3 * static_cast<std::size_t>(nb));
   int found = 0, missing = -1;  // bodies whose x, y, phi are all there; the first that is not
+  std::string missing_column;    // (its first column missing)
   for (int b = 0; b < nb; ++b) {
     bool all = true;
     for (int c = 0; c < 3; ++c) {
-      const int k = result.find(model.bodies[b].name + "." + (c == 0 ? "x" : c == 1 ? "y" : "phi"));
+      const std::string name = model.bodies[b].name + "." + (c == 0 ? "x" : c == 1 ? "y" : "phi");
+      const int k = result.find(name);
+      if (k < 0 && all && missing < 0) missing_column = name;
       all = all && k >= 0;
       cols[3 * b + c] = k;
     }
@@ -154,7 +193,9 @@ AnimationSummary writeAnimation(const std::string& path, const Model& model, con
                                   " of the model's " + std::to_string(nb) +
                                   " bodies are in the result: written with --bodies?): the animation draws every "
                                   "body; run again without --bodies");
-    throw std::invalid_argument(result.header() + ": no column '" + name + ".x': the result is not of model " + model_name +
+    const bool spatial = result.find(name + ".qw") >= 0;
+    throw std::invalid_argument(result.header() + ": no column '" + missing_column + "': the result is not of model " +
+                                model_name + (spatial ? " (it is a spatial result: its bodies have a quaternion, not phi)" : "") +
                                 " (run it with this model, or give the model the result was made with)");
   }
   const std::vector<double>& t = result.columns[0];
@@ -259,7 +300,7 @@ AnimationSummary writeAnimation(const std::string& path, const Model& model, con
   }
   add({",\"note\":", jsonString(note), "}"});
 
-  const std::string page = fillPage({{"{{TITLE}}", "skymbd: " + htmlText(model.name)},
+  const std::string page = detail::fillPage(kAnimationPage, {{"{{TITLE}}", "skymbd: " + htmlText(model.name)},
                                      {"{{MODEL_JSON}}", js},
                                      {"{{FRAMES_B64}}", base64(frames)},
                                      {"{{SERIES_B64}}", base64(series)}});

@@ -1,7 +1,10 @@
 // The animation of a result: one self-contained HTML page (src/output/animation.html, embedded in
 // the program at build time) holding the model's geometry and the bodies' x, y, phi at every
 // report time as base64 float32, drawn on a canvas by the page's own script (no network, no
-// library). Written by `skymbd animate` and `skymbd run --animate`.
+// library). Written by `skymbd animate` and `skymbd run --animate`. A spatial model's page
+// (dimension: 3; src/output/animation_spatial.html) holds x, y, z, qw, qx, qy, qz per body and
+// frame and draws them in 3-D with three.js, whose source is embedded in the page (Debian's
+// libjs-three, read by CMake).
 #pragma once
 
 #include "model/model.hpp"
@@ -9,6 +12,7 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace skymbd::output {
@@ -17,8 +21,10 @@ struct AnimationOptions {
   std::vector<std::string> plot;  ///< columns plotted below the mechanism (empty: the traced body's x and y)
   int trace_body = -2;            ///< body whose point is traced; -2: the default (the last body's farthest point)
   Vec2 trace_point = Vec2::Zero();  ///< in the body's frame
+  Vec3 trace_point3 = Vec3::Zero();  ///< spatial models: the traced point in the body's frame
   /// The frames' data is kept under this many bytes (float32 x, y, phi per body and frame): a
-  /// result with more report times is thinned to every k-th (the last always kept).
+  /// result with more report times is thinned to every k-th (the last always kept). Spatial:
+  /// float32 x, y, z, qw, qx, qy, qz per body and frame.
   std::size_t max_frame_bytes = 12u << 20;
 };
 
@@ -29,21 +35,49 @@ struct AnimationSummary {
   std::size_t bytes = 0;  ///< size of the page
   int trace_body = -1;
   Vec2 trace_point = Vec2::Zero();
+  Vec3 trace_point3 = Vec3::Zero();  ///< spatial models
 };
 
 /// The body point traced by default: the body's joint or force-element point farthest from its
 /// centre of mass; for a body with one such point (a pendulum's last link), that point mirrored
 /// through the centre (its free end, as the page draws it); its centre when it has none.
 Vec2 defaultTracePoint(const Model& model, int body);
+/// The same for a spatial model (model.spatial): joint and spring-damper points.
+Vec3 defaultTracePoint3(const Model& model, int body);
 
 /// Writes the page for model and its result table to path (written whole, then renamed into
 /// place). Throws std::invalid_argument when the result does not belong to the model (a body's
 /// x, y or phi column missing), has no rows, its times do not increase, a column to plot is
-/// missing, or the file cannot be written.
+/// missing, or the file cannot be written. A spatial model (dimension: 3) gets the 3-D page
+/// (writeSpatialAnimation).
 AnimationSummary writeAnimation(const std::string& path, const Model& model, const ResultTable& result,
                                 const AnimationOptions& options);
 
+/// The page of a spatial model: as writeAnimation, the columns a body's x, y, z, qw, qx, qy, qz
+/// (a quaternion of norm off 1 by more than 1e-3 is refused: not an orientation), the trace
+/// options.trace_body and trace_point3. Throws std::invalid_argument as writeAnimation.
+AnimationSummary writeSpatialAnimation(const std::string& path, const Model& model, const ResultTable& result,
+                                       const AnimationOptions& options);
+
 /// The HTML page with its placeholders ({{TITLE}}, {{MODEL_JSON}}, {{FRAMES_B64}}, {{SERIES_B64}}).
 extern const char* const kAnimationPage;
+/// The spatial page, its placeholders those of kAnimationPage and {{THREE_JS}}.
+extern const char* const kAnimationSpatialPage;
+/// three.js (three.min.js), embedded in the spatial page, and its revision ("111").
+extern const char* const kThreeJs;
+extern const char* const kThreeJsRevision;
+
+namespace detail {  // shared by the two pages' writers (animation.cpp, animation_spatial.cpp)
+std::string jsonString(const std::string& s);
+std::string htmlText(const std::string& s);
+std::string jsonNumber(double x);
+std::string base64(const std::vector<float>& v);
+/// tpl with each placeholder (there exactly once) replaced by its text
+std::string fillPage(const char* tpl, const std::vector<std::pair<std::string, std::string>>& fills);
+/// The rows kept within max_frame_bytes at per_frame bytes a row: every stride-th and the last.
+std::vector<int> framesKept(int rows, std::size_t per_frame, std::size_t max_frame_bytes, int& stride);
+/// Checks t: the first column, finite, increasing; throws std::invalid_argument.
+void checkTimes(const ResultTable& result);
+}  // namespace detail
 
 }  // namespace skymbd::output

@@ -10,7 +10,11 @@ Checks, against positions this script computes itself from the result CSV and th
   - the traced point's path and the plots' cursor are where they belong;
   - the console shows no error (and a deliberate console.error is seen: the check can fail);
   - a 1000-body chain over 5 s plays at >= 30 frames per second (where a loaded machine holds the
-    browser below that: draws each frame in <= 16.7 ms) and its file is under 20 MB.
+    browser below that: draws each frame in <= 16.7 ms) and its file is under 20 MB;
+  - a spatial model's page (three.js, WebGL by SwiftShader in a second browser session): the
+    rods where the CSV's positions and quaternions put them through the page's camera (before and
+    after a real drag turns the view), the trace, the plots, playing, no console error; where the
+    browser has no WebGL, the page's notice instead of the drawing.
 
 Exit 0 passed, 1 failed, 77 skipped (no chromium or chromedriver: ctest reports it as skipped).
 Usage: browser_test.py --cli build/bin/skymbd --source . --work DIR [--only-small]
@@ -47,13 +51,13 @@ def check(cond, what):
 
 
 class WebDriver:
-    def __init__(self, port):
+    def __init__(self, port, gl=("--disable-gpu",)):
         self.base = f"http://127.0.0.1:{port}"
         caps = {"capabilities": {"alwaysMatch": {
             "browserName": "chrome",
             "goog:loggingPrefs": {"browser": "ALL"},
             "goog:chromeOptions": {"binary": CHROMIUM, "args": [
-                "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                "--headless=new", "--no-sandbox", *gl, "--disable-dev-shm-usage",
                 "--window-size=1280,1000", "--force-device-scale-factor=1", "--hide-scrollbars",
                 # the network off: every request goes to a proxy that is not there
                 "--proxy-server=http://127.0.0.1:9", "--proxy-bypass-list=<-loopback>",
@@ -340,6 +344,243 @@ def chain_checks(wd, args, work):
     check(not bad, "no console error on the chain's page" + (f": {bad[:3]}" if bad else ""))
 
 
+# ---- spatial models (dimension: 3): the three.js page ----
+SPATIAL_GL = ("--use-angle=swiftshader", "--enable-unsafe-swiftshader")  # WebGL by software (SwiftShader)
+
+
+def quat_rot(qw, qx, qy, qz, s):
+    """s turned by the unit quaternion (body axes to global)."""
+    n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    w, x, y, z = qw / n, qx / n, qy / n, qz / n
+    return (
+        (1 - 2 * (y * y + z * z)) * s[0] + 2 * (x * y - w * z) * s[1] + 2 * (x * z + w * y) * s[2],
+        2 * (x * y + w * z) * s[0] + (1 - 2 * (x * x + z * z)) * s[1] + 2 * (y * z - w * x) * s[2],
+        2 * (x * z - w * y) * s[0] + 2 * (y * z + w * x) * s[1] + (1 - 2 * (x * x + y * y)) * s[2])
+
+
+def world3(state, body, s):
+    if body == "ground":
+        return tuple(s)
+    r = quat_rot(state[body + ".qw"], state[body + ".qx"], state[body + ".qy"], state[body + ".qz"], s)
+    return (state[body + ".x"] + r[0], state[body + ".y"] + r[1], state[body + ".z"] + r[2])
+
+
+def rods3(model, state):
+    """Every body's rod from the model file: between its two joint points, or (one point) through
+    its centre to the point mirrored."""
+    pts = {b["name"]: [] for b in model["bodies"]}
+    for j in model["joints"]:
+        for side in ("i", "j"):
+            b = j.get("body_" + side)
+            p = tuple(j.get("point_" + side, (0, 0, 0)))
+            if b in pts and p not in pts[b]:
+                pts[b].append(p)
+    segs = []
+    for b, p in pts.items():
+        if len(p) == 1:
+            p.append(tuple(-v for v in p[0]))
+        if len(p) == 2:
+            segs.append((b, world3(state, b, p[0]), world3(state, b, p[1])))
+    return segs
+
+
+def project(cam, p):
+    """A global point to CSS pixels through the page's camera (three.js matrices, column-major)."""
+    def mul(m, v):
+        return [sum(m[c * 4 + r] * v[c] for c in range(4)) for r in range(4)]
+    clip = mul(cam["proj"], mul(cam["inv"], [p[0], p[1], p[2], 1.0]))
+    return (clip[0] / clip[3] + 1) / 2 * cam["w"], (1 - clip[1] / clip[3]) / 2 * cam["h"]
+
+
+def rod_like(img, X, Y, r=2):
+    """A pixel near (X, Y) in the rod's blue, shaded (lit from the side: darker or lighter)."""
+    for dx in range(-r, r + 1):
+        for dy in range(-r, r + 1):
+            x, y = int(round(X)) + dx, int(round(Y)) + dy
+            if 0 <= x < img.width and 0 <= y < img.height:
+                R, G, B = img.getpixel((x, y))
+                if B > R + 40 and B > G + 12 and R < 140 and B < 235:
+                    return True
+    return False
+
+
+def spatial_checks(port, args, work):
+    model_path = os.path.join(args.source, "examples", "spatial", "double_pendulum.yaml")
+    csv_path, html = os.path.join(work, "spatial_pendulum.csv"), os.path.join(work, "spatial_pendulum.html")
+    subprocess.run([args.cli, "run", model_path, "-o", csv_path, "--animate", html, "-q"], check=True)
+    with open(model_path) as f:
+        model = yaml.safe_load(f)
+    names, rows = read_csv(csv_path)
+    with open(html) as f:
+        text = f.read()
+    # (three.js names http addresses in its own text: the page's own parts are checked, and below
+    # that the browser loaded nothing)
+    three = text.index('<script id="skymbd-three">')
+    own = text[:three] + text[text.index("</script>", three):]
+    check("http://" not in own and "https://" not in own and "<link" not in own and " src=" not in own,
+          "spatial: the page refers to nothing outside itself (no http(s) address, <link> or src= outside three.js)")
+    check('REVISION="111"' in text[three:] and len(text) - three > 800000,
+          "spatial: three.js (r111, Debian 12's libjs-three) is embedded in the page")
+    wd = WebDriver(port, SPATIAL_GL)
+    try:
+        check(page_open(wd, html), "spatial: the page loads and its script runs (window.skymbd.ready)")
+        check(wd.js("return performance.getEntriesByType('resource').length") == 0, "spatial: the page loaded no resource")
+        check(wd.js("return skymbd.dimension") == 3 and wd.js("return skymbd.three") == "111",
+              "spatial: the 3-D page, with three.js r111")
+        webgl = wd.js("return skymbd.webgl")
+        canvas, slider = wd.find("#view"), wd.find("#slider")
+        T = rows[-1][0]
+        if not webgl:  # the page says so, visibly; the controls still work
+            print("     no WebGL in this headless browser: the drawing is not checked")
+            check(wd.js("return getComputedStyle(document.getElementById('nogl')).display") == "block" and
+                  "WebGL" in wd.js("return document.getElementById('nogl').textContent"),
+                  "spatial: without WebGL the page says so")
+        default_trace = wd.js("return document.getElementById('trace').value")
+        wd.js("const s = document.getElementById('trace'); s.value = ''; s.dispatchEvent(new Event('change'));")
+        r = wd.rect(slider)
+        times = []
+        for frac in (0.3, 0.7):
+            wd.click_at(slider, (frac - 0.5) * r["width"], 0)
+            t = wd.js("return skymbd.time")
+            times.append(t)
+            check(abs(t - frac * T) < 0.04 * T, f"spatial: a click at {frac:.0%} of the slider sets t = {t:.3f} s (of {T} s)")
+        if webgl:
+            def rods_drawn(label):
+                cam = wd.js("return skymbd.camera()")
+                imgs = []
+                for t in times:
+                    wd.js("skymbd.setTime(arguments[0])", t)
+                    imgs.append(wd.shot(canvas))
+                for k, t in enumerate(times):
+                    segs = rods3(model, state_at(names, rows, t))
+                    hits = total = 0
+                    for _, a, b in segs:
+                        for u in (0.2, 0.35, 0.65, 0.8):
+                            X, Y = project(cam, [a[i] + u * (b[i] - a[i]) for i in range(3)])
+                            total += 1
+                            hits += rod_like(imgs[k], X, Y)
+                    check(hits == total, f"spatial{label}: t = {t:.3f} s: {hits} of {total} points along the CSV's rods "
+                                         "(the page's camera) are drawn in the rod colour")
+                    px = [(project(cam, a), project(cam, b)) for _, a, b in segs]
+                    origin = project(cam, (0, 0, 0))
+                    empty = tested = 0
+                    for _, a, b in rods3(model, state_at(names, rows, times[1 - k])):
+                        for u in [i / 10 for i in range(1, 10)]:
+                            P = project(cam, [a[i] + u * (b[i] - a[i]) for i in range(3)])
+                            if min(seg_dist(P, pa, pb) for pa, pb in px) < 14 or math.hypot(P[0] - origin[0], P[1] - origin[1]) < 40:
+                                continue
+                            tested += 1
+                            empty += not rod_like(imgs[k], *P, 1)
+                    check(tested >= 5 and empty == tested,
+                          f"spatial{label}: t = {t:.3f} s: {empty} of {tested} points where the rods are at "
+                          f"t = {times[1 - k]:.3f} s (not now) are not rod-coloured")
+            rods_drawn("")
+            # a real drag turns the view; the rods are then where the new camera puts them
+            az0 = wd.js("return skymbd.view.az")
+            cr = wd.rect(canvas)
+            x0, y0 = int(cr["x"] + 0.3 * cr["width"]), int(cr["y"] + 0.5 * cr["height"])
+            wd.s("POST", "/actions", {"actions": [{"type": "pointer", "id": "mouse", "parameters": {"pointerType": "mouse"},
+                                                   "actions": [{"type": "pointerMove", "origin": "viewport", "x": x0, "y": y0},
+                                                               {"type": "pointerDown", "button": 0},
+                                                               {"type": "pointerMove", "origin": "viewport", "x": x0 + 120, "y": y0 + 30, "duration": 200},
+                                                               {"type": "pointerUp", "button": 0}]}]})
+            wd.s("DELETE", "/actions")
+            az1 = wd.js("return skymbd.view.az")
+            check(abs((az1 - az0) - (-0.008 * 120)) < 0.05, f"spatial: dragging 120 px turns the view by {az1 - az0:.3f} rad")
+            rods_drawn(" (turned)")
+            # the trace: the lower link's free end (the default) over the frames up to now, in red
+            wd.js("skymbd.setView(0.55, 0.38)")
+            wd.js("const s = document.getElementById('trace'); s.value = arguments[0]; s.dispatchEvent(new Event('change'));", default_trace)
+            spec = json.loads(wd.js("return document.getElementById('trace').value"))
+            end = [-v for v in model["joints"][1]["point_j"]]
+            check(spec[0] == 1 and all(abs(a - b) < 1e-12 for a, b in zip(spec[1:], end)),
+                  f"spatial: the trace is the lower link's free end by default ({spec})")
+            t = times[1]
+            wd.js("skymbd.setTime(arguments[0])", t)
+            cam = wd.js("return skymbd.camera()")
+            img = wd.shot(canvas)
+            now = [(project(cam, a), project(cam, b)) for _, a, b in rods3(model, state_at(names, rows, t))]
+            body = model["bodies"][spec[0]]["name"]
+            on = tested = 0
+            for row in rows[::3]:
+                if row[0] > t - 0.05:
+                    break
+                P = project(cam, world3(dict(zip(names, row)), body, spec[1:]))
+                if min(seg_dist(P, a, b) for a, b in now) < 10:
+                    continue
+                tested += 1
+                on += near(img, *P, TRACE, 70)
+            check(tested >= 20 and on >= 0.95 * tested,
+                  f"spatial: the trace of {body} @ {spec[1]:.4g}, {spec[2]:.4g}, {spec[3]:.4g}: {on} of {tested} earlier positions drawn in red")
+        # plots: the traced body's x, y, z, with the cursor at the current time
+        check(wd.js("return skymbd.plots.map(p => p.name).join(',')") == "lower.x,lower.y,lower.z",
+              "spatial: the plots are the traced body's x, y, z")
+        t = times[1]
+        wd.js("skymbd.setTime(arguments[0])", t)
+        fr = wd.js("return skymbd.plots[0].frame")
+        pimg = wd.shot(wd.find(".plot canvas"))
+        X = fr["x0"] + (fr["x1"] - fr["x0"]) * t / T
+        check(near(pimg, X, (fr["y0"] + fr["y1"]) / 2, TRACE, 60, 1), f"spatial: the first plot's cursor is at t = {t:.3f} s")
+        # playing
+        wd.js("skymbd.setTime(0)")
+        a = time.monotonic()
+        wd.click(wd.find("#play"))
+        time.sleep(1.5)
+        t_play = wd.js("return skymbd.time")
+        st = wd.js("const s = skymbd.stats; return [s.frames, performance.now() - s.since, s.drawMs]")
+        wall = time.monotonic() - a
+        wd.click(wd.find("#play"))
+        print(f"     spatial pendulum: {st[0] / (st[1] / 1000):.1f} frames per second, draw {st[2] / max(st[0], 1):.2f} ms mean")
+        check(0.5 * wall < t_play < 1.5 * wall, f"spatial: playing at 1x: t = {t_play:.2f} s after {wall:.2f} s of wall time")
+        check(wd.js("return skymbd.playing") is False, "spatial: Pause stops it")
+        # the other switches do not break it
+        for box in ("#frames", "#names", "#grid"):
+            wd.click(wd.find(box))
+        wd.click(wd.find("#fit"))
+        wd.js("console.error('skymbd-test-probe')")
+        entries = wd.log()
+        check(any("skymbd-test-probe" in e.get("message", "") for e in entries), "spatial: the browser's console log is read")
+        bad = [e["message"] for e in entries if e.get("level") in ("SEVERE", "WARNING") and "skymbd-test-probe" not in e.get("message", "")]
+        check(not bad, "spatial: the console shows no error or warning" + (f": {bad[:3]}" if bad else ""))
+        check(wd.js("return skymbd.errors.length") == 0, "spatial: no script error was raised")
+        # the spatial four-bar (revolute joints on the ground, spherical joints) and a chain
+        for name in ("rssr.yaml", "spatial_chain7_revolute.yaml"):
+            mp = os.path.join(args.source, "examples", "spatial", name)
+            c, h = os.path.join(work, name + ".csv"), os.path.join(work, name + ".html")
+            subprocess.run([args.cli, "run", mp, "-o", c, "--t-end", "1", "-q"], check=True)
+            subprocess.run([args.cli, "animate", mp, c, "-o", h], check=True, stdout=subprocess.DEVNULL)
+            ok = page_open(wd, h)
+            if ok:
+                wd.js("skymbd.setTime(0.5); skymbd.play()")
+                time.sleep(0.5)
+                wd.js("skymbd.pause()")
+            errs = wd.js("return skymbd.errors") if ok else ["not loaded"]
+            severe = [e["message"] for e in wd.log() if e.get("level") == "SEVERE"]
+            check(ok and not errs and not severe, f"spatial: {name}'s page loads and plays without an error" +
+                  (f": {(errs + severe)[:3]}" if errs or severe else ""))
+    finally:
+        wd.quit()
+    # a browser without WebGL: the page says so where the view would be; time and plots still work
+    wd = WebDriver(port, ("--disable-gpu", "--disable-webgl"))
+    try:
+        check(page_open(wd, html), "spatial, no WebGL: the page loads")
+        check(wd.js("return skymbd.webgl") is False, "spatial, no WebGL: the page knows it has none")
+        check(wd.js("return getComputedStyle(document.getElementById('nogl')).display") == "block" and
+              "cannot be drawn" in wd.js("return document.getElementById('nogl').textContent"),
+              "spatial, no WebGL: the page says the 3-D view cannot be drawn")
+        wd.click_at(wd.find("#slider"), 0.2 * wd.rect(wd.find("#slider"))["width"], 0)
+        t = wd.js("return skymbd.time")
+        check(abs(t - 0.7 * rows[-1][0]) < 0.04 * rows[-1][0] and
+              wd.js("return document.getElementById('time').textContent").startswith(f"t = {t:.3f} s"),
+              f"spatial, no WebGL: the slider still sets the time (t = {t:.3f} s)")
+        check(wd.js("return skymbd.plots.length") == 3, "spatial, no WebGL: the plots are there")
+        check(wd.js("return skymbd.errors.length") == 0, "spatial, no WebGL: no script error was raised")
+        bad = [e["message"] for e in wd.log() if e.get("level") == "SEVERE" and "Error creating WebGL context" not in e.get("message", "")]
+        check(not bad, "spatial, no WebGL: no console error but three.js's own" + (f": {bad[:3]}" if bad else ""))
+    finally:
+        wd.quit()
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cli", required=True)
@@ -365,6 +606,9 @@ def main():
         small_model_checks(wd, args, args.work)
         if not args.only_small:
             chain_checks(wd, args, args.work)
+        wd.quit()
+        wd = None
+        spatial_checks(port, args, args.work)
     finally:
         if wd:
             wd.quit()

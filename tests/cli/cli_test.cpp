@@ -1077,7 +1077,7 @@ namespace {
 // Spatial models (dimension: 3): `gen spatial-chain` writes one; every command that needs a System
 // reads and checks it (a bad one: file:line:col, exit 2), then refuses it in one line, exit 2,
 // until System takes spatial models.
-// (run and bench take spatial models: SpatialRun below)
+// (run, bench and animate take spatial models: SpatialRun and SpatialAnimate below)
 TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
   const Outcome g = run("gen spatial-chain 3");
   ASSERT_EQ(g.code, 0) << g.err;
@@ -1089,7 +1089,6 @@ TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
       {"statics " + quote(file) + " -o " + quote(path("s_eq.csv").string()), "solved for statics"},
       {"matrix " + quote(file) + " -o " + quote(path("s.mtx").string()), "assembled into a matrix"},
       {"pattern " + quote(file) + " -o " + quote(path("s.png").string()), "drawn as a matrix pattern"},
-      {"animate " + quote(file) + " " + quote(result) + " -o " + quote(path("s.html").string()), "animated"},
   };
   for (const auto& [args, doing] : commands) {
     SCOPED_TRACE(args);
@@ -1122,6 +1121,7 @@ namespace {
 // skymbd run on a spatial model: the 19 columns per body (docs/output.md), unit quaternions,
 // the angular velocity in global axes (about the chain's z axes: wz only), every row finite; the
 // HDF5 result holds the same numbers; what spatial runs do not have yet is refused in one line
+// (--animate they have: SpatialAnimate below)
 TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
   const Outcome g = run("gen spatial-chain 3");
   ASSERT_EQ(g.code, 0) << g.err;
@@ -1174,7 +1174,6 @@ TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
   const std::pair<std::string, std::string> refused[] = {
       {" --reactions", "--reactions: not available for spatial models (dimension: 3) yet"},
       {" --integrator bdf", "integrator bdf does not take spatial models (dimension: 3) yet: use rkf45, dopri5, bs32 or rk4"},
-      {" --animate " + quote(path("s.html").string()), "--animate: not available for spatial models (dimension: 3) yet"},
   };
   for (const auto& [extra, message] : refused) {
     SCOPED_TRACE(extra);
@@ -1187,6 +1186,89 @@ TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
   const Outcome b = run("bench " + quote(file) + " --evals 3");
   EXPECT_EQ(b.code, 0) << b.err;
   EXPECT_NE(b.out.find("nq=21 nc=15"), std::string::npos) << b.out;
+}
+
+}  // namespace
+}  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// skymbd animate and run --animate on a spatial model: the three.js page with the result's
+// positions and quaternions; its errors are one line, exit 2, as the planar page's
+TEST_F(Cli, SpatialAnimateWritesThePageAndRefusesWhatDoesNotFit) {
+  const std::string pendulum = kSource + "/examples/spatial/double_pendulum.yaml", rssr = kSource + "/examples/spatial/rssr.yaml";
+  const std::string fourbar = kSource + "/examples/fourbar.yaml";
+  const std::string csv = path("sp.csv").string(), html = path("sp.html").string(), h5 = path("sp.h5").string();
+  const Outcome r = run("run " + quote(pendulum) + " -o " + quote(csv) + " --t-end 1 --animate " + quote(html));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote " + html + ": 2 bodies, 101 frames"), std::string::npos) << r.out;
+  const std::string page = slurp(html);
+  EXPECT_NE(page.find("<script id=\"skymbd-three\">"), std::string::npos);
+  EXPECT_NE(page.find("REVISION=\"111\""), std::string::npos) << "three.js embedded";
+  EXPECT_NE(page.find("\"dimension\":3"), std::string::npos);
+  // the default trace: the lower link's free end, J2's point on it mirrored
+  EXPECT_NE(page.find("\"series\":[\"lower.x\",\"lower.y\",\"lower.z\"],\"trace\":[1,0.44316333230624444,"
+                      "0.20094189999995463,-0.11501571076871792]"),
+            std::string::npos);
+  const Outcome a = run("animate " + quote(pendulum) + " " + quote(csv) + " -o " + quote(html) +
+                        " --plot upper.qw,lower.wz --trace upper@0.5,0,0.25");
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_NE(a.out.find("wrote " + html + ": 2 bodies, 101 frames"), std::string::npos) << a.out;
+  EXPECT_NE(slurp(html).find("\"series\":[\"upper.qw\",\"lower.wz\"],\"trace\":[0,0.5,0,0.25]"), std::string::npos);
+  // from the HDF5 result of the same run: the same page
+  ASSERT_EQ(run("run " + quote(pendulum) + " -o " + quote(h5) + " --t-end 1 -q").code, 0);
+  const std::string from_h5 = path("sp_h5.html").string();
+  const Outcome b = run("animate " + quote(pendulum) + " " + quote(h5) + " -o " + quote(from_h5) +
+                        " --plot upper.qw,lower.wz --trace upper@0.5,0,0.25");
+  ASSERT_EQ(b.code, 0) << b.err;
+  const auto frames = [](const std::string& p) {
+    const std::size_t at = p.find("<script id=\"skymbd-frames\"");
+    return p.substr(at, p.find("</script>", at) - at);
+  };
+  const std::string fc = frames(slurp(html)), fh = frames(slurp(from_h5));
+  EXPECT_GT(fc.size(), 101u * 2 * 7 * 4);
+  EXPECT_EQ(fc, fh) << "the HDF5 result's page holds the CSV's numbers";
+  const auto fails = [&](const std::string& args, const std::string& has) {
+    const Outcome o = run(args);
+    EXPECT_EQ(o.code, 2) << args << "\n" << o.err;
+    EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
+    EXPECT_NE(o.err.find(has), std::string::npos) << args << "\n" << o.err;
+  };
+  const std::string base = "animate " + quote(pendulum) + " " + quote(csv) + " -o " + quote(path("x.html").string());
+  fails(base + " --trace middle", "--trace: no body 'middle' in the model (its bodies: upper, lower)");
+  fails(base + " --trace lower@0.1,0.2", "--trace: 'lower@0.1,0.2' is not BODY@sx,sy,sz with three numbers");
+  fails(base + " --trace lower@0.1,0.2,0.3,0.4", "is not BODY@sx,sy,sz with three numbers");
+  fails(base + " --trace lower@0.1,x,0.3", "is not BODY@sx,sy,sz with three numbers");
+  fails(base + " --plot lower.phi", "no column 'lower.phi'");
+  // a result of another model: a planar one, another spatial one; a spatial result for a planar model
+  const std::string fb_csv = path("fb_for_sp.csv").string();
+  ASSERT_EQ(run("run " + quote(fourbar) + " -o " + quote(fb_csv) + " --t-end 0.1 -q").code, 0);
+  fails("animate " + quote(pendulum) + " " + quote(fb_csv) + " -o " + quote(path("x.html").string()),
+        fb_csv + ":1: no column 'upper.x': the result is not of model");
+  fails("animate " + quote(rssr) + " " + quote(csv) + " -o " + quote(path("x.html").string()),
+        csv + ":1: no column 'crank.x': the result is not of model");
+  fails("animate " + quote(fourbar) + " " + quote(csv) + " -o " + quote(path("x.html").string()),
+        csv + ":1: no column 'crank.x': the result is not of model");
+  // a CSV of this model without the orientation columns
+  {
+    std::istringstream in(slurp(csv));
+    std::string header, row;
+    std::getline(in, header);
+    std::getline(in, row);
+    std::string h, v;
+    std::istringstream hs(header), rs(row);
+    for (std::string cn, cv; std::getline(hs, cn, ',') && std::getline(rs, cv, ',');)
+      if (cn.find(".q") == std::string::npos) h += (h.empty() ? "" : ",") + cn, v += (v.empty() ? "" : ",") + cv;
+    const std::string noq = write("sp_noq.csv", h + "\n" + v + "\n");
+    fails("animate " + quote(pendulum) + " " + quote(noq) + " -o " + quote(path("x.html").string()),
+          noq + ":1: no column 'upper.qw': the result is not of model");
+  }
+  fails("run " + quote(pendulum) + " -o " + quote(csv) + " --animate " + quote(csv), "--animate would overwrite the result file");
+  fails("run " + quote(pendulum) + " -o " + quote(path("sp2.csv").string()) + " --bodies lower --animate " +
+            quote(path("x.html").string()),
+        "--animate draws every body: not with --bodies");
+  EXPECT_FALSE(fs::exists(path("x.html")));
 }
 
 }  // namespace

@@ -260,5 +260,194 @@ TEST(Animation, AnUnwritablePageIsAnErrorNamingIt) {
   }
 }
 
+// ---- spatial models (dimension: 3): the three.js page (output::writeSpatialAnimation) ----
+
+// the orientation of spatial body b at row r: a turn of r/20 + b rad about (1, 2, 2)/3
+Quat spatialQuat(int b, int r) {
+  const double a = r / 20.0 + b;
+  const Vec3 u = Vec3(1, 2, 2) / 3.0;
+  return Quat(std::cos(a / 2), std::sin(a / 2) * u.x(), std::sin(a / 2) * u.y(), std::sin(a / 2) * u.z());
+}
+
+// a spatial result written by the CSV writer: body b at row r at (b + r/10, -b, b/2 - r/100),
+// turned by spatialQuat(b, r)
+std::string writeSpatialResult(const Model& m, int rows, const std::string& name, double dt = 0.05) {
+  const std::string p = tmp(name).string();
+  output::CsvWriter w(p, m);
+  const std::size_t nb = m.spatial.bodies.size();
+  std::vector<double> q(7 * nb), zero(6 * nb, 0.0);
+  for (int r = 0; r < rows; ++r) {
+    for (std::size_t b = 0; b < nb; ++b) {
+      const Quat e = spatialQuat(static_cast<int>(b), r);
+      const double v[7] = {static_cast<double>(b) + r / 10.0, -static_cast<double>(b), 0.5 * static_cast<double>(b) - r / 100.0,
+                           e.w(), e.x(), e.y(), e.z()};
+      for (int k = 0; k < 7; ++k) q[7 * b + k] = v[k];
+    }
+    w.row(r * dt, q.data(), zero.data(), zero.data());
+  }
+  return p;
+}
+
+TEST(SpatialAnimation, ThePageHoldsThePositionsAndQuaternionsAndThreeJs) {
+  const Model m = io::makeSpatialChain(3);
+  ASSERT_EQ(m.dimension, 3);
+  const int rows = 21;
+  const std::string csv = writeSpatialResult(m, rows, "spatial3.csv");
+  const std::string html = tmp("spatial3.html").string();
+  const output::AnimationSummary s = output::writeAnimation(html, m, output::readResultCsv(csv), {});
+  EXPECT_EQ(s.frames, rows);
+  EXPECT_EQ(s.stride, 1);
+  const std::string page = slurp(html);
+  EXPECT_EQ(s.bytes, page.size());
+  for (const char* p : {"{{TITLE}}", "{{MODEL_JSON}}", "{{FRAMES_B64}}", "{{SERIES_B64}}", "{{THREE_JS}}"})
+    EXPECT_EQ(page.find(p), std::string::npos) << "placeholder " << p << " is left";
+  // three.js, whole, in its own script (the page loads nothing)
+  const std::string three = scriptText(page, "skymbd-three");
+  EXPECT_EQ(three, std::string(output::kThreeJs));
+  EXPECT_GT(three.size(), 400000u) << "not three.js";
+  EXPECT_NE(three.find("REVISION=\"" + std::string(output::kThreeJsRevision) + "\""), std::string::npos);
+  EXPECT_EQ(std::string(output::kThreeJsRevision), "111") << "Debian 12's libjs-three; the page uses its API";
+  EXPECT_EQ(page.find("<script src"), std::string::npos);
+  // every frame: x, y, z, qw, qx, qy, qz per body, the CSV's numbers as float32
+  const std::vector<float> q = decodeFloats(scriptText(page, "skymbd-frames"));
+  ASSERT_EQ(q.size(), static_cast<std::size_t>(rows) * 3 * 7);
+  for (int r = 0; r < rows; ++r)
+    for (int b = 0; b < 3; ++b) {
+      const float* v = &q[(static_cast<std::size_t>(r) * 3 + b) * 7];
+      const Quat e = spatialQuat(b, r);
+      EXPECT_EQ(v[0], static_cast<float>(b + r / 10.0));
+      EXPECT_EQ(v[1], static_cast<float>(-b));
+      EXPECT_EQ(v[2], static_cast<float>(0.5 * b - r / 100.0));
+      EXPECT_EQ(v[3], static_cast<float>(e.w())) << "row " << r << " body " << b;
+      EXPECT_EQ(v[4], static_cast<float>(e.x()));
+      EXPECT_EQ(v[5], static_cast<float>(e.y()));
+      EXPECT_EQ(v[6], static_cast<float>(e.z()));
+    }
+  // the default plots: the traced (last) body's x, y, z
+  const std::vector<float> series = decodeFloats(scriptText(page, "skymbd-series"));
+  ASSERT_EQ(series.size(), static_cast<std::size_t>(rows) * 3);
+  for (int r = 0; r < rows; ++r) {
+    EXPECT_EQ(series[r], static_cast<float>(2 + r / 10.0));
+    EXPECT_EQ(series[rows + r], -2.0f);
+    EXPECT_EQ(series[2 * rows + r], static_cast<float>(1.0 - r / 100.0));
+  }
+  const std::string json = scriptText(page, "skymbd-model");
+  EXPECT_EQ(json.find("NaN"), std::string::npos);
+  EXPECT_EQ(json.find("nan"), std::string::npos);
+  EXPECT_NE(json.find("\"dimension\":3,\"gravity\":[0,-9.8100000000000005,0]"), std::string::npos) << json.substr(0, 300);
+  EXPECT_NE(json.find("\"bodies\":[\"link1\",\"link2\",\"link3\"]"), std::string::npos) << json.substr(0, 300);
+  // the chain's joints: revolute about body z, the first to the ground at the origin
+  EXPECT_NE(json.find("{\"name\":\"J1\",\"type\":\"revolute\",\"bi\":-1,\"bj\":0,\"pi\":[0,0,0],\"pj\":[-0.5,0,0],"
+                      "\"ai\":[0,0,1],\"aj\":[0,0,1]"),
+            std::string::npos)
+      << json.substr(0, 600);
+  EXPECT_NE(json.find("\"times\":[0,0.050000000000000003,0.10000000000000001"), std::string::npos);
+  EXPECT_NE(json.find("\"series\":[\"link3.x\",\"link3.y\",\"link3.z\"]"), std::string::npos);
+  // the last link has one joint point, (-0.5, 0, 0) in its frame: its free end is traced
+  EXPECT_EQ(s.trace_body, 2);
+  EXPECT_EQ(s.trace_point3, Vec3(0.5, 0.0, 0.0));
+  EXPECT_NE(json.find("\"trace\":[2,0.5,0,0]"), std::string::npos);
+  EXPECT_NE(json.find("\"three\":\"111\""), std::string::npos);
+}
+
+TEST(SpatialAnimation, TheTracedPointAndPlotsAreThoseAsked) {
+  const Model m = io::makeSpatialChain(2);
+  const std::string csv = writeSpatialResult(m, 4, "spatial2.csv");
+  output::AnimationOptions o;
+  o.trace_body = 0;
+  o.trace_point3 = Vec3(0.25, -0.5, 0.125);
+  o.plot = {"link1.qz", "link2.y"};
+  const output::AnimationSummary s = output::writeAnimation(tmp("spatial2.html").string(), m, output::readResultCsv(csv), o);
+  EXPECT_EQ(s.trace_body, 0);
+  EXPECT_EQ(s.trace_point3, Vec3(0.25, -0.5, 0.125));
+  const std::string page = slurp(tmp("spatial2.html").string());
+  EXPECT_NE(scriptText(page, "skymbd-model").find("\"series\":[\"link1.qz\",\"link2.y\"],\"trace\":[0,0.25,-0.5,0.125]"),
+            std::string::npos);
+  const std::vector<float> series = decodeFloats(scriptText(page, "skymbd-series"));
+  ASSERT_EQ(series.size(), 8u);
+  for (int r = 0; r < 4; ++r) {
+    EXPECT_EQ(series[r], static_cast<float>(spatialQuat(0, r).z()));
+    EXPECT_EQ(series[4 + r], -1.0f);
+  }
+  // the default trace point of a body with two joint points: the farther one
+  Model two = io::makeSpatialChain(2);
+  two.spatial.joints[1].geometry.point_i = Vec3(0.5, 0.25, 0.0);
+  EXPECT_EQ(output::defaultTracePoint3(two, 0), Vec3(0.5, 0.25, 0.0));
+  EXPECT_EQ(output::defaultTracePoint3(two, 1), Vec3(0.5, 0.0, 0.0)) << "one point: mirrored";
+}
+
+TEST(SpatialAnimation, ALongResultIsThinnedWithinTheBudget) {
+  const Model m = io::makeSpatialChain(2);
+  const int rows = 101;
+  const std::string csv = writeSpatialResult(m, rows, "spatial_long.csv", 0.01);
+  output::AnimationOptions o;
+  o.max_frame_bytes = 2 * 7 * sizeof(float) * 30;  // 30 frames of 2 bodies
+  const output::AnimationSummary s = output::writeAnimation(tmp("spatial_long.html").string(), m, output::readResultCsv(csv), o);
+  EXPECT_EQ(s.stride, 4);
+  EXPECT_EQ(s.frames, 26);
+  const std::vector<float> q = decodeFloats(scriptText(slurp(tmp("spatial_long.html").string()), "skymbd-frames"));
+  ASSERT_EQ(q.size(), static_cast<std::size_t>(s.frames) * 14);
+  EXPECT_EQ(q[7], static_cast<float>(1 + 0.0)) << "frame 0, body 2's x";
+  EXPECT_EQ(q[14 + 0], static_cast<float>(4 / 10.0)) << "frame 1 is row 4";
+  EXPECT_EQ(q[q.size() - 14], static_cast<float>((rows - 1) / 10.0)) << "the last row is kept";
+  EXPECT_EQ(q[q.size() - 14 + 6], static_cast<float>(spatialQuat(0, rows - 1).z()));
+}
+
+TEST(SpatialAnimation, ANameCannotEndThePagesScript) {
+  Model m = io::makeSpatialChain(1);
+  m.spatial.bodies[0].name = "a</script><b>";
+  const std::string csv = writeSpatialResult(m, 2, "spatial_evil.csv");
+  output::writeAnimation(tmp("spatial_evil.html").string(), m, output::readResultCsv(csv), {});
+  const std::string page = slurp(tmp("spatial_evil.html").string());
+  EXPECT_EQ(page.find("a</script>"), std::string::npos);
+  EXPECT_NE(page.find("a\\u003c/script\\u003e\\u003cb\\u003e"), std::string::npos);
+}
+
+TEST(SpatialAnimation, AResultThatIsNotOfTheModelIsRefused) {
+  const Model spatial = io::makeSpatialChain(3), planar = io::makeChain(3);
+  const std::string scsv = writeSpatialResult(spatial, 5, "of_spatial.csv"), pcsv = writeResult(planar, 5, "of_planar.csv");
+  // the same body names: a planar result for the spatial model and the other way round
+  expectWriteError(spatial, pcsv, {}, "of_planar.csv:1: no column 'link1.z': the result is not of model");
+  expectWriteError(spatial, pcsv, {}, "(it is a planar result: its bodies have phi, not a quaternion)");
+  expectWriteError(planar, scsv, {}, "of_spatial.csv:1: no column 'link1.phi': the result is not of model");
+  expectWriteError(planar, scsv, {}, "(it is a spatial result: its bodies have a quaternion, not phi)");
+  expectWriteError(io::makeSpatialChain(4), scsv, {}, "no columns of body 'link4' (3 of the model's 4 bodies are in the result");
+  Model renamed = io::makeSpatialChain(3);
+  for (int b = 0; b < 3; ++b) renamed.spatial.bodies[b].name = "arm" + std::to_string(b + 1);
+  expectWriteError(renamed, scsv, {}, ":1: no column 'arm1.x': the result is not of model");
+  expectWriteError(spatial, write("spatial_norows.csv", output::csvHeader(spatial) + "\n"), {}, "no rows to animate");
+  output::AnimationOptions o;
+  o.plot = {"link1.phi"};
+  expectWriteError(spatial, scsv, o, "no column 'link1.phi'");
+  // a quaternion that is not of norm 1, a cell empty, times that go back: the row named
+  const std::string text = slurp(scsv);
+  const auto header_end = text.find('\n');
+  const std::string header = text.substr(0, header_end);
+  const auto withRow3 = [&](const std::string& name, int column, const std::string& cell, double t = -1) {
+    std::istringstream in(text);
+    std::string line, out;
+    for (int k = 0; std::getline(in, line); ++k) {
+      if (k == 3) {
+        std::vector<std::string> cells;
+        std::istringstream row(line);
+        for (std::string c; std::getline(row, c, ',');) cells.push_back(c);
+        if (column >= 0) cells[column] = cell;
+        if (t >= 0) cells[0] = std::to_string(t);
+        line.clear();
+        for (std::size_t c = 0; c < cells.size(); ++c) line += (c ? "," : "") + cells[c];
+      }
+      out += line + "\n";
+    }
+    return write(name, out);
+  };
+  const int qw2 = 1 + 19 + 3;  // link2.qw
+  ASSERT_EQ(output::readResultCsv(scsv).names[qw2], "link2.qw");
+  expectWriteError(spatial, withRow3("spatial_quat.csv", qw2, "0.2"), {},
+                   "spatial_quat.csv:4: the quaternion of body 'link2' (link2.qw ... .qz) has norm");
+  expectWriteError(spatial, withRow3("spatial_quat.csv", qw2, "0.2"), {}, ", not 1: not an orientation");
+  expectWriteError(spatial, withRow3("spatial_empty.csv", 1 + 2, ""), {}, "spatial_empty.csv:4: column 'link1.z' is empty");
+  expectWriteError(spatial, withRow3("spatial_back.csv", -1, "", 0.0), {}, "spatial_back.csv:4: t = 0 does not increase");
+}
+
 }  // namespace
 }  // namespace skymbd
