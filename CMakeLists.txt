@@ -153,7 +153,7 @@ target_compile_definitions(skymbd_output PRIVATE SKYMBD_VERSION="${PROJECT_VERSI
 # design studies (skymbd sweep, docs/sweep.md): a study file's runs, each the base model's document
 # with its values written in and read again; one run's outputs; the table
 add_library(skymbd_study src/study/study.cpp)
-target_link_libraries(skymbd_study PUBLIC skymbd_model PRIVATE skymbd_analysis skymbd_io yaml-cpp)
+target_link_libraries(skymbd_study PUBLIC skymbd_model PRIVATE skymbd_analysis skymbd_io skymbd_output yaml-cpp)
 
 add_library(skymbd_core INTERFACE)
 target_link_libraries(skymbd_core INTERFACE skymbd_analysis skymbd_io skymbd_output)

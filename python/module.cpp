@@ -52,6 +52,15 @@ void warn(const std::string& message) {
   if (PyErr_WarnEx(PyExc_UserWarning, message.c_str(), 1) < 0) throw py::error_already_set();
 }
 
+/// m itself, or std::invalid_argument "FILE: what: ..." when it is spatial (dimension 3): whole
+/// runs (simulate) take spatial models, the per-state analyses and the stepper not yet.
+const Model& planarOnly(const Model& m, const char* what) {
+  if (m.dimension != 3) return m;
+  const std::string file = m.mark.file.str();
+  throw std::invalid_argument((file.empty() ? std::string() : file + ": ") + what +
+                              ": not available for spatial models (dimension: 3) yet; simulate() runs them");
+}
+
 /// A model with its settings overridden and checked (as the CLI's applyOverrides), its System
 /// with the redundant rows removed (as the CLI does), and the solver the settings name.
 struct Engine {
@@ -89,8 +98,6 @@ struct Engine {
     if (!(s.t_end > 0.0) || !(s.report_step > 0.0) || !(s.fixed_step >= 0.0) || !(s.tol > 0.0)) model.validate();
     checkRunSettings(s);
     model.validate();
-    if (model.dimension == 3)
-      throw std::invalid_argument("spatial models (dimension: 3) are not available in Python yet: run them with skymbd run");
     if (o.partition && (*o.partition < 1 || *o.partition > 100000))
       throw std::invalid_argument("partition must be 1 to 100000 subsystems, not " + std::to_string(*o.partition));
     if (o.threads && (*o.threads < 1 || *o.threads > 1024))
@@ -104,6 +111,7 @@ struct Engine {
       warn(model.mark.file.str() + (model.mark.file.empty() ? "" : ": ") + "rtol and atol apply to the rms norm (error_norm='rms'); " + s.integrator +
            " with the paper norm uses tol");
     sys = std::make_unique<System>(model);
+    refuseImplicitOnSpatial(*sys, s.integrator);  // (before the assembly, as the CLI's order)
     const RedundancyReport rep = removeRedundantConstraints(*sys);
     if (!rep.singular.empty()) throw AssemblyError("initial conditions: " + rep.singular);
     if (!rep.removed.empty()) {
@@ -207,6 +215,9 @@ struct SignalWatch {
 
 py::tuple simulate(const Model& m, const Overrides& o, bool reactions, bool energy) {
   Engine e(m, o);
+  if (reactions && e.model.dimension == 3)  // as skymbd run --reactions
+    throw std::invalid_argument(e.model.mark.file.str() + (e.model.mark.file.empty() ? "" : ": ") +
+                                "reactions: not available for spatial models (dimension: 3) yet");
   const Model& model = e.model;
   System& sys = *e.sys;
   SimulationOptions so = SimulationOptions::fromSettings(model.settings);
@@ -223,6 +234,9 @@ py::tuple simulate(const Model& m, const Overrides& o, bool reactions, bool ener
   const std::vector<std::string> columns = splitColumns(output::csvHeader(model, extra_names));
   const std::size_t ncols = columns.size();
   const int nb = sys.numBodies();
+  const bool spatial = model.dimension == 3;
+  const auto nfields = static_cast<std::size_t>(output::bodyQuantities(model).size());
+  std::vector<double> body_values(nfields);  // a spatial body's columns (output::bodyValues: the CSV's numbers)
   std::vector<bool> blank(extra_names.size(), false);  // the reactions a removal leaves undetermined: NaN
   if (reactions && !sys.removedRows().empty()) {
     blank = undeterminedReactions(sys);
@@ -259,6 +273,11 @@ py::tuple simulate(const Model& m, const Overrides& o, bool reactions, bool ener
         }
       rows->push_back(t);
       for (int b = 0; b < nb; ++b) {
+        if (spatial) {
+          output::bodyValues(model, b, q, qd, qdd, body_values.data());
+          rows->insert(rows->end(), body_values.begin(), body_values.end());
+          continue;
+        }
         const int i = 3 * b;
         for (const double* v : {q, qd, qdd}) rows->insert(rows->end(), v + i, v + i + 3);
       }
@@ -310,7 +329,7 @@ void blankUndetermined(const System& sys, py::array_t<double>& out) {
 class Analysis {
  public:
   Analysis(const Model& m, const Overrides& o)
-      : e_(m, o), an_(*e_.sys, *e_.solver), lambda_(static_cast<std::size_t>(e_.sys->nc())) {}
+      : e_(planarOnly(m, "Analysis"), o), an_(*e_.sys, *e_.solver), lambda_(static_cast<std::size_t>(e_.sys->nc())) {}
   System& system() { return *e_.sys; }
   Analyzer& analyzer() { return an_; }
   int nq() const { return e_.sys->nq(); }
@@ -394,7 +413,8 @@ class Stepper {
   }
 
  public:
-  Stepper(const Model& m, const Overrides& o, double step) : e_(m, withStep(m, o, step)), h_(step) {
+  Stepper(const Model& m, const Overrides& o, double step)
+      : e_(planarOnly(m, "Simulation (step by step)"), withStep(m, o, step)), h_(step) {
     SimulationOptions so = SimulationOptions::fromSettings(e_.model.settings);
     sim_ = std::make_unique<Simulation>(*e_.sys, *e_.solver, so);
     sim_->start();
@@ -485,6 +505,14 @@ Overrides overridesFrom(const py::kwargs& kw) {
 
 std::vector<std::string> names(const Model& m, int what) {
   std::vector<std::string> out;
+  if (m.dimension == 3) {
+    const SpatialModel& sm = m.spatial;
+    if (what == 0) for (const Body3& b : sm.bodies) out.push_back(b.name);
+    if (what == 1) for (const Joint3& j : sm.joints) out.push_back(j.name);
+    if (what == 2) for (const Driver3& d : sm.drivers) out.push_back(d.name);
+    if (what == 3) for (const Load3& l : sm.loads) out.push_back(l.name);
+    return out;
+  }
   if (what == 0) for (const Body& b : m.bodies) out.push_back(b.name);
   if (what == 1) for (const Joint& j : m.joints) out.push_back(j.name);
   if (what == 2) for (const Driver& d : m.drivers) out.push_back(d.name);
@@ -496,7 +524,7 @@ int bodyIndex(const Model& m, const std::string& name) {
   const int b = m.findBody(name);
   if (b < 0) {
     std::string known;
-    for (const Body& bd : m.bodies) known += (known.empty() ? "" : ", ") + bd.name;
+    for (int k = 0; k < m.numBodies(); ++k) known += (known.empty() ? "" : ", ") + m.bodyName(k);
     throw std::invalid_argument("no body '" + name + "' in model " + m.name + " (bodies: " + known + ")");
   }
   return b;
@@ -505,7 +533,7 @@ int bodyIndex(const Model& m, const std::string& name) {
 }  // namespace
 
 PYBIND11_MODULE(_skymbd, mod) {
-  mod.doc() = "skymbd: planar multibody dynamics by the local parametrization method and a skyline solver";
+  mod.doc() = "skymbd: planar and spatial multibody dynamics by the local parametrization method and a skyline solver";
 
   static py::exception<ModelError> model_error(mod, "ModelError", PyExc_ValueError);
   static py::exception<AssemblyError> assembly_error(mod, "AssemblyError", PyExc_RuntimeError);
@@ -534,8 +562,16 @@ PYBIND11_MODULE(_skymbd, mod) {
       .def_property_readonly("joints", [](const Model& m) { return names(m, 1); })
       .def_property_readonly("drivers", [](const Model& m) { return names(m, 2); })
       .def_property_readonly("loads", [](const Model& m) { return names(m, 3); })
-      .def_property_readonly("nq", [](const Model& m) { return 3 * static_cast<int>(m.bodies.size()); })
-      .def_property_readonly("gravity", [](const Model& m) { return py::make_tuple(m.gravity.x(), m.gravity.y()); })
+      .def_property_readonly("dimension", [](const Model& m) { return m.dimension; },
+                             "2 (planar) or 3 (spatial: the model file's dimension: 3)")
+      .def_property_readonly("nq", [](const Model& m) { return (m.dimension == 3 ? 7 : 3) * m.numBodies(); },
+                             "Position coordinates: 3 per body (x, y, phi), spatial 7 (x, y, z, quaternion w, x, y, z)")
+      .def_property_readonly("nv", [](const Model& m) { return 3 * (m.dimension == 3 ? 2 : 1) * m.numBodies(); },
+                             "Velocity coordinates: 3 per body, spatial 6 (r', angular velocity)")
+      .def_property_readonly("gravity", [](const Model& m) {
+             return m.dimension == 3 ? py::make_tuple(m.spatial.gravity.x(), m.spatial.gravity.y(), m.spatial.gravity.z())
+                                     : py::make_tuple(m.gravity.x(), m.gravity.y());
+           })
       .def_property_readonly("settings",
                              [](const Model& m) {
                                const Settings& s = m.settings;
@@ -557,6 +593,8 @@ PYBIND11_MODULE(_skymbd, mod) {
       .def("body_index", &bodyIndex, py::arg("name"))
       .def("to_yaml", [](const Model& m) { return io::writeModelYaml(m); })
       .def("columns", [](const Model& m, bool reactions, bool energy) {
+             if (reactions && m.dimension == 3)
+               throw std::invalid_argument("reactions: not available for spatial models (dimension: 3) yet");
              std::vector<std::string> extra;
              if (reactions) extra = reactionColumns(m);
              if (energy)
@@ -564,9 +602,9 @@ PYBIND11_MODULE(_skymbd, mod) {
              return splitColumns(output::csvHeader(m, extra));
            }, py::arg("reactions") = false, py::arg("energy") = false)
       .def("__repr__", [](const Model& m) {
-        return "<skymbd.Model '" + m.name + "': " + std::to_string(m.bodies.size()) + " bodies, " +
-               std::to_string(m.joints.size()) + " joints, " + std::to_string(m.drivers.size()) + " drivers, " +
-               std::to_string(m.loads.size()) + " loads>";
+        return "<skymbd.Model '" + m.name + "'" + (m.dimension == 3 ? " (spatial)" : "") + ": " +
+               std::to_string(names(m, 0).size()) + " bodies, " + std::to_string(names(m, 1).size()) + " joints, " +
+               std::to_string(names(m, 2).size()) + " drivers, " + std::to_string(names(m, 3).size()) + " loads>";
       });
 
   mod.def("load", [](const std::string& path) { return std::make_shared<Model>(io::readModelFile(path)); },

@@ -1,4 +1,4 @@
-"""skymbd: planar multibody dynamics by the local parametrization method and a skyline solver.
+"""skymbd: planar and spatial multibody dynamics by the local parametrization method and a skyline solver.
 
     import skymbd
     model = skymbd.load("fourbar.yaml")            # or skymbd.Model.from_dict({...})
@@ -10,6 +10,10 @@
     while sim.t < 1.0:
         sim.apply("crank", torque=-10.0 * sim.qd[2])
         sim.step()
+
+Spatial models (dimension: 3) load and run with simulate (19 columns a body: x, y, z, the
+quaternion qw..qz, velocities, angular velocities, accelerations); Analysis and Simulation
+(step by step) take planar models only.
 
 Errors are exceptions with the messages of the command line: ModelError (a ValueError, with
 file, line, column), AssemblyError, SimulationError (a failed run: its rows so far in .result).

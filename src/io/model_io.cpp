@@ -27,6 +27,7 @@
 #include <iomanip>
 #include <set>
 #include <sstream>
+#include <type_traits>
 #include <unordered_map>
 #include <vector>
 
@@ -51,6 +52,7 @@ std::string num6(double v) {
 }
 void writeSettings(const Settings& s, std::ostream& os);   // (below)
 void writeSpatialYaml(const Model& m, std::ostream& os);  // (below)
+void writeSubsystems(const Model& m, std::ostream& os);
 
 // user text inside a message: one line, printable, not too long
 std::string shown(const std::string& s, std::size_t max_len = 60) { return printable(s, max_len); }
@@ -625,9 +627,6 @@ class Reader {
 
   void readSpatial(const Node& root, Model& m) const {
     SpatialModel& sm = m.spatial;
-    if (root["subsystems"])
-      fail(keyOf(root, "subsystems"), "subsystems are not available for spatial models yet (dimension: 3): "
-                                      "remove the 'subsystems' section");
     sm.gravity = vec3(root, "gravity", "model", false, Vec3(0.0, -9.81, 0.0));
 
     // bodies
@@ -804,6 +803,9 @@ class Reader {
         sm.loads.push_back(std::move(l));
       }
     }
+
+    // subsystems (for the partitioned solver), as in a planar file
+    readSubsystems(root, m, names);
   }
 
   int jointRef3(const Joint3Index& joints, const Node& map, const char* key, const std::string& what) const {
@@ -925,6 +927,61 @@ class Reader {
         return;
       }
     }
+  }
+
+  // the subsystems section of a planar or a spatial model (bodies: its bodies, names their
+  // index): each a name and a non-empty list of bodies, every body in exactly one
+  template <class T>
+  void readSubsystems(const Node& root, Model& m, const NameMap<T>& names) const {
+    const std::vector<T>& bodies = bodiesOf<T>(m);
+    const Node subs = root["subsystems"];
+    if (subs && subs.IsNull()) emptySection(root, "subsystems");
+    if (subs) {
+      if (!subs.IsSequence()) fail(at(root, "subsystems"), std::string("'subsystems' must be a list, got ") + kindOf(subs));
+      std::vector<int> owner(bodies.size(), -1);
+      std::set<std::string> snames;
+      for (const auto& sn : subs) {
+        if (!sn.IsMap()) fail(sn, std::string("each subsystem must be a mapping, got ") + kindOf(sn));
+        static const char* const fields[] = {"name", "bodies"};
+        checkFields(sn, "subsystem", fields);
+        Subsystem sub;
+        sub.mark = markOf(sn);
+        sub.name = text(sn, "name", "subsystem", true);
+        const std::string w = "subsystem '" + shown(sub.name) + "'";
+        if (!snames.insert(sub.name).second) fail(sn, "duplicate subsystem name '" + shown(sub.name) + "'");
+        const Node list = sn["bodies"];
+        if (!list) fail(sn, w + ": missing field 'bodies'");
+        if (!list.IsSequence() || list.size() == 0) fail(list, w + ": 'bodies' must be a non-empty list of body names");
+        for (const auto& bn : list) {
+          if (!bn.IsScalar()) fail(bn, w + ": 'bodies' must list body names");
+          const int found = names.find(bn.Scalar());
+          const int b = bn.Scalar() == "ground" ? kGround : found >= 0 ? found : -2;
+          if (b == kGround) fail(bn, w + ": the ground belongs to no subsystem");
+          if (b < 0) {
+            // a joint's name: said so (a subsystem's joints follow from its bodies)
+            bool joint = false;
+            for (int c = 0; c < m.numConstraintElements() && !joint; ++c) joint = m.constraintName(c) == bn.Scalar();
+            fail(bn, w + ": unknown body '" + shown(bn.Scalar()) + "'" +
+                         (joint ? " (it is a joint or driver: a subsystem lists bodies, its joints follow from them)" : ""));
+          }
+          if (owner[b] == static_cast<int>(m.subsystems.size()))
+            fail(bn, w + ": body '" + shown(bn.Scalar()) + "' is listed twice");
+          if (owner[b] >= 0)
+            fail(bn, "body '" + shown(bn.Scalar()) + "' is in subsystems '" + shown(m.subsystems[owner[b]].name) +
+                         "' and '" + shown(sub.name) + "'");
+          owner[b] = static_cast<int>(m.subsystems.size());
+          sub.bodies.push_back(b);
+        }
+        m.subsystems.push_back(sub);
+      }
+      for (std::size_t b = 0; b < owner.size(); ++b)
+        if (owner[b] < 0) fail(subs, "body '" + shown(bodies[b].name) + "' is in no subsystem (each body must be in one)");
+    }
+  }
+  template <class T>
+  static const std::vector<T>& bodiesOf(const Model& m) {
+    if constexpr (std::is_same_v<T, Body3>) return m.spatial.bodies;
+    else return m.bodies;
   }
 
   Model read(const Node& root) const {
@@ -1094,42 +1151,7 @@ class Reader {
       }
     }
 
-    const Node subs = root["subsystems"];
-    if (subs && subs.IsNull()) emptySection(root, "subsystems");
-    if (subs) {
-      if (!subs.IsSequence()) fail(at(root, "subsystems"), std::string("'subsystems' must be a list, got ") + kindOf(subs));
-      std::vector<int> owner(m.bodies.size(), -1);
-      std::set<std::string> snames;
-      for (const auto& sn : subs) {
-        if (!sn.IsMap()) fail(sn, std::string("each subsystem must be a mapping, got ") + kindOf(sn));
-        static const char* const fields[] = {"name", "bodies"};
-        checkFields(sn, "subsystem", fields);
-        Subsystem sub;
-        sub.mark = markOf(sn);
-        sub.name = text(sn, "name", "subsystem", true);
-        const std::string w = "subsystem '" + shown(sub.name) + "'";
-        if (!snames.insert(sub.name).second) fail(sn, "duplicate subsystem name '" + shown(sub.name) + "'");
-        const Node list = sn["bodies"];
-        if (!list) fail(sn, w + ": missing field 'bodies'");
-        if (!list.IsSequence() || list.size() == 0) fail(list, w + ": 'bodies' must be a non-empty list of body names");
-        for (const auto& bn : list) {
-          if (!bn.IsScalar()) fail(bn, w + ": 'bodies' must list body names");
-          const int b = findBody(names, bn.Scalar());
-          if (b == kGround) fail(bn, w + ": the ground belongs to no subsystem");
-          if (b < 0) fail(bn, w + ": unknown body '" + shown(bn.Scalar()) + "'");
-          if (owner[b] == static_cast<int>(m.subsystems.size()))
-            fail(bn, w + ": body '" + shown(bn.Scalar()) + "' is listed twice");
-          if (owner[b] >= 0)
-            fail(bn, "body '" + shown(bn.Scalar()) + "' is in subsystems '" + shown(m.subsystems[owner[b]].name) +
-                         "' and '" + shown(sub.name) + "'");
-          owner[b] = static_cast<int>(m.subsystems.size());
-          sub.bodies.push_back(b);
-        }
-        m.subsystems.push_back(sub);
-      }
-      for (std::size_t b = 0; b < owner.size(); ++b)
-        if (owner[b] < 0) fail(subs, "body '" + shown(m.bodies[b].name) + "' is in no subsystem (each body must be in one)");
-    }
+    readSubsystems(root, m, names);
 
     readSimulation(root, m);
     m.validate();
@@ -1646,18 +1668,22 @@ void writeModelYaml(const Model& m, std::ostream& os) {
       os << "}\n";
     }
   }
-  if (!m.subsystems.empty()) {
-    os << "subsystems:\n";
-    for (const Subsystem& sub : m.subsystems) {
-      os << "  - {name: " << yamlName(sub.name) << ", bodies: [";
-      for (std::size_t k = 0; k < sub.bodies.size(); ++k) os << (k ? ", " : "") << yamlName(m.bodies[sub.bodies[k]].name);
-      os << "]}\n";
-    }
-  }
+  writeSubsystems(m, os);
   writeSettings(m.settings, os);
 }
 
 namespace {
+
+// the subsystems section, one line per subsystem (planar and spatial models alike)
+void writeSubsystems(const Model& m, std::ostream& os) {
+  if (m.subsystems.empty()) return;
+  os << "subsystems:\n";
+  for (const Subsystem& sub : m.subsystems) {
+    os << "  - {name: " << yamlName(sub.name) << ", bodies: [";
+    for (std::size_t k = 0; k < sub.bodies.size(); ++k) os << (k ? ", " : "") << yamlName(m.bodyName(sub.bodies[k]));
+    os << "]}\n";
+  }
+}
 
 // the simulation settings, one line (planar and spatial models alike)
 void writeSettings(const Settings& s, std::ostream& os) {
@@ -1752,6 +1778,7 @@ void writeSpatialYaml(const Model& m, std::ostream& os) {
       os << "}\n";
     }
   }
+  writeSubsystems(m, os);
   writeSettings(m.settings, os);
 }
 

@@ -87,6 +87,33 @@ void validateSettings(const Model& model);  // (below)
 
 const char* const kJointType3Names[] = {"spherical", "revolute", "universal", "cylindrical", "translational", "fixed", "distance"};
 
+// the subsystems (planar and spatial models alike): every body of the nb in exactly one
+template <class Name>
+void validateSubsystems(const Model& model, int nb, Name&& name) {
+  if (!model.subsystems.empty()) {
+    std::vector<int> owner(static_cast<std::size_t>(nb), -1);
+    std::set<std::string> snames;
+    for (std::size_t k = 0; k < model.subsystems.size(); ++k) {
+      const Subsystem& sub = model.subsystems[k];
+      if (sub.name.empty()) throw ModelError(sub.mark, "subsystem without a name");
+      checkName(sub.mark, "subsystem", sub.name);
+      if (!snames.insert(sub.name).second) throw ModelError(sub.mark, "duplicate subsystem name '" + sub.name + "'");
+      if (sub.bodies.empty()) throw ModelError(sub.mark, "subsystem '" + sub.name + "' has no bodies");
+      for (int b : sub.bodies) {
+        if (b < 0 || b >= nb) throw ModelError(sub.mark, "subsystem '" + sub.name + "': body out of range");
+        if (owner[b] == static_cast<int>(k))
+          throw ModelError(sub.mark, "subsystem '" + sub.name + "': body '" + name(b) + "' is listed twice");
+        if (owner[b] >= 0)
+          throw ModelError(sub.mark, "body '" + name(b) + "' is in subsystems '" + model.subsystems[owner[b]].name +
+                                         "' and '" + sub.name + "'");
+        owner[b] = static_cast<int>(k);
+      }
+    }
+    for (int b = 0; b < nb; ++b)
+      if (owner[b] < 0) throw ModelError(model.subsystems.front().mark, "body '" + name(b) + "' is in no subsystem");
+  }
+}
+
 // a spatial model (dimension 3): the planar validation's checks, in three dimensions
 void validateSpatial(const Model& model) {
   const SourceMark& mark = model.mark;
@@ -94,7 +121,6 @@ void validateSpatial(const Model& model) {
   if (!model.bodies.empty() || !model.joints.empty() || !model.loads.empty() || !model.drivers.empty())
     throw ModelError(mark, "a spatial model (dimension 3) holds its bodies and elements in Model::spatial, not in the "
                            "planar lists");
-  if (!model.subsystems.empty()) throw ModelError(mark, "subsystems are not available for spatial models yet");
   if (sm.bodies.empty()) throw ModelError(mark, "the model has no bodies");
   const auto bodies = static_cast<int>(sm.bodies.size());
   const auto bodyName = [&](int i) -> const std::string& { return sm.bodies[static_cast<std::size_t>(i)].name; };
@@ -197,6 +223,7 @@ void validateSpatial(const Model& model) {
         throw ModelError(l.mark, w + ": unknown load type");
     }
   }
+  validateSubsystems(model, bodies, bodyName);
   if (!sm.gravity.allFinite()) throw ModelError(mark, "gravity must be finite");
 }
 
@@ -266,28 +293,7 @@ void Model::validate() const {
         (l.free_length && !std::isfinite(*l.free_length)) || (l.free_angle && !std::isfinite(*l.free_angle)))
       throw ModelError(l.mark, "load '" + l.name + "': values must be finite");
   }
-  if (!subsystems.empty()) {
-    std::vector<int> owner(bodies.size(), -1);
-    std::set<std::string> snames;
-    for (std::size_t k = 0; k < subsystems.size(); ++k) {
-      const Subsystem& sub = subsystems[k];
-      if (sub.name.empty()) throw ModelError(sub.mark, "subsystem without a name");
-    checkName(sub.mark, "subsystem", sub.name);
-      if (!snames.insert(sub.name).second) throw ModelError(sub.mark, "duplicate subsystem name '" + sub.name + "'");
-      if (sub.bodies.empty()) throw ModelError(sub.mark, "subsystem '" + sub.name + "' has no bodies");
-      for (int b : sub.bodies) {
-        if (b < 0 || b >= static_cast<int>(bodies.size())) throw ModelError(sub.mark, "subsystem '" + sub.name + "': body out of range");
-        if (owner[b] == static_cast<int>(k))
-          throw ModelError(sub.mark, "subsystem '" + sub.name + "': body '" + bodies[b].name + "' is listed twice");
-        if (owner[b] >= 0)
-          throw ModelError(sub.mark, "body '" + bodies[b].name + "' is in subsystems '" + subsystems[owner[b]].name +
-                                         "' and '" + sub.name + "'");
-        owner[b] = static_cast<int>(k);
-      }
-    }
-    for (std::size_t b = 0; b < bodies.size(); ++b)
-      if (owner[b] < 0) throw ModelError(subsystems.front().mark, "body '" + bodies[b].name + "' is in no subsystem");
-  }
+  validateSubsystems(*this, static_cast<int>(bodies.size()), [this](int b) -> const std::string& { return bodies[b].name; });
   if (!finite2(gravity)) throw ModelError(mark, "gravity must be finite");
   validateSettings(*this);
 }

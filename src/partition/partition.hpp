@@ -1,7 +1,7 @@
 // Subsystems for the partitioned solver (section 4 of the method): which subsystem each body
 // is in, and from that the inboard joints of each subsystem and the interface joints. Planar
-// and spatial models alike (Model::numBodies, constraintBodies); a spatial model file has no
-// subsystems section yet, so its partitions are automatic or built in code.
+// and spatial models alike (Model::numBodies, constraintBodies, and the subsystems section of
+// either kind of model file).
 #pragma once
 
 #include "model/model.hpp"

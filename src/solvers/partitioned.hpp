@@ -10,8 +10,8 @@
 // r̄ - Phi_FJ^T lambda_FJ, and the backward sweep). Subsystem work runs in parallel on OpenMP
 // threads (static schedule); every sum is taken in a fixed order, so results do not depend on
 // the thread count. Planar and spatial systems alike (M̄^-1 of a spatial subsystem through its
-// 6-column SchurComplement); the partition comes from partitionAutomatic or is built in code
-// (spatial model files take no subsystems section yet).
+// 6-column SchurComplement); the partition comes from the model's subsystems (a planar or a
+// spatial model file's section), from partitionAutomatic, or is built in code.
 #pragma once
 
 #include "partition/partition.hpp"

@@ -4,6 +4,7 @@
 #include "analysis/simulation.hpp"
 #include "io/model_io.hpp"
 #include "model/text.hpp"
+#include "output/result_writer.hpp"
 #include "solvers/linear_solver.hpp"
 #include "solvers/partitioned.hpp"
 
@@ -26,7 +27,6 @@ namespace skymbd::study {
 
 namespace {
 
-constexpr const char* kFields[] = {"x", "y", "phi", "vx", "vy", "w", "ax", "ay", "alpha"};
 constexpr const char* kTopKeys[] = {"model", "design", "parameters", "runs", "samples", "seed", "outputs", "simulation"};
 
 std::string shown(const std::string& s) { return printable(s, 60); }
@@ -256,19 +256,29 @@ std::string emit(const YAML::Node& doc) {
   return std::string(e.c_str()) + "\n";
 }
 
-// a body column "crank.phi": body index and field, or false
+// a body column "crank.phi" (spatial: "link1.qw"): body index and field (the column's place in
+// output::bodyQuantities), or false
 bool findColumn(const Model& m, const std::string& col, int& body, int& field) {
   const std::size_t dot = col.rfind('.');
   if (dot == std::string::npos) return false;
   const std::string b = col.substr(0, dot), f = col.substr(dot + 1);
   body = m.findBody(b);
   if (body < 0) return false;
-  for (int k = 0; k < 9; ++k)
-    if (f == kFields[k]) {
+  const output::BodyQuantities& bq = output::bodyQuantities(m);
+  for (int k = 0; k < bq.size(); ++k)
+    if (f == bq.names[static_cast<std::size_t>(k)]) {
       field = k;
       return true;
     }
   return false;
+}
+
+// the quantities of a body's columns, as the error of a bad output column lists them
+std::string fieldList(const Model& m) {
+  const output::BodyQuantities& bq = output::bodyQuantities(m);
+  std::string s = "BODY." + std::string(bq.names[0]);
+  for (int k = 1; k < bq.size(); ++k) s += (k + 1 == bq.size() ? " or ." : ", .") + std::string(bq.names[static_cast<std::size_t>(k)]);
+  return s;
 }
 
 }  // namespace
@@ -319,10 +329,7 @@ Study readStudyFile(const std::string& path) {
   st.model_file = mp.lexically_normal().string();
   const std::string model_text = readWhole(st.model_file, err);
   if (!err.empty()) r.fail(model_node, "model: cannot read '" + shown(st.model_file) + "': " + err);
-  const Model base = io::readModelFile(st.model_file);  // its own errors, at its lines
-  if (base.dimension == 3)
-    r.fail(model_node, "model: '" + shown(st.model_file) +
-                           "' is a spatial model (dimension: 3): it is read and checked, but cannot be swept by this build yet");
+  const Model base = io::readModelFile(st.model_file);  // its own errors, at its lines (planar or spatial)
   const Reader mr(st.model_file);
   YAML::Node mdoc = loadDocument(model_text, mr, "model file");
 
@@ -493,7 +500,7 @@ Study readStudyFile(const std::string& path) {
       o.mark = r.markOf(n);
       if (!findColumn(base, o.column, o.body, o.field))
         r.fail(n, "column '" + shown(o.column) + "' is not a result column of " + st.model_file +
-                      " (BODY.x, .y, .phi, .vx, .vy, .w, .ax, .ay or .alpha)");
+                      " (" + fieldList(base) + ")");
     };
     for (const YAML::Node& e : on) {
       if (!e.IsMap()) r.fail(e, "an output is a mapping ({column: ..., at: [...]}, {column: ..., max: true}, {final: [...]}), got " + std::string(kindOf(e)));
@@ -579,23 +586,30 @@ RunResult runStudy(const Study& s, std::size_t i) {
       sys.setThreads(p->threads(), p->partition().body_subsystem);
     solver->analyze(sys);
     Simulation sim(sys, *solver, SimulationOptions::fromSettings(model.settings));
-    // the columns the outputs read, each once
-    std::vector<int> cols;
+    // the columns the outputs read, each once: body * nf + field (nf the quantities of a body,
+    // 9 planar, 19 spatial), and the bodies they belong to
+    const int nf = output::bodyQuantities(model).size();
+    std::vector<int> cols, bodies;
     for (const Output& o : s.outputs) {
-      const int c = 9 * o.body + o.field;
+      const int c = nf * o.body + o.field;
       if (std::find(cols.begin(), cols.end(), c) == cols.end()) cols.push_back(c);
+      if (std::find(bodies.begin(), bodies.end(), o.body) == bodies.end()) bodies.push_back(o.body);
     }
     std::vector<double> times;
     std::vector<std::vector<double>> vals(cols.size());
+    // a report's values of the bodies read (output::bodyValues: the numbers skymbd run writes)
+    std::vector<double> body_values(bodies.size() * static_cast<std::size_t>(nf));
     std::string overflow;
     const SimulationResult r = sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double*) {
       overflow = nonFiniteState(model, t, q, qd, qdd);
       if (!overflow.empty()) return false;
       times.push_back(t);
+      for (std::size_t k = 0; k < bodies.size(); ++k)
+        output::bodyValues(model, bodies[k], q, qd, qdd, body_values.data() + k * static_cast<std::size_t>(nf));
       for (std::size_t k = 0; k < cols.size(); ++k) {
-        const int b = cols[k] / 9, f = cols[k] % 9;
-        const double* src = f < 3 ? q : f < 6 ? qd : qdd;
-        vals[k].push_back(src[3 * b + f % 3]);
+        const int b = cols[k] / nf, f = cols[k] % nf;
+        const auto slot = static_cast<std::size_t>(std::find(bodies.begin(), bodies.end(), b) - bodies.begin());
+        vals[k].push_back(body_values[slot * static_cast<std::size_t>(nf) + static_cast<std::size_t>(f)]);
       }
       return true;
     });
@@ -615,7 +629,7 @@ RunResult runStudy(const Study& s, std::size_t i) {
     const double tol = 1e-9 * model.settings.report_step;
     std::size_t c = 0;
     for (const Output& o : s.outputs) {
-      const auto k = static_cast<std::size_t>(std::find(cols.begin(), cols.end(), 9 * o.body + o.field) - cols.begin());
+      const auto k = static_cast<std::size_t>(std::find(cols.begin(), cols.end(), nf * o.body + o.field) - cols.begin());
       const std::vector<double>& v = vals[k];
       switch (o.kind) {
         case Output::final: res.values[c++] = v.back(); break;

@@ -40,8 +40,10 @@ struct Parameter {
 /// A value wanted of every run, one or two table columns.
 struct Output {
   enum Kind { at, max, min, final } kind = final;
-  std::string column;  ///< a result column: body.x, .y, .phi, .vx, .vy, .w, .ax, .ay, .alpha
-  int body = 0, field = 0;  ///< field 0..8 in that order
+  /// a result column: body.x, .y, .phi, .vx, .vy, .w, .ax, .ay, .alpha (spatial models: body.x,
+  /// .y, .z, .qw, .qx, .qy, .qz, .vx, .vy, .vz, .wx, .wy, .wz, .ax, .ay, .az, .alphax, .alphay, .alphaz)
+  std::string column;
+  int body = 0, field = 0;  ///< field: the quantity's place in output::bodyQuantities (0..8, spatial 0..18)
   double t = 0.0;      ///< at: the time
   std::string t_text;  ///< at: the time as written (in the column name)
   SourceMark mark;

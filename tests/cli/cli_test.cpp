@@ -1189,5 +1189,67 @@ TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
   EXPECT_NE(b.out.find("nq=21 nc=15"), std::string::npos) << b.out;
 }
 
+// a spatial model file's subsystems: the partitioned solver's partition, said by run; the
+// same rows as the proposed solver to 1e-12 of their size; bad sections exit 2 in one line at
+// the place
+TEST_F(Cli, SpatialSubsystemsFromTheFile) {
+  const Outcome g = run("gen spatial-chain 4");
+  ASSERT_EQ(g.code, 0) << g.err;
+  const std::size_t at = g.out.find("simulation:");
+  ASSERT_NE(at, std::string::npos);
+  const int line = static_cast<int>(std::count(g.out.begin(), g.out.begin() + static_cast<std::ptrdiff_t>(at), '\n')) + 1;
+  const auto with = [&](const std::string& subs) {
+    std::string m = g.out;
+    m.insert(at, "subsystems:\n" + subs);
+    return m;
+  };
+  const std::string file =
+      write("spatial_split.yaml", with("  - {name: S1, bodies: [link1, link2]}\n  - {name: S2, bodies: [link3, link4]}\n"));
+  const fs::path a = path("split_part.csv"), b = path("split_prop.csv");
+  const std::string common = " --t-end 0.5 --tol 1e-10 --nr-tol 1e-10";
+  const Outcome op = run("run " + quote(file) + " -o " + quote(a.string()) + " --solver partitioned" + common);
+  ASSERT_EQ(op.code, 0) << op.err;
+  EXPECT_NE(op.out.find("partition (from the model"), std::string::npos) << op.out;
+  EXPECT_NE(op.out.find("subsystem S1: 2 bodies, 2 inboard joints"), std::string::npos) << op.out;
+  EXPECT_NE(op.out.find("interface joints (1): J3"), std::string::npos) << op.out;
+  ASSERT_EQ(run("run " + quote(file) + " -o " + quote(b.string()) + " -q --solver proposed" + common).code, 0);
+  const std::vector<std::string> la = linesOf(slurp(a)), lb = linesOf(slurp(b));
+  ASSERT_EQ(la.size(), lb.size());
+  ASSERT_GT(la.size(), 10u);
+  EXPECT_EQ(la[0], lb[0]);
+  double worst = 0.0, scale = 1.0;
+  for (std::size_t r = 1; r < la.size(); ++r) {
+    std::stringstream sa(la[r]), sb(lb[r]);
+    for (std::string x, y; std::getline(sa, x, ',') && std::getline(sb, y, ',');) {
+      worst = std::max(worst, std::abs(std::stod(x) - std::stod(y)));
+      scale = std::max(scale, std::abs(std::stod(y)));
+    }
+  }
+  EXPECT_LT(worst, 1e-12 * scale);
+  const struct {
+    std::string section;
+    int line;
+    const char* message;
+  } bad[] = {
+      {"  - {name: S1, bodies: [link1, link2]}\n  - {name: S2, bodies: [link3, link5]}\n", 2,
+       "subsystem 'S2': unknown body 'link5'"},
+      {"  - {name: S1, bodies: [link1, link2, J1]}\n  - {name: S2, bodies: [link3, link4]}\n", 1,
+       "unknown body 'J1' (it is a joint or driver"},
+      {"  - {name: S1, bodies: [link1, link2, link3]}\n  - {name: S2, bodies: [link3, link4]}\n", 2,
+       "body 'link3' is in subsystems 'S1' and 'S2'"},
+      {"  - {name: S1, bodies: [link1, link2]}\n  - {name: S2, bodies: [link3]}\n", 1, "body 'link4' is in no subsystem"},
+      {"  - {name: S1, bodies: [link1, link2]}\n  - {name: S1, bodies: [link3, link4]}\n", 2, "duplicate subsystem name 'S1'"},
+  };
+  for (const auto& c : bad) {
+    SCOPED_TRACE(c.message);
+    const std::string f = write("spatial_split_bad.yaml", with(c.section));
+    const Outcome r = run("run " + quote(f) + " -o " + quote(path("bad_split.csv").string()) + " --solver partitioned");
+    EXPECT_EQ(r.code, 2) << r.err;
+    ASSERT_EQ(linesOf(r.err).size(), 1u) << r.err;
+    EXPECT_EQ(r.err.rfind("skymbd: " + f + ":" + std::to_string(line + c.line) + ":", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+  }
+}
+
 }  // namespace
 }  // namespace skymbd

@@ -3,7 +3,8 @@
 // designs (the same seed the same table, values within bounds); a run the values make invalid
 // and a run that fails are recorded with their errors while the others complete (exit 3); bad
 // study files: one line "file:line:col: message", exit 2, nothing run; --jobs 2 gives the table
-// of --jobs 1, byte for byte.
+// of --jobs 1, byte for byte. The same for spatial base models (dimension: 3): their columns
+// (x .. alphaz), paths into their bodies, joints, forces, gravity and settings.
 #include "cli/cli_support.hpp"
 
 #include <gtest/gtest.h>
@@ -284,21 +285,239 @@ struct Bad {
   const char* says;
 };
 
-// a spatial base model (dimension: 3) is read, then refused at the study's model line: this
-// build cannot run spatial models yet
-TEST_F(Sweep, SpatialModelRefusedAtTheModelLine) {
-  const Outcome g = run("gen spatial-chain 2");
+// ---- spatial base models (dimension: 3) ----------------------------------------------------
+
+// a spatial double pendulum (examples/spatial/double_pendulum.yaml with a force on the lower
+// body), its varied numbers as @NAME@: the base model has the defaults below, a run's model by
+// hand the run's values
+const char* kSpatialTemplate = R"(dimension: 3
+name: sp2
+gravity: [0, -9.81, @GZ@]
+bodies:
+  - {name: upper, mass: 1, inertia: [@IXX@, 0.083358333333333326, 0.083358333333333326, 0, 0, 0], position: [0.5, 0, 0], orientation: [1, 0, 0, 0], velocity: [0, 0.25, -0.5], angular_velocity: [0.2, 1, 0.5]}
+  - {name: lower, mass: @M@, inertia: [0.021520180182949523, 0.071260133401723449, 0.082219686415327009, -0.028549465486014988, 0.016986001523591334, 0.0072147745506715624], position: [1.1341640786499874, -0.44721359549995793, 0.1788854381999832], orientation: [0.63048343343015589, -0.082361643297011108, -0.28582821605268133, -0.71694451025981065], velocity: [0.044721359549995759, 0.36136378539501302, -1.3801315561749643], angular_velocity: [1, -0.5, 0.29999999999999999]}
+joints:
+  - {name: J1, type: spherical, body_i: ground, body_j: upper, point_i: [0, 0, 0], point_j: [-0.5, 0, 0]}
+  - {name: J2, type: spherical, body_i: upper, body_j: lower, point_i: [@PX@, 0, 0], point_j: [-0.44316333230624444, -0.20094189999995463, 0.11501571076871792]}
+forces:
+  - {name: push, type: force, body: lower, point: [0.1, 0, 0], force: [0, 0, @FZ@]}
+simulation: {t_end: @T@, report_step: 0.01}
+)";
+
+std::string spatialModel(std::map<std::string, std::string> v) {
+  const std::map<std::string, std::string> base = {{"GZ", "0"}, {"IXX", "5.0000000000000002e-05"}, {"M", "1"},
+                                                   {"PX", "0.5"}, {"FZ", "0"}, {"T", "5"}};
+  std::string s = kSpatialTemplate;
+  for (const auto& [k, d] : base) s = replaced(s, "@" + k + "@", v.count(k) ? v.at(k) : d);
+  return s;
+}
+
+const char* kSpatialGrid = R"(model: MODEL
+design: grid
+parameters:
+  - {path: bodies.lower.mass, values: [1, 1.5]}
+  - {path: "bodies.upper.inertia[0]", values: [5e-05, 1e-04]}
+outputs:
+  - {column: lower.qw, at: [0.25, 0.5]}
+  - {column: lower.vz, at: [0.255]}
+  - {column: lower.z, max: true}
+  - {column: upper.alphaz, min: true}
+  - final: [lower.qx, upper.wy, lower.az, upper.alphax, upper.y]
+simulation: {t_end: 0.5}
+)";
+
+TEST_F(Sweep, SpatialGridEqualsSeparateRunsToTheLastBit) {
+  // the run's own model run by `skymbd run`: its result table
+  const auto runByHand = [this](const std::string& name, const std::string& model_text) {
+    const std::string file = write(name + ".yaml", model_text);
+    const fs::path out = path(name + ".csv");
+    const Outcome r = run("run " + quote(file) + " -o " + quote(out.string()) + " -q");
+    EXPECT_EQ(r.code, 0) << r.err;
+    return readTable(out);
+  };
+  const std::string model = write("sp2.yaml", spatialModel({}));
+  const std::string study = write("sp_grid.yaml", withModel(kSpatialGrid, model));
+  const Outcome o = run("sweep " + quote(study) + " -o " + quote(path("sp_grid.csv").string()));
+  ASSERT_EQ(o.code, 0) << o.err << o.out;
+  const Table t = readTable(path("sp_grid.csv"));
+  const std::vector<std::string> want = {"run", "bodies.lower.mass", "bodies.upper.inertia[0]", "lower.qw@0.25",
+                                         "lower.qw@0.5", "lower.vz@0.255", "max(lower.z)", "t_max(lower.z)",
+                                         "min(upper.alphaz)", "t_min(upper.alphaz)", "final(lower.qx)", "final(upper.wy)",
+                                         "final(lower.az)", "final(upper.alphax)", "final(upper.y)", "steps", "status", "error"};
+  EXPECT_EQ(t.header, want);
+  ASSERT_EQ(t.rows.size(), 4u);
+  std::vector<std::string> finals;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto& row = t.rows[i];
+    EXPECT_EQ(row.at("status"), "ok") << row.at("error");
+    EXPECT_EQ(row.at("bodies.lower.mass"), i < 2 ? "1" : "1.5");
+    EXPECT_EQ(row.at("bodies.upper.inertia[0]"), i % 2 == 0 ? "5e-05" : "1e-04");
+    const Table res = runByHand("sp_run" + std::to_string(i),
+                                spatialModel({{"M", row.at("bodies.lower.mass")}, {"IXX", row.at("bodies.upper.inertia[0]")},
+                                              {"T", "0.5"}}));
+    ASSERT_EQ(res.rows.size(), 51u);
+    EXPECT_EQ(res.header.size(), 1u + 2u * 19u);
+    const auto col = [&](std::size_t k, const std::string& c) { return std::strtod(res.rows[k].at(c).c_str(), nullptr); };
+    const auto cell = [&](const std::string& c) { return std::strtod(row.at(c).c_str(), nullptr); };
+    EXPECT_EQ(row.at("lower.qw@0.25"), res.rows[25].at("lower.qw"));
+    EXPECT_EQ(col(25, "t"), 0.25);
+    EXPECT_EQ(row.at("lower.qw@0.5"), res.rows[50].at("lower.qw"));
+    // 0.255 lies between the reports 0.25 and 0.26: linear between them
+    const double w = (0.255 - col(25, "t")) / (col(26, "t") - col(25, "t"));
+    EXPECT_EQ(cell("lower.vz@0.255"), col(25, "lower.vz") + (col(26, "lower.vz") - col(25, "lower.vz")) * w);
+    std::size_t imax = 0, imin = 0;
+    for (std::size_t k = 1; k < res.rows.size(); ++k) {
+      if (col(k, "lower.z") > col(imax, "lower.z")) imax = k;
+      if (col(k, "upper.alphaz") < col(imin, "upper.alphaz")) imin = k;
+    }
+    EXPECT_EQ(row.at("max(lower.z)"), res.rows[imax].at("lower.z"));
+    EXPECT_EQ(cell("t_max(lower.z)"), col(imax, "t"));
+    EXPECT_EQ(row.at("min(upper.alphaz)"), res.rows[imin].at("upper.alphaz"));
+    EXPECT_EQ(cell("t_min(upper.alphaz)"), col(imin, "t"));
+    EXPECT_GT(imin, 0u);  // the extremum is inside the run, not at its start
+    for (const char* c : {"lower.qx", "upper.wy", "lower.az", "upper.alphax", "upper.y"})
+      EXPECT_EQ(row.at(std::string("final(") + c + ")"), res.rows.back().at(c)) << c;
+    EXPECT_EQ(res.rows.back().at("t"), "0.5");
+    finals.push_back(row.at("final(lower.qx)"));
+  }
+  // every parameter changes the motion
+  EXPECT_NE(finals[0], finals[1]);
+  EXPECT_NE(finals[0], finals[2]);
+}
+
+TEST_F(Sweep, SpatialListOverJointsForcesGravityAndSettings) {
+  // the run's own model run by `skymbd run`: its result table
+  const auto runByHand = [this](const std::string& name, const std::string& model_text) {
+    const std::string file = write(name + ".yaml", model_text);
+    const fs::path out = path(name + ".csv");
+    const Outcome r = run("run " + quote(file) + " -o " + quote(out.string()) + " -q");
+    EXPECT_EQ(r.code, 0) << r.err;
+    return readTable(out);
+  };
+  const std::string model = write("sp2l.yaml", spatialModel({}));
+  const std::string study = write("sp_list.yaml", withModel(R"(model: MODEL
+design: list
+parameters:
+  - {path: "joints.J2.point_i[0]"}
+  - {path: "forces.push.force[2]"}
+  - {path: "gravity[2]"}
+  - {path: simulation.t_end}
+runs:
+  - [0.5, 0, 0, 0.3]
+  - [0.48, 2.5, -1, 0.2]
+  - [0.5, 0, 0, 0.25]
+outputs:
+  - final: [lower.x, lower.qz, upper.vz]
+  - {column: lower.wx, max: true}
+)", model));
+  const Outcome o = run("sweep " + quote(study) + " -o " + quote(path("sp_list.csv").string()) + " -q --jobs 2");
+  ASSERT_EQ(o.code, 0) << o.err;
+  const Table t = readTable(path("sp_list.csv"));
+  ASSERT_EQ(t.rows.size(), 3u);
+  const std::vector<std::map<std::string, std::string>> values = {
+      {{"PX", "0.5"}, {"FZ", "0"}, {"GZ", "0"}, {"T", "0.3"}},
+      {{"PX", "0.48"}, {"FZ", "2.5"}, {"GZ", "-1"}, {"T", "0.2"}},
+      {{"PX", "0.5"}, {"FZ", "0"}, {"GZ", "0"}, {"T", "0.25"}}};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto& row = t.rows[i];
+    ASSERT_EQ(row.at("status"), "ok") << row.at("error");
+    const Table res = runByHand("sp_list" + std::to_string(i), spatialModel(values[i]));
+    ASSERT_FALSE(res.rows.empty());
+    EXPECT_EQ(std::stod(res.rows.back().at("t")), std::stod(values[i].at("T")));
+    for (const char* c : {"lower.x", "lower.qz", "upper.vz"})
+      EXPECT_EQ(row.at(std::string("final(") + c + ")"), res.rows.back().at(c)) << i << " " << c;
+    std::size_t imax = 0;
+    for (std::size_t k = 1; k < res.rows.size(); ++k)
+      if (std::stod(res.rows[k].at("lower.wx")) > std::stod(res.rows[imax].at("lower.wx"))) imax = k;
+    EXPECT_EQ(row.at("max(lower.wx)"), res.rows[imax].at("lower.wx"));
+  }
+  // the joint point, the force and gravity change the motion; t_end the end
+  EXPECT_NE(t.rows[0].at("final(lower.qz)"), t.rows[1].at("final(lower.qz)"));
+  EXPECT_NE(t.rows[0].at("final(lower.qz)"), t.rows[2].at("final(lower.qz)"));
+}
+
+TEST_F(Sweep, SpatialJobsTwoGivesTheTableOfJobsOne) {
+  const std::string model = write("sp2j.yaml", spatialModel({}));
+  const std::string study = write("sp_jobs.yaml", withModel(kSpatialGrid, model));
+  const Outcome a = run("sweep " + quote(study) + " -o " + quote(path("spj1.csv").string()) + " -q");
+  const Outcome b = run("sweep " + quote(study) + " -o " + quote(path("spj2.csv").string()) + " -q --jobs 2");
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  const std::string one = slurp(path("spj1.csv"));
+  EXPECT_EQ(linesOf(one).size(), 5u);
+  EXPECT_EQ(one, slurp(path("spj2.csv")));
+}
+
+// the partitioned solver on a spatial chain (its automatic partition, from the study's
+// settings) and a run the values make invalid (a quaternion not unit), recorded while the others run
+TEST_F(Sweep, SpatialChainPartitionedAndAFailingRun) {
+  const Outcome g = run("gen spatial-chain 4");
   ASSERT_EQ(g.code, 0) << g.err;
-  const std::string model = write("spatial2.yaml", g.out);
-  const std::string study =
-      write("spatial_study.yaml", "design: grid\nmodel: " + model + "\nparameters:\n  - {path: bodies.link1.mass, values: [1, 2]}\n");
-  const fs::path out = path("spatial.csv");
-  const Outcome o = run("sweep " + quote(study) + " -o " + quote(out.string()));
-  EXPECT_EQ(o.code, 2) << o.err;
-  ASSERT_EQ(linesOf(o.err).size(), 1u) << o.err;
-  EXPECT_EQ(o.err.rfind("skymbd: " + study + ":2:", 0), 0u) << o.err;
-  EXPECT_NE(o.err.find("spatial model (dimension: 3)"), std::string::npos) << o.err;
-  EXPECT_FALSE(fs::exists(out));
+  const std::string model = write("spchain4.yaml", g.out);
+  const std::string study = write("sp_chain.yaml", "model: " + model + R"(
+design: list
+parameters:
+  - {path: bodies.link2.mass}
+  - {path: "bodies.link4.orientation[0]"}
+runs:
+  - [1, 1]
+  - [2, 1]
+  - [1, 2]
+outputs:
+  - final: [link4.y, link4.qw]
+simulation: {t_end: 0.2, report_step: 0.05, solver: partitioned}
+)");
+  const Outcome o = run("sweep " + quote(study) + " -o " + quote(path("sp_chain.csv").string()) + " -q");
+  EXPECT_EQ(o.code, 3) << o.err;
+  EXPECT_NE(o.err.find("1 of 3 runs failed"), std::string::npos) << o.err;
+  const Table t = readTable(path("sp_chain.csv"));
+  ASSERT_EQ(t.rows.size(), 3u);
+  EXPECT_EQ(t.rows[0].at("status"), "ok") << t.rows[0].at("error");
+  EXPECT_EQ(t.rows[1].at("status"), "ok") << t.rows[1].at("error");
+  EXPECT_EQ(t.rows[2].at("status"), "failed");
+  EXPECT_NE(t.rows[2].at("error").find("orientation"), std::string::npos) << t.rows[2].at("error");
+  EXPECT_EQ(t.rows[2].at("final(link4.y)"), "");
+  // run 0 is the chain as generated: skymbd run --solver partitioned of it
+  const Outcome r = run("run " + quote(model) + " -o " + quote(path("spc0.csv").string()) +
+                        " -q --solver partitioned --t-end 0.2 --report-step 0.05");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Table res = readTable(path("spc0.csv"));
+  ASSERT_EQ(res.rows.size(), 5u);
+  EXPECT_EQ(t.rows[0].at("final(link4.y)"), res.rows.back().at("link4.y"));
+  EXPECT_EQ(t.rows[0].at("final(link4.qw)"), res.rows.back().at("link4.qw"));
+  EXPECT_LT(std::stod(t.rows[0].at("final(link4.y)")), 0.0);  // it falls
+  EXPECT_NE(t.rows[0].at("final(link4.y)"), t.rows[1].at("final(link4.y)"));
+}
+
+TEST_F(Sweep, SpatialBadStudiesSayWhere) {
+  const std::string model = write("sp2b.yaml", spatialModel({}));
+  const std::string head = "model: " + model + "\ndesign: grid\nparameters:\n";
+  const std::vector<Bad> cases = {
+      {"planar column", head + "  - {path: bodies.lower.mass, values: [1]}\noutputs:\n  - {column: lower.phi, max: true}\n", 6,
+       "(BODY.x, .y, .z, .qw, .qx, .qy, .qz, .vx, .vy, .vz, .wx, .wy, .wz, .ax, .ay, .az, .alphax, .alphay or .alphaz)"},
+      {"planar angular velocity column", head + "  - {path: bodies.lower.mass, values: [1]}\noutputs:\n  - final: [upper.w]\n", 6,
+       "not a result column"},
+      {"planar field", head + "  - {path: bodies.lower.angle, values: [1]}\n", 4, "has no field 'angle'"},
+      {"index past a quaternion", head + "  - {path: 'bodies.lower.orientation[4]', values: [1]}\n", 4,
+       "no element [4] (it has 4)"},
+      {"past a vector", head + "  - {path: 'joints.J2.point_i[3]', values: [1]}\n", 4, "no element [3] (it has 3)"},
+      {"not a number", head + "  - {path: joints.J2.type, values: [1]}\n", 4, "not a numeric field"},
+      {"unknown force", head + "  - {path: 'forces.pull.force[2]', values: [1]}\n", 4, "no element named 'pull'"},
+      {"time past the end", head + "  - {path: bodies.lower.mass, values: [1]}\noutputs:\n  - {column: lower.qw, at: [7]}\n", 6,
+       "outside the run"},
+  };
+  int k = 0;
+  for (const Bad& c : cases) {
+    const std::string study = write("spbad" + std::to_string(k++) + ".yaml", c.text);
+    const fs::path out = path("spbad.csv");
+    fs::remove(out);
+    const Outcome o = run("sweep " + quote(study) + " -o " + quote(out.string()));
+    EXPECT_EQ(o.code, 2) << c.what << ": " << o.err;
+    EXPECT_EQ(linesOf(o.err).size(), 1u) << c.what << ": " << o.err;
+    EXPECT_EQ(o.err.rfind("skymbd: " + study + ":" + std::to_string(c.line) + ":", 0), 0u) << c.what << ": " << o.err;
+    EXPECT_NE(o.err.find(c.says), std::string::npos) << c.what << ": " << o.err;
+    EXPECT_FALSE(fs::exists(out)) << c.what;
+  }
 }
 
 TEST_F(Sweep, BadStudyFilesSayWhereAndRunNothing) {

@@ -1650,8 +1650,16 @@ def gen_spatial(c):
     bad("a field the spherical joint does not use", joint_field(0, "axis_i", [0, 0, 1]))
     bad("a driver on a spherical joint", lambda m: m.__setitem__(
         "drivers", [{"name": "d", "joint": "J1", "position": "2*pi*t"}]))
-    bad("subsystems in a spatial model", lambda m: m.__setitem__(
-        "subsystems", [{"name": "S", "bodies": ["upper", "lower"]}]))
+    with_subs = copy.deepcopy(base)
+    with_subs["subsystems"] = [{"name": "S1", "bodies": ["upper"]}, {"name": "S2", "bodies": ["lower"]}]
+    c.model("spatial", "subsystems in a spatial model", emit(with_subs), "may")
+    bad("a spatial subsystem with an unknown body", lambda m: m.__setitem__(
+        "subsystems", [{"name": "S", "bodies": ["upper", "lowr"]}]))
+    bad("a spatial subsystem listing a joint", lambda m: m.__setitem__(
+        "subsystems", [{"name": "S", "bodies": ["upper", "J2"]}]))
+    bad("a body in two spatial subsystems", lambda m: m.__setitem__(
+        "subsystems", [{"name": "S1", "bodies": ["upper", "lower"]}, {"name": "S2", "bodies": ["lower"]}]))
+    bad("a body in no spatial subsystem", lambda m: m.__setitem__("subsystems", [{"name": "S1", "bodies": ["upper"]}]))
     bad("a force of two components", lambda m: m.__setitem__(
         "forces", [{"name": "f", "type": "force", "body": "lower", "force": [0, 1]}]))
     c.command("spatial", "gen spatial-chain 5", ["gen", "spatial-chain", "5"], "succeed")

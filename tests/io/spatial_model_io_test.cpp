@@ -416,6 +416,9 @@ TEST(SpatialModelFile, DimensionTwoIsThePlanarReader) {
 TEST(SpatialModel, ValidateChecksSpatialModels) {
   const Model good = io::makeSpatialChain(3);
   EXPECT_NO_THROW(good.validate());
+  Model split = good;  // subsystems that hold every body once
+  split.subsystems = {Subsystem{"S", {0, 2}, {}}, Subsystem{"T", {1}, {}}};
+  EXPECT_NO_THROW(split.validate());
   struct Case {
     const char* what;
     void (*spoil)(Model&);
@@ -475,7 +478,22 @@ TEST(SpatialModel, ValidateChecksSpatialModels) {
          m.spatial.loads.push_back(l);
        },
        "revolute joint"},
-      {"subsystems", [](Model& m) { m.subsystems.push_back(Subsystem{"S", {0}, {}}); }, "subsystems are not available"},
+      {"subsystem missing a body", [](Model& m) { m.subsystems.push_back(Subsystem{"S", {0, 1}, {}}); },
+       "body 'link3' is in no subsystem"},
+      {"body in two subsystems",
+       [](Model& m) {
+         m.subsystems.push_back(Subsystem{"S", {0, 1}, {}});
+         m.subsystems.push_back(Subsystem{"T", {1, 2}, {}});
+       },
+       "body 'link2' is in subsystems 'S' and 'T'"},
+      {"subsystem body out of range", [](Model& m) { m.subsystems.push_back(Subsystem{"S", {0, 1, 2, 3}, {}}); },
+       "subsystem 'S': body out of range"},
+      {"empty subsystem",
+       [](Model& m) {
+         m.subsystems.push_back(Subsystem{"S", {0, 1, 2}, {}});
+         m.subsystems.push_back(Subsystem{"T", {}, {}});
+       },
+       "subsystem 'T' has no bodies"},
       {"gravity", [](Model& m) { m.spatial.gravity.z() = INFINITY; }, "gravity must be finite"},
       {"settings", [](Model& m) { m.settings.t_end = -1; }, "t_end must be positive"},
   };
@@ -575,8 +593,26 @@ TEST(SpatialModelFile, BadInputsAreOneLineAtTheirPlace) {
       {"zero mass", 4, "  - {name: a, mass: 0, inertia: [1, 1, 1], position: [0, 0, 0]}", "0,", "mass must be positive"},
       {"duplicate body", 5, "  - {name: a, mass: 1, inertia: [0.1, 0.1, 0.1], position: [1.5, 0, 0]}", "{",
        "duplicate body name 'a'"},
-      {"subsystems in 3-D", end, "subsystems:\n  - {name: S, bodies: [a, b]}", "",
-       "subsystems are not available for spatial models yet"},
+      {"subsystem with an unknown body", end, "subsystems:\n  - {name: S, bodies: [a, c]}", "c]",
+       "subsystem 'S': unknown body 'c'", end + 1},
+      {"subsystem listing a joint", end, "subsystems:\n  - {name: S, bodies: [a, J2]}", "J2",
+       "subsystem 'S': unknown body 'J2' (it is a joint or driver: a subsystem lists bodies", end + 1},
+      {"subsystem with the ground", end, "subsystems:\n  - {name: S, bodies: [ground, a, b]}", "ground",
+       "subsystem 'S': the ground belongs to no subsystem", end + 1},
+      {"body in two subsystems", end, "subsystems:\n  - {name: S, bodies: [a, b]}\n  - {name: T, bodies: [b]}", "b]",
+       "body 'b' is in subsystems 'S' and 'T'", end + 2},
+      {"body listed twice", end, "subsystems:\n  - {name: S, bodies: [a, b, a]}", "a]",
+       "subsystem 'S': body 'a' is listed twice", end + 1},
+      {"body in no subsystem", end, "subsystems:\n  - {name: S, bodies: [a]}", "- {",
+       "body 'b' is in no subsystem (each body must be in one)", end + 1},
+      {"duplicate subsystem", end, "subsystems:\n  - {name: S, bodies: [a]}\n  - {name: S, bodies: [b]}", "{",
+       "duplicate subsystem name 'S'", end + 2},
+      {"subsystem without bodies", end, "subsystems:\n  - {name: S, bodies: []}", "[]",
+       "subsystem 'S': 'bodies' must be a non-empty list of body names", end + 1},
+      {"subsystem field unknown", end, "subsystems:\n  - {name: S, bodies: [a, b], joints: [J1]}", "joints",
+       "subsystem: unknown field 'joints'", end + 1},
+      {"subsystems not a list", end, "subsystems: {S: [a, b]}", "{", "'subsystems' must be a list"},
+      {"subsystems without a value", end, "subsystems:", "subsystems", "'subsystems' has no value"},
       {"universal axes not normal", 8,
        "  - {name: J2, type: universal, body_i: a, body_j: b, point_i: [0.5, 0, 0], point_j: [-0.5, 0, 0], axis_i: [0, 0, 1], axis_j: [0, 1, 1]}",
        "[0, 1, 1]", "joint 'J2': the axes of a universal joint (the two axes of its cross) must be normal"},
@@ -672,6 +708,27 @@ TEST(SpatialModelFile, BadInputsAreOneLineAtTheirPlace) {
       ADD_FAILURE() << "not a ModelError: " << e.what();
     }
   }
+}
+
+// a subsystems section as in a planar file: read in the file's order, written and read back
+TEST(SpatialModelFile, SubsystemsAreReadAndWritten) {
+  std::string text;
+  for (const std::string& l : kBase) text += l + "\n";
+  text += "subsystems:\n  - {name: S2, bodies: [b]}\n  - {name: S1, bodies: [a]}\n";
+  const Model m = io::readModelString(text, "subs.yaml");
+  ASSERT_EQ(m.subsystems.size(), 2u);
+  EXPECT_EQ(m.subsystems[0].name, "S2");
+  EXPECT_EQ(m.subsystems[0].bodies, std::vector<int>{1});
+  EXPECT_EQ(m.subsystems[1].name, "S1");
+  EXPECT_EQ(m.subsystems[1].bodies, std::vector<int>{0});
+  EXPECT_EQ(m.subsystems[1].mark.line, 11);
+  const std::string written = io::writeModelYaml(m);
+  EXPECT_NE(written.find("subsystems:\n  - {name: S2, bodies: [b]}\n  - {name: S1, bodies: [a]}\n"), std::string::npos)
+      << written;
+  const Model again = io::readModelString(written, "again.yaml");
+  ASSERT_EQ(again.subsystems.size(), 2u);
+  EXPECT_EQ(again.subsystems[0].bodies, std::vector<int>{1});
+  EXPECT_EQ(again.subsystems[1].bodies, std::vector<int>{0});
 }
 
 // the same errors whatever the style: a block-style file points at the same values

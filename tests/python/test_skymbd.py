@@ -381,3 +381,112 @@ def test_simulation_settings_checks():
         skymbd.simulate(example("fourbar.yaml"), max_steps=2 ** 70)
     with pytest.raises(TypeError, match="t_end"):
         skymbd.simulate(example("fourbar.yaml"), t_end="long")
+
+
+# ---- spatial models (dimension: 3) ------------------------------------------------------------
+
+def spatial(name):
+    return os.path.join(SRC, "examples", "spatial", name)
+
+
+SPATIAL_FIELDS = ["x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz", "ax", "ay", "az",
+                  "alphax", "alphay", "alphaz"]
+
+
+@pytest.mark.parametrize("name, args, kw", [
+    ("rssr.yaml", [], {}),
+    ("double_pendulum.yaml", ["--t-end", "2"], {"t_end": 2.0}),
+    ("heavy_top.yaml", ["--t-end", "1", "--energy"], {"t_end": 1.0, "energy": True}),
+    ("spatial_chain7_revolute.yaml", ["--t-end", "0.5", "--solver", "partitioned", "--threads", "2"],
+     {"t_end": 0.5, "solver": "partitioned", "threads": 2}),
+    ("spatial_chain7_spherical.yaml", ["--t-end", "0.5", "--integrator", "dopri5", "--solver", "conventional"],
+     {"t_end": 0.5, "integrator": "dopri5", "solver": "conventional"}),
+])
+def test_spatial_simulate_equals_cli_to_the_last_bit(tmp_path, name, args, kw):
+    p, columns, data = cli_run(tmp_path, spatial(name), *args)
+    assert p.returncode == 0, p.stderr
+    m = skymbd.load(spatial(name))
+    r = skymbd.simulate(m, **kw)
+    assert r.ok and r.columns == columns
+    assert r.columns[1:20] == [m.bodies[0] + "." + f for f in SPATIAL_FIELDS]
+    assert len(r.columns) == 1 + 19 * len(m.bodies) + (4 if kw.get("energy") else 0)
+    assert len(r) > 10
+    assert same_bits(r.data, data)
+    assert m.columns(energy=kw.get("energy", False)) == columns
+
+
+@pytest.mark.parametrize("name", ["heavy_top.yaml", "double_pendulum.yaml", "spatial_chain7_spherical.yaml"])
+def test_spatial_quaternions_stay_unit_while_they_turn(name):
+    m = skymbd.load(spatial(name))
+    r = skymbd.simulate(m, t_end=2.0)
+    for b in m.bodies:
+        q = np.stack([r[b + ".qw"], r[b + ".qx"], r[b + ".qy"], r[b + ".qz"]], axis=1)
+        assert np.max(np.abs(np.linalg.norm(q, axis=1) - 1.0)) < 1e-13, b
+        # the body turns: its quaternion moves well away from where it started
+        assert np.max(np.linalg.norm(q - q[0], axis=1)) > 0.05, b
+
+
+def test_spatial_angular_velocity_is_the_quaternions_rate():
+    # w (global axes) = 2 dp/dt (x) p* (vector part): the columns agree with each other, by
+    # central differences of the quaternion columns at fine reports
+    r = skymbd.simulate(spatial("heavy_top.yaml"), t_end=0.05, report_step=2e-4, tol=1e-10, nr_tol=1e-10)
+    p = np.stack([r["top.qw"], r["top.qx"], r["top.qy"], r["top.qz"]], axis=1)
+    h = r.t[1] - r.t[0]
+    dp = (p[2:] - p[:-2]) / (2 * h)
+    pc = p[1:-1]
+    # vector part of dp (x) conj(p), doubled
+    w0, v0 = dp[:, 0], dp[:, 1:]
+    w1, v1 = pc[:, 0], -pc[:, 1:]
+    vec = w0[:, None] * v1 + w1[:, None] * v0 + np.cross(v0, v1)
+    w = np.stack([r["top.wx"], r["top.wy"], r["top.wz"]], axis=1)[1:-1]
+    assert np.max(np.abs(2 * vec - w)) < 3e-5 * np.max(np.abs(w))  # (the differences err by h^2 |w|^3 / 6)
+    assert np.max(np.abs(w)) > 1.0
+
+
+def test_spatial_model_properties():
+    m = skymbd.load(spatial("rssr.yaml"))
+    assert m.dimension == 3 and skymbd.load(example("fourbar.yaml")).dimension == 2
+    assert m.bodies == ["crank", "coupler", "rocker"] and m.joints == ["A", "B", "C", "D"]
+    assert m.nq == 21 and m.nv == 18
+    assert m.gravity == (0.0, -9.81, 0.0)
+    assert m.body_index("rocker") == 2
+    with pytest.raises(ValueError, match="crank, coupler, rocker"):
+        m.body_index("nope")
+    assert "spatial" in repr(m) and "3 bodies" in repr(m)
+    again = skymbd.parse(m.to_yaml(), "again")
+    assert again.dimension == 3 and again.bodies == m.bodies
+    assert same_bits(skymbd.simulate(again, t_end=0.3).data, skymbd.simulate(m, t_end=0.3).data)
+
+
+def test_spatial_dict_is_the_yaml_model(tmp_path):
+    d = {"dimension": 3, "name": "spin",
+         "bodies": [{"name": "rod", "mass": 1.0, "inertia": [5e-05, 0.0833583333333, 0.0833583333333],
+                     "position": [0.5, 0.0, 0.0], "angular_velocity": [0.0, 1.0, 0.5]}],
+         "joints": [{"name": "J", "type": "spherical", "body_i": "ground", "point_i": [0, 0, 0], "body_j": "rod",
+                     "point_j": [-0.5, 0, 0]}],
+         "simulation": {"t_end": 0.5}}
+    path = tmp_path / "spin.yaml"
+    path.write_text(skymbd.from_dict(d).to_yaml())
+    p, columns, data = cli_run(tmp_path, str(path))
+    assert p.returncode == 0, p.stderr
+    r = skymbd.simulate(d)
+    assert r.columns == columns and same_bits(r.data, data)
+    with pytest.raises(skymbd.ModelError, match=r"bodies\[0\]\.inertia"):
+        skymbd.from_dict({**d, "bodies": [{**d["bodies"][0], "inertia": [1, 1, 3]}]})
+
+
+def test_spatial_what_python_does_not_take_yet_says_so():
+    path = spatial("rssr.yaml")
+    m = skymbd.load(path)
+    with pytest.raises(ValueError, match=r"rssr\.yaml: reactions: not available for spatial models"):
+        skymbd.simulate(m, reactions=True)
+    with pytest.raises(ValueError, match="reactions: not available for spatial models"):
+        m.columns(reactions=True)
+    with pytest.raises(ValueError, match=r"rssr\.yaml: Analysis: not available for spatial models .*simulate\(\) runs them"):
+        skymbd.Analysis(m)
+    with pytest.raises(ValueError, match=r"rssr\.yaml: Simulation \(step by step\): not available for spatial models"):
+        skymbd.Simulation(m)
+    with pytest.raises(ValueError, match=r"rssr\.yaml: integrator bdf does not take spatial models"):
+        skymbd.simulate(m, integrator="bdf")
+    with pytest.raises(skymbd.ModelError, match=r"rssr\.yaml.*t_end"):
+        skymbd.simulate(m, t_end=-1.0)

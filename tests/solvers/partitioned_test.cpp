@@ -1,6 +1,7 @@
 // The subsystem partitioning method against the proposed solver: the same accelerations,
 // projections and trajectories for given, automatic and random partitions, closed loops across
-// subsystems and subsystems off the ground; bit-identical results for 1 and 2 threads.
+// subsystems and subsystems off the ground; bit-identical results for 1 and 2 threads; a spatial
+// model file's subsystems section (the partition it gives, the trajectory, its errors).
 #include "analysis/simulation.hpp"
 #include "io/ladder.hpp"
 #include "io/model_io.hpp"
@@ -12,7 +13,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 namespace {
 
@@ -363,3 +366,114 @@ TEST(Partitioned, NewElementsAcrossSubsystemsMatchProposed) {
 
 }  // namespace
 }  // namespace skymbd
+
+// ---- a spatial model file's subsystems (dimension: 3) ----------------------------------------
+
+namespace {
+
+// examples/spatial/spatial_chain7_revolute.yaml (seven rods on revolute joints with turned axes,
+// a motion out of every plane) with a subsystems section of three
+Model spatialChain7Split() {
+  std::ifstream in(std::string(SKYMBD_SOURCE_DIR) + "/examples/spatial/spatial_chain7_revolute.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::size_t at = text.find("simulation:");
+  EXPECT_NE(at, std::string::npos);
+  text.insert(at,
+              "subsystems:\n  - {name: A, bodies: [link1, link2]}\n  - {name: B, bodies: [link5, link3, link4]}\n"
+              "  - {name: C, bodies: [link6, link7]}\n");
+  return io::readModelString(text, "spatial_chain7_split.yaml");
+}
+
+}  // namespace
+
+TEST(Partitioned, SpatialFileSubsystemsAreThePartitionAndMatchProposed) {
+  const Model m = spatialChain7Split();
+  ASSERT_EQ(m.dimension, 3);
+  ASSERT_EQ(m.subsystems.size(), 3u);
+  EXPECT_EQ(m.subsystems[1].bodies, (std::vector<int>{4, 2, 3}));
+  const System sys(m);
+  // the solver by name takes the file's subsystems as they are
+  std::unique_ptr<LinearSolver> part = makeLinearSolver("partitioned", m, SolverOptions{});
+  const auto* p = dynamic_cast<const PartitionedSolver*>(part.get());
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->partition().names, (std::vector<std::string>{"A", "B", "C"}));
+  EXPECT_EQ(p->partition().body_subsystem, (std::vector<int>{0, 0, 1, 1, 1, 2, 2}));
+  const JointClasses jc = classifyJoints(m, p->partition());
+  ASSERT_EQ(jc.interface.size(), 2u);
+  EXPECT_EQ(m.constraintName(jc.interface[0]), "J3");
+  EXPECT_EQ(m.constraintName(jc.interface[1]), "J6");
+  part->analyze(sys);
+  EXPECT_EQ(part->matrixSize(), 10);  // two revolute joints of 5 rows
+  // the trajectory for 1 s at tol 1e-10, against the proposed solver
+  SimulationOptions o;
+  o.tol = o.nr_tol = 1e-10;
+  o.t_end = 1.0;
+  o.report_step = 0.01;
+  std::vector<std::vector<double>> rows[2];
+  for (int which = 0; which < 2; ++which) {
+    std::unique_ptr<LinearSolver> s = which ? makeLinearSolver("proposed", m, SolverOptions{})
+                                            : makeLinearSolver("partitioned", m, SolverOptions{});
+    s->analyze(sys);
+    Simulation sim(sys, *s, o);
+    const SimulationResult r = sim.run([&](double, const double* q, const double* qd, const double* qdd, const double*) {
+      std::vector<double> row(q, q + sys.nq());
+      row.insert(row.end(), qd, qd + sys.nv());
+      row.insert(row.end(), qdd, qdd + sys.nv());
+      rows[which].push_back(row);
+      return true;
+    });
+    ASSERT_TRUE(r.ok) << r.error;
+  }
+  ASSERT_EQ(rows[0].size(), 101u);
+  ASSERT_EQ(rows[0].size(), rows[1].size());
+  double worst = 0.0, scale = 1.0, moved = 0.0;
+  for (std::size_t k = 0; k < rows[0].size(); ++k)
+    for (std::size_t i = 0; i < rows[0][k].size(); ++i) {
+      worst = std::max(worst, std::abs(rows[0][k][i] - rows[1][k][i]));
+      scale = std::max(scale, std::abs(rows[1][k][i]));
+      moved = std::max(moved, std::abs(rows[1][k][i] - rows[1][0][i]));
+    }
+  EXPECT_LT(worst / scale, 1e-12) << worst << " of " << scale;
+  EXPECT_GT(moved, 0.5);  // the chain swings
+}
+
+TEST(Partitioned, SpatialFileSubsystemsErrorsSayWhere) {
+  std::ifstream in(std::string(SKYMBD_SOURCE_DIR) + "/examples/spatial/spatial_chain7_revolute.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const std::size_t at = text.find("simulation:");
+  ASSERT_NE(at, std::string::npos);
+  const int line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n')) + 1;
+  const struct {
+    const char* section;
+    int line;  // after "subsystems:"
+    const char* message;
+  } cases[] = {
+      {"  - {name: A, bodies: [link1, link2, link3]}\n  - {name: B, bodies: [link4, link5, link6, link77]}\n", 2,
+       "subsystem 'B': unknown body 'link77'"},
+      {"  - {name: A, bodies: [link1, link2, link3, J4]}\n  - {name: B, bodies: [link4, link5, link6, link7]}\n", 1,
+       "unknown body 'J4' (it is a joint or driver"},
+      {"  - {name: A, bodies: [link1, link2, link3, link4]}\n  - {name: B, bodies: [link4, link5, link6, link7]}\n", 2,
+       "body 'link4' is in subsystems 'A' and 'B'"},
+      {"  - {name: A, bodies: [link1, link2, link3]}\n  - {name: B, bodies: [link4, link5, link6]}\n", 1,
+       "body 'link7' is in no subsystem"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.message);
+    std::string bad = text;
+    bad.insert(at, std::string("subsystems:\n") + c.section);
+    try {
+      io::readModelString(bad, "bad.yaml");
+      ADD_FAILURE() << "accepted";
+    } catch (const ModelError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+      EXPECT_EQ(e.mark().line, line + c.line) << what;
+      EXPECT_EQ(what.rfind("bad.yaml:" + std::to_string(line + c.line) + ":", 0), 0u) << what;
+      EXPECT_NE(what.find(c.message), std::string::npos) << what;
+    }
+  }
+}
