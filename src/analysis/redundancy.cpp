@@ -270,13 +270,16 @@ std::vector<std::string> describeRedundancy(const System& sys, const RedundancyR
 
 std::vector<bool> undeterminedReactions(const System& sys) {
   const int nj = sys.numModelJoints();
-  std::vector<bool> out(3 * static_cast<std::size_t>(nj) + static_cast<std::size_t>(sys.numJoints() - nj), false);
+  const int per = sys.dimension() == 3 ? 12 : 3;  // reactionColumns: per joint
+  std::vector<bool> out(static_cast<std::size_t>(per) * static_cast<std::size_t>(nj) +
+                            static_cast<std::size_t>(sys.numJoints() - nj),
+                        false);
   for (int r : sys.removedRows()) {
     const int j = sys.jointOfRow(r);
     if (j < nj)
-      for (int c = 0; c < 3; ++c) out[3 * j + c] = true;
+      for (int c = 0; c < per; ++c) out[static_cast<std::size_t>(per) * j + c] = true;
     else
-      out[3 * nj + (j - nj)] = true;
+      out[static_cast<std::size_t>(per) * nj + (j - nj)] = true;
   }
   return out;
 }

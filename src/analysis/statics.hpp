@@ -8,6 +8,11 @@
 // a handful of evaluations give all its columns; factorised by Eigen's SparseLU (statics is a
 // one-off analysis, not the hot path). Drivers hold their value at the given t. An equilibrium
 // found may be unstable (an inverted pendulum is one): Newton finds stationary points.
+// Spatial models (dimension 3): the same residual with the 6-column blocks, solved for
+// corrections in the tangent space (nv values: dr and a body-axis rotation vector per body, q
+// moved by System::retract so that the quaternions stay unit), the whole stiffness
+// d(Phi_q^T lambda - Q)/d(dv) by central differences along the retraction; once within tol, up
+// to 3 more Newton steps while each reduces the residual tenfold (it ends near rounding).
 #pragma once
 
 #include "assembly/system.hpp"

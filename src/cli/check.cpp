@@ -9,6 +9,10 @@
 #include "io/model_io.hpp"
 #include "solvers/partitioned.hpp"
 
+#include "elements/spatial/frame.hpp"
+
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -80,6 +84,94 @@ RowResiduals allRowResiduals(System& sys, const std::vector<double>& q, const st
   return r;
 }
 
+// a spatial load type's name in a model file
+const char* spatialLoadTypeName(LoadType3 t) {
+  switch (t) {
+    case LoadType3::force: return "force";
+    case LoadType3::torque: return "torque";
+    case LoadType3::spring_damper: return "spring_damper";
+    case LoadType3::rotational_spring_damper: return "rotational_spring_damper";
+  }
+  return "?";
+}
+
+// Spatial: the idle rotations at q, motions of one body alone (every other body held) that the
+// constraints allow and that leave every joint point of the body where it is: a turn about the
+// line through two (or more) distinct joint points of a body that joins two (or more) others
+// (the ground counting as one), such as a coupler's spin between two spherical joints. Each is a
+// degree of freedom of the model (a null vector of Phi_q) that moves no other body. Counted per
+// body as 6 - rank [K_b; V_b]: K_b the Jacobian blocks of the body (the rows kept), V_b the
+// velocity of each of its joint points. A body with one joint point, or joined to one other body
+// only, has none: a pendulum's swing about its pivot, a door's on its hinges are their motion.
+struct IdleRotations {
+  int count = 0;
+  int bodies = 0;    ///< bodies with idle rotations
+  std::string text;  ///< "body 'coupler' turns about the line through its joints B, C; ..." (3 bodies at most)
+};
+IdleRotations idleRotations(const System& sys, const std::vector<double>& q) {
+  IdleRotations out;
+  const SpatialModel& sm = sys.model().spatial;
+  const int nb = sys.numBodies(), kW = sys.bodyWidth(), kQ = sys.bodyPositionWidth();
+  Evaluation ev = sys.makeEvaluation();
+  sys.evaluate(0.0, q.data(), nullptr, System::kJacobian, ev);
+  double size = 1.0;
+  for (int b = 0; b < nb; ++b)
+    for (int k = 0; k < 3; ++k) size = std::max(size, std::abs(q[kQ * b + k]));
+  for (int b = 0; b < nb; ++b) {
+    const double* x = q.data() + kQ * b;
+    const Mat3 A = elements::spatial::rotationMatrix(Quat(x[3], x[4], x[5], x[6]));
+    const Vec3 r(x[0], x[1], x[2]);
+    std::vector<Vec3> points;     // the body's joint points (global), distinct
+    std::vector<int> joints;      // the joints at them
+    std::vector<int> others;      // the bodies (kGround: the ground) they join it to
+    std::vector<double> rows;     // K_b then V_b, 6 values a row
+    for (int e : sys.bodyEnds(b)) {
+      const JointEnd& end = sys.ends()[e];
+      const double* J = ev.jac.data() + end.offset;
+      rows.insert(rows.end(), J, J + kW * end.rows);
+      if (end.joint >= sys.numModelJoints()) continue;  // a driver: its joint's points count
+      const JointGeometry3& g = sm.joints[end.joint].geometry;
+      const Vec3 P = r + A * (end.end == 0 ? g.point_i : g.point_j);
+      if (std::find(joints.begin(), joints.end(), end.joint) == joints.end()) joints.push_back(end.joint);
+      const int other = end.end == 0 ? sm.joints[end.joint].body_j : sm.joints[end.joint].body_i;
+      if (std::find(others.begin(), others.end(), other) == others.end()) others.push_back(other);
+      bool seen = false;
+      for (const Vec3& p : points) seen = seen || (p - P).norm() <= 1e-9 * size;
+      if (!seen) points.push_back(P);
+    }
+    if (points.size() < 2 || others.size() < 2) continue;
+    // the velocity of P: r' + w x (P - r) = r' - (P - r)~ A w'
+    for (const Vec3& P : points) {
+      const Mat3 S = -elements::spatial::tilde(P - r) * A;
+      for (int k = 0; k < 3; ++k) {
+        double row[6] = {0.0, 0.0, 0.0, S(k, 0), S(k, 1), S(k, 2)};
+        row[k] = 1.0;
+        rows.insert(rows.end(), row, row + 6);
+      }
+    }
+    const int m = static_cast<int>(rows.size()) / 6;
+    Eigen::MatrixXd K(m, 6);
+    for (int i = 0; i < m; ++i)
+      for (int c = 0; c < 6; ++c) K(i, c) = rows[6 * static_cast<std::size_t>(i) + c];
+    // the rotation columns in lengths (times the mechanism's size), so that the threshold is one scale
+    K.rightCols(3) /= size;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(K);
+    const Eigen::VectorXd sv = svd.singularValues();
+    int rank = 0;
+    for (int i = 0; i < sv.size(); ++i) rank += sv[i] > 1e-8 * sv[0];
+    const int idle = 6 - rank;
+    if (idle <= 0) continue;
+    out.count += idle;
+    if (++out.bodies > 3) continue;  // the first three named
+    std::string names;
+    for (std::size_t k = 0; k < joints.size(); ++k) names += (k ? ", " : "") + sys.jointName(joints[k]);
+    out.text += (out.text.empty() ? "" : "; ") + std::string("body '") + sm.bodies[b].name +
+                "' turns about the line through its joints " + names;
+  }
+  if (out.bodies > 3) out.text += "; and " + std::to_string(out.bodies - 3) + " more bodies";
+  return out;
+}
+
 // rank of Phi_q at q over every row (none removed)
 int rankAt(System& sys, const std::vector<double>& q) {
   const std::vector<int> removed = sys.removedRows();
@@ -92,7 +184,7 @@ int rankAt(System& sys, const std::vector<double>& q) {
 }  // namespace
 
 int cmdCheck(const CheckArgs& a) {
-  Model model = readModelFor(a.model, "checked for a run");  // ModelError: main says where
+  Model model = readModelFor(a.model, "checked for a run", true);  // ModelError: main says where
   std::vector<std::string> reasons;          // why the run would not start, one line each
   try {
     applyOverrides(model, RunArgs{});  // the settings as the run takes them from the model
@@ -100,16 +192,34 @@ int cmdCheck(const CheckArgs& a) {
     reasons.push_back(e.what());
   }
   System sys(model);
-  const int nq = sys.nq(), nc = sys.nc();
+  // nq: the degrees of freedom's count of coordinates, the velocities (planar: the positions,
+  // 3 per body; spatial: 6 per body, the positions being 7: a unit quaternion)
+  const int nq = sys.nv(), nc = sys.nc();
   const int driver_rows = nc - sys.rowStart(sys.numModelJoints());
+  const bool spatial = model.dimension == 3;
 
   std::printf("model %s (%s)\n", model.name.c_str(), a.model.c_str());
-  std::printf("bodies %d; joints %s; drivers %s; loads %s (gravity %g %g)\n", sys.numBodies(),
-              countByType(model.joints, [](const Joint& j) { return std::string(elements::jointType(j.type).name); }).c_str(),
-              countByType(model.drivers, [](const Driver& d) { return std::string(elements::driverType(d.type).name); }).c_str(),
-              countByType(model.loads, [](const Load& l) { return std::string(elements::forceType(l.type).name); }).c_str(),
-              model.gravity.x(), model.gravity.y());
-  std::printf("coordinates %d, constraint rows %d (joints %d, drivers %d)\n", nq, nc, nc - driver_rows, driver_rows);
+  if (spatial) {
+    const SpatialModel& sm = model.spatial;
+    // the constraint elements by index: joints, then drivers (a driver named by the joint type it drives)
+    std::vector<int> joints, drivers;
+    for (int j = 0; j < sys.numJoints(); ++j) (j < sys.numModelJoints() ? joints : drivers).push_back(j);
+    std::printf("bodies %d; joints %s; drivers %s; loads %s (gravity %g %g %g)\n", sys.numBodies(),
+                countByType(joints, [&](int j) { return sys.jointTypeName(j); }).c_str(),
+                countByType(drivers, [&](int j) { return sys.jointTypeName(j); }).c_str(),
+                countByType(sm.loads, [](const Load3& l) { return std::string(spatialLoadTypeName(l.type)); }).c_str(),
+                sm.gravity.x(), sm.gravity.y(), sm.gravity.z());
+    std::printf("coordinates %d (6 per body: a position and a rotation; %d positions with the unit quaternions), "
+                "constraint rows %d (joints %d, drivers %d)\n",
+                nq, sys.nq(), nc, nc - driver_rows, driver_rows);
+  } else {
+    std::printf("bodies %d; joints %s; drivers %s; loads %s (gravity %g %g)\n", sys.numBodies(),
+                countByType(model.joints, [](const Joint& j) { return std::string(elements::jointType(j.type).name); }).c_str(),
+                countByType(model.drivers, [](const Driver& d) { return std::string(elements::driverType(d.type).name); }).c_str(),
+                countByType(model.loads, [](const Load& l) { return std::string(elements::forceType(l.type).name); }).c_str(),
+                model.gravity.x(), model.gravity.y());
+    std::printf("coordinates %d, constraint rows %d (joints %d, drivers %d)\n", nq, nc, nc - driver_rows, driver_rows);
+  }
 
   // the state as written, then the redundancy analysis (it assembles the state itself)
   std::vector<double> q0, qd0;
@@ -154,12 +264,19 @@ int cmdCheck(const CheckArgs& a) {
   const int gruebler = nq - nc;
   const bool rank_assembled = assembled && rep.singular.empty();
   const int rank = rank_assembled ? nc - removed : rankAt(sys, q);
-  std::printf("degrees of freedom: Gruebler %d (%d coordinates - %d rows); rank of Phi_q %d %s -> %d\n", gruebler, nq, nc,
+  std::string idle_note;
+  if (spatial) {  // rotations of a body about the line through its joints, which move nothing else
+    const IdleRotations idle = idleRotations(sys, q);
+    if (idle.count > 0)
+      idle_note = " (" + std::to_string(idle.count) + " of them idle: " + idle.text + "; " +
+                  std::to_string(nq - rank - idle.count) + " without)";
+  }
+  std::printf("degrees of freedom: Gruebler %d (%d coordinates - %d rows); rank of Phi_q %d %s -> %d%s\n", gruebler, nq, nc,
               rank,
               rank_assembled           ? "at the initial state"
               : !rep.singular.empty() ? "at the initial state (a singular configuration)"
                                        : "where the position analysis stopped (not assembled)",
-              nq - rank);
+              nq - rank, idle_note.c_str());
 
   // redundant rows, as the run names them
   if (!rep.singular.empty()) {

@@ -126,7 +126,6 @@ int cmdRun(const RunArgs& a) {
   Model model = cli::readModelFor(a.model, "run", true);
   applyOverrides(model, a);
   if (model.dimension == 3) {  // what spatial runs do not have yet (issue 14)
-    if (a.reactions) throw std::invalid_argument("--reactions: not available for spatial models (dimension: 3) yet");
     if (!a.animate.empty()) throw std::invalid_argument("--animate: not available for spatial models (dimension: 3) yet");
   }
   checkPartitionOptions(model.settings, a.partition, a.threads);
@@ -349,7 +348,7 @@ int cmdRun(const RunArgs& a) {
 
 // static equilibrium from the model's initial position: one row with reactions and efforts
 int cmdStatics(const std::string& path, const std::string& out, bool quiet, const std::string& redundant) {
-  Model model = cli::readModelFor(path, "solved for statics");
+  Model model = cli::readModelFor(path, "solved for statics", true);
   System sys(model);
   cli::refuseOverwritingModel(path, out);
   if (const int code = handleRedundancy(sys, path, redundant)) return code;
@@ -363,7 +362,7 @@ int cmdStatics(const std::string& path, const std::string& out, bool quiet, cons
   const std::vector<std::string> cols = reactionColumns(model);
   std::vector<double> extra(cols.size(), 0.0);
   Evaluation ev = sys.makeEvaluation();
-  const std::vector<double> zero(q.size(), 0.0);
+  const std::vector<double> zero(static_cast<std::size_t>(sys.nv()), 0.0);  // velocities, accelerations
   sys.evaluate(0.0, q.data(), zero.data(), System::kJacobian, ev);
   computeReactions(sys, ev, q.data(), lambda.data(), extra.data());
   for (const std::vector<double>* v : {&q, &extra})
@@ -396,7 +395,7 @@ int cmdStatics(const std::string& path, const std::string& out, bool quiet, cons
 }
 
 int cmdMatrix(const std::string& path, const std::string& out, const std::string& order) {
-  Model model = cli::readModelFor(path, "assembled into a matrix");
+  Model model = cli::readModelFor(path, "assembled into a matrix", true);
   cli::refuseOverwritingModel(path, out);
   const System sys(model);
   ProposedSolver solver(order);

@@ -15,7 +15,8 @@
 namespace skymbd::cli {
 
 /// The model file (io::readModelFile) for a command that works on a System. For the commands
-/// that do not take spatial models yet (all but run and bench: spatial = false), a spatial one
+/// that do not take spatial models yet (animate: spatial = false; run, bench, check, statics,
+/// matrix and pattern pass true), a spatial one
 /// (dimension: 3), read and checked, is refused here, the one place the commands load their
 /// model: ModelError "FILE: spatial models (dimension: 3) are read and checked, but cannot be
 /// <doing> by this build yet" (exit code 2).

@@ -64,8 +64,8 @@ std::string columnUnit(const std::string& column) {
   if (q == "w" || q == "wx" || q == "wy" || q == "wz") return "rad/s";
   if (q == "ax" || q == "ay" || q == "az") return "m/s^2";
   if (q == "alpha" || q == "alphax" || q == "alphay" || q == "alphaz") return "rad/s^2";
-  if (q == "fx" || q == "fy") return "N";
-  if (q == "tz") return "N m";
+  if (q == "fx" || q == "fy" || q == "fz") return "N";
+  if (q == "tx" || q == "ty" || q == "tz") return "N m";
   if (q == "effort") return "N or N m";  // a translational or a rotational driver: not in the name
   return "";
 }

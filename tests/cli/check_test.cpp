@@ -285,6 +285,147 @@ TEST_F(Check, PartitionIsTheRunsPartition) {
   }
 }
 
+// Spatial models (6 velocity coordinates a body; spherical 3 rows, revolute 5): the degrees of
+// freedom by the rank, with the idle rotations (a body turning about the line through two of its
+// joints, the others held) counted on their own.
+struct SpatialDof {
+  int gruebler = 0, coordinates = 0, rows = 0, rank = 0, by_rank = 0, idle = 0, without = 0;
+  std::string idle_text;
+};
+SpatialDof spatialDofOf(const std::string& out) {
+  const std::string l = line(out, "degrees of freedom: ");
+  static const std::regex re(R"(Gruebler (-?\d+) \((\d+) coordinates - (\d+) rows\); rank of Phi_q (\d+) .* -> (-?\d+)(?: \((\d+) of them idle: (.*); (-?\d+) without\))?$)");
+  std::smatch m;
+  SpatialDof d;
+  if (!std::regex_search(l, m, re)) {
+    ADD_FAILURE() << "no degrees-of-freedom line in:\n" << out;
+    return d;
+  }
+  d.gruebler = std::stoi(m[1]);
+  d.coordinates = std::stoi(m[2]);
+  d.rows = std::stoi(m[3]);
+  d.rank = std::stoi(m[4]);
+  d.by_rank = std::stoi(m[5]);
+  d.without = d.by_rank;
+  if (m[6].matched) {
+    d.idle = std::stoi(m[6]);
+    d.idle_text = m[7];
+    d.without = std::stoi(m[8]);
+  }
+  return d;
+}
+
+// The spatial examples, derived by hand: rssr 3 bodies (18), revolutes A, D (10) and spherical
+// B, C (6): 16 rows, Gruebler 2, rank 16: 2 degrees of freedom, one of them the coupler's spin
+// about B-C (idle): 1 without, the four-bar's own. The double pendulum: 12 - 6 = 6, the upper
+// rod's spin about J1-J2 idle (the lower body has one joint: its turns about J2 are its swing).
+// The heavy top: 6 - 3 = 3, none idle. The revolute chain of 7: 42 - 35 = 7.
+TEST_F(Check, SpatialExamplesHaveTheirDegreesOfFreedom) {
+  struct E {
+    const char* name;
+    int coordinates, rows, by_rank, idle;
+    const char* bodies;
+  };
+  const E examples[] = {
+      {"rssr", 18, 16, 2, 1, "bodies 3; joints 4: revolute 2, spherical 2; drivers 0; loads 0 (gravity 0 -9.81 0)"},
+      {"double_pendulum", 12, 6, 6, 1, "bodies 2; joints 2: spherical 2; drivers 0; loads 0 (gravity 0 -9.81 0)"},
+      {"heavy_top", 6, 3, 3, 0, "bodies 1; joints 1: spherical 1; drivers 0; loads 0 (gravity 0 -9.81 0)"},
+      {"spatial_chain7_revolute", 42, 35, 7, 0, "bodies 7; joints 7: revolute 7; drivers 0; loads 0 (gravity 0 -9.81 0)"},
+      {"spatial_chain7_spherical", 42, 21, 21, 6, "bodies 7; joints 7: spherical 7; drivers 0; loads 0 (gravity 0 -9.81 0)"},
+  };
+  for (const E& e : examples) {
+    SCOPED_TRACE(e.name);
+    const std::string file = kSource + "/examples/spatial/" + e.name + ".yaml";
+    const Outcome o = check(file);
+    EXPECT_EQ(o.code, 0) << o.out << o.err;
+    EXPECT_EQ(o.err, "");
+    EXPECT_EQ(line(o.out, "bodies "), e.bodies);
+    EXPECT_EQ(line(o.out, "coordinates "), "coordinates " + std::to_string(e.coordinates) +
+                                               " (6 per body: a position and a rotation; " +
+                                               std::to_string(e.coordinates / 6 * 7) +
+                                               " positions with the unit quaternions), constraint rows " +
+                                               std::to_string(e.rows) + " (joints " + std::to_string(e.rows) + ", drivers 0)");
+    const SpatialDof d = spatialDofOf(o.out);
+    EXPECT_EQ(d.coordinates, e.coordinates);
+    EXPECT_EQ(d.rows, e.rows);
+    EXPECT_EQ(d.gruebler, e.coordinates - e.rows);
+    EXPECT_EQ(d.rank, e.rows);
+    EXPECT_EQ(d.by_rank, e.by_rank);
+    EXPECT_EQ(d.idle, e.idle);
+    EXPECT_EQ(d.without, e.by_rank - e.idle);
+    EXPECT_EQ(line(o.out, "redundant constraints: "), "redundant constraints: none");
+    EXPECT_EQ(line(o.out, "C: ").rfind("C: " + std::to_string(e.rows) + " x " + std::to_string(e.rows) + "; profile natural ", 0),
+              0u)
+        << o.out;
+    EXPECT_EQ(line(o.out, "the model will run"), "the model will run");
+  }
+  const Outcome r = check(kSource + "/examples/spatial/rssr.yaml");
+  EXPECT_EQ(spatialDofOf(r.out).idle_text, "body 'coupler' turns about the line through its joints B, C");
+  // the partition line as the run prints it
+  const Outcome p = run("run " + quote(kSource + "/examples/spatial/rssr.yaml") + " --solver partitioned --t-end 0.02 -o " +
+                        quote(path("rssr_p.csv").string()));
+  ASSERT_EQ(p.code, 0) << p.err;
+  const std::size_t at = r.out.find("partitioned solver: ") + std::string("partitioned solver: ").size();
+  const std::string text = r.out.substr(at, r.out.find("the model will run") - at);
+  EXPECT_EQ(p.out.rfind(text, 0), 0u) << text << " vs " << p.out;
+}
+
+// A spatial door on two coaxial hinges: 1 body (6), two revolutes (10 rows), Gruebler -4; the
+// lower hinge repeats the upper one: its 5 rows are redundant (rank 5), 1 degree of freedom, the
+// swing; the run starts, warning of the same rows. With a third hinge off the axis the door
+// cannot move: 0 degrees of freedom by rank.
+TEST_F(Check, SpatialDoorOnTwoCoaxialHingesIsRedundant) {
+  const std::string door = R"yaml(dimension: 3
+name: door3
+bodies:
+  - {name: door, mass: 20, inertia: [2, 1.5, 0.6], position: [0.4, 1, 0]}
+joints:
+  - {name: upper, type: revolute, body_i: ground, body_j: door, point_i: [0, 1.8, 0], point_j: [-0.4, 0.8, 0], axis_i: [0, 1, 0]}
+  - {name: lower, type: revolute, body_i: ground, body_j: door, point_i: [0, 0.2, 0], point_j: [-0.4, -0.8, 0], axis_i: [0, 1, 0]}
+simulation: {t_end: 0.05, report_step: 0.01}
+)yaml";
+  const std::string file = write("door3.yaml", door);
+  const Outcome o = check(file);
+  EXPECT_EQ(o.code, 0) << o.out << o.err;
+  const SpatialDof d = spatialDofOf(o.out);
+  EXPECT_EQ(d.gruebler, -4);
+  EXPECT_EQ(d.rank, 5);
+  EXPECT_EQ(d.by_rank, 1);
+  EXPECT_EQ(d.idle, 0);
+  EXPECT_EQ(line(o.out, "redundant constraints: "), "redundant constraints: 5 rows, removed with a warning when the model runs:");
+  EXPECT_NE(o.out.find("  joint 'lower' (revolute): rows 1, 2, 3, 4, 5 of 5 removed as redundant (dependent on joint "
+                       "'upper'); its reactions are not determined\n"),
+            std::string::npos)
+      << o.out;
+  EXPECT_NE(o.out.find("C: 10 x 10;"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("the model will run (5 redundant rows removed, with a warning)"), std::string::npos) << o.out;
+  // the run agrees, and leaves the lower hinge's reaction cells empty
+  const fs::path csv = path("door3.csv");
+  const Outcome r = run("run " + quote(file) + " -q --reactions -o " + quote(csv.string()));
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: " + file + ": joint 'lower' (revolute): rows 1, 2, 3, 4, 5 of 5 removed"), std::string::npos)
+      << r.err;
+  std::ifstream in(csv);
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  EXPECT_NE(header.find(",lower.i.fx,"), std::string::npos) << header;
+  EXPECT_EQ(row.substr(row.size() - 12), ",,,,,,,,,,,,") << row;  // lower's 12 columns, last
+  EXPECT_EQ(row.find("nan"), std::string::npos) << row;
+  // a third hinge off the axis: no motion left
+  std::string text = door;
+  text.replace(text.find("simulation:"), 0,
+               "  - {name: latch, type: revolute, body_i: ground, body_j: door, point_i: [0.8, 1, 0], point_j: [0.4, 0, 0], "
+               "axis_i: [0, 1, 0]}\n");
+  const Outcome l = check(write("door3_locked.yaml", text));
+  EXPECT_EQ(l.code, 0) << l.out << l.err;
+  const SpatialDof dl = spatialDofOf(l.out);
+  EXPECT_EQ(dl.gruebler, -9);
+  EXPECT_EQ(dl.rank, 6);
+  EXPECT_EQ(dl.by_rank, 0);
+  EXPECT_NE(l.out.find("no degrees of freedom: kinematic analysis"), std::string::npos) << l.out;
+}
+
 TEST_F(Check, UnreadableModelIsABadInput) {
   const Outcome o = check(path("missing.yaml").string());
   EXPECT_EQ(o.code, 2);

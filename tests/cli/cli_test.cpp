@@ -7,6 +7,7 @@
 #include "io/model_io.hpp"
 #include "output/csv_writer.hpp"
 #include "output/result_reader.hpp"
+#include "output/result_writer.hpp"
 
 #include "cli/cli_support.hpp"
 
@@ -19,6 +20,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -1074,10 +1076,10 @@ TEST_F(Cli, AnimateWritesThePageAndRefusesWhatDoesNotFit) {
 namespace skymbd {
 namespace {
 
-// Spatial models (dimension: 3): `gen spatial-chain` writes one; every command that needs a System
-// reads and checks it (a bad one: file:line:col, exit 2), then refuses it in one line, exit 2,
-// until System takes spatial models.
-// (run and bench take spatial models: SpatialRun below)
+// Spatial models (dimension: 3): `gen spatial-chain` writes one; a command that does not take
+// them yet (animate) reads and checks it (a bad one: file:line:col, exit 2), then refuses it in
+// one line, exit 2. (run, bench, check, statics, matrix and pattern take spatial models:
+// SpatialRun and SpatialCommands below)
 TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
   const Outcome g = run("gen spatial-chain 3");
   ASSERT_EQ(g.code, 0) << g.err;
@@ -1085,10 +1087,6 @@ TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
   const std::string file = write("spatial.yaml", g.out);
   const std::string result = write("spatial_result.csv", "t\n0\n");
   const std::pair<std::string, std::string> commands[] = {
-      {"check " + quote(file), "checked for a run"},
-      {"statics " + quote(file) + " -o " + quote(path("s_eq.csv").string()), "solved for statics"},
-      {"matrix " + quote(file) + " -o " + quote(path("s.mtx").string()), "assembled into a matrix"},
-      {"pattern " + quote(file) + " -o " + quote(path("s.png").string()), "drawn as a matrix pattern"},
       {"animate " + quote(file) + " " + quote(result) + " -o " + quote(path("s.html").string()), "animated"},
   };
   for (const auto& [args, doing] : commands) {
@@ -1102,7 +1100,10 @@ TEST_F(Cli, SpatialModelsAreReadAndCheckedThenRefusedInOneLine) {
   // a bad spatial file: its error, not the refusal
   const std::string bad = write("spatial_bad.yaml", "dimension: 3\nbodies:\n  - {name: a, mass: 1, inertia: [1, 1, 3], "
                                                     "position: [0, 0, 0]}\n");
-  for (const std::string& cmd : {"run " + quote(bad) + " -o " + quote(path("b.csv").string()), "check " + quote(bad)}) {
+  for (const std::string& cmd : {"run " + quote(bad) + " -o " + quote(path("b.csv").string()), "check " + quote(bad),
+                                 "statics " + quote(bad) + " -o " + quote(path("b.csv").string()),
+                                 "matrix " + quote(bad) + " -o " + quote(path("b.mtx").string()),
+                                 "pattern " + quote(bad) + " -o " + quote(path("b.png").string())}) {
     const Outcome o = run(cmd);
     EXPECT_EQ(o.code, 2) << cmd;
     EXPECT_EQ(expectFileLineError(o, bad), 3) << o.err;
@@ -1172,7 +1173,6 @@ TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
   EXPECT_EQ(p.code, 0) << p.err;
   // refused in one line, exit 2
   const std::pair<std::string, std::string> refused[] = {
-      {" --reactions", "--reactions: not available for spatial models (dimension: 3) yet"},
       {" --integrator bdf", "integrator bdf does not take spatial models (dimension: 3) yet: use rkf45, dopri5, bs32 or rk4"},
       {" --animate " + quote(path("s.html").string()), "--animate: not available for spatial models (dimension: 3) yet"},
   };
@@ -1187,6 +1187,159 @@ TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
   const Outcome b = run("bench " + quote(file) + " --evals 3");
   EXPECT_EQ(b.code, 0) << b.err;
   EXPECT_NE(b.out.find("nq=21 nc=15"), std::string::npos) << b.out;
+}
+
+// the columns of a spatial table (CSV), by name
+std::map<std::string, std::vector<double>> readColumns(const fs::path& csv) {
+  const auto lines = linesOf(slurp(csv));
+  std::map<std::string, std::vector<double>> cols;
+  std::vector<std::string> names;
+  if (lines.empty()) return cols;
+  std::istringstream h(lines[0]);
+  for (std::string c; std::getline(h, c, ',');) names.push_back(c);
+  for (std::size_t r = 1; r < lines.size(); ++r) {
+    std::istringstream row(lines[r]);
+    std::size_t k = 0;
+    for (std::string cell; std::getline(row, cell, ','); ++k) cols[names.at(k)].push_back(std::stod(cell));
+    EXPECT_EQ(k, names.size()) << "row " << r;
+  }
+  return cols;
+}
+
+// skymbd run --reactions on spatial models: 12 columns per joint after the bodies' (docs/output.md),
+// every value finite; two bodies hanging at rest from a hinge and a ball joint: each joint
+// carries the weight below it, nothing else; a swinging double pendulum: the third law at its
+// ball joint and no torque there; the HDF5 file has the same columns, with their units
+TEST_F(Cli, SpatialRunWritesReactionsOfBothBodiesOfEveryJoint) {
+  const std::string file = write("hang.yaml", R"yaml(dimension: 3
+name: hang
+bodies:
+  - {name: a, mass: 2, inertia: [0.1, 0.1, 0.1], position: [0, -0.5, 0]}
+  - {name: b, mass: 3, inertia: [0.1, 0.2, 0.2], position: [0, -1.5, 0]}
+joints:
+  - {name: J1, type: revolute, body_i: ground, body_j: a, point_i: [0, 0, 0], point_j: [0, 0.5, 0], axis_i: [0, 0, 1]}
+  - {name: J2, type: spherical, body_i: a, body_j: b, point_i: [0, -0.5, 0], point_j: [0, 0.5, 0]}
+simulation: {t_end: 0.2, report_step: 0.05}
+)yaml");
+  const fs::path csv = path("hang.csv");
+  const Outcome o = run("run " + quote(file) + " --reactions -q -o " + quote(csv.string()));
+  ASSERT_EQ(o.code, 0) << o.err;
+  auto cols = readColumns(csv);
+  ASSERT_EQ(cols.size(), 1u + 2u * 19u + 2u * 12u);
+  ASSERT_EQ(cols["t"].size(), 5u);
+  const double g = 9.81;
+  for (std::size_t r = 0; r < 5; ++r) {
+    EXPECT_NEAR(cols["J1.j.fy"][r], 5 * g, 1e-9);
+    EXPECT_NEAR(cols["J1.i.fy"][r], -5 * g, 1e-9);
+    EXPECT_NEAR(cols["J2.j.fy"][r], 3 * g, 1e-9);
+    EXPECT_NEAR(cols["J2.i.fy"][r], -3 * g, 1e-9);
+    for (const char* c : {"fx", "fz", "tx", "ty", "tz"})
+      for (const char* j : {"J1.i.", "J1.j.", "J2.i.", "J2.j."}) EXPECT_NEAR(cols[std::string(j) + c][r], 0.0, 1e-9) << j << c;
+  }
+  // a moving double pendulum: finite, the third law at the ball joint J2 (P_i = P_j)
+  const fs::path dp = path("dp.csv");
+  const Outcome d = run("run " + quote(kSource + "/examples/spatial/double_pendulum.yaml") +
+                        " --reactions --t-end 0.5 -q -o " + quote(dp.string()));
+  ASSERT_EQ(d.code, 0) << d.err;
+  cols = readColumns(dp);
+  ASSERT_EQ(cols["t"].size(), 51u);
+  for (std::size_t r = 0; r < 51; ++r)
+    for (const char* c : {"fx", "fy", "fz"}) {
+      EXPECT_NEAR(cols[std::string("J2.i.") + c][r], -cols[std::string("J2.j.") + c][r], 1e-12);
+      EXPECT_NEAR(cols[std::string("J2.j.t") + c[1]][r], 0.0, 1e-9);  // a ball joint: no torque
+    }
+  EXPECT_GT(std::abs(cols["J1.j.fx"][50]), 0.1);  // it swings
+  // HDF5: the same columns, and their units
+  const fs::path h5 = path("dp.h5");
+  const Outcome dh = run("run " + quote(kSource + "/examples/spatial/double_pendulum.yaml") +
+                         " --reactions --t-end 0.5 -q -o " + quote(h5.string()));
+  ASSERT_EQ(dh.code, 0) << dh.err;
+  const output::ResultTable t = output::readResult(h5.string());
+  for (const char* c : {"J1.i.fx", "J2.j.tz"}) {
+    const auto at = std::find(t.names.begin(), t.names.end(), c);
+    ASSERT_NE(at, t.names.end()) << c;
+    const auto k = static_cast<std::size_t>(at - t.names.begin());
+    for (int r = 0; r < t.rows(); ++r) EXPECT_EQ(t.columns[k][r], cols[c][r]) << c;
+  }
+  EXPECT_EQ(output::columnUnit("J1.i.fz"), "N");
+  EXPECT_EQ(output::columnUnit("J1.i.tx"), "N m");
+  EXPECT_EQ(output::columnUnit("J1.j.ty"), "N m");
+}
+
+// skymbd statics, matrix and pattern on spatial models: the equilibrium of a hinged rod with a
+// rotational spring (k psi = m g l cos psi) with its residuals at rounding; C of the RSSR four-bar
+// nc x nc (16) as Matrix Market, its PNG of the printed size; bad input exit 2 in one line
+TEST_F(Cli, SpatialStaticsMatrixAndPattern) {
+  const double m = 2.0, l = 0.6, k = 9.0, g = 9.81;
+  double psi = 0.5;
+  for (int it = 0; it < 50; ++it) psi -= (k * psi - m * g * l * std::cos(psi)) / (k + m * g * l * std::sin(psi));
+  const std::string file = write("spring_rod.yaml", R"yaml(dimension: 3
+name: spring_rod
+bodies:
+  - {name: rod, mass: 2, inertia: [0.01, 0.06, 0.06], position: [0.6, 0, 0]}
+joints:
+  - {name: H, type: revolute, body_i: ground, body_j: rod, point_i: [0, 0, 0], point_j: [-0.6, 0, 0], axis_i: [0, 0, 1]}
+forces:
+  - {name: k, type: rotational_spring_damper, joint: H, stiffness: 9, free_angle: 0}
+)yaml");
+  const fs::path eq = path("eq.csv");
+  const Outcome s = run("statics " + quote(file) + " -o " + quote(eq.string()));
+  ASSERT_EQ(s.code, 0) << s.err;
+  std::smatch mm;
+  ASSERT_TRUE(std::regex_search(s.out, mm, std::regex(R"(\|Phi_q\^T lambda - Q\| = (\S+), \|Phi\| = (\S+) ->)"))) << s.out;
+  EXPECT_LT(std::stod(mm[1]), 1e-12) << s.out;
+  EXPECT_LT(std::stod(mm[2]), 1e-12) << s.out;
+  auto cols = readColumns(eq);
+  ASSERT_EQ(cols["t"].size(), 1u);
+  EXPECT_NEAR(std::atan2(-cols["rod.y"][0], cols["rod.x"][0]), psi, 1e-11);
+  EXPECT_NEAR(std::hypot(std::hypot(cols["rod.qw"][0], cols["rod.qx"][0]), std::hypot(cols["rod.qy"][0], cols["rod.qz"][0])),
+              1.0, 1e-15);
+  EXPECT_NEAR(cols["H.j.fy"][0], m * g, 1e-10);
+  EXPECT_NEAR(cols["H.j.tz"][0], 0.0, 1e-10);  // the spring's moment is not the hinge's
+  EXPECT_EQ(cols["rod.vx"][0], 0.0);
+  // matrix: C is nc x nc
+  const std::string rssr = kSource + "/examples/spatial/rssr.yaml";
+  const fs::path mtx = path("rssr.mtx");
+  const Outcome x = run("matrix " + quote(rssr) + " -o " + quote(mtx.string()));
+  ASSERT_EQ(x.code, 0) << x.err;
+  EXPECT_EQ(x.out.rfind("C: 16 x 16, profile ", 0), 0u) << x.out;
+  const auto ml = linesOf(slurp(mtx));
+  ASSERT_GE(ml.size(), 3u);
+  EXPECT_EQ(ml[0], "%%MatrixMarket matrix coordinate real symmetric");
+  EXPECT_EQ(ml[2].rfind("16 16 ", 0), 0u) << ml[2];
+  // the diagonal of C = Phi_q M^-1 Phi_q^T is positive
+  for (std::size_t r = 3; r < ml.size(); ++r) {
+    std::istringstream in(ml[r]);
+    int i = 0, j = 0;
+    double v = 0.0;
+    in >> i >> j >> v;
+    EXPECT_TRUE(std::isfinite(v));
+    if (i == j) {
+      EXPECT_GT(v, 0.0) << ml[r];
+    }
+  }
+  const fs::path png = path("rssr.png");
+  const Outcome p = run("pattern " + quote(rssr) + " -o " + quote(png.string()));
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(p.out.rfind("C: 16 x 16, profile ", 0), 0u) << p.out;
+  EXPECT_NE(p.out.find("joint order: A B C D"), std::string::npos) << p.out;
+  EXPECT_TRUE(fs::file_size(png) > 100);
+  // a spatial model that cannot be assembled: statics exit 3 with one line, nothing not finite
+  const std::string apart = write("apart.yaml", R"yaml(dimension: 3
+bodies:
+  - {name: a, mass: 1, inertia: [1, 1, 1], position: [0, 0, 0]}
+joints:
+  - {name: D1, type: distance, body_i: ground, body_j: a, point_i: [0, 0, 0], point_j: [0, 0, 0], distance: 1}
+  - {name: D2, type: distance, body_i: ground, body_j: a, point_i: [5, 0, 0], point_j: [0, 0, 0], distance: 1}
+)yaml");
+  for (const std::string& cmd : {"statics " + quote(apart) + " -o " + quote(path("a.csv").string()),
+                                 "matrix " + quote(apart) + " -o " + quote(path("a.mtx").string())}) {
+    SCOPED_TRACE(cmd);
+    const Outcome a = run(cmd);
+    EXPECT_EQ(a.code, 3) << a.err;
+    EXPECT_EQ(linesOf(a.err).size(), 1u) << a.err;
+    EXPECT_EQ(a.err.find("nan"), std::string::npos) << a.err;
+  }
 }
 
 }  // namespace
