@@ -1618,12 +1618,11 @@ def spatial_pendulum():
 
 
 def gen_spatial(c):
-    """Spatial model files: valid ones are read and checked (this build then refuses to run them,
-    exit 2, until System takes spatial models: 'may'), damaged ones exit 2."""
+    """Spatial model files: valid ones run and check (exit 0), damaged ones exit 2."""
     base = spatial_pendulum()
-    c.model("spatial", "the valid spatial double pendulum", emit(base), "may")
-    c.model("spatial", "the valid spatial double pendulum in block style", emit(base, "block"), "may")
-    c.model("spatial", "the valid spatial double pendulum, checked", emit(base), "may", argv=["check", "{model}"])
+    c.model("spatial", "the valid spatial double pendulum", emit(base), "succeed")
+    c.model("spatial", "the valid spatial double pendulum in block style", emit(base, "block"), "succeed")
+    c.model("spatial", "the valid spatial double pendulum, checked", emit(base), "succeed", argv=["check", "{model}"])
 
     def bad(desc, change):
         m = copy.deepcopy(base)
@@ -1652,7 +1651,9 @@ def gen_spatial(c):
         "drivers", [{"name": "d", "joint": "J1", "position": "2*pi*t"}]))
     with_subs = copy.deepcopy(base)
     with_subs["subsystems"] = [{"name": "S1", "bodies": ["upper"]}, {"name": "S2", "bodies": ["lower"]}]
-    c.model("spatial", "subsystems in a spatial model", emit(with_subs), "may")
+    c.model("spatial", "subsystems in a spatial model", emit(with_subs), "succeed")
+    c.model("spatial", "subsystems in a spatial model, partitioned solver", emit(with_subs), "succeed",
+            argv=RUN_SHORT + ["--solver", "partitioned"])
     bad("a spatial subsystem with an unknown body", lambda m: m.__setitem__(
         "subsystems", [{"name": "S", "bodies": ["upper", "lowr"]}]))
     bad("a spatial subsystem listing a joint", lambda m: m.__setitem__(
