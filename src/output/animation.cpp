@@ -4,6 +4,7 @@
 #include "output/files.hpp"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -112,6 +113,24 @@ void checkTimes(const ResultTable& result) {
   }
 }
 
+void checkTraceBody(int trace_body, int bodies) {
+  if (trace_body < -2 || trace_body >= bodies)
+    throw std::invalid_argument("the animation's trace body " + std::to_string(trace_body) + " is not a body of the model (" +
+                                std::to_string(bodies) + " bodies: 0 to " + std::to_string(bodies - 1) +
+                                "; -1 for none, -2 for the default)");
+}
+
+float toFloat(const ResultTable& result, int k, int r) {
+  const double x = result.columns[k][r];
+  if (std::isfinite(x) && std::abs(x) > static_cast<double>(FLT_MAX)) {
+    char b[48];
+    std::snprintf(b, sizeof b, "%.6g", x);
+    throw std::invalid_argument(result.where(r) + ": column '" + result.names[k] + "' is " + b +
+                                ", beyond float32 (3.4e38), which the page holds: it cannot be drawn or plotted");
+  }
+  return static_cast<float>(x);
+}
+
 }  // namespace detail
 
 namespace {
@@ -131,18 +150,9 @@ std::string vec(const Vec2& v) {
 }  // namespace
 
 Vec2 defaultTracePoint(const Model& model, int body) {
-  Vec2 far = Vec2::Zero();
-  int points = 0;  // distinct points off the centre
-  Vec2 one = Vec2::Zero();
+  std::vector<Vec2> pts;  // as the page collects the body's points (bodyPts), its centre included
   const auto see = [&](int b, const Vec2& p) {
-    if (b != body || p.norm() == 0.0) return;
-    if (points == 0) {
-      one = p;
-      points = 1;
-    } else if (points == 1 && p != one) {
-      points = 2;
-    }
-    if (p.norm() > far.norm()) far = p;
+    if (b == body) detail::addDistinctPoint(pts, p);
   };
   for (const Joint& j : model.joints) {  // as the page draws: body_i of a line joint carries a line, not a point
     if (j.type == JointType::gear) continue;
@@ -156,14 +166,14 @@ Vec2 defaultTracePoint(const Model& model, int body) {
       see(l.body, l.point);
       see(l.body_j, l.point_j);
     }
-  // one point (a pendulum's link, drawn through its centre to the point mirrored): the free end
-  return points == 1 ? Vec2(-one) : far;
+  return detail::defaultTraceOf(pts);
 }
 
 AnimationSummary writeAnimation(const std::string& path, const Model& model, const ResultTable& result,
                                 const AnimationOptions& options) {
   if (model.dimension == 3) return writeSpatialAnimation(path, model, result, options);
   const int nb = static_cast<int>(model.bodies.size());
+  detail::checkTraceBody(options.trace_body, nb);
   const int rows = result.rows();
   const std::string model_name = model.mark.file.empty() ? model.name : model.mark.file.str();
   if (rows == 0) throw std::invalid_argument(result.path + ": no rows to animate (the run wrote none)");
@@ -199,12 +209,8 @@ AnimationSummary writeAnimation(const std::string& path, const Model& model, con
                                 " (run it with this model, or give the model the result was made with)");
   }
   const std::vector<double>& t = result.columns[0];
+  detail::checkTimes(result);
   for (int r = 0; r < rows; ++r) {
-    if (!std::isfinite(t[r]))
-      throw std::invalid_argument(result.where(r) + ": column 't' is empty");
-    if (r > 0 && !(t[r] > t[r - 1]))
-      throw std::invalid_argument(result.where(r) + ": t = " + num(t[r]) +
-                                  " does not increase (the previous row has " + num(t[r - 1]) + ")");
     for (int k : cols)
       if (!std::isfinite(result.columns[k][r]))
         throw std::invalid_argument(result.where(r) + ": column '" + result.names[k] +
@@ -221,23 +227,18 @@ AnimationSummary writeAnimation(const std::string& path, const Model& model, con
   for (const std::string& name : plot) plot_cols.push_back(result.require(name));
 
   // frames: every stride-th row (and the last) within the budget
-  const std::size_t per_frame = 3 * static_cast<std::size_t>(nb) * sizeof(float);
-  const std::size_t budget = std::max<std::size_t>(options.max_frame_bytes / std::max<std::size_t>(per_frame, 1), 2);
-  sum.stride = static_cast<int>((static_cast<std::size_t>(rows) + budget - 2) / (budget - 1));
-  if (sum.stride < 1) sum.stride = 1;
-  std::vector<int> keep;
-  for (int r = 0; r < rows; r += sum.stride) keep.push_back(r);
-  if (keep.back() != rows - 1) keep.push_back(rows - 1);
+  const std::vector<int> keep =
+      detail::framesKept(rows, 3 * static_cast<std::size_t>(nb) * sizeof(float), options.max_frame_bytes, sum.stride);
   sum.frames = static_cast<int>(keep.size());
 
   std::vector<float> frames(keep.size() * 3 * static_cast<std::size_t>(nb));
   std::size_t at = 0;
   for (int r : keep)
-    for (int k : cols) frames[at++] = static_cast<float>(result.columns[k][r]);
+    for (int k : cols) frames[at++] = detail::toFloat(result, k, r);
   std::vector<float> series(keep.size() * plot_cols.size());
   at = 0;
   for (int k : plot_cols)
-    for (int r : keep) series[at++] = static_cast<float>(result.columns[k][r]);  // NaN for an empty cell
+    for (int r : keep) series[at++] = detail::toFloat(result, k, r);  // NaN for an empty cell
 
   // the model as the page reads it (appended piece by piece: "," + std::string makes GCC 12 warn
   // falsely of -Wrestrict)

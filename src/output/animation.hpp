@@ -10,6 +10,7 @@
 #include "model/model.hpp"
 #include "output/csv_reader.hpp"
 
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <utility>
@@ -38,9 +39,12 @@ struct AnimationSummary {
   Vec3 trace_point3 = Vec3::Zero();  ///< spatial models
 };
 
-/// The body point traced by default: the body's joint or force-element point farthest from its
-/// centre of mass; for a body with one such point (a pendulum's last link), that point mirrored
-/// through the centre (its free end, as the page draws it); its centre when it has none.
+/// The body point traced by default, from the points the page draws the body through (its joint
+/// and force-element points, each distinct one once, its centre included when a joint is there):
+/// with exactly one such point, off the centre (a pendulum's last link, drawn as a rod through the
+/// centre to the point mirrored), that point mirrored (its free end); otherwise the point farthest
+/// from the centre of mass (the first of equal lengths, in the order of the joints then the
+/// spring-dampers); its centre when it has none. The pages list the same point (detail::defaultTraceOf).
 Vec2 defaultTracePoint(const Model& model, int body);
 /// The same for a spatial model (model.spatial): joint and spring-damper points.
 Vec3 defaultTracePoint3(const Model& model, int body);
@@ -48,14 +52,16 @@ Vec3 defaultTracePoint3(const Model& model, int body);
 /// Writes the page for model and its result table to path (written whole, then renamed into
 /// place). Throws std::invalid_argument when the result does not belong to the model (a body's
 /// x, y or phi column missing), has no rows, its times do not increase, a column to plot is
-/// missing, or the file cannot be written. A spatial model (dimension: 3) gets the 3-D page
+/// missing, a value drawn or plotted is beyond float32 (|x| > FLT_MAX), options.trace_body is
+/// not -2, -1 (none) or a body of the model, or the file cannot be written. A spatial model (dimension: 3) gets the 3-D page
 /// (writeSpatialAnimation).
 AnimationSummary writeAnimation(const std::string& path, const Model& model, const ResultTable& result,
                                 const AnimationOptions& options);
 
 /// The page of a spatial model: as writeAnimation, the columns a body's x, y, z, qw, qx, qy, qz
 /// (a quaternion of norm off 1 by more than 1e-3 is refused: not an orientation), the trace
-/// options.trace_body and trace_point3. Throws std::invalid_argument as writeAnimation.
+/// options.trace_body and trace_point3. Throws std::invalid_argument as writeAnimation, and for a
+/// model that is not spatial (model.dimension != 3).
 AnimationSummary writeSpatialAnimation(const std::string& path, const Model& model, const ResultTable& result,
                                        const AnimationOptions& options);
 
@@ -78,6 +84,40 @@ std::string fillPage(const char* tpl, const std::vector<std::pair<std::string, s
 std::vector<int> framesKept(int rows, std::size_t per_frame, std::size_t max_frame_bytes, int& stride);
 /// Checks t: the first column, finite, increasing; throws std::invalid_argument.
 void checkTimes(const ResultTable& result);
+/// Checks options.trace_body: -2 (the default), -1 (none) or a body (0 to bodies - 1); throws
+/// std::invalid_argument.
+void checkTraceBody(int trace_body, int bodies);
+/// result.columns[k][r] as float32 (NaN and infinities kept); throws std::invalid_argument (the
+/// row and column named) for a finite value beyond FLT_MAX, whose cast would be undefined.
+float toFloat(const ResultTable& result, int k, int r);
+
+/// Adds p to the points a body is drawn through, as the pages' addPt: once (equal to one there
+/// within 1e-12 in every coordinate: not added), in the order seen.
+template <class V>
+void addDistinctPoint(std::vector<V>& pts, const V& p) {
+  for (const V& q : pts) {
+    bool same = true;
+    for (int k = 0; k < p.size(); ++k) same = same && std::abs(p[k] - q[k]) < 1e-12;
+    if (same) return;
+  }
+  pts.push_back(p);
+}
+/// The default trace point of a body drawn through pts (defaultTracePoint; the pages'
+/// defaultPoint: the same rule, lengths compared squared, summed in the same order).
+template <class V>
+V defaultTraceOf(const std::vector<V>& pts) {
+  const auto norm2 = [](const V& p) {
+    double n2 = 0;
+    for (int k = 0; k < p.size(); ++k) n2 += p[k] * p[k];
+    return n2;
+  };
+  if (pts.size() == 1 && norm2(pts[0]) > 0) return V(-pts[0]);
+  V far = V::Zero();
+  double far2 = 0;
+  for (const V& p : pts)
+    if (norm2(p) > far2) far = p, far2 = norm2(p);  // (strictly: the first of equal lengths)
+  return far;
+}
 }  // namespace detail
 
 }  // namespace skymbd::output

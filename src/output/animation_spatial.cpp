@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <iterator>
 #include <stdexcept>
 #include <string_view>
 
@@ -19,7 +20,25 @@ namespace {
 using detail::jsonNumber;
 using detail::jsonString;
 
-const char* const kJointNames[] = {"spherical", "revolute", "universal", "cylindrical", "translational", "fixed", "distance"};
+// the page's names of the joint types, in JointType3's order (distance its last value)
+constexpr const char* kJointNames[] = {"spherical", "revolute", "universal", "cylindrical", "translational", "fixed", "distance"};
+static_assert(std::size(kJointNames) == static_cast<std::size_t>(JointType3::distance) + 1,
+              "one name in kJointNames per JointType3 value");
+// every JointType3 value, so that -Wswitch (in -Wall) names one added to the enum after distance
+// (then the static_assert above must count to it, and kJointNames name it)
+[[maybe_unused]] constexpr bool isJointType3(JointType3 t) {
+  switch (t) {
+    case JointType3::spherical:
+    case JointType3::revolute:
+    case JointType3::universal:
+    case JointType3::cylindrical:
+    case JointType3::translational:
+    case JointType3::fixed:
+    case JointType3::distance:
+      return true;
+  }
+  return false;
+}
 const char* const kQuantities[] = {"x", "y", "z", "qw", "qx", "qy", "qz"};
 constexpr int kPerBody = 7;
 
@@ -40,19 +59,10 @@ Vec3 unitOr(const Vec3& v, const Vec3& fallback) {
 
 Vec3 defaultTracePoint3(const Model& model, int body) {
   const SpatialModel& sm = model.spatial;
-  Vec3 far = Vec3::Zero(), one = Vec3::Zero();
-  int points = 0;  // distinct points off the centre: 0, 1, or 2 (two or more)
+  std::vector<Vec3> pts;  // as the page collects the body's points (bodyPts), its centre included
   const auto see = [&](int b, const Vec3& p) {
-    if (b != body || p.norm() == 0.0) return;
-    if (points == 0) {
-      one = p;
-      points = 1;
-    } else if (points == 1 && p != one) {
-      points = 2;
-    }
-    if (p.norm() > far.norm()) far = p;
+    if (b == body) detail::addDistinctPoint(pts, p);
   };
-  // as the page draws each body: through its joints' and spring-dampers' points
   for (const Joint3& j : sm.joints) {
     see(j.body_i, j.geometry.point_i);
     see(j.body_j, j.geometry.point_j);
@@ -62,14 +72,17 @@ Vec3 defaultTracePoint3(const Model& model, int body) {
       see(l.body, l.point);
       see(l.body_j, l.point_j);
     }
-  // one point (a pendulum's link, drawn through its centre to the point mirrored): the free end
-  return points == 1 ? Vec3(-one) : far;
+  return detail::defaultTraceOf(pts);
 }
 
 AnimationSummary writeSpatialAnimation(const std::string& path, const Model& model, const ResultTable& result,
                                        const AnimationOptions& options) {
+  if (model.dimension != 3)
+    throw std::invalid_argument("the spatial animation of model " + model.name + ", which is not spatial (dimension " +
+                                std::to_string(model.dimension) + ", not 3)");
   const SpatialModel& sm = model.spatial;
   const int nb = static_cast<int>(sm.bodies.size());
+  detail::checkTraceBody(options.trace_body, nb);
   const int rows = result.rows();
   const std::string model_name = model.mark.file.empty() ? model.name : model.mark.file.str();
   if (rows == 0) throw std::invalid_argument(result.path + ": no rows to animate (the run wrote none)");
@@ -140,11 +153,11 @@ AnimationSummary writeSpatialAnimation(const std::string& path, const Model& mod
   std::vector<float> frames(keep.size() * kPerBody * static_cast<std::size_t>(nb));
   std::size_t at = 0;
   for (int r : keep)
-    for (int k : cols) frames[at++] = static_cast<float>(result.columns[k][r]);
+    for (int k : cols) frames[at++] = detail::toFloat(result, k, r);
   std::vector<float> series(keep.size() * plot_cols.size());
   at = 0;
   for (int k : plot_cols)
-    for (int r : keep) series[at++] = static_cast<float>(result.columns[k][r]);  // NaN for an empty cell
+    for (int r : keep) series[at++] = detail::toFloat(result, k, r);  // NaN for an empty cell
 
   // the model as the page reads it
   std::string js;

@@ -14,7 +14,8 @@ Checks, against positions this script computes itself from the result CSV and th
   - a spatial model's page (three.js, WebGL by SwiftShader in a second browser session): the
     rods where the CSV's positions and quaternions put them through the page's camera (before and
     after a real drag turns the view), the trace, the plots, playing, no console error; where the
-    browser has no WebGL, the page's notice instead of the drawing.
+    browser session has no WebGL, a failure (the page's notice is checked in a third session,
+    started with --disable-webgl).
 
 Exit 0 passed, 1 failed, 77 skipped (no chromium or chromedriver: ctest reports it as skipped).
 Usage: browser_test.py --cli build/bin/skymbd --source . --work DIR [--only-small]
@@ -25,6 +26,7 @@ import io
 import json
 import math
 import os
+import re
 import shutil
 import socket
 import subprocess
@@ -419,22 +421,28 @@ def spatial_checks(port, args, work):
     own = text[:three] + text[text.index("</script>", three):]
     check("http://" not in own and "https://" not in own and "<link" not in own and " src=" not in own,
           "spatial: the page refers to nothing outside itself (no http(s) address, <link> or src= outside three.js)")
-    check('REVISION="111"' in text[three:] and len(text) - three > 800000,
-          "spatial: three.js (r111, Debian 12's libjs-three) is embedded in the page")
+    rev = re.search(r"""REVISION *= *["'](\d+)""", text[three:])
+    revision = rev.group(1) if rev else ""
+    check(rev is not None and 110 <= int(revision) <= 143 and len(text) - three > 800000,
+          f"spatial: three.js r{revision} (r110 to r143, as CMakeLists.txt accepts; r111 in Debian 12's libjs-three) is embedded in the page")
     wd = WebDriver(port, SPATIAL_GL)
     try:
         check(page_open(wd, html), "spatial: the page loads and its script runs (window.skymbd.ready)")
         check(wd.js("return performance.getEntriesByType('resource').length") == 0, "spatial: the page loaded no resource")
-        check(wd.js("return skymbd.dimension") == 3 and wd.js("return skymbd.three") == "111",
-              "spatial: the 3-D page, with three.js r111")
+        check(wd.js("return skymbd.dimension") == 3 and wd.js("return skymbd.three") == revision,
+              f"spatial: the 3-D page, with three.js r{revision}")
         webgl = wd.js("return skymbd.webgl")
         canvas, slider = wd.find("#view"), wd.find("#slider")
         T = rows[-1][0]
-        if not webgl:  # the page says so, visibly; the controls still work
-            print("     no WebGL in this headless browser: the drawing is not checked")
-            check(wd.js("return getComputedStyle(document.getElementById('nogl')).display") == "block" and
-                  "WebGL" in wd.js("return document.getElementById('nogl').textContent"),
-                  "spatial: without WebGL the page says so")
+        # this session asks for WebGL by SwiftShader: without it the drawing cannot be checked, and
+        # that is a failure, not a pass (the page's notice is checked in the session without WebGL)
+        check(webgl, "spatial: WebGL (SwiftShader) in this browser session, so that the drawing is checked" +
+              ("" if webgl else ": none (" + str(wd.js("return document.getElementById('nogl').textContent")) + ")"))
+        # the default trace (written by the program) is the page's own choice for that body: the
+        # trace list holds none, then each body's centre and its default point, and nothing added
+        opts = wd.js("return [...document.getElementById('trace').options].map(o => o.value)")
+        check(len(opts) == 1 + 2 * len(model["bodies"]),
+              f"spatial: the default trace is the page's own default point of the body ({len(opts)} trace options)")
         default_trace = wd.js("return document.getElementById('trace').value")
         wd.js("const s = document.getElementById('trace'); s.value = ''; s.dispatchEvent(new Event('change'));")
         r = wd.rect(slider)

@@ -5,6 +5,7 @@
 #include "assembly/system.hpp"
 #include "io/ladder.hpp"
 #include "io/model_io.hpp"
+#include "output/animation.hpp"
 #include "output/csv_writer.hpp"
 #include "output/result_reader.hpp"
 #include "output/result_writer.hpp"
@@ -1258,7 +1259,7 @@ TEST_F(Cli, SpatialAnimateWritesThePageAndRefusesWhatDoesNotFit) {
   EXPECT_NE(r.out.find("wrote " + html + ": 2 bodies, 101 frames"), std::string::npos) << r.out;
   const std::string page = slurp(html);
   EXPECT_NE(page.find("<script id=\"skymbd-three\">"), std::string::npos);
-  EXPECT_NE(page.find("REVISION=\"111\""), std::string::npos) << "three.js embedded";
+  EXPECT_NE(page.find(output::kThreeJs), std::string::npos) << "three.js embedded";
   EXPECT_NE(page.find("\"dimension\":3"), std::string::npos);
   // the default trace: the lower link's free end, J2's point on it mirrored
   EXPECT_NE(page.find("\"series\":[\"lower.x\",\"lower.y\",\"lower.z\"],\"trace\":[1,0.44316333230624444,"

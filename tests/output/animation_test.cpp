@@ -2,15 +2,22 @@
 // the numbers in the page are the CSV's, decoded here from its base64 as the page's script does;
 // the page is thinned within its budget; every bad input is one line naming the file and row.
 // The page in a real browser: tests/animation/browser_test.py.
+#include "analysis/simulation.hpp"
+#include "assembly/system.hpp"
 #include "io/model_io.hpp"
 #include "output/animation.hpp"
 #include "output/csv_reader.hpp"
 #include "output/csv_writer.hpp"
+#include "solvers/linear_solver.hpp"
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -260,6 +267,77 @@ TEST(Animation, AnUnwritablePageIsAnErrorNamingIt) {
   }
 }
 
+// the default trace point counts the body's points as the page draws them (its centre too): a
+// link with a joint at its centre and one off it is drawn from the centre to that point, and that
+// point is traced (not its mirror); equal lengths: the first point seen
+TEST(Animation, TheDefaultTracePointCountsTheCentreAndTakesTheFirstOfEqualLengths) {
+  Model m = io::makeChain(2);  // J1: ground - link1 (-0.5, 0); J2: link1 (0.5, 0) - link2 (-0.5, 0)
+  ASSERT_EQ(m.joints.size(), 2u);
+  EXPECT_EQ(output::defaultTracePoint(m, 1), Vec2(0.5, 0.0)) << "one point: mirrored";
+  m.joints[0].point_j = Vec2::Zero();  // link1: its centre and (0.5, 0)
+  EXPECT_EQ(output::defaultTracePoint(m, 0), Vec2(0.5, 0.0)) << "the centre is a point: two points, the farther";
+  m.joints[1].point_j = Vec2::Zero();  // link2: its centre only
+  EXPECT_EQ(output::defaultTracePoint(m, 1), Vec2(0.0, 0.0));
+  m.joints[0].point_j = Vec2(0.0, -0.5);  // link1: (0, -0.5) then (0.5, 0): as long
+  EXPECT_EQ(output::defaultTracePoint(m, 0), Vec2(0.0, -0.5)) << "the first of equal lengths";
+  m.joints[0].point_j = Vec2(0.5, 1e-13);  // within 1e-12 of J2's (0.5, 0): one point, mirrored
+  EXPECT_EQ(output::defaultTracePoint(m, 0), Vec2(-0.5, -1e-13));
+  // the page: the trace given is the default, and the page's own rule (its script) is the same
+  const std::string csv = writeResult(io::makeChain(2), 3, "centre.csv");
+  Model c = io::makeChain(2);
+  c.joints[1].point_j = Vec2::Zero();
+  c.joints.push_back(c.joints[1]);
+  c.joints[2].name = "J3";
+  c.joints[2].body_i = 1;
+  c.joints[2].body_j = -1;
+  c.joints[2].point_i = Vec2(0.0, 0.75);
+  c.joints[2].point_j = Vec2(5.0, 5.0);
+  const output::AnimationSummary s = output::writeAnimation(tmp("centre.html").string(), c, output::readResultCsv(csv), {});
+  EXPECT_EQ(s.trace_body, 1);
+  EXPECT_EQ(s.trace_point, Vec2(0.0, 0.75)) << "link2: its centre and (0, 0.75)";
+  const std::string page = slurp(tmp("centre.html").string());
+  EXPECT_NE(scriptText(page, "skymbd-model").find("\"trace\":[1,0,0.75]"), std::string::npos);
+  EXPECT_NE(page.find("if (L.length === 1 && len2(L[0]) > 0) return [-L[0][0], -L[0][1]];"), std::string::npos)
+      << "the page's rule (its script) is the one above";
+}
+
+TEST(Animation, ATraceBodyOutOfRangeOrAValueBeyondFloatIsRefused) {
+  const Model chain = io::makeChain(3);
+  const std::string csv = writeResult(chain, 5, "range.csv");
+  for (const int b : {3, 7, -3}) {
+    output::AnimationOptions o;
+    o.trace_body = b;
+    expectWriteError(chain, csv, o, "the animation's trace body " + std::to_string(b) + " is not a body of the model (3 bodies");
+  }
+  output::AnimationOptions none;
+  none.trace_body = -1;
+  EXPECT_EQ(output::writeAnimation(tmp("none.html").string(), chain, output::readResultCsv(csv), none).trace_body, -1);
+  // a position beyond float32: refused, not cast (undefined behaviour); FLT_MAX itself is kept
+  output::ResultTable t = output::readResultCsv(csv);
+  const int x = t.require("link2.x");
+  t.columns[x][3] = 1e39;
+  try {
+    output::writeAnimation(tmp("big.html").string(), chain, t, {});
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find(":5: column 'link2.x' is 1e+39, beyond float32"), std::string::npos) << w;
+    EXPECT_EQ(w.find('\n'), std::string::npos) << w;
+  }
+  t.columns[x][3] = -static_cast<double>(FLT_MAX);
+  EXPECT_NO_THROW(output::writeAnimation(tmp("big.html").string(), chain, t, {}));
+  output::ResultTable p = output::readResultCsv(csv);
+  p.columns[p.require("J1.fx")][1] = -3e300;
+  output::AnimationOptions plot;
+  plot.plot = {"J1.fx"};
+  try {
+    output::writeAnimation(tmp("big.html").string(), chain, p, plot);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(":3: column 'J1.fx' is -3e+300, beyond float32"), std::string::npos) << e.what();
+  }
+}
+
 // ---- spatial models (dimension: 3): the three.js page (output::writeSpatialAnimation) ----
 
 // the orientation of spatial body b at row r: a turn of r/20 + b rad about (1, 2, 2)/3
@@ -305,8 +383,26 @@ TEST(SpatialAnimation, ThePageHoldsThePositionsAndQuaternionsAndThreeJs) {
   const std::string three = scriptText(page, "skymbd-three");
   EXPECT_EQ(three, std::string(output::kThreeJs));
   EXPECT_GT(three.size(), 400000u) << "not three.js";
-  EXPECT_NE(three.find("REVISION=\"" + std::string(output::kThreeJsRevision) + "\""), std::string::npos);
-  EXPECT_EQ(std::string(output::kThreeJsRevision), "111") << "Debian 12's libjs-three; the page uses its API";
+  // its licence (MIT, which three.min.js does not carry) just before it, outside the script
+  const std::size_t three_at = page.find("<script id=\"skymbd-three\""), series_end = page.find("</script>", page.find("<script id=\"skymbd-series\""));
+  const std::string before = page.substr(series_end, three_at - series_end);
+  EXPECT_NE(before.find("<!-- The script below is three.js"), std::string::npos) << before;
+  EXPECT_NE(before.find("Copyright: \u00a9 2010-2017 three.js authors"), std::string::npos) << before;
+  EXPECT_NE(before.find("License: Expat (MIT)"), std::string::npos) << before;
+  EXPECT_NE(before.find("The above copyright notice and this permission notice shall be included in all copies"), std::string::npos);
+  EXPECT_LT(before.find("-->"), before.size()) << "the comment is closed before the script";
+  EXPECT_GT(before.find("-->"), before.find("SOFTWARE."));
+  // its REVISION, in either quote (three.min.js: "111"; the unminified three.js: '111'), within
+  // the range CMakeLists.txt accepts: r110 (BufferGeometry.setAttribute) to r143 (r144 removed
+  // the *BufferGeometry names the page uses)
+  const std::string rev = output::kThreeJsRevision;
+  EXPECT_TRUE(three.find("REVISION=\"" + rev + "\"") != std::string::npos || three.find("REVISION = '" + rev + "'") != std::string::npos ||
+              three.find("REVISION='" + rev + "'") != std::string::npos || three.find("REVISION = \"" + rev + "\"") != std::string::npos)
+      << "r" << rev;
+  ASSERT_FALSE(rev.empty());
+  EXPECT_EQ(rev.find_first_not_of("0123456789"), std::string::npos) << rev;
+  EXPECT_GE(std::atoi(rev.c_str()), 110) << "the page calls BufferGeometry.setAttribute (r110)";
+  EXPECT_LE(std::atoi(rev.c_str()), 143) << "the page uses *BufferGeometry, removed in r144";
   EXPECT_EQ(page.find("<script src"), std::string::npos);
   // every frame: x, y, z, qw, qx, qy, qz per body, the CSV's numbers as float32
   const std::vector<float> q = decodeFloats(scriptText(page, "skymbd-frames"));
@@ -347,7 +443,7 @@ TEST(SpatialAnimation, ThePageHoldsThePositionsAndQuaternionsAndThreeJs) {
   EXPECT_EQ(s.trace_body, 2);
   EXPECT_EQ(s.trace_point3, Vec3(0.5, 0.0, 0.0));
   EXPECT_NE(json.find("\"trace\":[2,0.5,0,0]"), std::string::npos);
-  EXPECT_NE(json.find("\"three\":\"111\""), std::string::npos);
+  EXPECT_NE(json.find("\"three\":\"" + rev + "\"}"), std::string::npos);
 }
 
 TEST(SpatialAnimation, TheTracedPointAndPlotsAreThoseAsked) {
@@ -447,6 +543,125 @@ TEST(SpatialAnimation, AResultThatIsNotOfTheModelIsRefused) {
   expectWriteError(spatial, withRow3("spatial_quat.csv", qw2, "0.2"), {}, ", not 1: not an orientation");
   expectWriteError(spatial, withRow3("spatial_empty.csv", 1 + 2, ""), {}, "spatial_empty.csv:4: column 'link1.z' is empty");
   expectWriteError(spatial, withRow3("spatial_back.csv", -1, "", 0.0), {}, "spatial_back.csv:4: t = 0 does not increase");
+}
+
+// the default trace point of a spatial body: the same rule as the planar one (and the page's)
+TEST(SpatialAnimation, TheDefaultTracePointCountsTheCentreAndTakesTheFirstOfEqualLengths) {
+  Model m = io::makeSpatialChain(2);  // J1: ground - link1 (-0.5, 0, 0); J2: link1 (0.5, 0, 0) - link2 (-0.5, 0, 0)
+  m.spatial.joints[0].geometry.point_j = Vec3::Zero();  // link1: its centre and (0.5, 0, 0)
+  EXPECT_EQ(output::defaultTracePoint3(m, 0), Vec3(0.5, 0.0, 0.0)) << "the centre is a point: not mirrored";
+  EXPECT_EQ(output::defaultTracePoint3(m, 1), Vec3(0.5, 0.0, 0.0)) << "one point: mirrored";
+  m.spatial.joints[1].geometry.point_j = Vec3::Zero();
+  EXPECT_EQ(output::defaultTracePoint3(m, 1), Vec3(0.0, 0.0, 0.0)) << "its centre only";
+  m.spatial.joints[0].geometry.point_j = Vec3(0.0, 0.0, -0.5);  // then (0.5, 0, 0): as long
+  EXPECT_EQ(output::defaultTracePoint3(m, 0), Vec3(0.0, 0.0, -0.5)) << "the first of equal lengths";
+  // in the page: the default given, and the page's own rule the same
+  Model c = io::makeSpatialChain(2);
+  c.spatial.joints[1].geometry.point_j = Vec3::Zero();
+  c.spatial.joints.push_back(c.spatial.joints[1]);
+  c.spatial.joints[2].name = "J3";
+  c.spatial.joints[2].type = JointType3::spherical;
+  c.spatial.joints[2].body_i = 1;
+  c.spatial.joints[2].body_j = -1;
+  c.spatial.joints[2].geometry.point_i = Vec3(0.0, 0.75, 0.0);
+  c.spatial.joints[2].geometry.point_j = Vec3(5.0, 5.0, 0.0);
+  const std::string csv = writeSpatialResult(io::makeSpatialChain(2), 3, "spatial_centre.csv");
+  const output::AnimationSummary s = output::writeAnimation(tmp("spatial_centre.html").string(), c, output::readResultCsv(csv), {});
+  EXPECT_EQ(s.trace_point3, Vec3(0.0, 0.75, 0.0)) << "link2: its centre and (0, 0.75, 0)";
+  const std::string page = slurp(tmp("spatial_centre.html").string());
+  EXPECT_NE(scriptText(page, "skymbd-model").find("\"trace\":[1,0,0.75,0]"), std::string::npos);
+  EXPECT_NE(page.find("if (L.length === 1 && len2(L[0]) > 0) return [-L[0][0], -L[0][1], -L[0][2]];"), std::string::npos);
+}
+
+TEST(SpatialAnimation, APlanarModelATraceBodyOutOfRangeOrAValueBeyondFloatIsRefused) {
+  const Model m = io::makeSpatialChain(2);
+  const std::string csv = writeSpatialResult(m, 4, "spatial_range.csv");
+  try {
+    output::writeSpatialAnimation(tmp("sp_planar.html").string(), io::makeChain(2), output::readResultCsv(csv), {});
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("which is not spatial (dimension 2, not 3)"), std::string::npos) << e.what();
+  }
+  for (const int b : {2, -3}) {
+    output::AnimationOptions o;
+    o.trace_body = b;
+    expectWriteError(m, csv, o, "the animation's trace body " + std::to_string(b) + " is not a body of the model (2 bodies: 0 to 1");
+  }
+  output::ResultTable t = output::readResultCsv(csv);
+  t.columns[t.require("link1.z")][2] = 4e38;
+  try {
+    output::writeAnimation(tmp("sp_big.html").string(), m, t, {});
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(":4: column 'link1.z' is 4e+38, beyond float32"), std::string::npos) << e.what();
+  }
+}
+
+// the double pendulum run, its CSV and its page: at every row each joint's point on body i, from
+// the body's position and quaternion [w, x, y, z] (scalar first, body axes to global; Eigen's
+// rotation, no formula of the page), is its point on body j: the convention of the columns, and
+// of the page's frames (float32: within 1e-6 too), checked on a real motion
+TEST(SpatialAnimation, EachJointsTwoPointsMeetInEveryRowAndFrame) {
+  const Model m = io::readModelFile(std::string(SKYMBD_SOURCE_DIR) + "/examples/spatial/double_pendulum.yaml");
+  ASSERT_EQ(m.dimension, 3);
+  ASSERT_EQ(m.spatial.joints.size(), 2u);
+  System sys(m);
+  auto solver = makeLinearSolver("proposed");
+  solver->analyze(sys);
+  SimulationOptions so = SimulationOptions::fromSettings(m.settings);
+  so.t_end = 2.0;
+  so.tol = 1e-10;
+  so.nr_tol = 1e-12;
+  const std::string csv = tmp("joints_pendulum.csv").string();
+  {
+    output::CsvWriter w(csv, m);
+    Simulation sim(sys, *solver, so);
+    sim.run([&](double t, const double* q, const double* qd, const double* qdd, const double*) {
+      w.row(t, q, qd, qdd);
+      return true;
+    });
+    w.finish("complete");
+  }
+  const output::ResultTable t = output::readResultCsv(csv);
+  ASSERT_EQ(t.rows(), 201);
+  const std::string html = tmp("joints_pendulum.html").string();
+  output::writeAnimation(html, m, t, {});
+  const std::vector<float> frames = decodeFloats(scriptText(slurp(html), "skymbd-frames"));
+  ASSERT_EQ(frames.size(), 201u * 2 * 7);
+  const char* const q7[] = {"x", "y", "z", "qw", "qx", "qy", "qz"};
+  // body b's point s (body axes; b < 0: the ground, s global) from v = x, y, z, qw, qx, qy, qz;
+  // conjugate: the quaternion's conjugate (a wrong convention, for the check that this can fail)
+  const auto world = [](const double* v, int b, const Vec3& s, bool conjugate = false) -> Vec3 {
+    if (b < 0) return s;
+    Eigen::Quaterniond e(v[0 + 3], v[1 + 3], v[2 + 3], v[3 + 3]);
+    if (conjugate) e = e.conjugate();
+    return Vec3(v[0], v[1], v[2]) + e.normalized().toRotationMatrix() * s;
+  };
+  double worst = 0, worst_frame = 0, wrong = 0;
+  for (int r = 0; r < t.rows(); ++r) {
+    double row[2][7], frame[2][7];
+    for (int b = 0; b < 2; ++b)
+      for (int c = 0; c < 7; ++c) {
+        row[b][c] = t.columns[t.require(m.spatial.bodies[b].name + "." + q7[c])][r];
+        frame[b][c] = frames[(static_cast<std::size_t>(r) * 2 + b) * 7 + c];
+      }
+    for (const Joint3& j : m.spatial.joints) {
+      const double* ri = j.body_i >= 0 ? row[j.body_i] : nullptr;
+      const double* rj = j.body_j >= 0 ? row[j.body_j] : nullptr;
+      const Vec3 pi = world(ri, j.body_i, j.geometry.point_i), pj = world(rj, j.body_j, j.geometry.point_j);
+      EXPECT_LT((pi - pj).norm(), 1e-6) << "row " << r << " joint " << j.name;
+      worst = std::max(worst, (pi - pj).norm());
+      wrong = std::max(wrong, (world(ri, j.body_i, j.geometry.point_i, true) - world(rj, j.body_j, j.geometry.point_j, true)).norm());
+      const double* fi = j.body_i >= 0 ? frame[j.body_i] : nullptr;
+      const double* fj = j.body_j >= 0 ? frame[j.body_j] : nullptr;
+      const double d = (world(fi, j.body_i, j.geometry.point_i) - world(fj, j.body_j, j.geometry.point_j)).norm();
+      EXPECT_LT(d, 1e-6) << "the page's frame " << r << " joint " << j.name;
+      worst_frame = std::max(worst_frame, d);
+    }
+  }
+  EXPECT_GT(wrong, 1e-2) << "with the quaternion's conjugate the joints come apart (the check can fail)";
+  std::printf("joint points apart by at most %.3g (CSV), %.3g (the page's float32 frames); %.3g conjugated\n", worst, worst_frame,
+              wrong);
 }
 
 }  // namespace
