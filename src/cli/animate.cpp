@@ -77,7 +77,7 @@ void animateResult(const Model& model, const AnimateArgs& a, bool quiet) {
 }
 
 int cmdAnimate(const AnimateArgs& a) {
-  const Model model = readModelFor(a.model, "animated", true);
+  const Model model = readModelFor(a.model);
   animateResult(model, a, false);
   return 0;
 }

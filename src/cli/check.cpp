@@ -184,7 +184,7 @@ int rankAt(System& sys, const std::vector<double>& q) {
 }  // namespace
 
 int cmdCheck(const CheckArgs& a) {
-  Model model = readModelFor(a.model, "checked for a run", true);  // ModelError: main says where
+  Model model = readModelFor(a.model);  // ModelError: main says where
   std::vector<std::string> reasons;          // why the run would not start, one line each
   try {
     applyOverrides(model, RunArgs{});  // the settings as the run takes them from the model

@@ -123,7 +123,7 @@ std::vector<std::string> lambdaColumns(const System& sys) {
 }
 
 int cmdRun(const RunArgs& a) {
-  Model model = cli::readModelFor(a.model, "run", true);
+  Model model = cli::readModelFor(a.model);
   applyOverrides(model, a);
   checkPartitionOptions(model.settings, a.partition, a.threads);
   // options that would do nothing: said, not silently dropped
@@ -345,7 +345,7 @@ int cmdRun(const RunArgs& a) {
 
 // static equilibrium from the model's initial position: one row with reactions and efforts
 int cmdStatics(const std::string& path, const std::string& out, bool quiet, const std::string& redundant) {
-  Model model = cli::readModelFor(path, "solved for statics", true);
+  Model model = cli::readModelFor(path);
   System sys(model);
   cli::refuseOverwritingModel(path, out);
   if (const int code = handleRedundancy(sys, path, redundant)) return code;
@@ -392,7 +392,7 @@ int cmdStatics(const std::string& path, const std::string& out, bool quiet, cons
 }
 
 int cmdMatrix(const std::string& path, const std::string& out, const std::string& order) {
-  Model model = cli::readModelFor(path, "assembled into a matrix", true);
+  Model model = cli::readModelFor(path);
   cli::refuseOverwritingModel(path, out);
   const System sys(model);
   ProposedSolver solver(order);
@@ -440,7 +440,7 @@ int cmdBench(const std::string& path, const std::string& solver_name, const std:
     wall0 = wall;
     cpu0 = cpu;
   };
-  Model model = cli::readModelFor(path, "benchmarked", true);
+  Model model = cli::readModelFor(path);
   model.settings.solver = solver_name;
   model.settings.ordering = order;
   checkPartitionOptions(model.settings, partition, threads);

@@ -140,7 +140,7 @@ Image drawPattern(const linalg::SkylineMatrix& C, const BlockPattern& blocks, in
 }
 
 int cmdPattern(const PatternArgs& a) {
-  const Model model = readModelFor(a.model, "drawn as a matrix pattern", true);
+  const Model model = readModelFor(a.model);
   refuseOverwritingModel(a.model, a.out);
   const System sys(model);
   ProposedSolver solver(a.order);

@@ -8,13 +8,7 @@
 
 namespace skymbd::cli {
 
-Model readModelFor(const std::string& path, const char* doing, bool spatial) {
-  Model m = io::readModelFile(path);
-  if (m.dimension == 3 && !spatial)
-    throw ModelError({path, 0, 0}, std::string("spatial models (dimension: 3) are read and checked, but cannot be ") + doing +
-                                       " by this build yet");
-  return m;
-}
+Model readModelFor(const std::string& path) { return io::readModelFile(path); }
 
 std::string describeSolverPartition(const Model& model, const PartitionedSolver& p, std::optional<int> partition) {
   char head[160];

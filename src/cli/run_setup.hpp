@@ -14,13 +14,9 @@
 
 namespace skymbd::cli {
 
-/// The model file (io::readModelFile) for a command that works on a System. For the commands
-/// that do not take spatial models yet (animate: spatial = false; run, bench, check, statics,
-/// matrix and pattern pass true), a spatial one
-/// (dimension: 3), read and checked, is refused here, the one place the commands load their
-/// model: ModelError "FILE: spatial models (dimension: 3) are read and checked, but cannot be
-/// <doing> by this build yet" (exit code 2).
-Model readModelFor(const std::string& path, const char* doing, bool spatial = false);
+/// The model file (io::readModelFile) for a command that works on a System: the one place the
+/// commands load their model (planar and spatial models alike; every command takes both).
+Model readModelFor(const std::string& path);
 
 /// The command line's settings over the model's, then the checks of the combination (an
 /// integrator without an error estimate needs a fixed step, ...) and Model::validate().
