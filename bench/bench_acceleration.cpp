@@ -2,6 +2,8 @@
 // Jacobian, gamma and Q, factorise, solve) at an assembled state with a random consistent velocity.
 // BM_Acceleration/proposed/springchain<N>: the same on chainN with a rotational spring-damper at
 // every joint (force elements on two bodies).
+// BM_Acceleration/proposed/spatial-revolute<N>, spatial-spherical<N>: the same on the spatial
+// chains of issue 14 (fixture.hpp makeBenchSpatialChain).
 // BM_Rkf45Step/<solver>/<model>: one accepted RKF45 step, run by the real integrator
 // (the rkf45 Integrator's integrate over [0, h], h = 1e-2 or the largest 1e-2 / 2^k accepted at once: 6 right-hand sides = 6 acceleration analyses, then the
 // projection = Newton-Raphson position analysis + velocity analysis), from the same state.
@@ -157,6 +159,14 @@ const bool registered = [] {
     b->Unit(benchmark::kMicrosecond);
     limitIterations(b, "proposed", n, 1);
   }
+  // spatial chains (issue 14): revolute joints on turned axes (5 rows each) and spherical ones
+  for (const char* kind : {"spatial-revolute", "spatial-spherical"})
+    for (int n : {7, 64, 1024, 10000}) {
+      const std::string m = kind + std::to_string(n);
+      auto* b = benchmark::RegisterBenchmark(("BM_Acceleration/proposed/" + m).c_str(), accelerationBench, m, "proposed");
+      b->Unit(benchmark::kMicrosecond);
+      limitIterations(b, "proposed", n, 1);
+    }
   for (const std::string solver : {"proposed", "conventional"}) {
     const auto& ns = solver == "proposed" ? kProposedN : kConventionalRkfN;
     std::vector<std::string> models;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "analysis/simulation.hpp"
+#include "elements/spatial/joints.hpp"
 #include "io/model_io.hpp"
 #include "linalg/ordering.hpp"
 
@@ -145,7 +146,7 @@ struct Rig {
     double vmax = 0.0;
     for (double v : qd) vmax = std::max(vmax, std::abs(v));
     if (!(vmax > 1e-3)) fail(sys.model().name + ": the projected velocity is (nearly) zero");
-    qdd.assign(q.size(), 0.0);
+    qdd.assign(static_cast<std::size_t>(sys.nv()), 0.0);
     lambda.assign(static_cast<std::size_t>(sys.nc()), 0.0);
     checkAcceleration();
   }
@@ -184,9 +185,35 @@ struct Rig {
 /// free at the initial angles): the cost of force elements on two bodies.
 inline Model makeSpringChain(int n) { return io::makeSpringChain(n, 10.0, 0.5); }
 
-/// Model by benchmark name: "chain<N>", "springchain<N>", "fourbar", "ladder" (makeBenchLadder).
+/// The spatial chains of issue 14's comparison (bench/side_by_side_spatial.py), straight along
+/// body x: N rods of 1 kg and 1 m (io::makeSpatialChain), joint k > 1 a revolute about
+/// (0, -sin((k-1) pi/4), cos((k-1) pi/4)) in both rods' axes (each axis turned 45 deg about the
+/// rod from the one before: no two consecutive ones parallel), or a spherical joint. Straight, so
+/// consistent as built; the rig's random velocity makes the state general.
+inline Model makeBenchSpatialChain(int n, bool spherical) {
+  Model m = io::makeSpatialChain(n);
+  m.name = std::string(spherical ? "spatial-spherical" : "spatial-revolute") + std::to_string(n);
+  for (std::size_t k = 0; k < m.spatial.joints.size(); ++k) {
+    Joint3& j = m.spatial.joints[k];
+    if (spherical) {
+      j.type = JointType3::spherical;
+      continue;
+    }
+    if (k == 0) continue;  // (the ground joint: about global z, as built)
+    const double a = static_cast<double>(k) * std::numbers::pi / 4.0;
+    j.geometry.axis_i = j.geometry.axis_j = Vec3(0.0, -std::sin(a), std::cos(a));
+    j.geometry.ref_i = j.geometry.ref_j = elements::spatial::perpendicularTo(j.geometry.axis_i);
+    elements::spatial::completeGeometry(j.geometry);
+  }
+  return m;
+}
+
+/// Model by benchmark name: "chain<N>", "springchain<N>", "fourbar", "ladder" (makeBenchLadder),
+/// "spatial-revolute<N>", "spatial-spherical<N>" (makeBenchSpatialChain).
 inline Model modelByName(const std::string& name) {
   if (name == "fourbar") return io::makeFourbar();
+  if (name.rfind("spatial-revolute", 0) == 0) return makeBenchSpatialChain(std::stoi(name.substr(16)), false);
+  if (name.rfind("spatial-spherical", 0) == 0) return makeBenchSpatialChain(std::stoi(name.substr(17)), true);
   if (name == "ladder") return makeBenchLadder();
   if (name.rfind("springchain", 0) == 0) return makeSpringChain(std::stoi(name.substr(11)));
   if (name.rfind("chain", 0) == 0) return io::makeChain(std::stoi(name.substr(5)));
