@@ -109,14 +109,51 @@ class NameMap {
   NameIndex index_;
 };
 
+// the name of a list element, for messages before its fields are checked: "kind 'name'", or
+// kind alone when the element has no name (yet)
+std::string nameOf(const Node& map) {
+  const Node n = map["name"];
+  return n && n.IsScalar() ? shown(n.Scalar(), 40) : std::string();
+}
+std::string named(const char* kind, const Node& map) {
+  const std::string n = nameOf(map);
+  return n.empty() ? std::string(kind) : std::string(kind) + " '" + n + "'";
+}
+
+// what a message calls an element ("body 'crank'"), put together only when a message is: a model
+// of a million links names two million elements and says nothing of most of them. A text given
+// as such, "kind 'name'" of a name read already (shown()), or named(kind, map) of a list element
+// whose name is not read yet. It refers to what it names: a Label lives no longer than they.
+class Label {
+ public:
+  Label(const std::string& text) : text_(&text) {}  // NOLINT(google-explicit-constructor): any text is a label
+  Label(const char* text) : kind_(text) {}           // NOLINT(google-explicit-constructor)
+  Label(const char* kind, const std::string& name) : kind_(kind), name_(&name) {}
+  Label(const char* kind, const Node& map) : kind_(kind), map_(map), of_map_(true) {}
+  std::string str() const {
+    if (text_) return *text_;
+    if (of_map_) return named(kind_, map_);
+    if (!name_) return kind_;
+    return std::string(kind_) + " '" + shown(*name_) + "'";
+  }
+
+ private:
+  const std::string* text_ = nullptr;
+  const char* kind_ = nullptr;
+  const std::string* name_ = nullptr;
+  Node map_;
+  bool of_map_ = false;
+};
+std::string operator+(const Label& w, const char* s) { return w.str() + s; }
+
 // what a message calls a value ("body 'b' field 'position' x"), put together only when a message
 // is (a model of a million links has ten million values)
 struct What {
-  const std::string& base;
+  const Label& base;
   const char* key = nullptr;     // " field 'key'"
   const char* suffix = nullptr;  // " x", " y"
   std::string str() const {
-    std::string s = base;
+    std::string s = base.str();
     if (key) s += std::string(" field '") + key + "'";
     if (suffix) s += suffix;
     return s;
@@ -209,27 +246,32 @@ class Reader {
   // every key a plain name, none twice, all among keys; a key that other types of the element
   // take (others) is said not to apply to this one (kind)
   template <class Keys>
-  void checkFields(const Node& map, const std::string& what, const Keys& keys,
+  void checkFields(const Node& map, const Label& what, const Keys& keys,
                    const std::vector<const char*>& others = {}, const std::string& kind = {}) const {
-    // (every key is one of keys, so that at most keys.size() are seen before an error)
-    std::vector<std::string_view> seen;
+    // the keys seen, by their place in keys (a bit each: no allocation per element; a model of
+    // a million links checks two million mappings)
+    const std::size_t nkeys = std::size(keys);
+    std::uint64_t seen = 0;
+    std::vector<bool> seen_more(nkeys > 64 ? nkeys - 64 : 0);
     for (const auto& kv : map) {
       if (!kv.first.IsScalar()) fail(kv.first, what + ": a field name must be a plain word, got " + kindOf(kv.first));
       const std::string_view k = kv.first.Scalar();
-      if (!isOneOf(k, keys)) {
+      std::size_t at = 0;
+      for (const char* a : keys) {
+        if (k == a) break;
+        ++at;
+      }
+      if (at == nkeys) {
         if (isOneOf(k, others))
           fail(kv.first, what + ": field '" + shown(k) + "' does not apply to " + kind + " (its fields: " + listOf(keys) + ")");
         fail(kv.first, what + ": unknown field '" + shown(k) + "' (" + suggestion(std::string(k), keys) +
                            "expected one of: " + listOf(keys) + ")");
       }
-      if (std::find(seen.begin(), seen.end(), k) != seen.end())
-        fail(kv.first, what + ": field '" + std::string(k) + "' is given twice");
-      seen.push_back(k);
+      const bool twice = at < 64 ? (seen >> at) & 1u : static_cast<bool>(seen_more[at - 64]);
+      if (twice) fail(kv.first, what + ": field '" + std::string(k) + "' is given twice");
+      if (at < 64) seen |= std::uint64_t{1} << at;
+      else seen_more[at - 64] = true;
     }
-  }
-  template <std::size_t N>
-  void checkFields(const Node& map, const std::string& what, const char* const (&keys)[N]) const {
-    checkFields(map, what, std::vector<const char*>(keys, keys + N));
   }
 
   // n's number; a null is reported at place_key of place (at place itself without a key)
@@ -261,7 +303,7 @@ class Reader {
     if (!std::isfinite(v)) fail(n, what + " must be finite, got '" + shown(n.Scalar()) + "'");
     return v;
   }
-  double number(const Node& map, const char* key, const std::string& what, bool required, double dflt) const {
+  double number(const Node& map, const char* key, const Label& what, bool required, double dflt) const {
     const Node n = map[key];
     if (!n) {
       if (required) fail(map, what + ": missing field '" + key + "'");
@@ -269,7 +311,7 @@ class Reader {
     }
     return number(n, What{what, key}, map, key);
   }
-  Vec2 vec2(const Node& map, const char* key, const std::string& what, bool required, Vec2 dflt) const {
+  Vec2 vec2(const Node& map, const char* key, const Label& what, bool required, Vec2 dflt) const {
     const Node n = map[key];
     if (!n) {
       if (required) fail(map, what + ": missing field '" + key + "'");
@@ -283,7 +325,7 @@ class Reader {
                   (n.size() == 1 ? " number" : " numbers"));
     return Vec2(number(n[0], What{what, key, " x"}, n), number(n[1], What{what, key, " y"}, n));
   }
-  std::string text(const Node& map, const char* key, const std::string& what, bool required,
+  std::string text(const Node& map, const char* key, const Label& what, bool required,
                    const std::string& dflt = {}) const {
     const Node n = map[key];
     if (!n) {
@@ -297,7 +339,7 @@ class Reader {
     return std::string(n.Scalar());
   }
   template <class Names>
-  std::string choice(const Node& map, const char* key, const std::string& what, bool required,
+  std::string choice(const Node& map, const char* key, const Label& what, bool required,
                      const std::string& dflt, const Names& names) const {
     const std::string v = text(map, key, what, required, dflt);
     if (map[key] && !isOneOf(v, names))
@@ -320,7 +362,7 @@ class Reader {
     return b < 0 ? -2 : b;
   }
   int bodyRef(const Model& m, const BodyIndex& index, const Node& map, const char* key,
-              const std::string& what) const {
+              const Label& what) const {
     const std::string name = text(map, key, what, true);
     const int b = findBody(index, name);
     if (b == -2) {
@@ -354,7 +396,7 @@ class Reader {
       throw ModelError(mk, oneLine(what + ": " + e.what()));
     }
   }
-  TimeFunction function(const Node& map, const char* key, const std::string& what, bool required, double dflt) const {
+  TimeFunction function(const Node& map, const char* key, const Label& what, bool required, double dflt) const {
     const Node n = map[key];
     if (!n) {
       if (required) fail(map, what + ": missing field '" + key + "'");
@@ -367,7 +409,7 @@ class Reader {
   class Fields final : public elements::FieldSource {
    public:
     // (what outlives the Fields: a temporary of the element's read call)
-    Fields(const Reader& r, const Node& map, const std::string& what, const Model& m, const BodyIndex& bodies,
+    Fields(const Reader& r, const Node& map, const Label& what, const Model& m, const BodyIndex& bodies,
            const JointIndex& joints)
         : r_(r), map_(map), what_(what), m_(m), bodies_(bodies), joints_(joints) {}
     const Model& model() const override { return m_; }
@@ -426,21 +468,11 @@ class Reader {
    private:
     const Reader& r_;
     const Node& map_;
-    const std::string& what_;
+    const Label& what_;
     const Model& m_;
     const BodyIndex& bodies_;
     const JointIndex& joints_;
   };
-
-  // the name of a list element, for messages before its fields are checked
-  static std::string nameOf(const Node& map) {
-    const Node n = map["name"];
-    return n && n.IsScalar() ? shown(n.Scalar(), 40) : std::string();
-  }
-  static std::string named(const char* kind, const Node& map) {
-    const std::string n = nameOf(map);
-    return n.empty() ? std::string(kind) : std::string(kind) + " '" + n + "'";
-  }
 
   // ---- spatial models (`dimension: 3`; docs/model-format.md, "Spatial models") ---------------
 
@@ -456,7 +488,7 @@ class Reader {
   }
 
   // a list of three numbers [x, y, z]
-  Vec3 vec3(const Node& map, const char* key, const std::string& what, bool required, const Vec3& dflt) const {
+  Vec3 vec3(const Node& map, const char* key, const Label& what, bool required, const Vec3& dflt) const {
     const Node n = map[key];
     if (!n) {
       if (required) fail(map, what + ": missing field '" + key + "'");
@@ -478,14 +510,14 @@ class Reader {
     return (a / a.cwiseAbs().maxCoeff()).normalized();  // (no overflow in the norm)
   }
   // a direction: a nonzero vector, normalised
-  Vec3 direction(const Node& map, const char* key, const std::string& what, bool required, const Vec3& dflt) const {
+  Vec3 direction(const Node& map, const char* key, const Label& what, bool required, const Vec3& dflt) const {
     const Vec3 a = vec3(map, key, what, required, dflt);
     if (!map[key]) return a;
     if (!(a.cwiseAbs().maxCoeff() > 0.0)) fail(map[key], what + ": " + key + " must be a nonzero vector, got [0, 0, 0]");
     return unit(a);
   }
   // three numbers or expressions of t [x, y, z]
-  void functions3(const Node& map, const char* key, const std::string& what, bool required, TimeFunction (&out)[3]) const {
+  void functions3(const Node& map, const char* key, const Label& what, bool required, TimeFunction (&out)[3]) const {
     const Node n = map[key];
     if (!n) {
       if (required) fail(map, what + ": missing field '" + key + "'");
@@ -506,7 +538,7 @@ class Reader {
     const char* key;
     const char* instead;
   };
-  void checkSpatialFields(const Node& map, const std::string& what, const std::vector<const char*>& keys,
+  void checkSpatialFields(const Node& map, const Label& what, const std::vector<const char*>& keys,
                           const std::vector<const char*>& others, const std::string& kind,
                           const std::vector<PlanarOnly>& planar) const {
     for (const auto& kv : map) {
@@ -522,7 +554,7 @@ class Reader {
 
   using Body3Index = NameMap<Body3>;
   using Joint3Index = NameMap<Joint3>;
-  int bodyRef3(const Model& m, const Body3Index& index, const Node& map, const char* key, const std::string& what) const {
+  int bodyRef3(const Model& m, const Body3Index& index, const Node& map, const char* key, const Label& what) const {
     const std::string name = text(map, key, what, true);
     if (name == "ground") return kGround;
     const int b = index.find(name);
@@ -551,7 +583,7 @@ class Reader {
 
   // inertia: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (the entries of the matrix) or the principal
   // [Ixx, Iyy, Izz]: symmetric positive definite, its principal moments a triangle
-  Mat3 inertia3(const Node& b, const std::string& w) const {
+  Mat3 inertia3(const Node& b, const Label& w) const {
     const Node n = b["inertia"];
     if (!n) fail(b, w + ": missing field 'inertia'");
     const What wi{w, "inertia"};
@@ -594,7 +626,7 @@ class Reader {
   }
 
   // orientation: a quaternion [w, x, y, z] or {axis: [x, y, z], angle: a}
-  Quat orientation3(const Node& b, const std::string& w) const {
+  Quat orientation3(const Node& b, const Label& w) const {
     const Node n = b["orientation"];
     if (!n) return Quat(1.0, 0.0, 0.0, 0.0);
     const What wo{w, "orientation"};
@@ -643,11 +675,11 @@ class Reader {
                                                   "orientation", "velocity", "angular_velocity"};
     for (const auto& b : bodies) {
       if (!b.IsMap()) fail(b, std::string("each body must be a mapping, got ") + kindOf(b));
-      checkSpatialFields(b, named("body", b), body_fields, {}, {}, body_planar);
+      checkSpatialFields(b, Label("body", b), body_fields, {}, {}, body_planar);
       Body3 body;
       body.mark = markOf(b);
       body.name = text(b, "name", "body", true);
-      const std::string w = "body '" + shown(body.name) + "'";
+      const Label w("body", body.name);
       if (body.name == "ground") fail(b["name"], "body name 'ground' is reserved for the ground");
       if (!names.emplace(body.name, static_cast<int>(sm.bodies.size())))
         fail(b, "duplicate body name '" + shown(body.name) + "'");
@@ -698,7 +730,7 @@ class Reader {
         if (!j.IsMap()) fail(j, std::string("each joint must be a mapping, got ") + kindOf(j));
         Joint3 jt;
         jt.mark = markOf(j);
-        const std::string w0 = named("joint", j);
+        const Label w0("joint", j);
         const std::string type = text(j, "type", w0, true);
         if (isOneOf(type, planar_types))
           fail(j["type"], w0 + ": joint type '" + shown(type) + "' is planar only (dimension: 2); a spatial joint is one of: " +
@@ -713,7 +745,7 @@ class Reader {
         const auto t = static_cast<std::size_t>(schema - kSpatialJoints);
         checkSpatialFields(j, w0, type_fields[t], all_fields, type_kinds[t], joint_planar);
         jt.name = text(j, "name", "joint", true);
-        const std::string w = "joint '" + shown(jt.name) + "'";
+        const Label w("joint", jt.name);
         if (!jindex.emplace(jt.name, static_cast<int>(sm.joints.size())))
           fail(j, "duplicate joint name '" + shown(jt.name) + "'");
         jt.body_i = bodyRef3(m, names, j, "body_i", w);
@@ -741,7 +773,7 @@ class Reader {
         if (!d.IsMap()) fail(d, std::string("each driver must be a mapping, got ") + kindOf(d));
         Driver3 dr;
         dr.mark = markOf(d);
-        const std::string w0 = named("driver", d);
+        const Label w0("driver", d);
         checkSpatialFields(d, w0, fields, {}, {}, driver_planar);
         if (d["type"]) {
           const std::string type = text(d, "type", w0, true);
@@ -751,7 +783,7 @@ class Reader {
           choice(d, "type", w0, true, "joint", driver_types);
         }
         dr.name = text(d, "name", "driver", true);
-        const std::string w = "driver '" + shown(dr.name) + "'";
+        const Label w("driver", dr.name);
         if (jindex.count(dr.name) || !driver_index.emplace(dr.name, 0).second)
           fail(d, "duplicate name '" + shown(dr.name) + "' (joints and drivers share one set of names)");
         dr.joint = jointRef3(jindex, d, "joint", w);
@@ -785,7 +817,7 @@ class Reader {
         if (!f.IsMap()) fail(f, std::string("each force must be a mapping, got ") + kindOf(f));
         Load3 l;
         l.mark = markOf(f);
-        const std::string w0 = named("force", f);
+        const Label w0("force", f);
         const std::string type = text(f, "type", w0, true);
         const SpatialLoadSchema* schema = nullptr;
         for (const SpatialLoadSchema& t : kSpatialLoads)
@@ -798,7 +830,7 @@ class Reader {
         fields.insert(fields.end(), schema->fields.begin(), schema->fields.end());
         checkSpatialFields(f, w0, fields, all_force_fields, std::string("a load of type ") + schema->name, {});
         l.name = text(f, "name", "force", false, "force" + std::to_string(sm.loads.size() + 1));
-        const std::string w = "force '" + shown(l.name) + "'";
+        const Label w("force", l.name);
         readLoad3(f, w, m, names, jindex, l);
         sm.loads.push_back(std::move(l));
       }
@@ -808,7 +840,7 @@ class Reader {
     readSubsystems(root, m, names);
   }
 
-  int jointRef3(const Joint3Index& joints, const Node& map, const char* key, const std::string& what) const {
+  int jointRef3(const Joint3Index& joints, const Node& map, const char* key, const Label& what) const {
     const std::string name = text(map, key, what, true);
     const int j = joints.find(name);
     if (j < 0) fail(map[key], what + ": unknown joint '" + shown(name) + "' in '" + key + "'");
@@ -816,7 +848,7 @@ class Reader {
   }
 
   // a joint's points, axes, references and distance, with their defaults at the initial state
-  void readJointGeometry(const Node& j, const std::string& w, const Model& m, Joint3& jt) const {
+  void readJointGeometry(const Node& j, const Label& w, const Model& m, Joint3& jt) const {
     namespace sp = elements::spatial;
     JointGeometry3& g = jt.geometry;
     const JointType3 t = jt.type;
@@ -862,7 +894,7 @@ class Reader {
     completeKeepingBits(g);
   }
 
-  void readLoad3(const Node& f, const std::string& w, const Model& m, const Body3Index& names, const Joint3Index& joints,
+  void readLoad3(const Node& f, const Label& w, const Model& m, const Body3Index& names, const Joint3Index& joints,
                  Load3& l) const {
     namespace sp = elements::spatial;
     static const char* const frames[] = {"global", "body"};
@@ -947,7 +979,7 @@ class Reader {
         Subsystem sub;
         sub.mark = markOf(sn);
         sub.name = text(sn, "name", "subsystem", true);
-        const std::string w = "subsystem '" + shown(sub.name) + "'";
+        const Label w("subsystem", sub.name);
         if (!snames.insert(sub.name).second) fail(sn, "duplicate subsystem name '" + shown(sub.name) + "'");
         const Node list = sn["bodies"];
         if (!list) fail(sn, w + ": missing field 'bodies'");
@@ -1012,11 +1044,11 @@ class Reader {
     for (const auto& b : bodies) {
       if (!b.IsMap()) fail(b, std::string("each body must be a mapping, got ") + kindOf(b));
       static const char* const fields[] = {"name", "mass", "inertia", "position", "angle", "velocity", "angular_velocity"};
-      checkFields(b, named("body", b), fields);
+      checkFields(b, Label("body", b), fields);
       Body body;
       body.mark = markOf(b);
       body.name = text(b, "name", "body", true);
-      const std::string w = "body '" + shown(body.name) + "'";
+      const Label w("body", body.name);
       if (body.name == "ground") fail(b["name"], "body name 'ground' is reserved for the ground");
       if (!names.emplace(body.name, static_cast<int>(m.bodies.size())))
         fail(b, "duplicate body name '" + shown(body.name) + "'");
@@ -1058,7 +1090,7 @@ class Reader {
         if (!j.IsMap()) fail(j, std::string("each joint must be a mapping, got ") + kindOf(j));
         Joint jt;
         jt.mark = markOf(j);
-        const std::string w0 = named("joint", j);
+        const Label w0("joint", j);
         const std::string type = text(j, "type", w0, true);
         if (!elements::jointTypeByName(type, jt.type))
           fail(j["type"], w0 + ": unknown joint type '" + shown(type) + "' (" + suggestion(type, joint_names) +
@@ -1066,7 +1098,7 @@ class Reader {
         const std::size_t t = static_cast<std::size_t>(jt.type);
         checkFields(j, w0, joint_fields[t], all_joint_fields, joint_kinds[t]);
         jt.name = text(j, "name", "joint", true);
-        const std::string w = "joint '" + shown(jt.name) + "'";
+        const Label w("joint", jt.name);
         if (!jindex.emplace(jt.name, static_cast<int>(m.joints.size())))
           fail(j, "duplicate joint name '" + shown(jt.name) + "'");
         jt.body_i = bodyRef(m, names, j, "body_i", w);
@@ -1094,7 +1126,7 @@ class Reader {
         if (!d.IsMap()) fail(d, std::string("each driver must be a mapping, got ") + kindOf(d));
         Driver dr;
         dr.mark = markOf(d);
-        const std::string w0 = named("driver", d);
+        const Label w0("driver", d);
         const std::string type = text(d, "type", w0, true);
         if (!elements::driverTypeByName(type, dr.type))
           fail(d["type"], w0 + ": unknown driver type '" + shown(type) + "' (" + suggestion(type, driver_names) +
@@ -1104,7 +1136,7 @@ class Reader {
         fields.insert(fields.end(), info.fields.begin(), info.fields.end());
         checkFields(d, w0, fields, all_driver_fields, std::string("a ") + info.name + " driver");
         dr.name = text(d, "name", "driver", true);
-        const std::string w = "driver '" + shown(dr.name) + "'";
+        const Label w("driver", dr.name);
         if (jindex.count(dr.name) || !driver_index.emplace(dr.name, 0).second)
           fail(d, "duplicate name '" + shown(dr.name) + "' (joints and drivers share one set of names)");
         elements::readDriver(Fields(*this, d, w, m, names, jindex), dr);
@@ -1135,7 +1167,7 @@ class Reader {
         if (!f.IsMap()) fail(f, std::string("each force must be a mapping, got ") + kindOf(f));
         Load l;
         l.mark = markOf(f);
-        const std::string w0 = named("force", f);
+        const Label w0("force", f);
         const std::string type = text(f, "type", w0, true);
         if (!elements::forceTypeByName(type, l.type))
           fail(f["type"], w0 + ": unknown load type '" + shown(type) + "' (" + suggestion(type, force_names) +
@@ -1145,7 +1177,7 @@ class Reader {
         fields.insert(fields.end(), info.fields.begin(), info.fields.end());
         checkFields(f, w0, fields, all_force_fields, std::string("a load of type ") + info.name);
         l.name = text(f, "name", "force", false, "force" + std::to_string(m.loads.size() + 1));
-        const std::string w = "force '" + shown(l.name) + "'";
+        const Label w("force", l.name);
         info.read(Fields(*this, f, w, m, names, jindex), l);
         m.loads.push_back(std::move(l));
       }
