@@ -19,6 +19,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -1509,9 +1510,20 @@ void checkControlCharacters(const std::string& text, const std::string& name) {
     }
     return SourceMark{name, line, column};
   };
-  for (std::size_t i = 0; i < text.size(); ++i) {
+  // eight bytes at a time where they are all printable ASCII (0x20 to 0x7e: with the high bit
+  // clear, b + 0x60 sets it exactly when b >= 0x20 and b + 1 exactly when b = 0x7f, no carry
+  // between bytes), else one byte
+  constexpr std::uint64_t kHigh = 0x8080808080808080ull, kOnes = 0x0101010101010101ull;
+  for (std::size_t i = 0; i < text.size();) {
+    if (i + 8 <= text.size()) {
+      std::uint64_t w = 0;
+      std::memcpy(&w, text.data() + i, 8);
+      if ((w & kHigh) == 0 && ((w + 0x60 * kOnes) & kHigh) == kHigh && ((w + kOnes) & kHigh) == 0) {
+        i += 8;
+        continue;
+      }
+    }
     const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c >= 0x20 && c < 0x7f) continue;
     if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\x%02x", c);
@@ -1525,8 +1537,10 @@ void checkControlCharacters(const std::string& text, const std::string& name) {
         std::snprintf(buf, sizeof buf, "\\x%02x", c);
         throw ModelError(place(i), std::string("byte ") + buf + " is not UTF-8 text (a model file is UTF-8: save it as such)");
       }
-      i += n - 1;
+      i += n;
+      continue;
     }
+    ++i;
   }
 }
 

@@ -212,10 +212,18 @@ namespace {
 
 constexpr int kMaxFlowDepth = 32;
 
-bool plainChar(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '.' || c == '-' ||
-         c == '+';
-}
+// the characters of the subset's plain scalars, as a table (the scanner asks it of every byte of
+// a model file)
+struct PlainChars {
+  bool is[256] = {};
+  constexpr PlainChars() {
+    for (int c = 0; c < 256; ++c)
+      is[c] = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '.' ||
+              c == '-' || c == '+';
+  }
+};
+constexpr PlainChars kPlainChars;
+bool plainChar(char c) { return kPlainChars.is[static_cast<unsigned char>(c)]; }
 bool keyStart(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
 
 struct Scanner {
@@ -241,19 +249,22 @@ struct Scanner {
   bool plain(const char* terminators, bool end_ok) {
     const std::size_t start = i;
     const Mark m = mark();
-    while (i < n && plainChar(s[i])) ++i;
+    std::size_t k = i;  // (a local: the loop keeps it in a register)
+    while (k < n && plainChar(s[k])) ++k;
+    i = k;
     const std::size_t len = i - start;
     if (len == 0 || (len == 1 && s[start] == '-')) return false;
     if (i == n) {
       if (!end_ok) return false;
     } else {
-      bool ok = false;
-      for (const char* t = terminators; *t; ++t) ok = ok || s[i] == *t;
-      if (!ok) return false;
+      const char c = s[i];
+      const char* t = terminators;
+      while (*t && *t != c) ++t;
+      if (!*t) return false;
     }
     if (out) {
       const std::string_view v(s + start, len);
-      const bool null = v == "null" || v == "Null" || v == "NULL";
+      const bool null = len == 4 && (v == "null" || v == "Null" || v == "NULL");
       out->addSourceScalar(static_cast<std::uint32_t>(start), static_cast<std::uint32_t>(len),
                            null ? Kind::Null : Kind::Scalar, m);
     }

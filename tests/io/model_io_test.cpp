@@ -747,6 +747,27 @@ TEST(ModelFile, ControlCharactersAreReportedWhereTheyAre) {
     expectReadErrorAt(text, line, column, "control character");
 }
 
+// The check reads eight bytes at a time where they are printable: a bad byte at any offset of a
+// word, and around the line breaks and multi-byte UTF-8 letters the word test sends to the byte
+// loop, is found at its own line and column (counted here byte by byte)
+TEST(ModelFile, ABadByteIsFoundAtEveryOffset) {
+  const std::string good = "bodies:\n  - {name: caf\xc3\xa9, mass: 1, inertia: 1, position: [0, 0]}\n# \xe2\x82\xac end\n";
+  for (const char bad : {'\x01', '\x7f', '\x1b', '\x80', '\xff'})
+    for (std::size_t at = 0; at <= good.size(); ++at) {
+      // not inside a multi-byte letter (that makes another, also reported, error)
+      if (at > 0 && at < good.size() && (static_cast<unsigned char>(good[at]) & 0xc0) == 0x80) continue;
+      const std::string text = good.substr(0, at) + bad + good.substr(at);
+      int line = 1, column = 1;
+      for (std::size_t i = 0; i < at; ++i) {
+        if (good[i] == '\n') ++line, column = 1;
+        else ++column;
+      }
+      expectReadErrorAt(text, line, column,
+                        static_cast<unsigned char>(bad) >= 0x80 ? "is not UTF-8 text" : "control character");
+    }
+  EXPECT_NO_THROW(io::readModelString(good, "ok.yaml"));
+}
+
 }  // namespace
 }  // namespace skymbd
 
