@@ -188,9 +188,10 @@ target_link_libraries(skymbd_output PUBLIC skymbd_model skymbd_linalg PRIVATE sk
 target_compile_definitions(skymbd_output PRIVATE SKYMBD_VERSION="${PROJECT_VERSION}")
 
 # design studies (skymbd sweep, docs/sweep.md): a study file's runs, each the base model's document
-# with its values written in and read again; one run's outputs; the table
-add_library(skymbd_study src/study/study.cpp)
-target_link_libraries(skymbd_study PUBLIC skymbd_model PRIVATE skymbd_analysis skymbd_io skymbd_output yaml-cpp)
+# with its values written in and read again; one run's outputs; the table (CSV, or HDF5 through
+# skymbd_output's HDF5 support)
+add_library(skymbd_study src/study/study.cpp src/study/table_hdf5.cpp)
+target_link_libraries(skymbd_study PUBLIC skymbd_model PRIVATE skymbd_analysis skymbd_io skymbd_output skymbd_hdf5 yaml-cpp)
 
 add_library(skymbd_core INTERFACE)
 target_link_libraries(skymbd_core INTERFACE skymbd_analysis skymbd_io skymbd_output)

@@ -63,6 +63,7 @@ if(EXISTS /usr/bin/python3)
   set_tests_properties(hdf5_h5py PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 skymbd_add_test(sweep_test cli/sweep_test.cpp)
+target_link_libraries(sweep_test PRIVATE skymbd_hdf5)  # the HDF5 table read back (h5_test_support.hpp)
 add_dependencies(sweep_test skymbd)  # runs the built CLI
 # the sweep under mpirun (2 ranks, loopback) against the serial sweep: the same table bytes;
 # skipped (77) where mpirun is not installed

@@ -351,10 +351,12 @@ inline CLI::App* addBenchOptions(CLI::App& app, BenchArgs& a) {
 
 inline CLI::App* addSweepOptions(CLI::App& app, SweepArgs& a) {
   auto* sweep = app.add_subcommand(
-      "sweep", "a design study: many runs of a model with parameters varied (grid, list, random), one CSV row per "
-               "run (docs/sweep.md); in parallel with --jobs, across machines with mpirun");
+      "sweep", "a design study: many runs of a model with parameters varied (grid, list, random), one table row per "
+               "run, CSV or HDF5 (docs/sweep.md); in parallel with --jobs, across machines with mpirun");
   sweep->add_option("study", a.study, "study file (YAML, see docs/sweep.md)")->required();
-  sweep->add_option("-o,--output", a.out, "table CSV: run, parameters, outputs, steps, status, error")->required();
+  sweep->add_option("-o,--output", a.out,
+                    "table CSV: run, parameters, outputs, steps, status, error (HDF5 when it ends in .h5 or .hdf5)")
+      ->required();
   sweep->add_option("--jobs", a.jobs, "runs at a time in this process, 1 to 1024 (default 1; under mpirun: per rank)")
       ->transform(positiveCount(kMaxJobs));
   sweep->add_flag("-q,--quiet", a.quiet, "print nothing on success (failed runs are still counted on stderr)");

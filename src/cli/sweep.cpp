@@ -2,6 +2,7 @@
 
 #include "cli/pattern.hpp"
 #include "output/files.hpp"
+#include "output/result_writer.hpp"
 #include "study/study.hpp"
 
 #include <atomic>
@@ -193,7 +194,10 @@ int cmdSweep(const SweepArgs& a) {
     if (mpi.active() && mpi.size() > 1) gather(mpi, mine, results);
 #endif
     if (root) {
-      output::writeFileWhole(a.out, study::tableCsv(st, results, a.timing), "the table");
+      // HDF5 by the extension, as `skymbd run -o` chooses
+      const bool hdf5 = output::isHdf5Path(a.out);
+      if (hdf5) study::writeTableHdf5(st, results, a.out, a.timing);
+      else output::writeFileWhole(a.out, study::tableCsv(st, results, a.timing), "the table");
       std::size_t failed = 0;
       double busy = 0.0;
       for (const study::RunResult& r : results) {
@@ -206,8 +210,8 @@ int cmdSweep(const SweepArgs& a) {
                     a.study.c_str(), n, st.model_file.c_str(), n - failed, failed, mpi.size(), mpi.size() == 1 ? "" : "es",
                     a.jobs, a.jobs == 1 ? "" : "s", wall, busy, a.out.c_str());
       if (failed > 0) {
-        sayError(a.study + ": " + std::to_string(failed) + " of " + std::to_string(n) +
-                 " runs failed (status failed, the reason in the column error of " + a.out + ")");
+        const char* where = hdf5 ? "ok 0, the reason in the dataset error of " : "status failed, the reason in the column error of ";
+        sayError(a.study + ": " + std::to_string(failed) + " of " + std::to_string(n) + " runs failed (" + where + a.out + ")");
         code = kExitFailed;
       }
     }

@@ -36,13 +36,10 @@ void writeDirect(const std::string& path, std::string_view bytes, const std::str
   if (std::fclose(f) != 0 || !wrote) fail(path, what, std::strerror(wrote ? errno : err));
 }
 
-}  // namespace
-
-void writeFileWhole(const std::string& path, std::string_view bytes, const std::string& what) {
-  if (special(path)) return writeDirect(path, bytes, what);
-  // a temporary file of its own beside path (mkstemp: never an existing file or a link followed),
-  // with the mode path has, or a new file's
-  std::string tmpl = path + ".part-XXXXXX";
+// a temporary file of its own, base.part-XXXXXX (mkstemp: never an existing file or a link
+// followed), with the mode path has, or a new file's: its descriptor, tmpl its name
+int openTemporary(const std::string& base, const std::string& path, const std::string& what, std::string& tmpl) {
+  tmpl = base + ".part-XXXXXX";
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0) fail(path, what, std::strerror(errno));
   struct stat old {};
@@ -55,6 +52,15 @@ void writeFileWhole(const std::string& path, std::string_view bytes, const std::
     mode = 0666 & ~mask;
   }
   ::fchmod(fd, mode);
+  return fd;
+}
+
+}  // namespace
+
+void writeFileWhole(const std::string& path, std::string_view bytes, const std::string& what) {
+  if (special(path)) return writeDirect(path, bytes, what);
+  std::string tmpl;
+  const int fd = openTemporary(path, path, what, tmpl);  // beside path: the rename into place is atomic
   std::FILE* f = ::fdopen(fd, "wb");
   if (!f) {
     const int err = errno;
@@ -70,6 +76,13 @@ void writeFileWhole(const std::string& path, std::string_view bytes, const std::
     fail(path, what, std::strerror(why));
   }
   moveIntoPlace(tmpl, path, what);
+}
+
+std::string temporaryFor(const std::string& path, const std::string& what) {
+  std::string tmpl;
+  const std::string base = special(path) ? (fs::temp_directory_path() / "skymbd").string() : path;
+  ::close(openTemporary(base, path, what, tmpl));
+  return tmpl;
 }
 
 void moveIntoPlace(const std::string& tmp, const std::string& path, const std::string& what) {

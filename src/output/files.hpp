@@ -13,6 +13,11 @@ namespace skymbd::output {
 /// Writes bytes to path; throws std::runtime_error "path: cannot write <what>: reason".
 void writeFileWhole(const std::string& path, std::string_view bytes, const std::string& what);
 
+/// A new empty file to write path's contents into by name (a library that opens the file
+/// itself, HDF5), then moved there by moveIntoPlace: beside path, with the mode path has or a
+/// new file's; in the temporary directory when path is not a regular file. Throws as writeFileWhole.
+std::string temporaryFor(const std::string& path, const std::string& what);
+
 /// Moves the finished file tmp (beside path) to path the same way: renamed over a regular file,
 /// copied into anything else (and tmp removed). Throws std::runtime_error as writeFileWhole.
 void moveIntoPlace(const std::string& tmp, const std::string& path, const std::string& what);

@@ -92,6 +92,12 @@ RunResult runStudy(const Study& s, std::size_t i);
 /// missing values empty; timing: a last column wall_s (which differs from one sweep to the next).
 std::string tableCsv(const Study& s, const std::vector<RunResult>& results, bool timing = false);
 
+/// Writes the same table to path as an HDF5 file (docs/sweep.md, "The table as HDF5"): datasets
+/// run, parameters, outputs (NaN where a failed run has no value), steps, ok, error and, with
+/// timing, wall_s; the same bytes for the same results. Whole or not at all (a temporary file
+/// renamed into place); throws std::runtime_error "path: cannot write the table: reason".
+void writeTableHdf5(const Study& s, const std::vector<RunResult>& results, const std::string& path, bool timing = false);
+
 /// A result as bytes and back (for the results sent between processes).
 std::string serialize(const RunResult& r);
 RunResult deserialize(const std::string& bytes);

@@ -1,6 +1,7 @@
 #!/bin/sh
 # `mpirun -np 2 skymbd sweep` (loopback, oversubscribed, as root too) writes the table of the
-# serial sweep, byte for byte; and -np 3 with --jobs 2 the same. Exit 77 (skipped) without mpirun.
+# serial sweep, byte for byte; and -np 3 with --jobs 2 the same; the HDF5 table (-o *.h5) of -np 2
+# the serial one's bytes too. Exit 77 (skipped) without mpirun.
 # usage: sweep_mpi_test.sh SKYMBD SOURCE_DIR WORK_DIR
 set -eu
 cli=$1 src=$2 work=$3
@@ -26,6 +27,7 @@ export OMPI_MCA_plm=isolated OMPI_MCA_btl_vader_single_copy_mechanism=none
 # stacks LeakSanitizer cannot name, so no suppression can match them (measured: 13 KB in 20
 # objects, every frame "<unknown module>"). AddressSanitizer's other checks stay on in the ranks
 "$cli" sweep "$work/study.yaml" -o "$work/serial.csv" -q
+"$cli" sweep "$work/study.yaml" -o "$work/serial.h5" -q
 ranks_asan="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"  # last: a later option wins
 for np in 2 3; do
   ASAN_OPTIONS=$ranks_asan timeout 300 mpirun --oversubscribe -x ASAN_OPTIONS -np $np "$cli" sweep "$work/study.yaml" \
@@ -36,6 +38,9 @@ for np in 2 3; do
     exit 1
   fi
 done
+ASAN_OPTIONS=$ranks_asan timeout 300 mpirun --oversubscribe -x ASAN_OPTIONS -np 2 "$cli" sweep "$work/study.yaml" \
+  -o "$work/mpi2.h5" -q
+cmp "$work/serial.h5" "$work/mpi2.h5" || { echo "mpirun -np 2: the HDF5 table differs from the serial one"; exit 1; }
 rows=$(wc -l <"$work/serial.csv")
 [ "$rows" -eq 13 ] || { echo "expected 12 runs and the header, got $rows lines"; exit 1; }
-echo "mpirun -np 2 and -np 3: the serial table ($rows lines)"
+echo "mpirun -np 2 and -np 3: the serial table ($rows lines), and -np 2 the serial HDF5 table"

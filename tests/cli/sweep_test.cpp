@@ -3,9 +3,11 @@
 // designs (the same seed the same table, values within bounds); a run the values make invalid
 // and a run that fails are recorded with their errors while the others complete (exit 3); bad
 // study files: one line "file:line:col: message", exit 2, nothing run; --jobs 2 gives the table
-// of --jobs 1, byte for byte. The same for spatial base models (dimension: 3): their columns
+// of --jobs 1, byte for byte; the table as HDF5 (-o *.h5) holds the CSV's values to the last
+// bit, its errors, and is the same bytes for any --jobs. The same for spatial base models (dimension: 3): their columns
 // (x .. alphaz), paths into their bodies, joints, forces, gravity and settings.
 #include "cli/cli_support.hpp"
+#include "output/h5_test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -27,12 +29,17 @@ class Sweep : public CliFixture<Sweep> {
   static constexpr const char* kName = "sweep";
 };
 
+// a CSV line's cells (RFC 4180: "" in a quoted cell is one quote)
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
   std::string cur;
   bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
+  for (std::size_t k = 0; k < line.size(); ++k) {
+    const char c = line[k];
+    if (c == '"' && quoted && k + 1 < line.size() && line[k + 1] == '"') {
+      cur += c;
+      ++k;
+    } else if (c == '"') quoted = !quoted;
     else if (c == ',' && !quoted) {
       out.push_back(cur);
       cur.clear();
@@ -276,6 +283,172 @@ simulation: {t_end: 0.1}
   ASSERT_EQ(t.rows.size(), 1u);
   EXPECT_GT(std::stod(t.rows[0].at("wall_s")), 0.0);
   EXPECT_GT(std::stol(t.rows[0].at("steps")), 0);
+}
+
+// ---- the table as HDF5 (-o *.h5) --------------------------------------------------------
+
+// runs that fail three ways (as FailingRunsAreRecordedAndTheOthersComplete) and outputs of
+// every kind (an extremum: two columns)
+const char* kFailingStudy = R"(model: MODEL
+design: list
+parameters:
+  - {path: bodies.crank.mass}
+  - {path: "joints.D.point_j[0]"}
+  - {path: simulation.t_end}
+runs:
+  - [1, 3, 0.2]
+  - [-1, 3, 0.2]
+  - [1, 10, 0.2]
+  - [2, 3, 0.05]
+  - [2.5, 3, 0.2]
+outputs:
+  - {column: crank.phi, at: [0.1, 0.15]}
+  - {column: crank.w, max: true}
+  - final: [crank.phi, follower.vy]
+simulation: {report_step: 0.01}
+)";
+
+// a cell of the CSV as the double it reads back as (%.17g and the shortest text both round-trip)
+double cellValue(const std::string& cell) { return std::strtod(cell.c_str(), nullptr); }
+
+TEST_F(Sweep, Hdf5TableHoldsTheCsvToTheLastBit) {
+  const std::string study = write("h5fail.yaml", withModel(kFailingStudy));
+  const std::string csv = path("h5fail.csv").string(), h5 = path("h5fail.h5").string();
+  const Outcome c = run("sweep " + quote(study) + " -o " + quote(csv) + " -q --jobs 2");
+  const Outcome o = run("sweep " + quote(study) + " -o " + quote(h5) + " -q --jobs 2");
+  EXPECT_EQ(c.code, 3) << c.err;
+  ASSERT_EQ(o.code, 3) << o.err;
+  EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
+  EXPECT_NE(o.err.find("3 of 5 runs failed (ok 0, the reason in the dataset error of " + h5 + ")"), std::string::npos) << o.err;
+  const Table t = readTable(csv);
+  ASSERT_EQ(t.rows.size(), 5u);
+  const std::size_t np = 3, no = 6;  // the outputs: two at, max and t_max, two final
+  ASSERT_EQ(t.header.size(), 1 + np + no + 3);
+
+  const hid_t f = h5Open(h5);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(h5Strings(f, "/", "columns"), t.header);
+  EXPECT_EQ(h5Strings(f, "/", "study"), std::vector<std::string>{study});
+  EXPECT_EQ(h5Strings(f, "/", "model"), std::vector<std::string>{fs::path(kFourbar).lexically_normal().string()});
+  EXPECT_EQ(h5Strings(f, "/", "design"), std::vector<std::string>{"list"});
+  EXPECT_EQ(H5Lexists(f, "wall_s", H5P_DEFAULT), 0);  // only with --timing
+  const H5Set params = h5Read(f, "parameters"), outs = h5Read(f, "outputs");
+  ASSERT_TRUE(params.ok && outs.ok);
+  ASSERT_EQ(params.rank, 2);
+  ASSERT_EQ(outs.rank, 2);
+  EXPECT_EQ(params.dims[0], 5u);
+  EXPECT_EQ(params.dims[1], np);
+  EXPECT_EQ(outs.dims[0], 5u);
+  EXPECT_EQ(outs.dims[1], no);
+  EXPECT_EQ(h5Strings(f, "parameters", "columns"), std::vector<std::string>(t.header.begin() + 1, t.header.begin() + 1 + np));
+  EXPECT_EQ(h5Strings(f, "outputs", "columns"),
+            std::vector<std::string>(t.header.begin() + 1 + np, t.header.begin() + 1 + np + no));
+  const std::vector<std::int64_t> runs = h5ReadInts(f, "run"), steps = h5ReadInts(f, "steps"), ok = h5ReadInts(f, "ok");
+  const std::vector<std::string> errors = h5ReadStrings(f, "error");
+  ASSERT_EQ(runs.size(), 5u);
+  ASSERT_EQ(steps.size(), 5u);
+  ASSERT_EQ(ok.size(), 5u);
+  ASSERT_EQ(errors.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    const auto& row = t.rows[i];
+    EXPECT_EQ(runs[i], static_cast<std::int64_t>(i));
+    for (std::size_t k = 0; k < np; ++k)
+      EXPECT_TRUE(sameBits(params.at(i, k), cellValue(row.at(t.header[1 + k])))) << i << " " << t.header[1 + k];
+    for (std::size_t k = 0; k < no; ++k) {
+      const std::string& cell = row.at(t.header[1 + np + k]);
+      const double v = outs.at(i, k);
+      if (cell.empty()) {
+        EXPECT_TRUE(std::isnan(v)) << i << " " << t.header[1 + np + k] << ": " << v;
+      } else {
+        EXPECT_TRUE(sameBits(v, cellValue(cell))) << i << " " << t.header[1 + np + k] << ": " << v << " vs " << cell;
+      }
+    }
+    EXPECT_EQ(std::to_string(steps[i]), row.at("steps"));
+    EXPECT_EQ(ok[i], row.at("status") == "ok" ? 1 : 0) << i;
+    EXPECT_EQ(errors[i], row.at("error")) << i;
+  }
+  // the runs that fail, failed in the file too, their outputs NaN; the others with every value
+  EXPECT_EQ(ok, (std::vector<std::int64_t>{1, 0, 0, 0, 1}));
+  EXPECT_NE(errors[1].find("mass"), std::string::npos) << errors[1];
+  EXPECT_NE(errors[2].find("position analysis did not converge"), std::string::npos) << errors[2];
+  EXPECT_NE(errors[3].find("outside the run"), std::string::npos) << errors[3];
+  EXPECT_EQ(errors[0], "");
+  for (std::size_t k = 0; k < no; ++k) {
+    EXPECT_TRUE(std::isfinite(outs.at(4, k))) << k;
+    EXPECT_TRUE(std::isnan(outs.at(1, k))) << k;
+  }
+  EXPECT_GT(steps[4], 0);
+  // chunked and compressed as a run's result datasets
+  const H5Layout l = h5Layout(f, "outputs");
+  EXPECT_TRUE(l.chunked && l.shuffle && l.deflate);
+  H5Fclose(f);
+
+  // the same bytes with one job, and again (no time in the file)
+  const std::string one = path("h5fail1.h5").string(), again = path("h5fail1b.h5").string();
+  EXPECT_EQ(run("sweep " + quote(study) + " -o " + quote(one) + " -q").code, 3);
+  EXPECT_EQ(run("sweep " + quote(study) + " -o " + quote(again) + " -q --jobs 5").code, 3);
+  const std::string bytes = slurp(h5);
+  EXPECT_GT(bytes.size(), 0u);
+  EXPECT_TRUE(bytes == slurp(one)) << "--jobs 2 and --jobs 1 give different HDF5 tables";
+  EXPECT_TRUE(bytes == slurp(again)) << "--jobs 2 and --jobs 5 give different HDF5 tables";
+}
+
+TEST_F(Sweep, Hdf5TableWithTimingAndNoOutputs) {
+  const std::string study = write("h5timing.yaml", withModel(R"(model: MODEL
+design: grid
+parameters:
+  - {path: bodies.crank.mass, values: [1, 2]}
+simulation: {t_end: 0.1}
+)"));
+  const std::string h5 = path("h5timing.hdf5").string();  // .hdf5 too
+  const Outcome o = run("sweep " + quote(study) + " -o " + quote(h5) + " -q --timing");
+  ASSERT_EQ(o.code, 0) << o.err;
+  const hid_t f = h5Open(h5);
+  ASSERT_GE(f, 0);
+  const std::vector<std::string> columns = h5Strings(f, "/", "columns");
+  EXPECT_EQ(columns, (std::vector<std::string>{"run", "bodies.crank.mass", "steps", "status", "error", "wall_s"}));
+  const H5Set wall = h5Read(f, "wall_s"), outs = h5Read(f, "outputs"), params = h5Read(f, "parameters");
+  ASSERT_TRUE(wall.ok && outs.ok && params.ok);
+  ASSERT_EQ(wall.values.size(), 2u);
+  EXPECT_GT(wall.values[0], 0.0);
+  EXPECT_GT(wall.values[1], 0.0);
+  // no outputs: a 2 x 0 dataset, its columns none
+  EXPECT_EQ(outs.rank, 2);
+  EXPECT_EQ(outs.dims[0], 2u);
+  EXPECT_EQ(outs.dims[1], 0u);
+  EXPECT_TRUE(h5Strings(f, "outputs", "columns").empty());
+  EXPECT_EQ(params.values, (std::vector<double>{1.0, 2.0}));
+  EXPECT_EQ(h5ReadInts(f, "ok"), (std::vector<std::int64_t>{1, 1}));
+  EXPECT_EQ(h5ReadStrings(f, "error"), (std::vector<std::string>{"", ""}));
+  H5Fclose(f);
+}
+
+TEST_F(Sweep, Hdf5TableThatCannotBeWrittenSaysWhy) {
+  const std::string study = write("h5bad.yaml", withModel(R"(model: MODEL
+design: grid
+parameters:
+  - {path: bodies.crank.mass, values: [1]}
+simulation: {t_end: 0.05}
+)"));
+  const auto expectOneLine = [&](const Outcome& o, const std::string& says) {
+    EXPECT_EQ(o.code, 2) << o.err;
+    EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
+    EXPECT_EQ(o.err.rfind("skymbd: " + study + ": ", 0), 0u) << o.err;
+    EXPECT_NE(o.err.find(says), std::string::npos) << o.err;
+  };
+  // before any run: a folder that is not there, a directory
+  const Outcome none = run("sweep " + quote(study) + " -o /nonexistent/dir/t.h5");
+  expectOneLine(none, "/nonexistent/dir/t.h5: the table cannot be written there: No such file or directory");
+  EXPECT_EQ(none.out, "");  // nothing run: no summary
+  fs::create_directories(path("dir.h5"));
+  expectOneLine(run("sweep " + quote(study) + " -o " + quote(path("dir.h5").string())), "it is a directory");
+  // after the runs: a device that takes no bytes (full.h5 -> /dev/full)
+  if (fs::exists("/dev/full")) {
+    fs::remove(path("full.h5"));
+    fs::create_symlink("/dev/full", path("full.h5"));
+    expectOneLine(run("sweep " + quote(study) + " -q -o " + quote(path("full.h5").string())),
+                  path("full.h5").string() + ": cannot write the table: No space left on device");
+  }
 }
 
 struct Bad {

@@ -1,11 +1,13 @@
 // Reading an HDF5 result in the tests through the HDF5 C API itself (not skymbd's reader): a
-// dataset's shape and doubles, string attributes, the creation properties (chunk, filters).
+// dataset's shape and doubles, integers or strings, string attributes, the creation properties
+// (chunk, filters).
 #pragma once
 
 #include <hdf5.h>
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -59,6 +61,41 @@ inline H5Set h5Read(hid_t file, const std::string& name) {
   H5Sclose(space);
   H5Dclose(d);
   return s;
+}
+
+/// The one-dimensional integer dataset name of the file, whole, as int64 (empty when it cannot be read).
+inline std::vector<std::int64_t> h5ReadInts(hid_t file, const std::string& name) {
+  std::vector<std::int64_t> out;
+  const hid_t d = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+  if (d < 0) return out;
+  const hid_t space = H5Dget_space(d);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  out.resize(static_cast<std::size_t>(n > 0 ? n : 0));
+  if (!out.empty() && H5Dread(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) out.clear();
+  H5Sclose(space);
+  H5Dclose(d);
+  return out;
+}
+
+/// The one-dimensional dataset name of variable-length strings, whole.
+inline std::vector<std::string> h5ReadStrings(hid_t file, const std::string& name) {
+  std::vector<std::string> out;
+  const hid_t d = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+  if (d < 0) return out;
+  const hid_t space = H5Dget_space(d);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  std::vector<char*> p(static_cast<std::size_t>(n > 0 ? n : 0), nullptr);
+  if (n > 0 && H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()) >= 0) {
+    for (char* s : p) out.emplace_back(s ? s : "");
+    H5Dvlen_reclaim(type, space, H5P_DEFAULT, p.data());
+  }
+  H5Tclose(type);
+  H5Sclose(space);
+  H5Dclose(d);
+  return out;
 }
 
 /// The dataset's chunk rows (0 when not chunked) and whether shuffle and deflate are on it.
