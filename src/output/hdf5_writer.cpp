@@ -65,7 +65,9 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Model& model, const Result
 #if H5_VERSION_GE(1, 10, 7)
   H5Pset_file_locking(fapl.get(), true, true);  // locked where the file system allows it
 #endif
-  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
+  h5::Handle fcpl(H5Pcreate(H5P_FILE_CREATE));  // the root group without times either
+  if (!fcpl || H5Pset_obj_track_times(fcpl.get(), false) < 0) fail(cannot + h5::lastError());
+  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
   if (file_ < 0) fail(cannot + h5::lastError());
 
   const std::vector<std::string> body_names = [&] {
@@ -111,6 +113,8 @@ Hdf5Writer::Hdf5Writer(const std::string& path, const Model& model, const Result
                     H5Pset_shuffle(dcpl.get()) >= 0 && H5Pset_deflate(dcpl.get(), kDeflateLevel) >= 0 &&
                     H5Pset_attr_phase_change(dcpl.get(), 0, 0) >= 0 &&
                     H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER) >= 0 &&
+                    // no creation and change times in the file: the same run, the same bytes
+                    H5Pset_obj_track_times(dcpl.get(), false) >= 0 &&
                     H5Pset_chunk_cache(dapl.get(), 521, std::max<std::size_t>(1 << 20, 2 * chunk_bytes), 1.0) >= 0;
     if (!ok) fail(cannot + h5::lastError());
     s.id = H5Dcreate2(root, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, dcpl.get(), dapl.get());

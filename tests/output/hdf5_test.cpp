@@ -199,6 +199,32 @@ TEST(Hdf5Writer, ReadsBackAsTheCsvOfTheSameRows) {
   }
 }
 
+// the same rows give the same bytes: HDF5 stamps objects with their creation and change times
+// (to the second) unless told not to, and the writer tells it
+TEST(Hdf5Writer, TheSameRowsGiveTheSameBytes) {
+  const Model m = io::makeChain(3);
+  const int nq = 3 * static_cast<int>(m.bodies.size());
+  std::string bytes[2];
+  for (int k = 0; k < 2; ++k) {
+    if (k == 1) ::usleep(1'100'000);  // a second later: other times, were they written
+    const std::string path = tmp("again" + std::to_string(k) + ".h5").string();
+    auto w = output::openResultWriter(path, m, output::ResultLayout{});
+    std::vector<double> q, qd, qdd;
+    for (int r = 0; r < 50; ++r) {
+      stateOf(r, nq, q, qd, qdd);
+      w->row(r / 64.0, q.data(), qd.data(), qdd.data(), nullptr, nullptr);
+    }
+    w->finish("complete");
+    w.reset();
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    bytes[k] = ss.str();
+  }
+  ASSERT_GT(bytes[0].size(), 1000u);
+  EXPECT_TRUE(bytes[0] == bytes[1]) << "the files differ";
+}
+
 // a writer destroyed without finish (an exception through the run) leaves a valid file with
 // every row given and the status "incomplete"
 TEST(Hdf5Writer, AFileNeverFinishedKeepsItsRows) {
