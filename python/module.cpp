@@ -52,15 +52,6 @@ void warn(const std::string& message) {
   if (PyErr_WarnEx(PyExc_UserWarning, message.c_str(), 1) < 0) throw py::error_already_set();
 }
 
-/// m itself, or std::invalid_argument "FILE: what: ..." when it is spatial (dimension 3): whole
-/// runs (simulate) take spatial models, the per-state analyses and the stepper not yet.
-const Model& planarOnly(const Model& m, const char* what) {
-  if (m.dimension != 3) return m;
-  const std::string file = m.mark.file.str();
-  throw std::invalid_argument((file.empty() ? std::string() : file + ": ") + what +
-                              ": not available for spatial models (dimension: 3) yet; simulate() runs them");
-}
-
 /// A model with its settings overridden and checked (as the CLI's applyOverrides), its System
 /// with the redundant rows removed (as the CLI does), and the solver the settings name.
 struct Engine {
@@ -155,11 +146,23 @@ py::array_t<double> viewOf(const double* v, int n, py::handle base, bool writabl
   return a;
 }
 
+/// What a state vector holds, for the message of one of the wrong length, by the argument's name
+/// (q, qd, qdd, lam; another: nothing to add) and the model's dimension.
+std::string layoutOf(const std::string& what, int dimension) {
+  const bool sp = dimension == 3;
+  if (what == "q") return sp ? "x, y, z, qw, qx, qy, qz per body" : "x, y, phi per body";
+  if (what == "qd") return sp ? "vx, vy, vz, then the angular velocity in body axes, per body" : "vx, vy, w per body";
+  if (what == "qdd") return sp ? "ax, ay, az, then the angular acceleration in body axes, per body" : "ax, ay, alpha per body";
+  if (what == "lam") return "one per constraint row";
+  return "";
+}
+
 /// The doubles of a vector argument of n values. A contiguous, aligned float64 numpy vector of
 /// native byte order is read where it lies (no conversion, no reference taken: the call's fast
 /// path); anything else (a list, another dtype or layout) is converted into keep first.
 /// writable: the argument is filled by the call, so it must be such a vector already.
-double* vectorArg(py::handle h, int n, const char* what, py::object& keep, bool writable = false) {
+/// dimension: the model's, for what a wrong length should have held (layoutOf).
+double* vectorArg(py::handle h, int n, const char* what, py::object& keep, int dimension, bool writable = false) {
   using py::detail::npy_api;
   const npy_api& api = npy_api::get();
   if (api.PyArray_Check_(h.ptr())) {
@@ -180,8 +183,9 @@ double* vectorArg(py::handle h, int n, const char* what, py::object& keep, bool 
   }
   keep = conv;
   if (conv.ndim() != 1 || conv.shape(0) != n)
-    throw std::invalid_argument(std::string(what) + " must be a vector of " + std::to_string(n) +
-                                " values (x, y, phi per body), not of shape " +
+    throw std::invalid_argument(std::string(what) + " must be a vector of " + std::to_string(n) + " values" +
+                                (layoutOf(what, dimension).empty() ? "" : " (" + layoutOf(what, dimension) + ")") +
+                                ", not of shape " +
                                 (conv.ndim() == 1 ? std::to_string(conv.shape(0)) : std::to_string(conv.ndim()) + "-d"));
   return conv.mutable_data();
 }
@@ -191,8 +195,74 @@ double* vectorArg(py::handle h, int n, const char* what, py::object& keep, bool 
 struct VectorIn {
   py::object keep;
   const double* p;
-  VectorIn(py::handle h, int n, const char* what) : p(vectorArg(h, n, what, keep)) {}
+  VectorIn(py::handle h, int n, const char* what, int dimension) : p(vectorArg(h, n, what, keep, dimension)) {}
 };
+
+/// How far from unit a quaternion of q may be where it is used as given (acceleration,
+/// reactions, velocity): an integration stage's drift (1e-8 or so over a step) passes, zeros or
+/// numbers that are not a quaternion at all do not.
+constexpr double kQuaternionSlack = 1e-3;
+
+/// Spatial q: std::invalid_argument when a body's quaternion is not a rotation. made_unit: the
+/// call normalizes it first (position, set_state), so any finite nonzero one will do; otherwise
+/// it is used as given, as the integrators' stages use theirs (rotationMatrix of p as it is: the
+/// numbers are the C++ analyses' own), and must be unit within kQuaternionSlack. NaN passes to
+/// the analysis, which says so as it does for a planar q. Planar: nothing.
+void checkQuaternions(const System& sys, const double* q, bool made_unit, const char* what) {
+  if (sys.dimension() != 3) return;
+  for (int b = 0; b < sys.numBodies(); ++b) {
+    const double* p = q + 7 * b + 3;
+    const double n = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
+    if (std::isnan(n) || (made_unit ? n > 0.0 && std::isfinite(n) : std::abs(n - 1.0) <= kQuaternionSlack)) continue;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", n);
+    throw std::invalid_argument(std::string(what) + ": the quaternion (qw, qx, qy, qz) of body '" +
+                                sys.model().bodyName(b) + "' is not a rotation (its norm is " + buf + ")" +
+                                (made_unit ? "" : "; it must be unit (position() makes it so)"));
+  }
+}
+
+/// A number argument (apply's fx, fy, planar torque): TypeError naming it otherwise.
+double number(py::handle h, const char* what) {
+  try {
+    return h.cast<double>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(std::string(what) + " must be a number, not a " +
+                         std::string(py::str(h.get_type().attr("__name__"))));
+  }
+}
+
+/// apply(body, ...): body b's applied force and torque set (every one of its values: those not
+/// given are zero). Planar fx, fy (or force=(fx, fy)) and a torque; spatial force=(fx, fy, fz)
+/// and torque=(tx, ty, tz), global axes (System::appliedForces).
+void setApplied(System& sys, int b, py::handle fx, py::handle fy, py::handle force, py::handle torque) {
+  const bool spatial = sys.dimension() == 3;
+  const int k = sys.bodyWidth();
+  double* a = sys.appliedForces() + k * b;
+  double in[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  const int nf = spatial ? 3 : 2;
+  if (!force.is_none()) {
+    if (!fx.is_none() || !fy.is_none()) throw std::invalid_argument("apply: give force= or fx=, fy=, not both");
+    py::object keep;
+    const double* f = vectorArg(force, nf, spatial ? "force (fx, fy, fz)" : "force (fx, fy)", keep, sys.dimension());
+    std::copy(f, f + nf, in);
+  } else if (spatial && (!fx.is_none() || !fy.is_none())) {
+    throw std::invalid_argument("apply: a spatial model takes force=(fx, fy, fz) and torque=(tx, ty, tz), not fx=, fy=");
+  } else {
+    if (!fx.is_none()) in[0] = number(fx, "fx");
+    if (!fy.is_none()) in[1] = number(fy, "fy");
+  }
+  if (!torque.is_none()) {
+    if (spatial) {
+      py::object keep;
+      const double* t = vectorArg(torque, 3, "torque (tx, ty, tz)", keep, 3);
+      std::copy(t, t + 3, in + 3);
+    } else {
+      in[2] = number(torque, "torque");
+    }
+  }
+  std::copy(in, in + k, a);
+}
 
 // ---- a whole run --------------------------------------------------------------------------
 
@@ -215,9 +285,6 @@ struct SignalWatch {
 
 py::tuple simulate(const Model& m, const Overrides& o, bool reactions, bool energy) {
   Engine e(m, o);
-  if (reactions && e.model.dimension == 3)  // as skymbd run --reactions
-    throw std::invalid_argument(e.model.mark.file.str() + (e.model.mark.file.empty() ? "" : ": ") +
-                                "reactions: not available for spatial models (dimension: 3) yet");
   const Model& model = e.model;
   System& sys = *e.sys;
   SimulationOptions so = SimulationOptions::fromSettings(model.settings);
@@ -329,59 +396,74 @@ void blankUndetermined(const System& sys, py::array_t<double>& out) {
 class Analysis {
  public:
   Analysis(const Model& m, const Overrides& o)
-      : e_(planarOnly(m, "Analysis"), o), an_(*e_.sys, *e_.solver), lambda_(static_cast<std::size_t>(e_.sys->nc())) {}
+      : e_(m, o), an_(*e_.sys, *e_.solver), lambda_(static_cast<std::size_t>(e_.sys->nc())) {}
   System& system() { return *e_.sys; }
   Analyzer& analyzer() { return an_; }
+  /// Positions (q: 3 per body, spatial 7), velocities (qd, qdd: 3, spatial 6), constraint rows.
   int nq() const { return e_.sys->nq(); }
+  int nv() const { return e_.sys->nv(); }
   int nc() const { return e_.sys->nc(); }
+  int dim() const { return e_.sys->dimension(); }
   const Model& model() const { return e_.model; }
 
   /// qdd (and lambda) at (t, q, qd); the arrays qdd and lam filled when given (None: new ones).
   /// The per-call path of a caller's loop: arguments read in place (vectorArg), nothing else.
   py::tuple acceleration(py::handle q, py::handle qd, double t, py::handle qdd, py::handle lam) {
     py::object keep_q, keep_qd, keep;
-    const double* qv = vectorArg(q, nq(), "q", keep_q);
-    const double* qdv = vectorArg(qd, nq(), "qd", keep_qd);
-    py::object out_a = qdd.is_none() ? py::object(py::array_t<double>(nq())) : py::reinterpret_borrow<py::object>(qdd);
+    const double* qv = vectorArg(q, nq(), "q", keep_q, dim());
+    const double* qdv = vectorArg(qd, nv(), "qd", keep_qd, dim());
+    checkQuaternions(system(), qv, false, "q");
+    py::object out_a = qdd.is_none() ? py::object(py::array_t<double>(nv())) : py::reinterpret_borrow<py::object>(qdd);
     py::object out_l = lam.is_none() ? py::object(py::array_t<double>(nc())) : py::reinterpret_borrow<py::object>(lam);
-    double* a = vectorArg(out_a, nq(), "qdd", keep, true);
-    double* l = vectorArg(out_l, nc(), "lam", keep, true);
+    double* a = vectorArg(out_a, nv(), "qdd", keep, dim(), true);
+    double* l = vectorArg(out_l, nc(), "lam", keep, dim(), true);
     check(an_.acceleration(t, qv, qdv, a, l), t);
     return py::make_tuple(std::move(out_a), std::move(out_l));
   }
   /// Seconds per acceleration analysis at (t, q, qd) over n calls in a C++ loop (qdd and lambda
   /// into buffers): what a call from Python costs less its overhead (bench/python_overhead.py).
   double timeAcceleration(py::handle q, py::handle qd, double t, long n) {
-    const VectorIn qin(q, nq(), "q"), qdin(qd, nq(), "qd");
+    const VectorIn qin(q, nq(), "q", dim()), qdin(qd, nv(), "qd", dim());
     const double *qv = qin.p, *qdv = qdin.p;
-    std::vector<double> a(static_cast<std::size_t>(nq()));
+    std::vector<double> a(static_cast<std::size_t>(nv()));
     const auto t0 = std::chrono::steady_clock::now();
     for (long k = 0; k < n; ++k) an_.acceleration(t, qv, qdv, a.data(), lambda_.data());
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(n);
   }
   py::array_t<double> reactions(py::handle q, py::handle qd, double t) {
-    const VectorIn qin(q, nq(), "q"), qdin(qd, nq(), "qd");
+    const VectorIn qin(q, nq(), "q", dim()), qdin(qd, nv(), "qd", dim());
     const double *qv = qin.p, *qdv = qdin.p;
+    checkQuaternions(system(), qv, false, "q");
     check(an_.acceleration(t, qv, qdv, nullptr, lambda_.data()), t);
     py::array_t<double> out(static_cast<py::ssize_t>(reactionColumns(model()).size()));
     computeReactions(system(), an_.evaluation(), qv, lambda_.data(), out.mutable_data());
     blankUndetermined(system(), out);
     return out;
   }
-  /// q moved onto the constraints (position analysis at t).
+  /// q moved onto the constraints (position analysis at t; spatial: the quaternions made unit
+  /// first, and kept unit by the corrections, System::retract).
   py::array_t<double> position(py::handle q, double t, double tol, int max_iter) {
-    const VectorIn qin(q, nq(), "q");
+    const VectorIn qin(q, nq(), "q", dim());
+    checkQuaternions(system(), qin.p, true, "q");
     py::array_t<double> out = copyOf(qin.p, nq());
     const NewtonResult r = an_.position(t, out.mutable_data(), tol, max_iter);
     if (!r.ok()) throw SimulationFailure("position analysis at t = " + std::to_string(t) + ": " + an_.describeFailure(r));
     return out;
   }
   py::array_t<double> velocity(py::handle q, py::handle qd, double t) {
-    const VectorIn qin(q, nq(), "q"), qdin(qd, nq(), "qd");
+    const VectorIn qin(q, nq(), "q", dim()), qdin(qd, nv(), "qd", dim());
     const double* qv = qin.p;
-    py::array_t<double> out = copyOf(qdin.p, nq());
+    checkQuaternions(system(), qv, false, "q");
+    py::array_t<double> out = copyOf(qdin.p, nv());
     check(an_.velocity(t, qv, out.mutable_data()), t);
     return out;
+  }
+  /// (max |Phi|, max |Phi_q qd + Phi_t|) at (t, q, qd): how far a state is off the constraints.
+  py::tuple residuals(py::handle q, py::handle qd, double t) {
+    const VectorIn qin(q, nq(), "q", dim()), qdin(qd, nv(), "qd", dim());
+    double pos = 0.0, vel = 0.0;
+    an_.residuals(t, qin.p, qdin.p, pos, vel);
+    return py::make_tuple(pos, vel);
   }
   void check(const linalg::FactorStatus& st, double t) const {
     if (!st.ok()) throw SimulationFailure("the analysis at t = " + std::to_string(t) + " failed: " + an_.describeFailure(st));
@@ -389,7 +471,7 @@ class Analysis {
   py::tuple initialState() const {
     std::vector<double> q, qd;
     e_.sys->initialState(q, qd);
-    return py::make_tuple(copyOf(q.data(), nq()), copyOf(qd.data(), nq()));
+    return py::make_tuple(copyOf(q.data(), nq()), copyOf(qd.data(), nv()));
   }
 
  private:
@@ -414,11 +496,11 @@ class Stepper {
 
  public:
   Stepper(const Model& m, const Overrides& o, double step)
-      : e_(planarOnly(m, "Simulation (step by step)"), withStep(m, o, step)), h_(step) {
+      : e_(m, withStep(m, o, step)), h_(step) {
     SimulationOptions so = SimulationOptions::fromSettings(e_.model.settings);
     sim_ = std::make_unique<Simulation>(*e_.sys, *e_.solver, so);
     sim_->start();
-    qdd_.assign(static_cast<std::size_t>(e_.sys->nq()), 0.0);
+    qdd_.assign(static_cast<std::size_t>(e_.sys->nv()), 0.0);
     lambda_.assign(static_cast<std::size_t>(e_.sys->nc()), 0.0);
   }
   void step(std::optional<double> h, int n) {
@@ -436,10 +518,11 @@ class Stepper {
     }
   }
   void setState(py::handle q, py::handle qd, std::optional<double> t, bool project) {
-    const int nq = e_.sys->nq();
+    const System& sys = *e_.sys;
     if (t && !std::isfinite(*t)) throw std::invalid_argument("t must be a finite time, not " + std::to_string(*t));
+    const VectorIn qin(q, sys.nq(), "q", sys.dimension()), qdin(qd, sys.nv(), "qd", sys.dimension());
+    checkQuaternions(sys, qin.p, true, "q");  // made unit by setState, projected or not
     try {
-      const VectorIn qin(q, nq, "q"), qdin(qd, nq, "qd");
       sim_->setState(t.value_or(sim_->time()), qin.p, qdin.p, project);
     } catch (const AssemblyError& e) {  // its message speaks of the initial conditions
       std::string what = e.what();
@@ -451,7 +534,7 @@ class Stepper {
   py::tuple accelerations() {
     const linalg::FactorStatus st = sim_->analyzer().acceleration(sim_->time(), sim_->q(), sim_->qd(), qdd_.data(), lambda_.data());
     if (!st.ok()) throw SimulationFailure("the acceleration analysis failed: " + sim_->analyzer().describeFailure(st));
-    return py::make_tuple(copyOf(qdd_.data(), e_.sys->nq()), copyOf(lambda_.data(), e_.sys->nc()));
+    return py::make_tuple(copyOf(qdd_.data(), e_.sys->nv()), copyOf(lambda_.data(), e_.sys->nc()));
   }
   py::array_t<double> reactions() {
     accelerations();
@@ -517,6 +600,17 @@ std::vector<std::string> names(const Model& m, int what) {
   if (what == 1) for (const Joint& j : m.joints) out.push_back(j.name);
   if (what == 2) for (const Driver& d : m.drivers) out.push_back(d.name);
   if (what == 3) for (const Load& l : m.loads) out.push_back(l.name);
+  return out;
+}
+
+/// Model.body_values: output::bodyValues of every body, one row each (the CSV's numbers).
+py::array_t<double> bodyValues(const Model& m, py::handle q, py::handle qd, py::handle qdd) {
+  const int nb = m.numBodies(), kq = m.dimension == 3 ? 7 : 3, kv = m.dimension == 3 ? 6 : 3;
+  const VectorIn qin(q, kq * nb, "q", m.dimension), qdin(qd, kv * nb, "qd", m.dimension),
+      qddin(qdd, kv * nb, "qdd", m.dimension);
+  const auto nf = static_cast<py::ssize_t>(output::bodyQuantities(m).size());
+  py::array_t<double> out({static_cast<py::ssize_t>(nb), nf});
+  for (int b = 0; b < nb; ++b) output::bodyValues(m, b, qin.p, qdin.p, qddin.p, out.mutable_data(b, 0));
   return out;
 }
 
@@ -593,14 +687,15 @@ PYBIND11_MODULE(_skymbd, mod) {
       .def("body_index", &bodyIndex, py::arg("name"))
       .def("to_yaml", [](const Model& m) { return io::writeModelYaml(m); })
       .def("columns", [](const Model& m, bool reactions, bool energy) {
-             if (reactions && m.dimension == 3)
-               throw std::invalid_argument("reactions: not available for spatial models (dimension: 3) yet");
              std::vector<std::string> extra;
              if (reactions) extra = reactionColumns(m);
              if (energy)
                for (const char* c : {"energy.kinetic", "energy.potential", "energy.dissipated", "energy.input"}) extra.push_back(c);
              return splitColumns(output::csvHeader(m, extra));
            }, py::arg("reactions") = false, py::arg("energy") = false)
+      .def("body_values", &bodyValues, py::arg("q"), py::arg("qd"), py::arg("qdd"),
+           "Every body's columns of a result row at the state (q, qd, qdd): a (bodies, 9) array, spatial "
+           "(bodies, 19) (angular velocity and acceleration turned into global axes), the CLI's numbers.")
       .def("__repr__", [](const Model& m) {
         return "<skymbd.Model '" + m.name + "'" + (m.dimension == 3 ? " (spatial)" : "") + ": " +
                std::to_string(names(m, 0).size()) + " bodies, " + std::to_string(names(m, 1).size()) + " joints, " +
@@ -622,24 +717,40 @@ PYBIND11_MODULE(_skymbd, mod) {
   py::class_<Analysis>(mod, "Analysis", "The analyses at a state given by the caller (no integration).")
       .def(py::init([](const Model& m, const py::kwargs& kw) { return new Analysis(m, overridesFrom(kw)); }),
            py::arg("model"))
-      .def_property_readonly("nq", &Analysis::nq)
+      .def_property_readonly("nq", &Analysis::nq, "Length of q: 3 per body, spatial 7")
+      .def_property_readonly("nv", &Analysis::nv, "Length of qd and qdd: 3 per body, spatial 6")
       .def_property_readonly("nc", &Analysis::nc)
-      .def("initial_state", &Analysis::initialState, "The model's initial (q, qd), as written (not assembled).")
+      .def_property_readonly("model", [](const Analysis& a) -> const Model& { return a.model(); },
+                             py::return_value_policy::reference_internal, "The model, its settings overridden")
+      .def("initial_state", &Analysis::initialState,
+           "The model's initial (q, qd), as written (not assembled; spatial: the angular velocity turned into body axes).")
       .def("acceleration", &Analysis::acceleration, py::arg("q"), py::arg("qd"), py::arg("t") = 0.0,
            py::arg("qdd") = py::none(), py::arg("lam") = py::none(),
-           "(qdd, lambda) at (t, q, qd); pass qdd= and lam= arrays to have them filled instead of new ones.")
+           "(qdd, lambda) at (t, q, qd); pass qdd= and lam= arrays to have them filled instead of new ones. "
+           "Spatial: q 7 per body (r, unit quaternion), qd and qdd 6 (r' and the angular velocity, acceleration in "
+           "body axes).")
       .def("reactions", &Analysis::reactions, py::arg("q"), py::arg("qd"), py::arg("t") = 0.0,
            "Joint reactions and driver efforts at (t, q, qd), in the order of reaction_columns.")
       .def_property_readonly("reaction_columns", [](const Analysis& a) { return reactionColumns(a.model()); })
       .def("_time_acceleration", &Analysis::timeAcceleration, py::arg("q"), py::arg("qd"), py::arg("t"), py::arg("n"))
       .def("position", &Analysis::position, py::arg("q"), py::arg("t") = 0.0, py::arg("tol") = 1e-10,
-           py::arg("max_iter") = 50, "q moved onto the constraints by the smallest mass-weighted distance.")
+           py::arg("max_iter") = 50,
+           "q moved onto the constraints by the smallest mass-weighted distance (spatial: quaternions made unit).")
       .def("velocity", &Analysis::velocity, py::arg("q"), py::arg("qd"), py::arg("t") = 0.0,
            "qd projected onto the velocity constraints at q.")
+      .def("residuals", &Analysis::residuals, py::arg("q"), py::arg("qd"), py::arg("t") = 0.0,
+           "(max |Phi|, max |Phi_q qd + Phi_t|) at (t, q, qd): the position and velocity constraint residuals.")
       .def_property_readonly("applied", [](py::object self) {
              auto& a = self.cast<Analysis&>();
-             return viewOf(a.system().appliedForces(), a.nq(), self, true);
-           }, "Generalized forces applied from outside (fx, fy, torque per body), added to Q; writable.");
+             return viewOf(a.system().appliedForces(), a.nv(), self, true);
+           }, "Forces applied from outside at each body's centre of mass, global axes (fx, fy, torque per body; "
+              "spatial fx, fy, fz, tx, ty, tz), added to Q; writable.")
+      .def("apply", [](Analysis& a, const std::string& body, py::handle fx, py::handle fy, py::handle torque,
+                       py::handle force) {
+             setApplied(a.system(), bodyIndex(a.model(), body), fx, fy, force, torque);
+           }, py::arg("body"), py::arg("fx") = py::none(), py::arg("fy") = py::none(), py::arg("torque") = py::none(),
+           py::kw_only(), py::arg("force") = py::none(),
+           "Sets a body's applied force and torque, as Simulation.apply.");
 
   py::class_<Stepper>(mod, "Simulation", "One step at a time, for a caller's loop (controllers).")
       .def(py::init([](const Model& m, double step, const py::kwargs& kw) {
@@ -649,20 +760,25 @@ PYBIND11_MODULE(_skymbd, mod) {
            "n steps of h (the step given when made, by default), each projected onto the constraints.")
       .def_property_readonly("t", [](Stepper& s) { return s.sim().time(); })
       .def_property_readonly("h", &Stepper::defaultStep)
+      .def_property_readonly("model", [](const Stepper& s) -> const Model& { return s.model(); },
+                             py::return_value_policy::reference_internal, "The model, its settings overridden")
       .def_property_readonly("q", [](py::object self) {
              auto& s = self.cast<Stepper&>();
              return viewOf(s.sim().q(), s.system().nq(), self, false);
            }, "The coordinates now (a read-only view: copy it to keep it).")
       .def_property_readonly("qd", [](py::object self) {
              auto& s = self.cast<Stepper&>();
-             return viewOf(s.sim().qd(), s.system().nq(), self, false);
-           }, "The velocities now (a read-only view).")
+             return viewOf(s.sim().qd(), s.system().nv(), self, false);
+           }, "The velocities now (a read-only view; spatial: r', then the angular velocity in body axes).")
+      .def_property_readonly("nq", [](Stepper& s) { return s.system().nq(); }, "Length of q: 3 per body, spatial 7")
+      .def_property_readonly("nv", [](Stepper& s) { return s.system().nv(); }, "Length of qd: 3 per body, spatial 6")
       .def("state", [](Stepper& s) {
-             return py::make_tuple(s.sim().time(), copyOf(s.sim().q(), s.system().nq()), copyOf(s.sim().qd(), s.system().nq()));
+             return py::make_tuple(s.sim().time(), copyOf(s.sim().q(), s.system().nq()), copyOf(s.sim().qd(), s.system().nv()));
            }, "(t, q, qd), copies.")
       .def("set_state", &Stepper::setState, py::arg("q"), py::arg("qd"), py::arg("t") = py::none(),
            py::arg("project") = true, "Replaces the state; project: onto the constraints first.")
-      .def("accelerations", &Stepper::accelerations, "(qdd, lambda) at the state now.")
+      .def("accelerations", &Stepper::accelerations,
+           "(qdd, lambda) at the state now (spatial qdd: r'' and the angular acceleration in body axes).")
       .def("reactions", &Stepper::reactions, "Joint reactions and driver efforts now (reaction_columns).")
       .def_property_readonly("reaction_columns", [](const Stepper& s) { return reactionColumns(s.model()); })
       .def("energy", [](Stepper& s) {
@@ -670,16 +786,17 @@ PYBIND11_MODULE(_skymbd, mod) {
            }, "Kinetic plus potential energy now.")
       .def_property_readonly("applied", [](py::object self) {
              auto& s = self.cast<Stepper&>();
-             return viewOf(s.system().appliedForces(), s.system().nq(), self, true);
-           }, "Generalized forces applied from outside (fx, fy, torque per body at its centre of mass, global "
-              "axes), added to Q at every evaluation until changed; writable, zero at first.")
-      .def("apply", [](Stepper& s, const std::string& body, double fx, double fy, double torque) {
-             double* a = s.system().appliedForces() + 3 * bodyIndex(s.model(), body);
-             a[0] = fx;
-             a[1] = fy;
-             a[2] = torque;
-           }, py::arg("body"), py::arg("fx") = 0.0, py::arg("fy") = 0.0, py::arg("torque") = 0.0,
-           "Sets the force and torque applied to a body (at its centre of mass) from now on.")
+             return viewOf(s.system().appliedForces(), s.system().nv(), self, true);
+           }, "Forces applied from outside at each body's centre of mass, global axes (fx, fy, torque per body; "
+              "spatial fx, fy, fz, tx, ty, tz), added to Q at every evaluation until changed; writable, zero at first.")
+      .def("apply", [](Stepper& s, const std::string& body, py::handle fx, py::handle fy, py::handle torque,
+                       py::handle force) {
+             setApplied(s.system(), bodyIndex(s.model(), body), fx, fy, force, torque);
+           }, py::arg("body"), py::arg("fx") = py::none(), py::arg("fy") = py::none(), py::arg("torque") = py::none(),
+           py::kw_only(), py::arg("force") = py::none(),
+           "Sets the force and torque applied to a body at its centre of mass from now on, global axes (those not "
+           "given: zero). Planar: fx, fy (or force=(fx, fy)) and torque; spatial: force=(fx, fy, fz), "
+           "torque=(tx, ty, tz).")
       .def_property_readonly("steps", [](Stepper& s) { return s.sim().stepStats().steps; })
       .def_property_readonly("worst_step_seconds", [](Stepper& s) { return s.sim().stepStats().step_seconds_max; });
 }

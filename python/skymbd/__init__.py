@@ -12,8 +12,11 @@
         sim.step()
 
 Spatial models (dimension: 3) load and run with simulate (19 columns a body: x, y, z, the
-quaternion qw..qz, velocities, angular velocities, accelerations); Analysis and Simulation
-(step by step) take planar models only.
+quaternion qw..qz, velocities, angular velocities, accelerations, global axes), and take
+Analysis and Simulation (step by step) too: there q is 7 numbers a body (x, y, z, qw, qx, qy,
+qz), qd and qdd 6 (r' and the angular velocity or acceleration in BODY axes, as MuJoCo's free
+joint); model.body_values(q, qd, qdd) gives the result columns (global axes). Forces:
+sim.apply("top", force=(fx, fy, fz), torque=(tx, ty, tz)), global axes.
 
 Errors are exceptions with the messages of the command line: ModelError (a ValueError, with
 file, line, column), AssemblyError, SimulationError (a failed run: its rows so far in .result).

@@ -7,8 +7,8 @@
 // velocities the same. A spatial model (Model::dimension 3; issue 14) has q_b = (r, p): 7
 // positions (the centre of mass and a unit quaternion) and v_b = (r', w' in body axes): 6
 // velocities, the width of its Jacobian blocks (src/elements/spatial/frame.hpp); nq() counts
-// positions, nv() velocities (equal for planar models). The linear solvers take both; the
-// analyses, the integrators and the implicit Newton matrix planar models only so far.
+// positions, nv() velocities (equal for planar models). The linear solvers, the analyses and
+// the explicit integrators take both; the implicit methods' Newton matrix planar models only so far.
 // Rows: the constraint equations of every constraint element — the joints in model order, then
 // the drivers. "Joint" below means a constraint element (numJoints() counts the drivers too).
 #pragma once
@@ -178,11 +178,14 @@ class System {
   /// time-varying loads): energy() then changes by that work.
   bool hasUncountedWork() const;
 
-  /// Generalized forces applied from outside the model (a controller in the caller's loop:
-  /// Python's Simulation.applied): nq values, per body fx, fy [N] at the centre of mass in global
-  /// axes and a torque [N m], added to Q at every evaluation until changed; zero when built.
-  /// Their power, applied . qd, counts as input (loadPower); while any is nonzero,
-  /// hasUncountedWork() is true.
+  /// Forces applied from outside the model (a controller in the caller's loop: Python's
+  /// Simulation.applied): nv values, per body fx, fy [N] at the centre of mass in global axes and
+  /// a torque [N m] (spatial: fx, fy, fz and tx, ty, tz, both in global axes; the torque is
+  /// turned into body axes, Q's, at every evaluation, so it stays fixed in space while the body
+  /// turns), added to Q at every evaluation until changed; zero when built. Their power (F . r'
+  /// + tau . w) counts as input (loadPower); while any is nonzero, hasUncountedWork() is true.
+  /// Not in the implicit methods' Newton matrix (dQ/dq of a spatial torque: those refuse
+  /// spatial models so far).
   double* appliedForces() { return applied_.data(); }
   const double* appliedForces() const { return applied_.data(); }
 
@@ -206,6 +209,7 @@ class System {
   double potentialEnergySpatial(double t, const double* q) const;
   void loadPowerSpatial(double t, const double* q, const double* qd, double& dissipated, double& input) const;
   bool uncountedWorkSpatial() const;
+  Vec3 appliedTorqueInBody(const double* q, int b) const;  // A^T tau of body b's applied torque
   struct Element3 {  // a spatial constraint element, laid out
     int kind;        // kSpatial* below
     int index;       // into SpatialModel::joints or ::drivers
@@ -242,7 +246,7 @@ class System {
   std::size_t jac_size_ = 0;
   std::vector<double> m_, m_inv_;            // (nv) diagonal of M, planar: of M^-1
   std::vector<double> minv_blocks_;          // spatial: massInverse(), 12 per body
-  std::vector<double> applied_;              // (nq) appliedForces()
+  std::vector<double> applied_;              // (nv) appliedForces()
   std::vector<Element> elems_;               // (nj + nd)
   struct KindRun {
     int kind, begin, end;  // by_kind_[begin, end) are the elements of this kind

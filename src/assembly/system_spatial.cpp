@@ -358,8 +358,9 @@ void System::evaluateSpatial(double t, const double* q, const double* qd, unsign
     }
     withLoad(sm, sm.loads[l], t, [&](auto type, const auto& data) { decltype(type)::evaluate(data, v); });
   }
-  // each body: gravity, the gyroscopic term -w' x (J w'), what is applied from outside, then
-  // its load slots in model order
+  // each body: gravity, the gyroscopic term -w' x (J w'), what is applied from outside (its
+  // torque given in global axes, so turned into body axes here, at this q: a torque that stays
+  // fixed in space while the body turns), then its load slots in model order
   const Vec3 g = sm.gravity;
   for (int b = 0; b < nb_; ++b) {
     double* Q = ev.Q.data() + kV * b;
@@ -371,9 +372,11 @@ void System::evaluateSpatial(double t, const double* q, const double* qd, unsign
       const Vec3 wb(qd[kV * b + 3], qd[kV * b + 4], qd[kV * b + 5]);
       gyro = -wb.cross(J * wb);
     }
+    Vec3 tau(A[3], A[4], A[5]);  // zero (no controller): nothing to turn, the sum below as it was
+    if (tau[0] != 0.0 || tau[1] != 0.0 || tau[2] != 0.0) tau = appliedTorqueInBody(q, b);
     for (int k = 0; k < 3; ++k) {
       Q[k] = m * g[k] + A[k];
-      Q[3 + k] = gyro[k] + A[3 + k];
+      Q[3 + k] = gyro[k] + tau[k];
     }
     for (int k = slot0_[b]; k < slot0_[b + 1]; ++k) {
       const double* Ql = ev.Qload.data() + slots_[k];
@@ -421,7 +424,20 @@ void System::loadPowerSpatial(double t, const double* q, const double* qd, doubl
       input += in;
     });
   }
-  for (int i = 0; i < nv(); ++i) input += applied_[i] * qd[i];
+  // the applied forces' power: F . r' + tau . w, w = A w' in global axes as tau is
+  for (int b = 0; b < nb_; ++b) {
+    const double* A = applied_.data() + kV * b;
+    if (A[0] == 0.0 && A[1] == 0.0 && A[2] == 0.0 && A[3] == 0.0 && A[4] == 0.0 && A[5] == 0.0) continue;
+    const double* v = qd + kV * b;
+    const Vec3 tau = appliedTorqueInBody(q, b);
+    input += A[0] * v[0] + A[1] * v[1] + A[2] * v[2] + tau[0] * v[3] + tau[1] * v[4] + tau[2] * v[5];
+  }
+}
+
+Vec3 System::appliedTorqueInBody(const double* q, int b) const {
+  const double* A = applied_.data() + kV * b;
+  const double* p = q + kQ * b + 3;
+  return sp::rotationMatrix(Quat(p[0], p[1], p[2], p[3])).transpose() * Vec3(A[3], A[4], A[5]);
 }
 
 bool System::uncountedWorkSpatial() const {

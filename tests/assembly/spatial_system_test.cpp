@@ -310,6 +310,41 @@ TEST(SpatialSystem, RetractKeepsQuaternionsUnitAndSolversTakeSpatialModels) {
 namespace skymbd {
 namespace {
 
+// appliedForces (Python's Simulation.apply): per body F and a torque, both in global axes, added
+// to Q as F and A^T tau (the torque turned into body axes at the q evaluated), and their power
+// F . r' + tau . w counted as input
+TEST(SpatialSystem, AppliedForceAndTorqueInGlobalAxes) {
+  std::mt19937 g(7);
+  System sys(everyElement(g));
+  std::vector<double> q, v;
+  sys.initialState(q, v);
+  for (double& x : v) x = std::uniform_real_distribution<double>(-1, 1)(g);
+  Evaluation e0 = sys.makeEvaluation(), e1 = sys.makeEvaluation();
+  sys.evaluate(0.0, q.data(), v.data(), System::kForces, e0);
+  double d0 = 0.0, in0 = 0.0;
+  sys.loadPower(0.0, q.data(), v.data(), d0, in0);
+  const int b = 1;
+  const Vec3 F(1.5, -2.0, 0.5), tau(0.3, 0.7, -1.1);
+  double* a = sys.appliedForces() + 6 * b;
+  for (int k = 0; k < 3; ++k) a[k] = F[k], a[3 + k] = tau[k];
+  EXPECT_TRUE(sys.hasUncountedWork());
+  sys.evaluate(0.0, q.data(), v.data(), System::kForces, e1);
+  const double* p = q.data() + 7 * b + 3;
+  const Mat3 A = sp::rotationMatrix(Quat(p[0], p[1], p[2], p[3]));
+  ASSERT_GT((A - Mat3::Identity()).norm(), 0.1);  // a body turned: body and global axes differ
+  const Vec3 tb = A.transpose() * tau;
+  for (int i = 0; i < sys.nv(); ++i) {
+    const int body = i / 6, k = i % 6;
+    const double want = body != b ? 0.0 : k < 3 ? F[k] : tb[k - 3];
+    EXPECT_NEAR(e1.Q[i] - e0.Q[i], want, 1e-14) << i;
+  }
+  double d1 = 0.0, in1 = 0.0;
+  sys.loadPower(0.0, q.data(), v.data(), d1, in1);
+  const Vec3 rd(v[6 * b], v[6 * b + 1], v[6 * b + 2]), w = A * Vec3(v[6 * b + 3], v[6 * b + 4], v[6 * b + 5]);
+  EXPECT_EQ(d1, d0);
+  EXPECT_NEAR(in1 - in0, F.dot(rd) + tau.dot(w), 1e-14);
+}
+
 TEST(SpatialSystem, MassProductsAndTangentDifference) {
   std::mt19937 g(9);
   const System sys(everyElement(g));

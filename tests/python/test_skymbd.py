@@ -475,18 +475,245 @@ def test_spatial_dict_is_the_yaml_model(tmp_path):
         skymbd.from_dict({**d, "bodies": [{**d["bodies"][0], "inertia": [1, 1, 3]}]})
 
 
-def test_spatial_what_python_does_not_take_yet_says_so():
+def test_spatial_implicit_integrators_are_refused():
     path = spatial("rssr.yaml")
     m = skymbd.load(path)
-    with pytest.raises(ValueError, match=r"rssr\.yaml: reactions: not available for spatial models"):
-        skymbd.simulate(m, reactions=True)
-    with pytest.raises(ValueError, match="reactions: not available for spatial models"):
-        m.columns(reactions=True)
-    with pytest.raises(ValueError, match=r"rssr\.yaml: Analysis: not available for spatial models .*simulate\(\) runs them"):
-        skymbd.Analysis(m)
-    with pytest.raises(ValueError, match=r"rssr\.yaml: Simulation \(step by step\): not available for spatial models"):
-        skymbd.Simulation(m)
     with pytest.raises(ValueError, match=r"rssr\.yaml: integrator bdf does not take spatial models"):
         skymbd.simulate(m, integrator="bdf")
+    with pytest.raises(ValueError, match=r"rssr\.yaml: integrator genalpha does not take spatial models"):
+        skymbd.Simulation(m, integrator="genalpha")
     with pytest.raises(skymbd.ModelError, match=r"rssr\.yaml.*t_end"):
         skymbd.simulate(m, t_end=-1.0)
+
+
+# spatial state vectors: q 7 per body (r, quaternion), qd and qdd 6 (r', and the angular velocity
+# and acceleration in body axes); body_values turns them into the result's columns (global axes)
+
+def rotation(p):
+    w, x, y, z = p
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def spatial_state_of_row(row, nb):
+    """(q, qd, qdd-in-global-axes) from a result row: w turned into body axes, w' = A^T w."""
+    q, qd, alpha = [], [], []
+    for b in range(nb):
+        c = row[1 + 19 * b: 1 + 19 * (b + 1)]
+        A = rotation(c[3:7])
+        q.extend(c[0:7])
+        qd.extend(np.concatenate([c[7:10], A.T @ c[10:13]]))
+        alpha.append(c[13:19])
+    return np.array(q), np.array(qd), np.array(alpha)
+
+
+@pytest.mark.parametrize("name", ["rssr.yaml", "double_pendulum.yaml", "heavy_top.yaml"])
+def test_spatial_analysis_equals_the_cli_first_row(tmp_path, name):
+    p, columns, data = cli_run(tmp_path, spatial(name), "--t-end", "0.05")
+    assert p.returncode == 0, p.stderr
+    m = skymbd.load(spatial(name))
+    nb = len(m.bodies)
+    a = skymbd.Analysis(m)
+    assert (a.nq, a.nv) == (7 * nb, 6 * nb) == (m.nq, m.nv)
+    # at the assembled initial state (the step-by-step simulation's first): to the last bit
+    t, q, qd = skymbd.Simulation(m).state()
+    assert t == 0.0 and q.shape == (7 * nb,) and qd.shape == (6 * nb,)
+    qdd, lam = a.acceleration(q, qd)
+    assert qdd.shape == (6 * nb,) and lam.shape == (a.nc,)
+    assert same_bits(m.body_values(q, qd, qdd).ravel(), data[0, 1:1 + 19 * nb])
+    # from the CSV row itself (w in global axes, turned into body axes): to rounding
+    q2, qd2, ref = spatial_state_of_row(data[0], nb)
+    qdd2, _ = a.acceleration(q2, qd2)
+    got = m.body_values(q2, qd2, qdd2)[:, 13:19]
+    assert np.max(np.abs(got - ref)) <= 1e-12 * max(1.0, np.max(np.abs(ref)))
+    # initial_state: the file's, angular velocity in body axes
+    q0, qd0 = a.initial_state()
+    assert q0.shape == (7 * nb,) and qd0.shape == (6 * nb,)
+    w = m.body_values(q0, qd0, np.zeros(6 * nb))[:, 10:13]
+    w_file = np.array([rotation(q0[7 * b + 3:7 * b + 7]) @ qd0[6 * b + 3:6 * b + 6] for b in range(nb)])
+    assert np.max(np.abs(w - w_file)) < 1e-14 * max(1.0, np.max(np.abs(w)))
+
+
+def test_spatial_position_keeps_quaternions_unit_and_meets_the_constraints():
+    m = skymbd.load(spatial("rssr.yaml"))
+    a = skymbd.Analysis(m)
+    _, q, qd = skymbd.Simulation(m).state()
+    assert a.residuals(q, qd)[0] < 1e-10
+    rng = np.random.default_rng(14)
+    off = q + 1e-2 * rng.standard_normal(q.size)  # off the constraints, quaternions not unit
+    assert a.residuals(off, qd)[0] > 1e-3
+    fixed = a.position(off, tol=1e-12)
+    pos, _ = a.residuals(fixed, qd)
+    assert pos < 1e-10
+    norms = np.linalg.norm(fixed.reshape(-1, 7)[:, 3:7], axis=1)
+    assert np.max(np.abs(norms - 1.0)) < 1e-14
+    assert np.max(np.abs(fixed - q)) < 0.1
+    # the velocities onto the constraints at that position
+    qd2 = a.velocity(fixed, qd + 0.1)
+    assert a.residuals(fixed, qd2)[1] < 1e-10
+
+
+def test_spatial_steps_equal_a_fixed_step_run():
+    name = spatial("double_pendulum.yaml")
+    r = skymbd.simulate(name, t_end=0.2, report_step=0.01, integrator="rk4", fixed_step=0.01)
+    sim = skymbd.Simulation(name, step=0.01, integrator="rk4")
+    m = sim.model
+    nb = len(m.bodies)
+    assert (sim.nq, sim.nv) == (14, 12) and sim.qd.shape == (12,)
+    for k in range(1, 21):
+        sim.step()
+        qdd, _ = sim.accelerations()
+        row = m.body_values(sim.q, sim.qd, qdd).ravel()
+        assert np.max(np.abs(row - r.data[k, 1:1 + 19 * nb])) < 1e-12, k
+    assert sim.t == pytest.approx(0.2) and sim.steps == 20
+    norms = np.linalg.norm(np.asarray(sim.q).reshape(-1, 7)[:, 3:7], axis=1)
+    assert np.max(np.abs(norms - 1.0)) < 1e-14
+    # set_state: back to the start, the same steps again, bit for bit
+    again = skymbd.Simulation(name, step=0.01, integrator="rk4")
+    t0, q0, qd0 = again.state()
+    again.step(n=20)
+    sim.set_state(q0, qd0, t=0.0, project=False)
+    sim.step(n=20)
+    assert np.array_equal(sim.q, again.q) and np.array_equal(sim.qd, again.qd)
+
+
+@pytest.mark.parametrize("name", ["rssr.yaml", "double_pendulum.yaml"])
+def test_spatial_reactions_equal_the_cli(tmp_path, name):
+    p, columns, data = cli_run(tmp_path, spatial(name), "--reactions", "--t-end", "0.2")
+    assert p.returncode == 0, p.stderr
+    m = skymbd.load(spatial(name))
+    nb, nj = len(m.bodies), len(m.joints)
+    r = skymbd.simulate(m, t_end=0.2, reactions=True)
+    assert r.columns == columns == m.columns(reactions=True)
+    assert columns[1 + 19 * nb:1 + 19 * nb + 12] == [m.joints[0] + "." + e + "." + c for e in "ij"
+                                                    for c in ["fx", "fy", "fz", "tx", "ty", "tz"]]
+    assert len(columns) == 1 + 19 * nb + 12 * nj
+    assert same_bits(r.data, data)
+    # per state: at the assembled initial state, the CLI's first row
+    a = skymbd.Analysis(m)
+    sim = skymbd.Simulation(m)
+    _, q, qd = sim.state()
+    assert a.reaction_columns == sim.reaction_columns == columns[1 + 19 * nb:]
+    assert same_bits(a.reactions(q, qd), data[0, 1 + 19 * nb:])
+    assert same_bits(sim.reactions(), data[0, 1 + 19 * nb:])
+    # a joint's forces on its two bodies: equal and opposite
+    react = a.reactions(q, qd).reshape(nj, 2, 6)
+    assert np.max(np.abs(react[:, 0, :3] + react[:, 1, :3])) < 1e-12 * np.max(np.abs(react))
+
+
+def free_body(orientation=(1.0, 0.0, 0.0, 0.0), inertia=(0.1, 0.2, 0.3), gravity=(0.0, -9.81, 0.0)):
+    return {"dimension": 3, "name": "free", "gravity": list(gravity),
+            "bodies": [{"name": "b", "mass": 2.0, "inertia": list(inertia), "position": [0.1, 0.2, 0.3],
+                        "orientation": list(orientation)}],
+            "simulation": {"t_end": 1.0}}
+
+
+def test_spatial_applied_force_and_torque_on_a_free_body():
+    # r'' = g + F / m; at rest w'' = J^-1 A^T tau (body axes), so the global alpha = A J^-1 A^T tau
+    p = np.array([0.8, 0.2, -0.4, 0.4])
+    p /= np.linalg.norm(p)
+    d = free_body(orientation=p.tolist())
+    F, tau = np.array([4.0, 1.0, -2.0]), np.array([0.3, -0.6, 0.9])
+    J = np.diag([0.1, 0.2, 0.3])
+    A = rotation(p)
+    alpha = A @ np.linalg.solve(J, A.T @ tau)
+    for make in (skymbd.Analysis, skymbd.Simulation):
+        s = make(d)
+        s.apply("b", force=F, torque=tuple(tau))
+        assert np.array_equal(s.applied, np.concatenate([F, tau]))
+        if make is skymbd.Analysis:
+            q, qd = s.initial_state()
+            qdd, _ = s.acceleration(q, qd)
+        else:
+            q, qd = s.q, s.qd
+            qdd, _ = s.accelerations()
+        assert np.max(np.abs(qdd[:3] - (np.array([0.0, -9.81, 0.0]) + F / 2.0))) < 1e-14
+        got = s.model.body_values(q, qd, qdd)[0, 16:19]
+        assert np.max(np.abs(got - alpha)) < 1e-13
+        s.apply("b")  # nothing given: nothing applied
+        assert not np.any(s.applied)
+
+
+def test_spatial_applied_torque_stays_fixed_in_space():
+    # a ball (J = c I: no gyroscopic term) from rest under a constant global torque: w = tau t / c
+    # in global axes while the body turns through a large angle (a torque turned with the body
+    # would be off by O(1)); to rk4's error, since the state integrated is w' in body axes
+    c = 0.05
+    sim = skymbd.Simulation(free_body(inertia=(c, c, c), gravity=(0, 0, 0)), step=1e-2, integrator="rk4")
+    tau = np.array([0.1, 0.05, -0.08])
+    sim.apply("b", torque=tau)
+    sim.step(n=100)
+    qdd, _ = sim.accelerations()
+    row = sim.model.body_values(sim.q, sim.qd, qdd)[0]
+    assert np.max(np.abs(row[10:13] - tau * sim.t / c)) < 1e-8
+    assert np.max(np.abs(row[16:19] - tau / c)) < 1e-12  # at this q, exactly
+    turned = 2 * math.acos(min(1.0, abs(sim.q[3])))
+    assert turned > 1.0
+    # the energy: kinetic = work of the torque, tau . theta = |tau|^2 t^2 / (2 c)
+    assert sim.energy() == pytest.approx(np.dot(tau, tau) * sim.t ** 2 / (2 * c), rel=1e-8)
+
+
+def test_spatial_energy_is_the_run_energy(tmp_path):
+    m = skymbd.load(spatial("heavy_top.yaml"))
+    r = skymbd.simulate(m, t_end=0.05, energy=True)
+    sim = skymbd.Simulation(m)
+    assert sim.energy() == r["energy.kinetic"][0] + r["energy.potential"][0]
+    # closed form at the start: (m v^2 + w'.J w') / 2 + m g y
+    _, q, qd = sim.state()
+    J = np.diag([0.002, 0.002, 0.003])
+    ke = 0.5 * (np.dot(qd[:3], qd[:3]) + qd[3:6] @ J @ qd[3:6])
+    assert sim.energy() == pytest.approx(ke + 9.81 * q[1], rel=1e-13)
+
+
+def test_spatial_wrong_lengths_say_what_they_hold():
+    m = skymbd.load(spatial("rssr.yaml"))
+    a = skymbd.Analysis(m)
+    sim = skymbd.Simulation(m)
+    _, q, qd = sim.state()
+    with pytest.raises(ValueError, match=r"^q must be a vector of 21 values \(x, y, z, qw, qx, qy, qz per body\), not of shape 18$"):
+        a.acceleration(q[:18], qd)
+    with pytest.raises(ValueError, match=r"^qd must be a vector of 18 values \(vx, vy, vz, then the angular velocity in body axes, per body\), not of shape 21$"):
+        a.acceleration(q, q)
+    with pytest.raises(ValueError, match=r"^qdd must be a writable contiguous float64 vector of 18 values$"):
+        a.acceleration(q, qd, qdd=np.empty(21))
+    with pytest.raises(ValueError, match="qd must be a vector of 18 values"):
+        sim.set_state(q, np.zeros(21))
+    with pytest.raises(ValueError, match="q must be a vector of 21 values"):
+        a.position(np.zeros(18))
+    with pytest.raises(ValueError, match="qdd must be a vector of 18 values"):
+        m.body_values(q, qd, np.zeros(21))
+    with pytest.raises(ValueError, match=r"^force \(fx, fy, fz\) must be a vector of 3 values, not of shape 2$"):
+        sim.apply("crank", force=(1.0, 2.0))
+    with pytest.raises(ValueError, match=r"spatial model takes force=\(fx, fy, fz\)"):
+        sim.apply("crank", fx=1.0)
+    with pytest.raises(ValueError, match=r"^torque \(tx, ty, tz\) must be a vector of 3 values"):
+        sim.apply("crank", torque=1.0)
+    zero = q.copy()
+    zero[3:7] = 0.0
+    with pytest.raises(ValueError, match=r"^q: the quaternion \(qw, qx, qy, qz\) of body 'crank' is not a rotation \(its norm is 0\); it must be unit"):
+        a.acceleration(zero, qd)
+    with pytest.raises(ValueError, match="of body 'crank' is not a rotation"):
+        a.position(zero)
+    with pytest.raises(ValueError, match="of body 'crank' is not a rotation"):
+        sim.set_state(zero, qd)
+    # a quaternion a little off unit (an integration stage's) is used as given
+    near = q.copy()
+    near[3:7] *= 1 + 1e-9
+    assert np.all(np.isfinite(a.acceleration(near, qd)[0]))
+
+
+def test_planar_apply_keeps_its_signature():
+    sim = skymbd.Simulation(pendulum_dict())
+    sim.apply("rod", 1.0, 2.0, 3.0)
+    assert sim.applied.tolist() == [1.0, 2.0, 3.0]
+    sim.apply("rod", torque=4.0)
+    assert sim.applied.tolist() == [0.0, 0.0, 4.0]
+    sim.apply("rod", force=(5.0, 6.0), torque=7.0)
+    assert sim.applied.tolist() == [5.0, 6.0, 7.0]
+    with pytest.raises(ValueError, match="not both"):
+        sim.apply("rod", fx=1.0, force=(1.0, 2.0))
+    with pytest.raises(TypeError, match="torque must be a number"):
+        sim.apply("rod", torque="x")
+    with pytest.raises(ValueError, match=r"^qd must be a vector of 3 values \(vx, vy, w per body\)"):
+        sim.set_state(sim.q, np.zeros(4))
