@@ -229,10 +229,10 @@ simulation: {t_end: 0.2, report_step: 0.05}
   EXPECT_NE(seen[0], seen[1]);
 }
 
-TEST_F(Sweep, FailingRunsAreRecordedAndTheOthersComplete) {
-  // run 1: a mass the reader rejects; run 2: a ground pivot the linkage cannot reach (the
-  // assembly fails, skymbd run's exit 3); run 3: an output past the run's own end (t_end a parameter)
-  const std::string study = write("fail.yaml", withModel(R"(model: MODEL
+// runs that fail three ways: run 1 a mass the reader rejects; run 2 a ground pivot the linkage
+// cannot reach (the assembly fails, skymbd run's exit 3); run 3 an output past the run's own
+// end (t_end a parameter); and outputs of every kind (an extremum: two columns)
+const char* kFailingStudy = R"(model: MODEL
 design: list
 parameters:
   - {path: bodies.crank.mass}
@@ -243,12 +243,16 @@ runs:
   - [-1, 3, 0.2]
   - [1, 10, 0.2]
   - [2, 3, 0.05]
-  - [2, 3, 0.2]
+  - [2.5, 3, 0.2]
 outputs:
-  - {column: crank.phi, at: [0.1]}
-  - final: [crank.phi]
+  - {column: crank.phi, at: [0.1, 0.15]}
+  - {column: crank.w, max: true}
+  - final: [crank.phi, follower.vy]
 simulation: {report_step: 0.01}
-)"));
+)";
+
+TEST_F(Sweep, FailingRunsAreRecordedAndTheOthersComplete) {
+  const std::string study = write("fail.yaml", withModel(kFailingStudy));
   const Outcome o = run("sweep " + quote(study) + " -o " + quote(path("fail.csv").string()) + " -q --jobs 2");
   EXPECT_EQ(o.code, 3) << o.err;
   EXPECT_EQ(linesOf(o.err).size(), 1u) << o.err;
@@ -287,26 +291,6 @@ simulation: {t_end: 0.1}
 
 // ---- the table as HDF5 (-o *.h5) --------------------------------------------------------
 
-// runs that fail three ways (as FailingRunsAreRecordedAndTheOthersComplete) and outputs of
-// every kind (an extremum: two columns)
-const char* kFailingStudy = R"(model: MODEL
-design: list
-parameters:
-  - {path: bodies.crank.mass}
-  - {path: "joints.D.point_j[0]"}
-  - {path: simulation.t_end}
-runs:
-  - [1, 3, 0.2]
-  - [-1, 3, 0.2]
-  - [1, 10, 0.2]
-  - [2, 3, 0.05]
-  - [2.5, 3, 0.2]
-outputs:
-  - {column: crank.phi, at: [0.1, 0.15]}
-  - {column: crank.w, max: true}
-  - final: [crank.phi, follower.vy]
-simulation: {report_step: 0.01}
-)";
 
 // a cell of the CSV as the double it reads back as (%.17g and the shortest text both round-trip)
 double cellValue(const std::string& cell) { return std::strtod(cell.c_str(), nullptr); }
