@@ -2,6 +2,9 @@
 
 #include "analysis/redundancy.hpp"
 
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -93,9 +96,35 @@ std::string nonFiniteState(const Model& m, double t, const double* q, const doub
 }
 
 void refuseImplicitOnSpatial(const System& sys, const std::string& method) {
-  if (sys.dimension() == 3 && isImplicit(method))
+  if (sys.dimension() == 3 && method == "bdf")
     throw std::invalid_argument("integrator " + method +
-                                " does not take spatial models (dimension: 3) yet: use rkf45, dopri5, bs32 or rk4");
+                                " does not take spatial models (dimension: 3) yet: use genalpha (implicit), rkf45, "
+                                "dopri5, bs32 or rk4");
+}
+
+// The Newton matrix of generalized-alpha on a spatial model, [M + E, Phi_q^T; Phi_q, 0] with
+// E = -(c_d D + c_k K), K and D the loads' Jacobians in the tangent space (System::
+// loadJacobiansSpatial: central differences, the spatial loads having no analytic ones), M the
+// bodies' 6 x 6 blocks diag(m I, J). Factorised by Eigen's SparseLU (its column ordering, the
+// pattern analysed once: every entry of the blocks is kept, zero or not, so it never changes).
+// E is taken whole, not only its positive part as the planar ImplicitNewton's extra rows take
+// it: an LU needs no definiteness. Not the project's skyline (a spatial ImplicitNewton of 6-column
+// blocks is the next step): setup allocates, as the factorisation does, once per Newton setup.
+struct Simulation::SpatialNewton {
+  std::vector<double> K, D;
+  std::vector<Eigen::Triplet<double>> entries;
+  Eigen::SparseMatrix<double> A;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  bool analyzed = false;
+  Eigen::VectorXd rhs, x;
+};
+
+Simulation::~Simulation() = default;
+
+double Simulation::positionMagnitude(const double* q, int i) const {
+  if (sys_.dimension() != 3) return std::abs(q[i]);
+  const int b = i / 6, k = i % 6;
+  return k < 3 ? std::abs(q[7 * b + k]) : 1.0;
 }
 
 int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& qd) {
@@ -196,8 +225,18 @@ StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
 }
 
 void Simulation::makeNewton() {
-  if (newton_) return;
-  newton_ = std::make_unique<ImplicitNewton>(sys_);
+  if (newton_ || sp_newton_) return;
+  if (sys_.dimension() == 3) {
+    sp_newton_ = std::make_unique<SpatialNewton>();
+    const auto n = static_cast<std::size_t>(sys_.nv() + sys_.nc());
+    sp_newton_->K.assign(144 * static_cast<std::size_t>(sys_.numLoads()), 0.0);
+    sp_newton_->D = sp_newton_->K;
+    sp_newton_->rhs = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+    sp_newton_->x = sp_newton_->rhs;
+    sp_newton_->A.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  } else {
+    newton_ = std::make_unique<ImplicitNewton>(sys_);
+  }
   ev_newton_ = sys_.makeEvaluation();
   newton_r1_.assign(static_cast<std::size_t>(sys_.nv()), 0.0);
   newton_r2_.assign(static_cast<std::size_t>(sys_.nc()), 0.0);
@@ -206,6 +245,52 @@ void Simulation::makeNewton() {
 StepStatus Simulation::setupNewtonMatrix(double t, const double* y, double c_d, double c_k) {
   const int nq = sys_.nq();
   makeNewton();
+  if (sp_newton_) {
+    SpatialNewton& sn = *sp_newton_;
+    const int nv = sys_.nv();
+    sys_.evaluate(t, y, y + nq, System::kJacobian, ev_newton_);
+    sys_.loadJacobiansSpatial(t, y, y + nq, sn.K.data(), sn.D.data());
+    std::vector<Eigen::Triplet<double>>& e = sn.entries;
+    e.clear();
+    for (int b = 0; b < sys_.numBodies(); ++b) {
+      for (int k = 0; k < 3; ++k) e.emplace_back(6 * b + k, 6 * b + k, sys_.bodyMass(b));
+      const double* J = sys_.inertia(b);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) e.emplace_back(6 * b + 3 + r, 6 * b + 3 + c, J[3 * r + c]);
+    }
+    for (int l = 0; l < sys_.numLoads(); ++l)
+      for (int r = 0; r < 12; ++r) {
+        const int br = sys_.loadBody(l, r / 6);
+        if (br == kGround) continue;
+        for (int c = 0; c < 12; ++c) {
+          const int bc = sys_.loadBody(l, c / 6);
+          if (bc == kGround) continue;
+          const std::size_t at = 144 * static_cast<std::size_t>(l) + static_cast<std::size_t>(12 * r + c);
+          e.emplace_back(6 * br + r % 6, 6 * bc + c % 6, -(c_d * sn.D[at] + c_k * sn.K[at]));
+        }
+      }
+    for (const JointEnd& je : sys_.ends()) {
+      const double* J = ev_newton_.jac.data() + je.offset;
+      const int r0 = nv + sys_.rowStart(je.joint);
+      for (int r = 0; r < je.rows; ++r)
+        for (int c = 0; c < 6; ++c) {
+          e.emplace_back(r0 + r, 6 * je.body + c, J[6 * r + c]);
+          e.emplace_back(6 * je.body + c, r0 + r, J[6 * r + c]);
+        }
+    }
+    for (int r : sys_.removedRows()) e.emplace_back(nv + r, nv + r, 1.0);
+    sn.A.setFromTriplets(e.begin(), e.end());
+    if (!sn.analyzed) {
+      sn.lu.analyzePattern(sn.A);
+      sn.analyzed = true;
+    }
+    sn.lu.factorize(sn.A);
+    if (sn.lu.info() != Eigen::Success) {
+      last_error_ = "the Newton matrix of the implicit step is singular (" + sn.lu.lastErrorMessage() + ")";
+      return StepStatus::recoverable;
+    }
+    return StepStatus::ok;
+  }
   sys_.evaluate(t, y, y + nq, System::kJacobian | System::kForces | System::kForceJacobians, ev_newton_);
   const linalg::FactorStatus st = newton_->setup(ev_newton_, c_d, c_k);
   if (!st.ok()) {
@@ -216,6 +301,10 @@ StepStatus Simulation::setupNewtonMatrix(double t, const double* y, double c_d, 
 }
 
 StepStatus Simulation::newtonSetup(double t, const double* y, double gamma) {
+  if (sys_.dimension() == 3) {  // (refused before a run: refuseImplicitOnSpatial)
+    last_error_ = "bdf's Newton matrix takes planar models only";
+    return StepStatus::fatal;
+  }
   newton_gamma_ = gamma;
   return setupNewtonMatrix(t, y, gamma, gamma * gamma);
 }
@@ -225,6 +314,16 @@ StepStatus Simulation::accelerationNewtonSetup(double t, const double* y, double
 }
 
 StepStatus Simulation::accelerationNewtonSolve(const double* r, double* x) {
+  if (sp_newton_ && sp_newton_->analyzed) {
+    SpatialNewton& sn = *sp_newton_;
+    const int nv = sys_.nv();
+    sys_.multiplyMass(r, sn.rhs.data());
+    sys_.multiplyJacobian(ev_newton_, r, sn.rhs.data() + nv);
+    for (int k : sys_.removedRows()) sn.rhs[nv + k] = 0.0;
+    sn.x = sn.lu.solve(sn.rhs);
+    std::copy(sn.x.data(), sn.x.data() + nv, x);
+    return StepStatus::ok;
+  }
   if (!newton_) {
     last_error_ = "accelerationNewtonSolve() before its setup";
     return StepStatus::fatal;

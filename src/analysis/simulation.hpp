@@ -91,8 +91,8 @@ void checkRunSettings(const Settings& s);
 /// finite.
 std::string nonFiniteState(const Model& m, double t, const double* q, const double* qd, const double* qdd);
 
-/// Throws std::invalid_argument when method is implicit and sys spatial (their Newton matrix is
-/// planar so far).
+/// Throws std::invalid_argument when method is bdf and sys spatial (its Newton matrix is planar
+/// so far; generalized-alpha takes spatial models).
 void refuseImplicitOnSpatial(const System& sys, const std::string& method);
 
 class Simulation final : public Integrable {
@@ -101,6 +101,7 @@ class Simulation final : public Integrable {
   using Sink = std::function<bool(double t, const double* q, const double* qd, const double* qdd, const double* lambda)>;
 
   Simulation(const System& sys, LinearSolver& solver, SimulationOptions options);
+  ~Simulation() override;
 
   /// Position then velocity analysis: makes (q, qd) consistent. Throws AssemblyError.
   int assemble(double t, std::vector<double>& q, std::vector<double>& qd);
@@ -128,8 +129,12 @@ class Simulation final : public Integrable {
   bool hasNewton() const override { return true; }
   StepStatus newtonSetup(double t, const double* y, double gamma) override;
   StepStatus newtonSolve(const double* b, double* x) override;
-  /// q' = v (planar models); 0 for spatial ones, whose q' is not v (generalized-alpha refuses them).
-  int secondOrderSize() const override { return sys_.nq() == sys_.nv() ? sys_.nq() : 0; }
+  /// v (nv values); q (nq: spatial bodies' 7) moved along it by System::retract.
+  int secondOrderSize() const override { return sys_.nv(); }
+  int positionSize() const override { return sys_.nq(); }
+  void retract(double* q, const double* dq) const override { sys_.retract(q, dq); }
+  /// |q_i| (planar); spatial: |x|, |y|, |z| of the body's centre, 1 for its rotation angles.
+  double positionMagnitude(const double* q, int i) const override;
   StepStatus accelerationNewtonSetup(double t, const double* y, double c_q, double c_v) override;
   StepStatus accelerationNewtonSolve(const double* r, double* x) override;
 
@@ -177,6 +182,8 @@ class Simulation final : public Integrable {
   const Integrator* running_ = nullptr;   // run()'s, while it runs (its steps for the progress)
   unsigned progress_count_ = 0;
   std::unique_ptr<ImplicitNewton> newton_;  // implicit methods, made on their first setup
+  struct SpatialNewton;                     // spatial models' (generalized-alpha), simulation.cpp
+  std::unique_ptr<SpatialNewton> sp_newton_;
   Evaluation ev_newton_;                    // Phi_q, K, D where the Newton matrix was set up
   double newton_gamma_ = 0.0;
   std::vector<double> newton_r1_, newton_r2_;

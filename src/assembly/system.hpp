@@ -7,8 +7,8 @@
 // velocities the same. A spatial model (Model::dimension 3; issue 14) has q_b = (r, p): 7
 // positions (the centre of mass and a unit quaternion) and v_b = (r', w' in body axes): 6
 // velocities, the width of its Jacobian blocks (src/elements/spatial/frame.hpp); nq() counts
-// positions, nv() velocities (equal for planar models). The linear solvers, the analyses and
-// the explicit integrators take both; the implicit methods' Newton matrix planar models only so far.
+// positions, nv() velocities (equal for planar models). The linear solvers, the analyses, the
+// explicit integrators and generalized-alpha take both; bdf planar models only so far.
 // Rows: the constraint equations of every constraint element — the joints in model order, then
 // the drivers. "Joint" below means a constraint element (numJoints() counts the drivers too).
 #pragma once
@@ -128,6 +128,16 @@ class System {
   void multiplyMass(const double* v, double* out) const;
   /// out = M^-1 v (nv values each; out must not alias v).
   void multiplyMassInverse(const double* v, double* out) const;
+  /// The force elements (loads) and the bodies each acts on (k = 0, 1; kGround where it has no
+  /// second body, or acts on the ground).
+  int numLoads() const { return static_cast<int>(loads_.size()); }
+  int loadBody(int l, int k) const { return loads_[l].body[k]; }
+  /// Spatial: each load's stiffness and damping, dQ_l/d(dq) along retract and dQ_l/dv at
+  /// (t, q, qd) (qd nullptr: at rest), by central differences of that load alone: 144 values
+  /// each in K and D, row-major 12 x 12 over (loadBody(l, 0)'s 6 velocities, loadBody(l, 1)'s
+  /// 6), zero for the ground's. The implicit methods' Newton matrix takes them (the spatial
+  /// loads have no analytic Jacobians); allocates nothing.
+  void loadJacobiansSpatial(double t, const double* q, const double* qd, double* K, double* D) const;
   /// The tangent difference dq (nv) with q0 (+) dq = q (retract): planar q - q0; spatial r - r0
   /// and the body-axis rotation vector 2 log(p0* (x) p) per body (|angle| <= pi).
   void positionDifference(const double* q, const double* q0, double* dq) const;
@@ -184,8 +194,8 @@ class System {
   /// turned into body axes, Q's, at every evaluation, so it stays fixed in space while the body
   /// turns), added to Q at every evaluation until changed; zero when built. Their power (F . r'
   /// + tau . w) counts as input (loadPower); while any is nonzero, hasUncountedWork() is true.
-  /// Not in the implicit methods' Newton matrix (dQ/dq of a spatial torque: those refuse
-  /// spatial models so far).
+  /// Not in the implicit methods' Newton matrix (a modified Newton: a controller's loads are
+  /// not what makes a model stiff).
   double* appliedForces() { return applied_.data(); }
   const double* appliedForces() const { return applied_.data(); }
 

@@ -385,6 +385,63 @@ void System::evaluateSpatial(double t, const double* q, const double* qd, unsign
   }
 }
 
+void System::loadJacobiansSpatial(double t, const double* q, const double* qd, double* K, double* D) const {
+  const SpatialModel& sm = model_.spatial;
+  constexpr int kN = 2 * kV;  // a load's two bodies' velocities
+  for (std::size_t l = 0; l < loads_.size(); ++l) {
+    const LoadSlot& s = loads_[l];
+    double* Kl = K + kN * kN * l;
+    double* Dl = D + kN * kN * l;
+    std::fill(Kl, Kl + kN * kN, 0.0);
+    std::fill(Dl, Dl + kN * kN, 0.0);
+    // the two bodies' states, copied: each is moved alone, the load evaluated at its copies
+    double qb[2][kQ] = {}, vb[2][kV] = {};
+    for (int k = 0; k < 2; ++k) {
+      if (s.body[k] == kGround) continue;
+      std::copy(q + kQ * s.body[k], q + kQ * (s.body[k] + 1), qb[k]);
+      if (qd) std::copy(qd + kV * s.body[k], qd + kV * (s.body[k] + 1), vb[k]);
+    }
+    const auto generalized = [&](double* out) {  // the load's Q on its two bodies (12 values)
+      sp::Frame3 f[2];
+      sp::ForceView3 v;
+      v.what = elements::kWantForces;
+      v.t = t;
+      std::fill(out, out + kN, 0.0);
+      for (int k = 0; k < 2; ++k) {
+        sp::setFrame3(f[k], s.body[k] == kGround ? kGround : 0, qb[k], vb[k]);
+        v.f[k] = &f[k];
+        v.Q[k] = s.body[k] == kGround ? nullptr : out + kV * k;
+      }
+      withLoad(sm, sm.loads[l], t, [&](auto type, const auto& data) { decltype(type)::evaluate(data, v); });
+    };
+    double plus[kN], minus[kN];
+    for (int c = 0; c < kN; ++c) {
+      const int k = c / kV, i = c % kV;
+      if (s.body[k] == kGround) continue;
+      // along the retraction: a step of a translation relative to the position's size, of a
+      // rotation 1e-6 rad
+      const double hq = i < 3 ? 1e-6 * std::max(1.0, std::abs(qb[k][i])) : 1e-6;
+      double keep[kQ], dq[kV] = {};
+      std::copy(qb[k], qb[k] + kQ, keep);
+      for (const double sign : {1.0, -1.0}) {
+        dq[i] = sign * hq;
+        sp::retract(keep, dq, qb[k]);
+        generalized(sign > 0.0 ? plus : minus);
+      }
+      std::copy(keep, keep + kQ, qb[k]);
+      for (int r = 0; r < kN; ++r) Kl[kN * r + c] = (plus[r] - minus[r]) / (2.0 * hq);
+      const double hv = 1e-6 * std::max(1.0, std::abs(vb[k][i]));
+      const double v0 = vb[k][i];
+      vb[k][i] = v0 + hv;
+      generalized(plus);
+      vb[k][i] = v0 - hv;
+      generalized(minus);
+      vb[k][i] = v0;
+      for (int r = 0; r < kN; ++r) Dl[kN * r + c] = (plus[r] - minus[r]) / (2.0 * hv);
+    }
+  }
+}
+
 double System::kineticEnergySpatial(const double* qd) const {
   double e = 0.0;
   for (int b = 0; b < nb_; ++b) {

@@ -14,8 +14,8 @@ constexpr double kNewtonTol = 0.05;  // of the error tolerance, in the rms norm
 
 GeneralizedAlpha::GeneralizedAlpha(Integrable& system, IntegratorOptions options, double rho_inf)
     : sys_(system), opt_(std::move(options)), n_(system.stateSize()), nq_(system.secondOrderSize()),
-      nc_(system.controlledSize()) {
-  if (nq_ <= 0 || 2 * nq_ > n_ || !system.hasNewton())
+      nc_(system.controlledSize()), np_(system.positionSize()) {
+  if (nq_ <= 0 || np_ < nq_ || np_ + nq_ > n_ || !system.hasNewton())
     throw std::invalid_argument("integrator genalpha needs a second-order system with Newton matrices");
   if (!(rho_inf >= 0.0 && rho_inf <= 1.0)) throw std::invalid_argument("genalpha: rho_inf must lie in [0, 1]");
   // the rms norm always: rtol and atol where given, else tol
@@ -28,7 +28,8 @@ GeneralizedAlpha::GeneralizedAlpha(Integrable& system, IntegratorOptions options
   const std::size_t nq = static_cast<std::size_t>(nq_), n = static_cast<std::size_t>(n_);
   a_.assign(nq, 0.0);
   p_ = a1_ = p1_ = r_ = x_ = a_;
-  fe_.assign(n - 2 * nq, 0.0);
+  fe_.assign(n - static_cast<std::size_t>(np_) - nq, 0.0);
+  if (np_ != nq_) dq_.assign(nq, 0.0);
   y1_.assign(n, 0.0);
   f_ = yr_ = step_y_ = y1_;
 }
@@ -40,20 +41,26 @@ StepStatus GeneralizedAlpha::initialize(double t, const double* y) {
     reason_ = sys_.lastError();
     return s;
   }
-  std::copy(f_.begin() + nq_, f_.begin() + 2 * nq_, a_.begin());
+  std::copy(f_.begin() + np_, f_.begin() + np_ + nq_, a_.begin());
   p_ = a_;
-  std::copy(f_.begin() + 2 * nq_, f_.end(), fe_.begin());
+  std::copy(f_.begin() + np_ + nq_, f_.end(), fe_.begin());
   h_setup_ = 0.0;
   return StepStatus::ok;
 }
 
-void GeneralizedAlpha::predict(const double* y, double h, const double* a1, double* y1, double* p1) const {
+void GeneralizedAlpha::predict(const double* y, double h, const double* a1, double* y1, double* p1) {
   const double* q = y;
-  const double* v = y + nq_;
+  const double* v = y + np_;
+  const bool flat = np_ == nq_;  // q' = v: q moved in place (else along the manifold, below)
   for (int i = 0; i < nq_; ++i) {
     p1[i] = ((1.0 - af_) * a1[i] + af_ * a_[i] - am_ * p_[i]) / (1.0 - am_);
-    y1[i] = q[i] + h * v[i] + h * h * ((0.5 - beta_) * p_[i] + beta_ * p1[i]);
-    y1[nq_ + i] = v[i] + h * ((1.0 - gamma_) * p_[i] + gamma_ * p1[i]);
+    if (flat) y1[i] = q[i] + h * v[i] + h * h * ((0.5 - beta_) * p_[i] + beta_ * p1[i]);
+    else dq_[i] = h * v[i] + h * h * ((0.5 - beta_) * p_[i] + beta_ * p1[i]);
+    y1[np_ + i] = v[i] + h * ((1.0 - gamma_) * p_[i] + gamma_ * p1[i]);
+  }
+  if (!flat) {  // the same displacement, along the manifold (Lie group generalized-alpha)
+    std::copy(q, q + np_, y1);
+    sys_.retract(y1, dq_.data());
   }
 }
 
@@ -61,7 +68,8 @@ StepStatus GeneralizedAlpha::attempt(double t, const double* y, double h) {
   const double kappa = (1.0 - af_) / (1.0 - am_);
   const double cq = h * h * beta_ * kappa, cv = h * gamma_ * kappa;
   // the quadratures ride along (trapezoidal rule, from f at the start and the last evaluation)
-  for (int i = 2 * nq_; i < n_; ++i) y1_[i] = y[i] + h * fe_[i - 2 * nq_];
+  const int ne = np_ + nq_;  // the quadratures' first
+  for (int i = ne; i < n_; ++i) y1_[i] = y[i] + h * fe_[i - ne];
   for (int pass = 0; pass < 2; ++pass) {
     std::copy(a_.begin(), a_.end(), a1_.begin());  // predictor: a1 = a
     predict(y, h, a1_.data(), y1_.data(), p1_.data());
@@ -86,7 +94,7 @@ StepStatus GeneralizedAlpha::attempt(double t, const double* y, double h) {
         reason_ = sys_.lastError();
         return s;
       }
-      for (int i = 0; i < nq_; ++i) r_[i] = a1_[i] - f_[nq_ + i];
+      for (int i = 0; i < nq_; ++i) r_[i] = a1_[i] - f_[np_ + i];
       const StepStatus ss = sys_.accelerationNewtonSolve(r_.data(), x_.data());
       if (ss != StepStatus::ok) {
         reason_ = "Newton solve: " + sys_.lastError();
@@ -96,8 +104,8 @@ StepStatus GeneralizedAlpha::attempt(double t, const double* y, double h) {
       double dq = 0.0, dv = 0.0;
       for (int i = 0; i < nq_; ++i) {
         a1_[i] -= x_[i];
-        const double eq = cq * x_[i] / (atol_ + rtol_ * std::abs(y1_[i]));
-        const double ev = cv * x_[i] / (atol_ + rtol_ * std::abs(y1_[nq_ + i]));
+        const double eq = cq * x_[i] / (atol_ + rtol_ * sys_.positionMagnitude(y1_.data(), i));
+        const double ev = cv * x_[i] / (atol_ + rtol_ * std::abs(y1_[np_ + i]));
         dq += eq * eq;
         dv += ev * ev;
       }
@@ -112,7 +120,7 @@ StepStatus GeneralizedAlpha::attempt(double t, const double* y, double h) {
       prev = d;
     }
     if (converged) {
-      for (int i = 2 * nq_; i < n_; ++i) y1_[i] = y[i] + 0.5 * h * (fe_[i - 2 * nq_] + f_[i]);
+      for (int i = ne; i < n_; ++i) y1_[i] = y[i] + 0.5 * h * (fe_[i - ne] + f_[i]);
       return StepStatus::ok;
     }
     h_setup_ = 0.0;  // set up afresh: at once when this matrix was old, else with a smaller h
@@ -130,7 +138,8 @@ double GeneralizedAlpha::errorNorm(const double* y, double h) const {
   double err = 0.0;
   const int nqc = std::min(nq_, nc_);
   for (int i = 0; i < nqc; ++i) {
-    const double e = c * (a1_[i] - a_[i]) / (atol_ + rtol_ * std::max(std::abs(y[i]), std::abs(y1_[i])));
+    const double e = c * (a1_[i] - a_[i]) /
+                     (atol_ + rtol_ * std::max(sys_.positionMagnitude(y, i), sys_.positionMagnitude(y1_.data(), i)));
     err += e * e;
   }
   err = std::sqrt(err / std::max(1, nqc));
@@ -166,7 +175,7 @@ StepStatus GeneralizedAlpha::step(double t, double* y, double h) {
   std::copy(y1_.begin(), y1_.end(), y);
   std::swap(a_, a1_);
   std::swap(p_, p1_);
-  std::copy(f_.begin() + 2 * nq_, f_.end(), fe_.begin());
+  std::copy(f_.begin() + np_ + nq_, f_.end(), fe_.begin());
   std::copy(y1_.begin(), y1_.end(), step_y_.begin());
   step_t_ = t + h;
   step_valid_ = true;
@@ -236,11 +245,22 @@ bool GeneralizedAlpha::integrate(const std::vector<double>& times, std::vector<d
         const double th = (tr - t) / h;
         const double h00 = (1.0 + 2.0 * th) * (1.0 - th) * (1.0 - th), h10 = th * (1.0 - th) * (1.0 - th);
         const double h01 = th * th * (3.0 - 2.0 * th), h11 = th * th * (th - 1.0);
-        for (int i = 0; i < nq_; ++i) {
-          yr_[i] = h00 * y[i] + h10 * h * y[nq_ + i] + h01 * y1_[i] + h11 * h * y1_[nq_ + i];
-          yr_[nq_ + i] = h00 * y[nq_ + i] + h10 * h * a_[i] + h01 * y1_[nq_ + i] + h11 * h * a1_[i];
+        if (np_ == nq_) {
+          for (int i = 0; i < nq_; ++i) {
+            yr_[i] = h00 * y[i] + h10 * h * y[nq_ + i] + h01 * y1_[i] + h11 * h * y1_[nq_ + i];
+            yr_[nq_ + i] = h00 * y[nq_ + i] + h10 * h * a_[i] + h01 * y1_[nq_ + i] + h11 * h * a1_[i];
+          }
+        } else {
+          // on the manifold: the same Hermite cubic of the displacement from q (0 at th = 0,
+          // the step's dq_ at th = 1), then moved along it; the report's projection follows
+          for (int i = 0; i < nq_; ++i) {
+            x_[i] = h10 * h * y[np_ + i] + h01 * dq_[i] + h11 * h * y1_[np_ + i];
+            yr_[np_ + i] = h00 * y[np_ + i] + h10 * h * a_[i] + h01 * y1_[np_ + i] + h11 * h * a1_[i];
+          }
+          std::copy(y, y + np_, yr_.begin());
+          sys_.retract(yr_.data(), x_.data());
         }
-        for (int i = 2 * nq_; i < n_; ++i) yr_[i] = (1.0 - th) * y[i] + th * y1_[i];
+        for (int i = np_ + nq_; i < n_; ++i) yr_[i] = (1.0 - th) * y[i] + th * y1_[i];
         const StepStatus rs = sys_.project(tr, yr_.data());
         if (rs == StepStatus::fatal) return fail("report time projection: " + sys_.lastError());
         if (rs != StepStatus::ok) {
@@ -259,7 +279,7 @@ bool GeneralizedAlpha::integrate(const std::vector<double>& times, std::vector<d
     std::copy(y1_.begin(), y1_.end(), yv.begin());
     std::swap(a_, a1_);
     std::swap(p_, p1_);
-    std::copy(f_.begin() + 2 * nq_, f_.end(), fe_.begin());
+    std::copy(f_.begin() + np_ + nq_, f_.end(), fe_.begin());
     t = t_new;
     countStep(h, t, sec);
     if (!fixed) {

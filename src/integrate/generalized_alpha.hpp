@@ -43,17 +43,19 @@ class GeneralizedAlpha final : public Integrator {
   // One step of h from (t, y, a_, p_): y1_, a1_, p1_ (unprojected), f_ the last right-hand side.
   StepStatus attempt(double t, const double* y, double h);
   double errorNorm(const double* y, double h) const;
-  void predict(const double* y, double h, const double* a1, double* y1, double* p1) const;
+  void predict(const double* y, double h, const double* a1, double* y1, double* p1);
 
   Integrable& sys_;
   IntegratorOptions opt_;
-  int n_ = 0, nq_ = 0, nc_ = 0;
+  int n_ = 0, nq_ = 0, nc_ = 0;  // state, velocities (and accelerations), controlled
+  int np_ = 0;                    // positions: nq_, or more on a manifold (spatial bodies)
   double rtol_ = 0.0, atol_ = 0.0;
   double am_ = 0.0, af_ = 0.0, beta_ = 0.0, gamma_ = 0.0;
   double h_setup_ = 0.0;  // h of the Newton matrix (0: none)
   std::string reason_;
   std::vector<double> a_, p_, fe_;      // at the current state: accelerations, pseudo, quadratures' f
   std::vector<double> a1_, p1_, y1_, f_, r_, x_, yr_;
+  std::vector<double> dq_;  // positions on a manifold: the last predictor's displacement (nq_)
   // step(): the state it returned last, at step_t_
   std::vector<double> step_y_;
   double step_t_ = 0.0;

@@ -67,10 +67,21 @@ class Integrable {
   /// x = N^-1 b with the last setup; allocates nothing.
   virtual StepStatus newtonSolve(const double* /*b*/, double* /*x*/) { return StepStatus::fatal; }
 
-  // Second-order systems, y = (q, v, rest) with q' = v and v' = a(t, q, v): generalized-alpha
-  // iterates on the accelerations.
-  /// n of q and of v (0: not a second-order system).
+  // Second-order systems, y = (q, v, rest) with v' = a(t, q, v) and q' = v, or, for positions
+  // on a manifold (a spatial body's unit quaternion), q moved along v by retract:
+  // generalized-alpha iterates on the accelerations.
+  /// n of v and of a (0: not a second-order system).
   virtual int secondOrderSize() const { return 0; }
+  /// n of q: secondOrderSize() where q' = v, more where q lives on a manifold.
+  virtual int positionSize() const { return secondOrderSize(); }
+  /// q moved by dq (secondOrderSize() values: a velocity times a time), in place: q + dq where
+  /// positionSize() == secondOrderSize() (the default), else along the manifold.
+  virtual void retract(double* q, const double* dq) const {
+    for (int i = 0; i < secondOrderSize(); ++i) q[i] += dq[i];
+  }
+  /// The size of the position that velocity coordinate i moves, for error weights: |q_i| where
+  /// q' = v (the default); a rotation's angle has none of its own (1).
+  virtual double positionMagnitude(const double* q, int i) const { return q[i] < 0.0 ? -q[i] : q[i]; }
   /// Sets up and factorises N_a = I - c_q da/dq - c_v da/dv (or an approximation) at (t, y).
   virtual StepStatus accelerationNewtonSetup(double /*t*/, const double* /*y*/, double /*c_q*/, double /*c_v*/) {
     return StepStatus::fatal;

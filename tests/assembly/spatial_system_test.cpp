@@ -345,6 +345,57 @@ TEST(SpatialSystem, AppliedForceAndTorqueInGlobalAxes) {
   EXPECT_NEAR(in1 - in0, F.dot(rd) + tau.dot(w), 1e-14);
 }
 
+// The loads' Jacobians of the implicit methods' Newton matrix (central differences of each load
+// alone) against closed forms for a spring-damper from a ground point to a point of a turned body:
+// with the point at the centre of mass and the spring stretched, K = -k u u^T - k (1 - L0 / L)
+// (I - u u^T) on r and nothing on the rotation; with the point off the centre at the free length
+// and at rest, K = -k g g^T and D = -c g g^T, g = (u, s x A^T u) the length's gradient in the
+// tangent space (dL = u . dr + (s x A^T u) . dtheta).
+TEST(SpatialSystem, LoadJacobiansAgainstClosedForms) {
+  const double k = 2500.0, c = 7.0;
+  for (const bool centre : {true, false}) {
+    SCOPED_TRACE(centre);
+    const std::string s = centre ? "[0, 0, 0]" : "[0.3, -0.2, 0.1]";
+    const Model m = io::readModelString(
+        "dimension: 3\nbodies:\n  - {name: b, mass: 2, inertia: [0.1, 0.2, 0.3, 0, 0, 0], position: [1.2, -0.4, 0.7], "
+        "orientation: {axis: [1, 2, 3], angle: 0.8}}\n"
+        "forces:\n  - {name: s, type: spring_damper, body_i: ground, point_i: [0.1, 0.2, -0.3], body_j: b, point_j: " +
+            s + ", stiffness: 2500, damping: 7" + (centre ? ", free_length: 0.6" : "") + "}\n",
+        "spring.yaml");
+    System sys(m);
+    ASSERT_EQ(sys.numLoads(), 1);
+    ASSERT_EQ(sys.loadBody(0, 0), kGround);
+    ASSERT_EQ(sys.loadBody(0, 1), 0);
+    std::vector<double> q, v;
+    sys.initialState(q, v);
+    std::vector<double> K(144), D(144);
+    sys.loadJacobiansSpatial(0.0, q.data(), v.data(), K.data(), D.data());
+    const Mat3 A = sp::rotationMatrix(Quat(q[3], q[4], q[5], q[6]));
+    const Vec3 sj = centre ? Vec3::Zero() : Vec3(0.3, -0.2, 0.1);
+    const Vec3 d = Vec3(q[0], q[1], q[2]) + A * sj - Vec3(0.1, 0.2, -0.3);
+    const double L = d.norm();
+    const Vec3 u = d / L;
+    Eigen::Matrix<double, 6, 6> Kw, Dw;
+    if (centre) {
+      Kw.setZero();
+      Dw.setZero();
+      Kw.topLeftCorner<3, 3>() = -k * u * u.transpose() - k * (1.0 - 0.6 / L) * (Mat3::Identity() - u * u.transpose());
+      Dw.topLeftCorner<3, 3>() = -c * u * u.transpose();
+    } else {
+      Eigen::Matrix<double, 6, 1> gr;
+      gr << u, sj.cross(A.transpose() * u);
+      Kw = -k * gr * gr.transpose();
+      Dw = -c * gr * gr.transpose();
+    }
+    for (int r = 0; r < 12; ++r)
+      for (int col = 0; col < 12; ++col) {
+        const bool on_b = r >= 6 && col >= 6;  // (body_i is the ground: its rows and columns zero)
+        EXPECT_NEAR(K[12 * r + col], on_b ? Kw(r - 6, col - 6) : 0.0, 1e-7 * k) << r << " " << col;
+        EXPECT_NEAR(D[12 * r + col], on_b ? Dw(r - 6, col - 6) : 0.0, 1e-7 * c) << r << " " << col;
+      }
+  }
+}
+
 TEST(SpatialSystem, MassProductsAndTangentDifference) {
   std::mt19937 g(9);
   const System sys(everyElement(g));

@@ -1165,7 +1165,8 @@ TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
   EXPECT_EQ(p.code, 0) << p.err;
   // refused in one line, exit 2
   const std::pair<std::string, std::string> refused[] = {
-      {" --integrator bdf", "integrator bdf does not take spatial models (dimension: 3) yet: use rkf45, dopri5, bs32 or rk4"},
+      {" --integrator bdf",
+       "integrator bdf does not take spatial models (dimension: 3) yet: use genalpha (implicit), rkf45, dopri5, bs32 or rk4"},
   };
   for (const auto& [extra, message] : refused) {
     SCOPED_TRACE(extra);

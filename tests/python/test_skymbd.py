@@ -475,13 +475,20 @@ def test_spatial_dict_is_the_yaml_model(tmp_path):
         skymbd.from_dict({**d, "bodies": [{**d["bodies"][0], "inertia": [1, 1, 3]}]})
 
 
-def test_spatial_implicit_integrators_are_refused():
+def test_spatial_bdf_is_refused_and_genalpha_runs():
     path = spatial("rssr.yaml")
     m = skymbd.load(path)
-    with pytest.raises(ValueError, match=r"rssr\.yaml: integrator bdf does not take spatial models"):
+    with pytest.raises(ValueError, match=r"rssr\.yaml: integrator bdf does not take spatial models.*use genalpha"):
         skymbd.simulate(m, integrator="bdf")
-    with pytest.raises(ValueError, match=r"rssr\.yaml: integrator genalpha does not take spatial models"):
-        skymbd.Simulation(m, integrator="genalpha")
+    # generalized-alpha (and 'implicit', its name) steps spatial models, as the CLI runs them
+    s = skymbd.Simulation(m, integrator="genalpha", step=0.01)
+    s.step(n=10)
+    t, q, qd = s.state()
+    assert abs(t - 0.1) < 1e-12
+    for b in range(len(q) // 7):
+        assert abs(np.linalg.norm(q[7 * b + 3:7 * b + 7]) - 1.0) < 1e-14
+    r = skymbd.simulate(m, integrator="implicit", t_end=0.2)
+    assert r.data.shape[0] == 21 and np.all(np.isfinite(r.data))
     with pytest.raises(skymbd.ModelError, match=r"rssr\.yaml.*t_end"):
         skymbd.simulate(m, t_end=-1.0)
 

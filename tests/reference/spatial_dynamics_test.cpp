@@ -354,3 +354,98 @@ TEST(SpatialReference, ThinRodsRunAtTightTolerances) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// the tilted plane of Chain7InATiltedPlaneMatchesTheTurnedReference
+Mat3 tiltedPlane() {
+  const Vec3 n = Vec3(1.0, 2.0, 3.0).normalized();
+  return (Eigen::AngleAxisd(0.4, n) * Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), n)).toRotationMatrix();
+}
+
+// the largest distance of a run's centres of mass from another's, report by report
+double positionDifference(const Trajectory& a, const Trajectory& b) {
+  double worst = 0.0;
+  EXPECT_EQ(a.t.size(), b.t.size());
+  for (std::size_t i = 0; i < std::min(a.t.size(), b.t.size()); ++i)
+    for (std::size_t k = 0; k < a.q[i].size() / 7; ++k)
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(a.q[i][7 * k + c] - b.q[i][7 * k + c]));
+  return worst;
+}
+
+// Generalized-alpha on a spatial model (Lie group form: each step's displacement moves q along
+// System::retract; the Newton matrix [M + E, Phi_q^T; Phi_q, 0]): the tilted chain7 converges to
+// the reference at the method's second order, with unit quaternions at every report
+TEST(SpatialGeneralizedAlpha, Chain7ConvergesAtSecondOrderToTheReference) {
+  const Mat3 R = tiltedPlane();
+  const Table ref = readCsv(std::string(SKYMBD_REFERENCE_DIR) + "/chain7.csv");
+  double err[2] = {0.0, 0.0};
+  long steps[2] = {0, 0};
+  const double tols[2] = {1e-6, 1e-8};
+  for (int run_k = 0; run_k < 2; ++run_k) {
+    const Trajectory run = simulate(chain7(R), "proposed", tols[run_k], 1.0, 0.05, "genalpha");
+    ASSERT_TRUE(run.result.ok) << run.result.error;
+    EXPECT_EQ(run.result.integrator, "genalpha");
+    EXPECT_EQ(run.result.stats.failed, 0);
+    EXPECT_LT(run.result.max_position_residual, 1e-9);
+    steps[run_k] = run.result.stats.steps;
+    double off = 0.0, c[9];
+    std::vector<double> phi_prev(7, 0.0);
+    for (std::size_t i = 0; i < run.t.size(); ++i)
+      for (int k = 0; k < 7; ++k) {
+        const double* p = run.q[i].data() + 7 * k + 3;
+        EXPECT_NEAR(std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]), 1.0, 1e-14);
+        planarColumns(R, run.q[i].data(), run.qd[i].data(), run.qdd[i].data(), k, phi_prev[k], c, off);
+        phi_prev[k] = c[2];
+        const std::string link = "link" + std::to_string(k + 1);
+        for (int n = 0; n < 2; ++n)
+          err[run_k] = std::max(err[run_k], std::abs(c[n] - ref.rows[i][ref.column(link + (n == 0 ? ".x" : ".y"))]));
+      }
+    EXPECT_LT(off, 1e-8);  // it stays in its plane
+  }
+  const double order = std::log(err[0] / err[1]) / std::log(static_cast<double>(steps[1]) / static_cast<double>(steps[0]));
+  std::printf("genalpha on the tilted spatial chain7 over 1 s: %ld steps, error %.3g; %ld steps, %.3g: order %.2f\n",
+              steps[0], err[0], steps[1], err[1], order);
+  EXPECT_GT(order, 1.6);
+  EXPECT_LT(order, 2.6);
+  EXPECT_LT(err[1], 1e-4);
+  EXPECT_GT(steps[1], steps[0]);
+}
+
+// The stiff model of issue 10, spatial: the tilted chain7 with a rotational spring-damper of
+// k = 1e5 N m/rad and c = 1 N m s/rad at every joint. Generalized-alpha steps over the fast
+// mode that rkf45 must resolve: a tenth of rkf45's steps or fewer at the same tolerance, with
+// no failed Newton iteration (the loads' Jacobians in its matrix: without them the iteration
+// diverges at these steps), and its error shrinks with its tolerance
+TEST(SpatialGeneralizedAlpha, StiffJointSpringsTakeLargeSteps) {
+  Model m = chain7(tiltedPlane());
+  for (std::size_t j = 0; j < m.spatial.joints.size(); ++j) {
+    Load3 l;
+    l.name = std::string("S").append(std::to_string(j + 1));
+    l.type = LoadType3::rotational_spring_damper;
+    l.joint = static_cast<int>(j);
+    l.stiffness = 1e5;
+    l.damping = 1.0;
+    m.spatial.loads.push_back(l);
+  }
+  const Trajectory tight = simulate(m, "proposed", 1e-10, 0.2, 0.01, "rkf45");
+  const Trajectory rk = simulate(m, "proposed", 1e-4, 0.2, 0.01, "rkf45");
+  const Trajectory ga = simulate(m, "proposed", 1e-4, 0.2, 0.01, "genalpha");
+  const Trajectory ga_tight = simulate(m, "proposed", 1e-8, 0.2, 0.01, "genalpha");
+  for (const Trajectory* r : {&tight, &rk, &ga, &ga_tight}) ASSERT_TRUE(r->result.ok) << r->result.error;
+  EXPECT_EQ(ga.result.stats.failed, 0);
+  EXPECT_EQ(ga_tight.result.stats.failed, 0);
+  EXPECT_LE(10 * ga.result.stats.steps, rk.result.stats.steps);
+  const double e = positionDifference(ga, tight), e_tight = positionDifference(ga_tight, tight);
+  std::printf("stiff spatial chain7, 0.2 s: rkf45 %ld steps, genalpha %ld (%ld Newton matrices), error %.3g; at tol "
+              "1e-8 %ld steps, error %.3g\n",
+              rk.result.stats.steps, ga.result.stats.steps, ga.result.stats.newton_setups, e,
+              ga_tight.result.stats.steps, e_tight);
+  EXPECT_LT(e, 1e-2);
+  EXPECT_LT(e_tight, e / 10.0);
+  EXPECT_LT(ga.result.max_position_residual, 1e-9);
+}
+
+}  // namespace
+}  // namespace skymbd
