@@ -507,7 +507,9 @@ void Simulation::start() {
                                 " is a multistep method (use rkf45, dopri5, bs32, rk4 or genalpha)");
   if (!(io.fixed_step > 0.0)) io.fixed_step = 1.0;  // the step is advance()'s; any method may take it
   stepper_ = makeIntegrator(*this, io);
-  if (isImplicit(io.method)) makeNewton();  // laid out here: advance() allocates nothing
+  // laid out here: advance() allocates nothing (planar models; a spatial model's Newton matrix,
+  // Eigen's SparseLU, allocates in its setups and solves)
+  if (isImplicit(io.method)) makeNewton();
 }
 
 StepStatus Simulation::advance(double h) {

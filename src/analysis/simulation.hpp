@@ -145,7 +145,8 @@ class Simulation final : public Integrable {
   /// for a bad name, or bdf: a multistep method).
   void start();
   /// One step of h from the current state with the options' method, no error control, then the
-  /// projection of q and qd; allocates nothing. On a non-ok status the state is unchanged and
+  /// projection of q and qd; allocates nothing (but generalized-alpha on a spatial model: its
+  /// Newton matrix's SparseLU allocates). On a non-ok status the state is unchanged and
   /// lastError() says why. qdd and lambda of the new state: analyzer().acceleration.
   StepStatus advance(double h);
   /// Replaces the state of start()/advance() by (t, q, qd), q nq values, qd nv; project: moved onto

@@ -128,6 +128,7 @@ std::string named(const char* kind, const Node& map) {
 class Label {
  public:
   Label(const std::string& text) : text_(&text) {}  // NOLINT(google-explicit-constructor): any text is a label
+  Label(std::string&&) = delete;                      // (it would refer to a temporary)
   Label(const char* text) : kind_(text) {}           // NOLINT(google-explicit-constructor)
   Label(const char* kind, const std::string& name) : kind_(kind), name_(&name) {}
   Label(const char* kind, const Node& map) : kind_(kind), map_(map), of_map_(true) {}

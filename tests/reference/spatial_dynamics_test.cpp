@@ -447,5 +447,48 @@ TEST(SpatialGeneralizedAlpha, StiffJointSpringsTakeLargeSteps) {
   EXPECT_LT(ga.result.max_position_residual, 1e-9);
 }
 
+// The same in three dimensions: the heavy top (spinning at 40 rad/s about its tilted axis and
+// precessing, so its rotations do not commute) on fixed steps of h, 2 h and 4 h, reported
+// between steps (every 0.0125 s against steps of 2e-3 s and less): the centre's error against a
+// tight rkf45 run falls fourfold with each halving of h, and the quaternion stays unit
+TEST(SpatialGeneralizedAlpha, HeavyTopOnFixedStepsConvergesAtSecondOrder) {
+  const Top tp;
+  const Model m = topModel(tp);
+  const Trajectory ref = simulate(m, "proposed", 1e-12, 0.5, 0.0125);
+  ASSERT_TRUE(ref.result.ok) << ref.result.error;
+  double err[3] = {0.0, 0.0, 0.0};
+  const double steps[3] = {2e-3, 1e-3, 5e-4};
+  for (int k = 0; k < 3; ++k) {
+    System sys(m);
+    auto solver = makeLinearSolver("proposed");
+    solver->analyze(sys);
+    SimulationOptions o;
+    o.t_end = 0.5;
+    o.report_step = 0.0125;
+    o.nr_tol = 1e-12;
+    o.integrator = "genalpha";
+    o.fixed_step = steps[k];
+    Simulation sim(sys, *solver, o);
+    std::size_t i = 0;
+    const SimulationResult r = sim.run([&](double t, const double* q, const double*, const double*, const double*) {
+      EXPECT_NEAR(t, ref.t[i], 1e-12);
+      EXPECT_NEAR(std::sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6]), 1.0, 1e-14);
+      for (int c = 0; c < 3; ++c) err[k] = std::max(err[k], std::abs(q[c] - ref.q[i][c]));
+      ++i;
+      return true;
+    });
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_EQ(i, ref.t.size());
+  }
+  std::printf("genalpha on the heavy top, fixed steps 2e-3, 1e-3, 5e-4 s: errors %.3g, %.3g, %.3g\n", err[0], err[1],
+              err[2]);
+  for (int k = 0; k < 2; ++k) {
+    const double order = std::log2(err[k] / err[k + 1]);
+    EXPECT_GT(order, 1.7) << k;
+    EXPECT_LT(order, 2.4) << k;
+  }
+  EXPECT_LT(err[2], 1e-4);
+}
+
 }  // namespace
 }  // namespace skymbd
