@@ -22,20 +22,23 @@ namespace {
 // written out for the planar body's 3 columns
 static_assert(kC == 3, "the kernels below unroll the 3 coordinates of a planar body");
 
-// C(row r, col c) (+)= sum_k W(r, k) J(c, k) for every product of a run: RA rows of a against
-// RB rows of b (the lower part when Diagonal); Assign writes, else adds
+// C(row r, col c) (+)= sum_k W(r, k) J_b(c, k), W = J_a M_k^-1, for every product of a run: RA
+// rows of a against RB rows of b (the lower part when Diagonal); Assign writes, else adds. D: the
+// skyline's diagonal positions (C(i, j) is C[D[i] - i + j]).
 template <int RA, int RB, bool Diagonal, bool Assign, class Product>
-void runProducts(const Product* p, const Product* end, const double* __restrict W, const double* __restrict J,
-                 double* __restrict C) {
+void runProducts(const Product* p, const Product* end, const double* __restrict m_inv, const double* __restrict J,
+                 const std::size_t* __restrict D, double* __restrict C) {
   for (; p != end; ++p) {
-    const double* w = W + p->w_offset;
-    const double* j = J + p->j_offset;
-    double* C0 = C + p->c_offset;
+    const double* ja = J + p->ja_offset;
+    const double* jb = J + p->jb_offset;
+    const double* mi = m_inv + kC * static_cast<std::size_t>(p->body);
+    const double m0 = mi[0], m1 = mi[1], m2 = mi[2];
     for (int r = 0; r < RA; ++r) {
-      double* Crow = C0 + p->row_off[r];
-      const double w0 = w[kC * r], w1 = w[kC * r + 1], w2 = w[kC * r + 2];
+      const int i = p->crow_a + r;
+      double* Crow = C + (D[i] - static_cast<std::size_t>(i - p->crow_b));
+      const double w0 = ja[kC * r] * m0, w1 = ja[kC * r + 1] * m1, w2 = ja[kC * r + 2] * m2;
       for (int c = 0; c < (Diagonal ? r + 1 : RB); ++c) {
-        const double v = w0 * j[kC * c] + w1 * j[kC * c + 1] + w2 * j[kC * c + 2];
+        const double v = w0 * jb[kC * c] + w1 * jb[kC * c + 1] + w2 * jb[kC * c + 2];
         if constexpr (Assign) Crow[c] = v;
         else Crow[c] += v;
       }
@@ -44,20 +47,21 @@ void runProducts(const Product* p, const Product* end, const double* __restrict 
 }
 
 template <bool Assign, class Product>
-void runKind(int kind, const Product* b, const Product* e, const double* W, const double* J, double* C) {
+void runKind(int kind, const Product* b, const Product* e, const double* m_inv, const double* J,
+             const std::size_t* D, double* C) {
   switch (kind) {
-    case 0: runProducts<1, 1, false, Assign>(b, e, W, J, C); break;
-    case 1: runProducts<1, 2, false, Assign>(b, e, W, J, C); break;
-    case 2: runProducts<1, 3, false, Assign>(b, e, W, J, C); break;
-    case 3: runProducts<2, 1, false, Assign>(b, e, W, J, C); break;
-    case 4: runProducts<2, 2, false, Assign>(b, e, W, J, C); break;
-    case 5: runProducts<2, 3, false, Assign>(b, e, W, J, C); break;
-    case 6: runProducts<3, 1, false, Assign>(b, e, W, J, C); break;
-    case 7: runProducts<3, 2, false, Assign>(b, e, W, J, C); break;
-    case 8: runProducts<3, 3, false, Assign>(b, e, W, J, C); break;
-    case 9: runProducts<1, 1, true, Assign>(b, e, W, J, C); break;
-    case 10: runProducts<2, 2, true, Assign>(b, e, W, J, C); break;
-    case 11: runProducts<3, 3, true, Assign>(b, e, W, J, C); break;
+    case 0: runProducts<1, 1, false, Assign>(b, e, m_inv, J, D, C); break;
+    case 1: runProducts<1, 2, false, Assign>(b, e, m_inv, J, D, C); break;
+    case 2: runProducts<1, 3, false, Assign>(b, e, m_inv, J, D, C); break;
+    case 3: runProducts<2, 1, false, Assign>(b, e, m_inv, J, D, C); break;
+    case 4: runProducts<2, 2, false, Assign>(b, e, m_inv, J, D, C); break;
+    case 5: runProducts<2, 3, false, Assign>(b, e, m_inv, J, D, C); break;
+    case 6: runProducts<3, 1, false, Assign>(b, e, m_inv, J, D, C); break;
+    case 7: runProducts<3, 2, false, Assign>(b, e, m_inv, J, D, C); break;
+    case 8: runProducts<3, 3, false, Assign>(b, e, m_inv, J, D, C); break;
+    case 9: runProducts<1, 1, true, Assign>(b, e, m_inv, J, D, C); break;
+    case 10: runProducts<2, 2, true, Assign>(b, e, m_inv, J, D, C); break;
+    case 11: runProducts<3, 3, true, Assign>(b, e, m_inv, J, D, C); break;
     default: break;
   }
 }
@@ -309,12 +313,20 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
 
   // ends with their own W blocks; per body, the ends on it
   ends_.clear();
+  {
+    std::size_t n_ends = 0;
+    for (int a = 0; a < nj; ++a) n_ends += static_cast<std::size_t>(sys.endsEnd(joints[a]) - sys.endsBegin(joints[a]));
+    ends_.reserve(n_ends);
+  }
   // in C order, so that the sweeps over the joints and their W blocks run forward in memory, and
   // grouped by block size (C order within), so that those sweeps dispatch on it once per size
   for (int k = 0; k < nj; ++k) {
     const int a = order[k];
-    for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e)
-      ends_.push_back({e->offset, 0, e->body, e->rows, crow0[a]});
+    for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e) {
+      if (e->offset + static_cast<std::size_t>(width_ * e->rows) > UINT32_MAX)
+        throw std::invalid_argument("SchurComplement: Jacobian of 2^32 entries or more");
+      ends_.push_back({static_cast<std::uint32_t>(e->offset), 0, e->body, e->rows, crow0[a]});
+    }
   }
   std::stable_sort(ends_.begin(), ends_.end(), [](const End& x, const End& y) { return x.rows < y.rows; });
   std::size_t w = 0;
@@ -323,15 +335,18 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   end_runs_.clear();
   for (std::size_t k = 0; k < ends_.size(); ++k) {
     End& e = ends_[k];
-    e.w_offset = w;
+    e.w_offset = static_cast<std::uint32_t>(w);  // below 2^32: as the Jacobian, which is as large
     w += static_cast<std::size_t>(width_ * e.rows);
     body_end.emplace_back(e.body, static_cast<int>(k));
     if (end_runs_.empty() || end_runs_.back().rows != e.rows) end_runs_.push_back({e.rows, k, k});
     end_runs_.back().end = k + 1;
   }
-  W_.assign(w, 0.0);
+  // planar products form W themselves (see Product)
+  if (width_ == kW) W_.assign(w, 0.0);
+  else std::vector<double>().swap(W_);
   rhs_.assign(c2m_.size(), 0.0);
-  ytail_.assign(c2m_.size(), 0.0);
+  if (tail_bodies_.empty()) std::vector<double>().swap(ytail_);
+  else ytail_.assign(c2m_.size(), 0.0);
 
   // the tail: from the first row of a joint on a tail body to the end
   tail_row_ = static_cast<int>(c2m_.size());
@@ -364,36 +379,46 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
         const int max_rows = width_ == kW ? Product6::kMaxRows : Product::kMaxRows;
         if (ea.rows > max_rows || eb.rows > max_rows || ea.rows < 1 || eb.rows < 1)
           throw std::invalid_argument("SchurComplement: joint with too many rows");
-        if (ea.w_offset > UINT32_MAX || eb.jac_offset > UINT32_MAX)
-          throw std::invalid_argument("SchurComplement: Jacobian larger than 2^32 entries");
         const bool diagonal = ea.crow0 == eb.crow0;
+        // C(crow_a + r, crow_b + c) for the block's rows, marked covered
+        const std::size_t c_offset = C_.pos(ea.crow0, eb.crow0);
+        for (int r = 0; r < ea.rows; ++r)
+          for (int c = 0; c < (diagonal ? r + 1 : eb.rows); ++c) covered[C_.pos(ea.crow0 + r, eb.crow0 + c)] = 1;
+        const bool first = !block_seen[c_offset];
+        block_seen[c_offset] = 1;
         // p into its run: kinds off-diagonal (ra, rb) = n (ra - 1) + rb - 1, diagonal (r, r) =
         // n^2 + r - 1 for blocks of up to n rows (3 planar, 6 spatial)
-        const auto place = [&](auto p, int n, auto& into) {
-          p.w_offset = static_cast<std::uint32_t>(ea.w_offset);
-          p.j_offset = static_cast<std::uint32_t>(eb.jac_offset);
+        const int n = max_rows;
+        const int kind = diagonal ? n * n + ea.rows - 1 : n * (ea.rows - 1) + eb.rows - 1;
+        if (width_ == kW) {
+          Product6 p;
+          p.w_offset = ea.w_offset;
+          p.j_offset = eb.jac_offset;
           // C(crow_a + r, ccol_b + c) = C[c_offset + row_off[r] + c]
-          p.c_offset = C_.pos(ea.crow0, eb.crow0);
-          for (int r = 0; r < ea.rows; ++r) {
+          p.c_offset = c_offset;
+          for (int r = 0; r < ea.rows; ++r)
             p.row_off[r] = static_cast<std::int32_t>(C_.pos(ea.crow0 + r, eb.crow0) - p.c_offset);
-            for (int c = 0; c < (diagonal ? r + 1 : eb.rows); ++c) covered[p.c_offset + p.row_off[r] + c] = 1;
-          }
-          const int kind = diagonal ? n * n + ea.rows - 1 : n * (ea.rows - 1) + eb.rows - 1;
-          const bool first = !block_seen[p.c_offset];
-          block_seen[p.c_offset] = 1;
-          into[2 * kind + (first ? 0 : 1)].push_back(p);
-        };
-        if (width_ == kW) place(Product6{}, Product6::kMaxRows, runs6);
-        else place(Product{}, Product::kMaxRows, runs);
+          runs6[2 * kind + (first ? 0 : 1)].push_back(p);
+        } else {
+          runs[2 * kind + (first ? 0 : 1)].push_back(
+              {ea.jac_offset, eb.jac_offset, static_cast<std::uint32_t>(b), ea.crow0, eb.crow0});
+        }
       }
   products_.clear();
   runs_.clear();
+  {
+    std::size_t total = 0;
+    for (const std::vector<Product>& run : runs) total += run.size();
+    std::vector<Product>().swap(products_);
+    products_.reserve(total);
+  }
   for (int mode = 0; mode < 2; ++mode)
     for (int kind = 0; kind < kKinds; ++kind) {
-      const std::vector<Product>& run = runs[2 * kind + mode];
+      std::vector<Product>& run = runs[2 * kind + mode];
       if (run.empty()) continue;
       runs_.push_back({kind, mode == 0, products_.size(), products_.size() + run.size()});
       products_.insert(products_.end(), run.begin(), run.end());
+      std::vector<Product>().swap(run);
     }
   products6_.clear();
   runs6_.clear();
@@ -424,31 +449,18 @@ void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
     assembleSpatial(ev, m_inv);  // (out of line, as the other spatial sweeps)
     return;
   }
-  // STEP 2: W = Phi_q M^-1, block by block
-  forEndRuns([&](auto rows, const End* b, const End* e) {
-    for (; b != e; ++b) {
-      const double* __restrict J = ev.jac.data() + b->jac_offset;
-      double* __restrict W = W_.data() + b->w_offset;
-      const double* mi = m_inv + kC * b->body;
-      const double m0 = mi[0], m1 = mi[1], m2 = mi[2];
-      const int n = rows ? rows() : b->rows;
-      for (int r = 0; r < n; ++r) {
-        W[kC * r] = J[kC * r] * m0;
-        W[kC * r + 1] = J[kC * r + 1] * m1;
-        W[kC * r + 2] = J[kC * r + 2] * m2;
-      }
-    }
-  });
-  // STEP 3: C = W Phi_q^T into the envelope (Eqs. 18-19): the writing runs of every kind, then
-  // the adding ones; the envelope entries outside every block are zero
+  // STEPs 2-3: C = W Phi_q^T into the envelope (Eqs. 18-19), W = Phi_q M^-1 formed block by
+  // block inside each product (M^-1 diagonal: three products a row): the writing runs of every
+  // kind, then the adding ones; the envelope entries outside every block are zero
   C_.markUnfactorized();
   double* Cv = C_.data();
+  const std::size_t* D = C_.diagPositions().data();
   for (const auto& [b, e] : gaps_) std::fill(Cv + b, Cv + e, 0.0);
   for (const Run& r : runs_) {
     const Product* b = products_.data() + r.begin;
     const Product* e = products_.data() + r.end;
-    if (r.assign) runKind<true>(r.kind, b, e, W_.data(), ev.jac.data(), Cv);
-    else runKind<false>(r.kind, b, e, W_.data(), ev.jac.data(), Cv);
+    if (r.assign) runKind<true>(r.kind, b, e, m_inv, ev.jac.data(), D, Cv);
+    else runKind<false>(r.kind, b, e, m_inv, ev.jac.data(), D, Cv);
   }
   for (std::size_t p : removed_diag_) Cv[p] = 1.0;
 }

@@ -72,19 +72,24 @@ class SchurComplement {
   int width() const { return width_; }
 
  private:
+  // 20 bytes: at 10^6 links the ends are 2 10^6 of them (analyze() refuses a Jacobian or W of
+  // 2^32 entries or more)
   struct End {
-    std::size_t jac_offset, w_offset;  // block in Evaluation::jac, in W_
-    int body, rows, crow0;             // body, block rows, first C row of the joint
+    std::uint32_t jac_offset, w_offset;  // block in Evaluation::jac, in W_ (spatial)
+    int body, rows, crow0;               // body, block rows, first C row of the joint
   };
   // W^{a,k} (Phi_q^{b,k})^T into the block (a, b) of C, body k shared by joints a and b. The
   // products are kept in runs of one kind (rows of a, rows of b, diagonal or not) and one mode:
   // the first product into a block writes it, the others add to it in model order, so C needs
   // no zeroing but of the envelope entries no product reaches (gaps_).
+  // Planar: W^{a,k} = Phi_q^{a,k} M_k^-1 (a diagonal M_k^-1) is formed inside the product, not
+  // stored (STEPs 2 and 3 in one sweep: 96 MB less at 10^6 links, the same arithmetic), and
+  // C(i, j) is found through the skyline's diagonal positions: 20 bytes a product.
   struct Product {
     static constexpr int kMaxRows = 3;  // rows of the largest joint type
-    std::size_t c_offset;               // position of C(first row of a, first row of b)
-    std::uint32_t w_offset, j_offset;   // W block of joint a, Jacobian block of joint b
-    std::int32_t row_off[kMaxRows];     // offset of each row of the block from c_offset
+    std::uint32_t ja_offset, jb_offset; // Jacobian blocks of joints a and b on body k
+    std::uint32_t body;                 // k
+    std::int32_t crow_a, crow_b;        // first C rows of a and b: the block's first entry is C(crow_a, crow_b)
   };
   // kinds: off-diagonal (ra, rb) = 3 (ra - 1) + rb - 1, diagonal (r, r) = 9 + r - 1; runs: kind,
   // then assign (0) or add (1)
@@ -165,7 +170,7 @@ class SchurComplement {
   std::vector<int> tail_body_ends_;  // ends on tail bodies
   std::vector<int> tail_row_ends_;   // ends of the joints whose rows are in the tail
   int tail_row_ = 0;
-  std::vector<double> ytail_;        // (rows) tail of y in solveBegin
+  std::vector<double> ytail_;        // (rows, only with tail bodies) tail of y in solveBegin
   std::vector<Product> products_;                 // the runs, one after another
   struct Run {
     int kind;
@@ -176,7 +181,7 @@ class SchurComplement {
   std::vector<Product6> products6_;                // spatial: the runs, one after another
   std::vector<Run6> runs6_;                        // spatial: as runs_
   std::vector<std::pair<std::size_t, std::size_t>> gaps_;  // [begin, end) of C entries no product writes
-  std::vector<double> W_;       // Phi_q M^-1 per end (STEP 2), width_ columns
+  std::vector<double> W_;       // spatial: Phi_q M^-1 per end (STEP 2), 6 columns; planar: empty
   std::vector<double> rhs_;     // (rows)
   std::vector<std::size_t> removed_diag_;  // C positions of the diagonals of removed rows
   linalg::SkylineMatrix C_;
