@@ -114,11 +114,11 @@ double minPivotRatio(const System& sys, double t, const double* q, int* row) {
   // (a tolerance of 1e-100: a pivot exactly 0, as far as double precision tells)
   const linalg::FactorStatus st = sc.matrix().factorizeDroppingDependent(1e-100, dropped, multipliers);
   if (!dropped.empty()) {  // a pivot exactly 0 (or a zero row)
-    if (row) *row = sc.modelRowOfRow()[dropped.front()];
+    if (row) *row = sc.modelRow(dropped.front());
     return 0.0;
   }
   if (!st.ok()) return 0.0;
-  if (row && st.min_row >= 0) *row = sc.modelRowOfRow()[st.min_row];
+  if (row && st.min_row >= 0) *row = sc.modelRow(st.min_row);
   return st.min_ratio;
 }
 
@@ -134,19 +134,18 @@ std::vector<RedundantRow> findDependentRows(const System& sys, double t, const d
   std::vector<int> dropped;
   std::vector<std::vector<double>> multipliers;
   if (!C.factorizeDroppingDependent(tol, dropped, multipliers).ok()) return out;  // not finite: for the analyses to say
-  const std::vector<int>& c2m = sc.modelRowOfRow();
   std::vector<double> c;
   for (std::size_t k = 0; k < dropped.size(); ++k) {
     const int i = dropped[k];
     RedundantRow rr;
-    rr.row = c2m[i];
+    rr.row = sc.modelRow(i);
     rr.joint = sys.jointOfRow(rr.row);
     rr.local_row = rr.row - sys.rowStart(rr.joint);
     // the rows it is a combination of, each weighed by its length (in that metric)
     C.dependency(i, multipliers[k], c);
     for (int r = 0; r < i; ++r)
       if (c[r] != 0.0 && std::abs(c[r]) * std::sqrt(diag[r]) > 1e-8 * std::sqrt(diag[i]))
-        rr.partners.push_back(sys.jointOfRow(c2m[r]));
+        rr.partners.push_back(sys.jointOfRow(sc.modelRow(r)));
     std::sort(rr.partners.begin(), rr.partners.end());
     rr.partners.erase(std::unique(rr.partners.begin(), rr.partners.end()), rr.partners.end());
     rr.partners.erase(std::remove(rr.partners.begin(), rr.partners.end(), rr.joint), rr.partners.end());

@@ -35,7 +35,6 @@ Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOption
   // Phi_t for the drivers' power: a second evaluation's buffers only where there are drivers
   // (a million links without any: 160 MB less)
   if (sys.numJoints() > sys.numModelJoints()) ev_t_ = sys.makeEvaluation();
-  qdd_.assign(static_cast<std::size_t>(sys.nv()), 0.0);
   lambda_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
 }
 
@@ -573,10 +572,11 @@ SimulationResult Simulation::run(const Sink& sink) {
   if (isImplicit(opt_.integrator)) makeNewton();
   res.integrator = rk.name();
   bool sink_failed = false;
+  std::vector<double> qdd(static_cast<std::size_t>(sys_.nv()), 0.0);  // at each report
   const bool ok = rk.integrate(times, y, [&](double t, const double* ys) {
     const double* qs = ys;
     const double* vs = ys + nq;
-    const linalg::FactorStatus st = an_.acceleration(t, qs, vs, qdd_.data(), lambda_.data());
+    const linalg::FactorStatus st = an_.acceleration(t, qs, vs, qdd.data(), lambda_.data());
     if (!st.ok()) {
       last_error_ = "acceleration analysis at a report time: " + an_.describeFailure(st);
       sink_failed = true;
@@ -596,7 +596,7 @@ SimulationResult Simulation::run(const Sink& sink) {
     }
     ++res.reports;
     extra_ = opt_.track_energy ? ys + nq + sys_.nv() : nullptr;
-    const bool go_on = sink(t, qs, vs, qdd_.data(), lambda_.data());
+    const bool go_on = sink(t, qs, vs, qdd.data(), lambda_.data());
     extra_ = nullptr;
     return go_on;
   });

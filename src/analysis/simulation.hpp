@@ -192,7 +192,7 @@ class Simulation final : public Integrable {
   void makeNewton();  // the implicit methods' Newton solver, laid out once
   std::vector<double> y_;
   double t_ = 0.0;
-  std::vector<double> qdd_, lambda_;
+  std::vector<double> lambda_;      // (nc) the multipliers of rhs() and of the reports
   Evaluation ev_t_;                 // Phi_t for the drivers' power (sized only when there are drivers)
   const double* extra_ = nullptr;   // energy integrals of the state being reported
 };

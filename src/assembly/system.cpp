@@ -35,7 +35,6 @@ System::System(Model model_in) : model_(std::move(model_in)) {
   elements::complete(model_);  // the defaults a model file's reader fills in, for a model built in code
   elements::validate(model_);
   nb_ = static_cast<int>(model.bodies.size());
-  applied_.assign(static_cast<std::size_t>(3 * nb_), 0.0);
   const int nj = model.numConstraintElements();
   row0_.assign(static_cast<std::size_t>(nj) + 1, 0);
   end0_.assign(static_cast<std::size_t>(nj) + 1, 0);
@@ -50,16 +49,20 @@ System::System(Model model_in) : model_(std::move(model_in)) {
     row0_[j + 1] = row0_[j] + rows;
     for (int e = 0; e < el.nbody; ++e) {
       const int b = el.body[e];
-      el.jac[e] = kNoBlock;
+      el.jac[e] = kNoJac;
       if (b == kGround) continue;
-      el.jac[e] = jac_size_;
-      ends_.push_back({j, e, b, rows, jac_size_});
+      if (jac_size_ + static_cast<std::size_t>(kC * rows) >= kNoJac)
+        throw std::invalid_argument("model too large: a Jacobian of 2^32 entries or more");
+      el.jac[e] = static_cast<std::uint32_t>(jac_size_);
+      ends_.push_back({j, static_cast<std::int16_t>(e), static_cast<std::int16_t>(rows), b,
+                       static_cast<std::uint32_t>(jac_size_)});
       jac_size_ += static_cast<std::size_t>(kC * rows);
     }
-    for (int e = el.nbody; e < elements::kMaxElementBodies; ++e) el.body[e] = kGround, el.jac[e] = kNoBlock;
+    for (int e = el.nbody; e < elements::kMaxElementBodies; ++e) el.body[e] = kGround, el.jac[e] = kNoJac;
     end0_[j + 1] = static_cast<int>(ends_.size());
   }
   nc_ = row0_[nj];
+  ends_.shrink_to_fit();  // grown one by one: up to half of it spare (24 MB at 10^6 links)
   layoutBodyEnds();
   for (int kind = 0, n = 0; n < nj; ++kind) {
     const int begin = static_cast<int>(by_kind_.size());
@@ -68,6 +71,7 @@ System::System(Model model_in) : model_(std::move(model_in)) {
     n = static_cast<int>(by_kind_.size());
     if (n > begin) kind_runs_.push_back({kind, begin, n});
   }
+  by_kind_.shrink_to_fit();
   // loads: two slots of 3 each; each body sums its slots in model order
   std::vector<std::vector<int>> body_slots_(static_cast<std::size_t>(nb_));
   for (std::size_t l = 0; l < model.loads.size(); ++l) {
@@ -204,7 +208,7 @@ inline void System::evaluateJointWith(const Eval& eval, int j, double t, const d
   const auto end = [&](int e) {
     elements::setFrame(f[e], el.body[e], q, qd, ev.rot.data());
     v.f[e] = &f[e];
-    v.J[e] = el.jac[e] == kNoBlock ? nullptr : ev.jac.data() + el.jac[e];
+    v.J[e] = el.jac[e] == kNoJac ? nullptr : ev.jac.data() + el.jac[e];
   };
   // ends 0 and 1 always (past nbody they are the ground), so that the frames' indices are
   // constants and the compiler keeps them in registers
@@ -234,10 +238,12 @@ void System::evaluateLoad(int l, double t, const double* q, const double* qd, un
 void System::gatherForces(int b0, int b1, Evaluation& ev) const {
   // gravity first, then the loads on b in model order, on any path and thread count
   const double gx = gravity_[0], gy = gravity_[1];
+  static constexpr double kNothing[kC] = {0.0, 0.0, 0.0};  // no applied forces made (x + 0 is x)
+  const bool applied = !applied_.empty();
   for (int b = b0; b < b1; ++b) {
     const double m = m_[kC * b];
     double* Q = ev.Q.data() + kC * b;
-    const double* A = applied_.data() + kC * b;
+    const double* A = applied ? applied_.data() + kC * b : kNothing;
     Q[0] = m * gx + A[0];
     Q[1] = m * gy + A[1];
     Q[2] = A[2];
@@ -470,7 +476,7 @@ void System::loadPower(double t, const double* q, const double* qd, double& diss
     dissipated += d;
     input += in;
   }
-  for (int i = 0; i < nq(); ++i) input += applied_[i] * qd[i];
+  for (std::size_t i = 0; i < applied_.size(); ++i) input += applied_[i] * qd[i];
 }
 
 bool System::hasUncountedWork() const {

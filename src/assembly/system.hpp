@@ -18,18 +18,19 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
 namespace skymbd {
 
 /// One end of a joint that is not the ground: its Jacobian block Phi_q^{joint, body}.
-struct JointEnd {
+struct JointEnd {  // 16 bytes (2 10^6 of them at 10^6 links)
   int joint = 0;
-  int end = 0;              ///< index among the element's bodies (0 body_i, 1 body_j, 2 the carrier)
+  std::int16_t end = 0;     ///< index among the element's bodies (0 body_i, 1 body_j, 2 the carrier)
+  std::int16_t rows = 0;    ///< the element's rows (at most 6)
   int body = 0;
-  int rows = 0;
-  std::size_t offset = 0;   ///< rows x bodyWidth() block, row-major, in Evaluation::jac
+  std::uint32_t offset = 0; ///< rows x bodyWidth() block, row-major, in Evaluation::jac (below 2^32: System refuses more)
 };
 
 /// Values at one state; buffers sized by System::makeEvaluation().
@@ -195,9 +196,15 @@ class System {
   /// turns), added to Q at every evaluation until changed; zero when built. Their power (F . r'
   /// + tau . w) counts as input (loadPower); while any is nonzero, hasUncountedWork() is true.
   /// Not in the implicit methods' Newton matrix (a modified Newton: a controller's loads are
-  /// not what makes a model stiff).
-  double* appliedForces() { return applied_.data(); }
-  const double* appliedForces() const { return applied_.data(); }
+  /// not what makes a model stiff). Planar models make the nv values at the first call of the
+  /// non-const form (before that the const form gives nullptr: nothing applied; 24 MB at 10^6
+  /// bodies that a model without a controller never needs); call it before evaluations run on
+  /// other threads.
+  double* appliedForces() {
+    if (applied_.empty()) applied_.assign(static_cast<std::size_t>(nv()), 0.0);
+    return applied_.data();
+  }
+  const double* appliedForces() const { return applied_.empty() ? nullptr : applied_.data(); }
 
  private:
   void evaluateJoint(int j, double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
@@ -236,8 +243,9 @@ class System {
     int kind;  // elements::constraintKind: the type to dispatch on
     int body[elements::kMaxElementBodies];
     int nbody;
-    std::size_t jac[elements::kMaxElementBodies];  // block offsets; kNoBlock for the ground
+    std::uint32_t jac[elements::kMaxElementBodies];  // block offsets (48 bytes an element); kNoJac for the ground
   };
+  static constexpr std::uint32_t kNoJac = UINT32_MAX;
   struct LoadSlot {  // a load, laid out
     int body[2];
     int nbody;
@@ -256,7 +264,7 @@ class System {
   std::size_t jac_size_ = 0;
   std::vector<double> m_, m_inv_;            // (nv) diagonal of M, planar: of M^-1
   std::vector<double> minv_blocks_;          // spatial: massInverse(), 12 per body
-  std::vector<double> applied_;              // (nv) appliedForces()
+  std::vector<double> applied_;              // (nv) appliedForces(); planar: empty until asked for
   std::vector<Element> elems_;               // (nj + nd)
   struct KindRun {
     int kind, begin, end;  // by_kind_[begin, end) are the elements of this kind

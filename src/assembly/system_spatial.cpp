@@ -132,8 +132,11 @@ void System::layoutSpatial() {
       const int b = el.body[e];
       el.jac[e] = kNoBlock;
       if (b == kGround) continue;
+      if (jac_size_ + static_cast<std::size_t>(kV * rows) >= UINT32_MAX)
+        throw bad("model too large: a Jacobian of 2^32 entries or more");
       el.jac[e] = jac_size_;
-      ends_.push_back({c, e, b, rows, jac_size_});
+      ends_.push_back({c, static_cast<std::int16_t>(e), static_cast<std::int16_t>(rows), b,
+                       static_cast<std::uint32_t>(jac_size_)});
       jac_size_ += static_cast<std::size_t>(kV * rows);
     }
     end0_[c + 1] = static_cast<int>(ends_.size());

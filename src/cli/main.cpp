@@ -29,6 +29,9 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <filesystem>
 #include <iostream>
 #include <new>
@@ -452,16 +455,17 @@ int cmdBench(const std::string& path, const std::string& solver_name, const std:
   auto solver = makeSolver(sys, m.settings, partition, threads, false);
   SimulationOptions so;
   Simulation sim(sys, *solver, so);
-  std::vector<double> q, qd, qdd(static_cast<std::size_t>(sys.nv()));
+  std::vector<double> q, qd;
   sys.initialState(q, qd);
   phase("setup");
   sim.assemble(0.0, q, qd);
   Analyzer& an = sim.analyzer();
-  if (!an.acceleration(0.0, q.data(), qd.data(), qdd.data(), nullptr).ok())
+  // qdd and lambda into the analyzer's own buffers (nobody reads them here)
+  if (!an.acceleration(0.0, q.data(), qd.data(), nullptr, nullptr).ok())
     throw std::runtime_error("acceleration analysis failed at the initial state");
   phase("first");
   const auto t0 = Clock::now();
-  for (long k = 0; k < evals; ++k) an.acceleration(0.0, q.data(), qd.data(), qdd.data(), nullptr);
+  for (long k = 0; k < evals; ++k) an.acceleration(0.0, q.data(), qd.data(), nullptr, nullptr);
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::printf("model=%s solver=%s nq=%d nc=%d matrix=%d evals=%ld\n", m.name.c_str(), solver->name().c_str(),
               sys.nq(), sys.nc(), solver->matrixSize(), evals);
@@ -475,6 +479,13 @@ int runCli(int argc, char** argv);
 }  // namespace
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // blocks of 1 MiB and more straight from the system and back to it when freed. glibc's default
+  // threshold grows to the largest block freed (up to 32 MiB), after which the reader's and the
+  // ordering's transient vectors were kept as free heap: 60 MiB of a 10^6-link chain's peak
+  // (docs/performance.md, issue 13). Nothing allocates per step, so the system calls are few.
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
   const int code = runCli(argc, argv);
   // what went to standard output must have arrived (a closed or full stdout is a failure: gen,
   // bench, --help and the summaries would otherwise exit 0 having written nothing)

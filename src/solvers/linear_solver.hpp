@@ -85,15 +85,14 @@ class ProposedSolver final : public LinearSolver {
   /// Assembles C at ev without factorising it (for inspection: matrix, pattern).
   void assemble(const System& sys, const Evaluation& ev);
   const linalg::SkylineMatrix& matrix() const { return schur_.matrix(); }
-  /// C row of each model row.
-  const std::vector<int>& rowOfModelRow() const { return crow_; }
+  /// C row of each model row (made on each call: for inspection).
+  std::vector<int> rowOfModelRow() const;
   /// Joint order used: jointOrder()[k] is the joint placed k-th.
   const std::vector<int>& jointOrder() const { return schur_.jointOrder(); }
 
  private:
   std::string ordering_;
   SchurComplement schur_;
-  std::vector<int> crow_;  // (nc) model row -> C row
 };
 
 /// The conventional baseline: the augmented matrix of size nv + nc by dense LU (Eigen).

@@ -15,9 +15,12 @@ void ProposedSolver::analyze(const System& sys) {
   std::iota(joints.begin(), joints.end(), 0);
   std::iota(bodies.begin(), bodies.end(), 0);
   schur_.analyze(sys, joints, bodies, ordering_);
-  crow_.assign(static_cast<std::size_t>(sys.nc()), 0);
-  const auto& m = schur_.modelRowOfRow();
-  for (std::size_t c = 0; c < m.size(); ++c) crow_[m[c]] = static_cast<int>(c);
+}
+
+std::vector<int> ProposedSolver::rowOfModelRow() const {
+  std::vector<int> crow(static_cast<std::size_t>(schur_.rows()), 0);
+  for (int c = 0; c < schur_.rows(); ++c) crow[static_cast<std::size_t>(schur_.modelRow(c))] = c;
+  return crow;
 }
 
 void ProposedSolver::assemble(const System& sys, const Evaluation& ev) {

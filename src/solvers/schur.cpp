@@ -46,6 +46,41 @@ void runProducts(const Product* p, const Product* end, const double* __restrict 
   }
 }
 
+// The diagonal products of a run: RA rows of end k's block against themselves (the lower part),
+// as runProducts<RA, RA, true, Assign> (the same arithmetic), the end read for the Jacobian
+// block, the body and the rows
+template <int RA, bool Assign, class End>
+void runDiagonal(const std::uint32_t* k, const std::uint32_t* end, const End* ends, const double* __restrict m_inv,
+                 const double* __restrict J, const std::size_t* __restrict D, double* __restrict C) {
+  for (; k != end; ++k) {
+    const End& e = ends[*k];
+    const double* ja = J + e.jac_offset;
+    const double* mi = m_inv + kC * static_cast<std::size_t>(e.body);
+    const double m0 = mi[0], m1 = mi[1], m2 = mi[2];
+    for (int r = 0; r < RA; ++r) {
+      const int i = e.crow0 + r;
+      double* Crow = C + (D[i] - static_cast<std::size_t>(r));
+      const double w0 = ja[kC * r] * m0, w1 = ja[kC * r + 1] * m1, w2 = ja[kC * r + 2] * m2;
+      for (int c = 0; c <= r; ++c) {
+        const double v = w0 * ja[kC * c] + w1 * ja[kC * c + 1] + w2 * ja[kC * c + 2];
+        if constexpr (Assign) Crow[c] = v;
+        else Crow[c] += v;
+      }
+    }
+  }
+}
+
+template <bool Assign, class End>
+void runDiagonalKind(int kind, const std::uint32_t* b, const std::uint32_t* e, const End* ends, const double* m_inv,
+                     const double* J, const std::size_t* D, double* C) {
+  switch (kind) {
+    case 9: runDiagonal<1, Assign>(b, e, ends, m_inv, J, D, C); break;
+    case 10: runDiagonal<2, Assign>(b, e, ends, m_inv, J, D, C); break;
+    case 11: runDiagonal<3, Assign>(b, e, ends, m_inv, J, D, C); break;
+    default: break;
+  }
+}
+
 template <bool Assign, class Product>
 void runKind(int kind, const Product* b, const Product* e, const double* m_inv, const double* J,
              const std::size_t* D, double* C) {
@@ -310,6 +345,8 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   removed_diag_.clear();
   for (std::size_t c = 0; c < c2m_.size(); ++c)
     if (sys.rowRemoved(c2m_[c])) removed_diag_.push_back(C_.pos(static_cast<int>(c), static_cast<int>(c)));
+  const std::size_t n_rows = c2m_.size();
+  if (c2m_offset_ >= 0) std::vector<int>().swap(c2m_);  // said by the offset (8 MB at 10^6 links)
 
   // ends with their own W blocks; per body, the ends on it
   ends_.clear();
@@ -344,12 +381,12 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   // planar products form W themselves (see Product)
   if (width_ == kW) W_.assign(w, 0.0);
   else std::vector<double>().swap(W_);
-  rhs_.assign(c2m_.size(), 0.0);
+  rhs_.assign(n_rows, 0.0);
   if (tail_bodies_.empty()) std::vector<double>().swap(ytail_);
-  else ytail_.assign(c2m_.size(), 0.0);
+  else ytail_.assign(n_rows, 0.0);
 
   // the tail: from the first row of a joint on a tail body to the end
-  tail_row_ = static_cast<int>(c2m_.size());
+  tail_row_ = static_cast<int>(n_rows);
   for (int a = 0; a < nj; ++a)
     if (on_tail[a]) tail_row_ = std::min(tail_row_, crow0[a]);
   tail_body_ends_.clear();
@@ -364,6 +401,7 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   // Spatial kinds: off-diagonal (ra, rb) = 6 (ra - 1) + rb - 1, diagonal (r, r) = 36 + r - 1
   constexpr int kKinds6 = 42;
   std::vector<std::vector<Product>> runs(kRuns);
+  std::vector<std::vector<std::uint32_t>> diag_runs(kRuns);
   std::vector<std::vector<Product6>> runs6(width_ == kW ? 2 * kKinds6 : 0);
   std::vector<char> covered(C_.profile(), 0);
   std::vector<char> block_seen(C_.profile(), 0);  // at the c_offset of each block written so far
@@ -399,6 +437,8 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
           for (int r = 0; r < ea.rows; ++r)
             p.row_off[r] = static_cast<std::int32_t>(C_.pos(ea.crow0 + r, eb.crow0) - p.c_offset);
           runs6[2 * kind + (first ? 0 : 1)].push_back(p);
+        } else if (diagonal) {
+          diag_runs[2 * kind + (first ? 0 : 1)].push_back(static_cast<std::uint32_t>(ia));
         } else {
           runs[2 * kind + (first ? 0 : 1)].push_back(
               {ea.jac_offset, eb.jac_offset, static_cast<std::uint32_t>(b), ea.crow0, eb.crow0});
@@ -419,6 +459,21 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
       runs_.push_back({kind, mode == 0, products_.size(), products_.size() + run.size()});
       products_.insert(products_.end(), run.begin(), run.end());
       std::vector<Product>().swap(run);
+    }
+  diag_runs_.clear();
+  {
+    std::size_t total = 0;
+    for (const std::vector<std::uint32_t>& run : diag_runs) total += run.size();
+    std::vector<std::uint32_t>().swap(diag_products_);
+    diag_products_.reserve(total);
+  }
+  for (int mode = 0; mode < 2; ++mode)
+    for (int kind = 0; kind < kKinds; ++kind) {
+      std::vector<std::uint32_t>& run = diag_runs[2 * kind + mode];
+      if (run.empty()) continue;
+      diag_runs_.push_back({kind, mode == 0, diag_products_.size(), diag_products_.size() + run.size()});
+      diag_products_.insert(diag_products_.end(), run.begin(), run.end());
+      std::vector<std::uint32_t>().swap(run);
     }
   products6_.clear();
   runs6_.clear();
@@ -462,6 +517,13 @@ void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
     if (r.assign) runKind<true>(r.kind, b, e, m_inv, ev.jac.data(), D, Cv);
     else runKind<false>(r.kind, b, e, m_inv, ev.jac.data(), D, Cv);
   }
+  // the diagonal blocks (disjoint from the blocks above): writing runs, then adding ones
+  for (const Run& r : diag_runs_) {
+    const std::uint32_t* b = diag_products_.data() + r.begin;
+    const std::uint32_t* e = diag_products_.data() + r.end;
+    if (r.assign) runDiagonalKind<true>(r.kind, b, e, ends_.data(), m_inv, ev.jac.data(), D, Cv);
+    else runDiagonalKind<false>(r.kind, b, e, ends_.data(), m_inv, ev.jac.data(), D, Cv);
+  }
   for (std::size_t p : removed_diag_) Cv[p] = 1.0;
 }
 
@@ -493,8 +555,8 @@ linalg::FactorStatus SchurComplement::factorize(const Evaluation& ev, const doub
   assemble(ev, m_inv);
   // STEP 6 (factor part): skyline LDL^T
   linalg::FactorStatus st = C_.factorize();
-  if (!st.ok() && st.pivot >= 0) st.pivot = c2m_[st.pivot];
-  if (st.min_row >= 0) st.min_row = c2m_[st.min_row];
+  if (!st.ok() && st.pivot >= 0) st.pivot = modelRow(st.pivot);
+  if (st.min_row >= 0) st.min_row = modelRow(st.min_row);
   return st;
 }
 
@@ -660,7 +722,7 @@ void SchurComplement::solveFinish(const Evaluation& ev, const double* m_inv, con
   // M^-1 r1 at the tail bodies again (elsewhere x still holds it from solveBegin)
   minvTimes(tail_bodies_, tail_consecutive_, width_, m_inv, r1, x);
   // the tail rows of the right-hand side, and of the forward sweep, anew
-  for (int i = p; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
+  for (int i = p; i < n; ++i) rhs_[i] = -r2[modelRow(i)];
   for (int k : tail_row_ends_) addEndJx(ends_[k], width_, ev.jac.data(), x, rhs_.data() + ends_[k].crow0);
   C_.forwardSolve(rhs_.data(), p);
   C_.diagonalSolve(rhs_.data());

@@ -62,8 +62,14 @@ class SchurComplement {
   const linalg::SkylineMatrix& matrix() const { return C_; }
   /// C as assembled, to be factorised some other way (analysis/redundancy.cpp).
   linalg::SkylineMatrix& matrix() { return C_; }
-  /// Model row of each C row.
-  const std::vector<int>& modelRowOfRow() const { return c2m_; }
+  /// Model row of C row c.
+  int modelRow(int c) const { return c2m_offset_ >= 0 ? c2m_offset_ + c : c2m_[static_cast<std::size_t>(c)]; }
+  /// Model row of each C row (made on each call).
+  std::vector<int> modelRowOfRow() const {
+    std::vector<int> m(static_cast<std::size_t>(rows()));
+    for (int c = 0; c < rows(); ++c) m[static_cast<std::size_t>(c)] = modelRow(c);
+    return m;
+  }
   /// Model joints in C order.
   const std::vector<int>& jointOrder() const { return joint_order_; }
   const std::vector<int>& bodies() const { return bodies_; }
@@ -125,8 +131,8 @@ class SchurComplement {
   std::vector<int> bodies_;
   bool bodies_consecutive_ = false, tail_consecutive_ = false;
   std::vector<int> joint_order_;
-  std::vector<int> c2m_;        // (rows) model row of each C row
-  int c2m_offset_ = -1;         // c2m_[i] = c2m_offset_ + i for every i, or -1
+  std::vector<int> c2m_;        // (rows) model row of each C row; empty when c2m_offset_ says it
+  int c2m_offset_ = -1;         // the model row of C row i is c2m_offset_ + i for every i, or -1
   std::vector<End> ends_;       // grouped by rows, C order within
   struct EndRun {
     int rows;
@@ -178,6 +184,11 @@ class SchurComplement {
     std::size_t begin, end;  // products_[begin, end)
   };
   std::vector<Run> runs_;                          // the runs that are not empty, writing ones first
+  // planar diagonal products (a == b: W^{a,k} (Phi_q^{a,k})^T, one per end) as the index of their
+  // end (4 bytes, not a Product's 20: two of a chain link's three products), in runs of kind
+  // 9 + rows - 1 as runs_, writing ones first (products_ has no diagonal kinds)
+  std::vector<std::uint32_t> diag_products_;
+  std::vector<Run> diag_runs_;
   std::vector<Product6> products6_;                // spatial: the runs, one after another
   std::vector<Run6> runs6_;                        // spatial: as runs_
   std::vector<std::pair<std::size_t, std::size_t>> gaps_;  // [begin, end) of C entries no product writes

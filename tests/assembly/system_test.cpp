@@ -133,6 +133,45 @@ TEST(SystemLayout, RowsBlocksAndMassOfTheFourbar) {
   EXPECT_DOUBLE_EQ(sys.massInvDiag()[5], 12.0 / 8.0);
 }
 
+// Forces applied from outside (a controller: Python's Simulation.applied) exist once asked for:
+// before, nothing is applied and Q is the loads' and gravity's alone; after, each body's fx, fy
+// and torque add to its Q, and their power counts as input
+TEST(SystemLayout, AppliedForcesAreMadeWhenAskedForAndAddToQ) {
+  Model m;
+  m.gravity = Vec2(0.0, -9.81);
+  m.bodies = {fixtures::rod("a", 2, {0, 0.5}, 1.5), fixtures::rod("b", 3, {1, 1}, 0.0)};
+  m.joints = {fixtures::joint("A", JointType::revolute, kGround, {0, 0}, 0, {-0.5, 0})};
+  System sys(m);
+  const System& csys = sys;
+  EXPECT_EQ(csys.appliedForces(), nullptr);
+  EXPECT_FALSE(sys.hasUncountedWork());
+  std::vector<double> q, qd;
+  sys.initialState(q, qd);
+  qd = {0.1, -0.2, 0.3, 0.4, 0.5, -0.6};
+  Evaluation ev = sys.makeEvaluation();
+  sys.evaluate(0.0, q.data(), qd.data(), System::kForces, ev);
+  const std::vector<double> Q0 = ev.Q;
+  EXPECT_EQ(Q0, (std::vector<double>{0.0, -2 * 9.81, 0.0, 0.0, -3 * 9.81, 0.0}));
+  double d0 = 0.0, in0 = 0.0;
+  sys.loadPower(0.0, q.data(), qd.data(), d0, in0);
+  EXPECT_EQ(in0, 0.0);
+
+  double* a = sys.appliedForces();
+  ASSERT_NE(a, nullptr);
+  EXPECT_EQ(csys.appliedForces(), a);
+  for (int i = 0; i < sys.nv(); ++i) EXPECT_EQ(a[i], 0.0);
+  a[3] = 1.5, a[4] = -2.0, a[5] = 0.25;  // on body b
+  EXPECT_TRUE(sys.hasUncountedWork());
+  sys.evaluate(0.0, q.data(), qd.data(), System::kForces, ev);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(ev.Q[i], Q0[i]);
+  EXPECT_EQ(ev.Q[3], 1.5);
+  EXPECT_DOUBLE_EQ(ev.Q[4], -3 * 9.81 - 2.0);
+  EXPECT_EQ(ev.Q[5], 0.25);
+  double d = 0.0, in = 0.0;
+  sys.loadPower(0.0, q.data(), qd.data(), d, in);
+  EXPECT_DOUBLE_EQ(in, 1.5 * 0.4 - 2.0 * 0.5 + 0.25 * -0.6);
+}
+
 TEST(SystemLayout, ConsistentStatesHaveZeroViolation) {
   const System sys(fixtures::sliderCrank());
   std::vector<double> q, qd;

@@ -258,7 +258,7 @@ TEST(SchurTail, SplitSolvesEqualTheFullSolve) {
         const int n = sc.rows();
         // every joint on a tail body has its rows in the tail
         std::vector<int> crow(static_cast<std::size_t>(sys.nc()));
-        for (int i = 0; i < n; ++i) crow[sc.modelRowOfRow()[i]] = i;
+        for (int i = 0; i < n; ++i) crow[sc.modelRow(i)] = i;
         for (int b : tail)
           for (int e : sys.bodyEnds(b)) EXPECT_GE(crow[sys.rowStart(sys.ends()[e].joint)], sc.tailRow());
         if (m.name.rfind("chain", 0) == 0 && trial == 0) {
