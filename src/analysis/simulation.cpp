@@ -122,8 +122,8 @@ Simulation::~Simulation() = default;
 
 double Simulation::positionMagnitude(const double* q, int i) const {
   if (sys_.dimension() != 3) return std::abs(q[i]);
-  const int b = i / 6, k = i % 6;
-  return k < 3 ? std::abs(q[7 * b + k]) : 1.0;
+  const int b = i / sys_.bodyWidth(), k = i % sys_.bodyWidth();  // k: r (0-2), then the rotation vector
+  return k < 3 ? std::abs(q[sys_.bodyPositionWidth() * b + k]) : 1.0;
 }
 
 int Simulation::assemble(double t, std::vector<double>& q, std::vector<double>& qd) {
@@ -247,34 +247,35 @@ StepStatus Simulation::setupNewtonMatrix(double t, const double* y, double c_d, 
   if (sp_newton_) {
     SpatialNewton& sn = *sp_newton_;
     const int nv = sys_.nv();
+    const int w = sys_.bodyWidth(), wl = 2 * w;  // velocities of a body (6), of a load's two (K, D: wl x wl)
     sys_.evaluate(t, y, y + nq, System::kJacobian, ev_newton_);
     sys_.loadJacobiansSpatial(t, y, y + nq, sn.K.data(), sn.D.data());
     std::vector<Eigen::Triplet<double>>& e = sn.entries;
     e.clear();
     for (int b = 0; b < sys_.numBodies(); ++b) {
-      for (int k = 0; k < 3; ++k) e.emplace_back(6 * b + k, 6 * b + k, sys_.bodyMass(b));
+      for (int k = 0; k < 3; ++k) e.emplace_back(w * b + k, w * b + k, sys_.bodyMass(b));
       const double* J = sys_.inertia(b);
       for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) e.emplace_back(6 * b + 3 + r, 6 * b + 3 + c, J[3 * r + c]);
+        for (int c = 0; c < 3; ++c) e.emplace_back(w * b + 3 + r, w * b + 3 + c, J[3 * r + c]);
     }
     for (int l = 0; l < sys_.numLoads(); ++l)
-      for (int r = 0; r < 12; ++r) {
-        const int br = sys_.loadBody(l, r / 6);
+      for (int r = 0; r < wl; ++r) {
+        const int br = sys_.loadBody(l, r / w);
         if (br == kGround) continue;
-        for (int c = 0; c < 12; ++c) {
-          const int bc = sys_.loadBody(l, c / 6);
+        for (int c = 0; c < wl; ++c) {
+          const int bc = sys_.loadBody(l, c / w);
           if (bc == kGround) continue;
-          const std::size_t at = 144 * static_cast<std::size_t>(l) + static_cast<std::size_t>(12 * r + c);
-          e.emplace_back(6 * br + r % 6, 6 * bc + c % 6, -(c_d * sn.D[at] + c_k * sn.K[at]));
+          const std::size_t at = static_cast<std::size_t>(wl * wl) * static_cast<std::size_t>(l) + static_cast<std::size_t>(wl * r + c);
+          e.emplace_back(w * br + r % w, w * bc + c % w, -(c_d * sn.D[at] + c_k * sn.K[at]));
         }
       }
     for (const JointEnd& je : sys_.ends()) {
       const double* J = ev_newton_.jac.data() + je.offset;
       const int r0 = nv + sys_.rowStart(je.joint);
       for (int r = 0; r < je.rows; ++r)
-        for (int c = 0; c < 6; ++c) {
-          e.emplace_back(r0 + r, 6 * je.body + c, J[6 * r + c]);
-          e.emplace_back(6 * je.body + c, r0 + r, J[6 * r + c]);
+        for (int c = 0; c < w; ++c) {
+          e.emplace_back(r0 + r, w * je.body + c, J[w * r + c]);
+          e.emplace_back(w * je.body + c, r0 + r, J[w * r + c]);
         }
     }
     for (int r : sys_.removedRows()) e.emplace_back(nv + r, nv + r, 1.0);
