@@ -132,7 +132,7 @@ void System::layoutSpatial() {
       const int b = el.body[e];
       el.jac[e] = kNoBlock;
       if (b == kGround) continue;
-      if (jac_size_ + static_cast<std::size_t>(kV * rows) >= UINT32_MAX)
+      if (jac_size_ + static_cast<std::size_t>(kV * rows) >= kNoJac)
         throw bad("model too large: a Jacobian of 2^32 entries or more");
       el.jac[e] = jac_size_;
       ends_.push_back({c, static_cast<std::int16_t>(e), static_cast<std::int16_t>(rows), b,
@@ -142,6 +142,7 @@ void System::layoutSpatial() {
     end0_[c + 1] = static_cast<int>(ends_.size());
   }
   nc_ = row0_[nj + nd];
+  ends_.shrink_to_fit();  // as the planar layout's
   layoutBodyEnds();
   // loads: two slots of 6 each, summed per body in model order
   std::vector<std::vector<int>> body_slots(static_cast<std::size_t>(nb_));

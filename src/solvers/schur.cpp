@@ -94,10 +94,7 @@ void runKind(int kind, const Product* b, const Product* e, const double* m_inv, 
     case 6: runProducts<3, 1, false, Assign>(b, e, m_inv, J, D, C); break;
     case 7: runProducts<3, 2, false, Assign>(b, e, m_inv, J, D, C); break;
     case 8: runProducts<3, 3, false, Assign>(b, e, m_inv, J, D, C); break;
-    case 9: runProducts<1, 1, true, Assign>(b, e, m_inv, J, D, C); break;
-    case 10: runProducts<2, 2, true, Assign>(b, e, m_inv, J, D, C); break;
-    case 11: runProducts<3, 3, true, Assign>(b, e, m_inv, J, D, C); break;
-    default: break;
+    default: break;  // the diagonal kinds (9-11) are diag_runs_', run by runDiagonalKind
   }
 }
 
@@ -348,7 +345,7 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   const std::size_t n_rows = c2m_.size();
   if (c2m_offset_ >= 0) std::vector<int>().swap(c2m_);  // said by the offset (8 MB at 10^6 links)
 
-  // ends with their own W blocks; per body, the ends on it
+  // the ends (spatial: with their own W blocks); per body, the ends on it
   ends_.clear();
   {
     std::size_t n_ends = 0;
@@ -505,8 +502,9 @@ void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
     return;
   }
   // STEPs 2-3: C = W Phi_q^T into the envelope (Eqs. 18-19), W = Phi_q M^-1 formed block by
-  // block inside each product (M^-1 diagonal: three products a row): the writing runs of every
-  // kind, then the adding ones; the envelope entries outside every block are zero
+  // block inside each product (M^-1 diagonal: three products a row): the writing runs of the
+  // off-diagonal kinds, then the adding ones, then the same for the diagonal blocks; the envelope
+  // entries outside every block are zero
   C_.markUnfactorized();
   double* Cv = C_.data();
   const std::size_t* D = C_.diagPositions().data();

@@ -78,8 +78,8 @@ class SchurComplement {
   int width() const { return width_; }
 
  private:
-  // 20 bytes: at 10^6 links the ends are 2 10^6 of them (analyze() refuses a Jacobian or W of
-  // 2^32 entries or more)
+  // 20 bytes: at 10^6 links the ends are 2 10^6 of them (analyze() refuses a Jacobian of 2^32
+  // entries or more; W, spatial only, is never larger than the Jacobian)
   struct End {
     std::uint32_t jac_offset, w_offset;  // block in Evaluation::jac, in W_ (spatial)
     int body, rows, crow0;               // body, block rows, first C row of the joint
