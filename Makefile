@@ -19,11 +19,14 @@ demo: build
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
-# the tests again under AddressSanitizer and UBSan (the CLI runs against the references are left
+# the tests again under AddressSanitizer and UBSan, built at -O1 -g1 (line tables: the reports'
+# stacks keep file:line; -O2 -g took 2.3 x as long to compile, 58 of CI's 75 min in session 13)
+# (the CLI runs against the references are left
 # out, and the hostile-input campaign: about 25 min under the sanitizers, run by hand as
 # docs/robustness.md says; the fuzzers run the reader under ASan and UBSan in `make fuzz`)
 sanitize: deps
-	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSKYMBD_SANITIZE=ON -DSKYMBD_BUILD_BENCH=OFF
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
+	  -DSKYMBD_SANITIZE=ON -DSKYMBD_BUILD_BENCH=OFF
 	cmake --build build-asan -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 ctest --test-dir build-asan --output-on-failure -j $(JOBS) -E "Reference|hostile_inputs"
 
