@@ -122,7 +122,7 @@ add_library(skymbd_analysis src/analysis/analysis.cpp src/analysis/simulation.cp
 target_link_libraries(skymbd_analysis PUBLIC skymbd_solvers skymbd_integrate)
 
 add_library(skymbd_io src/io/model_io.cpp src/io/yaml_tree.cpp src/io/ladder.cpp)
-target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE skymbd_elements skymbd_integrate yaml-cpp)
+target_link_libraries(skymbd_io PUBLIC skymbd_model PRIVATE skymbd_elements skymbd_integrate yaml-cpp OpenMP::OpenMP_CXX)
 
 # the animation page (src/output/animation.html) compiled in as a string; an edit of the page
 # reconfigures
@@ -227,6 +227,10 @@ if(SKYMBD_BUILD_CLI)
   add_executable(skymbd src/cli/main.cpp src/cli/run_setup.cpp src/cli/pattern.cpp src/cli/check.cpp src/cli/plot.cpp
                  src/cli/animate.cpp src/cli/progress.cpp src/cli/sweep.cpp)
   target_link_libraries(skymbd PRIVATE skymbd::core skymbd_study CLI11::CLI11)
+  # large blocks on huge pages (the file says why); the sanitizers keep their own operator new
+  if(NOT SKYMBD_SANITIZE)
+    target_sources(skymbd PRIVATE src/cli/huge_pages.cpp)
+  endif()
   # MPI (Debian's libopenmpi-dev) for `mpirun -np K skymbd sweep`: initialised by the sweep
   # command only, and only under mpirun; without it the sweep runs in one process
   # (its C interface: the C++ bindings, deprecated, are not -Wextra clean)

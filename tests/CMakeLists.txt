@@ -39,6 +39,7 @@ if(NOT SKYMBD_SANITIZE)
   skymbd_add_test(no_allocation_test analysis/no_allocation_test.cpp)
 endif()
 skymbd_add_test(io_test io/model_io_test.cpp io/spatial_model_io_test.cpp io/yaml_tree_test.cpp)
+target_link_libraries(io_test PRIVATE OpenMP::OpenMP_CXX)
 skymbd_add_test(partitioned_test solvers/partitioned_test.cpp)
 skymbd_add_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test skymbd)  # runs the built CLI

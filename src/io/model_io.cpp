@@ -8,6 +8,11 @@
 #include "model/name_index.hpp"
 #include "model/text.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <omp.h>
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
@@ -15,6 +20,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -1018,6 +1024,72 @@ class Reader {
     else return m.bodies;
   }
 
+  // one body but the uniqueness of its name (unique(name), called where it is checked)
+  template <class Unique>
+  void readBody(const Node& b, Body& body, Unique&& unique) const {
+    if (!b.IsMap()) fail(b, std::string("each body must be a mapping, got ") + kindOf(b));
+    static const char* const fields[] = {"name", "mass", "inertia", "position", "angle", "velocity", "angular_velocity"};
+    checkFields(b, Label("body", b), fields);
+    body.mark = markOf(b);
+    body.name = text(b, "name", "body", true);
+    const Label w("body", body.name);
+    if (body.name == "ground") fail(b["name"], "body name 'ground' is reserved for the ground");
+    unique(body.name);
+    body.mass = number(b, "mass", w, true, 0.0);
+    if (!(body.mass > 0.0)) fail(b["mass"], w + ": mass must be positive, got " + shown(b["mass"].Scalar()));
+    body.inertia = number(b, "inertia", w, true, 0.0);
+    if (!(body.inertia > 0.0)) fail(b["inertia"], w + ": inertia must be positive, got " + shown(b["inertia"].Scalar()));
+    body.position = vec2(b, "position", w, true, Vec2::Zero());
+    body.angle = number(b, "angle", w, false, 0.0);
+    body.velocity = vec2(b, "velocity", w, false, Vec2::Zero());
+    body.angular_velocity = number(b, "angular_velocity", w, false, 0.0);
+  }
+
+  // A long list (bodies, joints) read on this process's threads (OpenMP; OMP_NUM_THREADS), item
+  // k into out[k] by read(reader, item, out[k]), each thread on a slice of the list, with a
+  // Reader and a read slot of its own (yaml::Tree::setReadSlot), then unique(item, k) for every
+  // item in order on this thread: the names, the only thing an item checks against the others.
+  // False, and out empty, when the list is short, there is one thread, or any item failed: the
+  // caller then reads the list on one thread, which reports the first error in the file's order.
+  // What it reads is the same either way, and so is every message: with no item failing, the
+  // first one the single thread would report is the first name not unique, at the same item.
+  template <class T, class Read, class Unique>
+  bool readLongList(const Node& list, std::vector<T>& out, Read&& read, Unique&& unique) const {
+    constexpr std::size_t kMinItems = 20000;  // below, starting the threads costs more than it saves
+    const std::size_t n = list.size();
+    const int threads = std::min(omp_get_max_threads(), yaml::Tree::kReadSlots);
+    if (n < kMinItems || threads < 2) return false;
+    out.clear();
+    out.resize(n);
+    std::atomic<bool> failed{false};
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+      const std::size_t lo = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt),
+                        hi = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+      try {
+        // the file's name as a string of this thread's own: every mark shares it, and the marks
+        // of two threads would otherwise count one shared reference from two cores
+        const Reader local(file_.str());
+        yaml::Tree::setReadSlot(t);
+        auto it = list.begin();
+        for (std::size_t k = 0; k < lo; ++k) ++it;
+        for (std::size_t k = lo; k < hi && !failed.load(std::memory_order_relaxed); ++k, ++it) read(local, *it, out[k]);
+      } catch (...) {
+        failed.store(true, std::memory_order_relaxed);
+      }
+      yaml::Tree::setReadSlot(0);
+    }
+    if (failed.load()) {
+      out.clear();
+      out.shrink_to_fit();
+      return false;
+    }
+    std::size_t k = 0;
+    for (const auto& item : list) unique(item, k++);
+    return true;
+  }
+
   Model read(const Node& root) const {
     Model m;
     m.mark = {file_, 1, 1};
@@ -1042,27 +1114,17 @@ class Reader {
     BodyIndex names(m.bodies);
     // (a list's size is at most its file's bytes)
     names.reserve(bodies.size());
-    m.bodies.reserve(bodies.size());
-    for (const auto& b : bodies) {
-      if (!b.IsMap()) fail(b, std::string("each body must be a mapping, got ") + kindOf(b));
-      static const char* const fields[] = {"name", "mass", "inertia", "position", "angle", "velocity", "angular_velocity"};
-      checkFields(b, Label("body", b), fields);
-      Body body;
-      body.mark = markOf(b);
-      body.name = text(b, "name", "body", true);
-      const Label w("body", body.name);
-      if (body.name == "ground") fail(b["name"], "body name 'ground' is reserved for the ground");
-      if (!names.emplace(body.name, static_cast<int>(m.bodies.size())))
-        fail(b, "duplicate body name '" + shown(body.name) + "'");
-      body.mass = number(b, "mass", w, true, 0.0);
-      if (!(body.mass > 0.0)) fail(b["mass"], w + ": mass must be positive, got " + shown(b["mass"].Scalar()));
-      body.inertia = number(b, "inertia", w, true, 0.0);
-      if (!(body.inertia > 0.0)) fail(b["inertia"], w + ": inertia must be positive, got " + shown(b["inertia"].Scalar()));
-      body.position = vec2(b, "position", w, true, Vec2::Zero());
-      body.angle = number(b, "angle", w, false, 0.0);
-      body.velocity = vec2(b, "velocity", w, false, Vec2::Zero());
-      body.angular_velocity = number(b, "angular_velocity", w, false, 0.0);
-      m.bodies.push_back(std::move(body));
+    const auto uniqueBody = [&](const Node& b, const std::string& name, std::size_t k) {
+      if (!names.emplace(name, static_cast<int>(k))) fail(b, "duplicate body name '" + shown(name) + "'");
+    };
+    if (!readLongList(bodies, m.bodies, [](const Reader& r, const Node& b, Body& body) { r.readBody(b, body, [](auto&&...) {}); },
+                      [&](const Node& b, std::size_t k) { uniqueBody(b, m.bodies[k].name, k); })) {
+      m.bodies.reserve(bodies.size());
+      for (const auto& b : bodies) {
+        Body body;
+        readBody(b, body, [&](const std::string& name) { uniqueBody(b, name, m.bodies.size()); });
+        m.bodies.push_back(std::move(body));
+      }
     }
 
     const Node joints = root["joints"];
@@ -1070,10 +1132,7 @@ class Reader {
     if (joints && !joints.IsSequence())
       fail(joints, std::string("'joints' must be a list, got ") + kindOf(joints));
     JointIndex jindex(m.joints);  // joint names (the drivers' below: one name space)
-    if (joints && joints.IsSequence()) {
-      jindex.reserve(joints.size());
-      m.joints.reserve(joints.size());
-    }
+    if (joints && joints.IsSequence()) jindex.reserve(joints.size());
     std::vector<const char*> joint_names, all_joint_fields;
     // each type's fields and name for messages, once (not per joint)
     std::vector<std::vector<const char*>> joint_fields;
@@ -1087,29 +1146,40 @@ class Reader {
       for (const char* a : info.aliases) joint_names.push_back(a);
       for (const char* f : info.fields) all_joint_fields.push_back(f);
     }
-    if (joints && joints.IsSequence())
-      for (const auto& j : joints) {
-        if (!j.IsMap()) fail(j, std::string("each joint must be a mapping, got ") + kindOf(j));
-        Joint jt;
-        jt.mark = markOf(j);
-        const Label w0("joint", j);
-        const std::string type = text(j, "type", w0, true);
-        if (!elements::jointTypeByName(type, jt.type))
-          fail(j["type"], w0 + ": unknown joint type '" + shown(type) + "' (" + suggestion(type, joint_names) +
+    // one joint but the uniqueness of its name (unique(name), called where it is checked)
+    const auto readJoint = [&](const Reader& r, const Node& j, Joint& jt, auto&& unique) {
+      if (!j.IsMap()) r.fail(j, std::string("each joint must be a mapping, got ") + kindOf(j));
+      jt.mark = r.markOf(j);
+      const Label w0("joint", j);
+      const std::string type = r.text(j, "type", w0, true);
+      if (!elements::jointTypeByName(type, jt.type))
+        r.fail(j["type"], w0 + ": unknown joint type '" + shown(type) + "' (" + suggestion(type, joint_names) +
                               "expected one of: " + listOf(joint_names) + ")");
-        const std::size_t t = static_cast<std::size_t>(jt.type);
-        checkFields(j, w0, joint_fields[t], all_joint_fields, joint_kinds[t]);
-        jt.name = text(j, "name", "joint", true);
-        const Label w("joint", jt.name);
-        if (!jindex.emplace(jt.name, static_cast<int>(m.joints.size())))
-          fail(j, "duplicate joint name '" + shown(jt.name) + "'");
-        jt.body_i = bodyRef(m, names, j, "body_i", w);
-        jt.body_j = bodyRef(m, names, j, "body_j", w);
-        if (jt.body_i == jt.body_j)
-          fail(j["body_j"], w + " joins body '" + shown(m.bodyName(jt.body_i)) + "' to itself (body_i and body_j must differ)");
-        elements::readJoint(Fields(*this, j, w, m, names, jindex), jt);
+      const std::size_t t = static_cast<std::size_t>(jt.type);
+      r.checkFields(j, w0, joint_fields[t], all_joint_fields, joint_kinds[t]);
+      jt.name = r.text(j, "name", "joint", true);
+      const Label w("joint", jt.name);
+      unique(jt.name);
+      jt.body_i = r.bodyRef(m, names, j, "body_i", w);
+      jt.body_j = r.bodyRef(m, names, j, "body_j", w);
+      if (jt.body_i == jt.body_j)
+        r.fail(j["body_j"], w + " joins body '" + shown(m.bodyName(jt.body_i)) + "' to itself (body_i and body_j must differ)");
+      // (a joint reads the bodies, never the joints: jindex is not asked)
+      elements::readJoint(Fields(r, j, w, m, names, jindex), jt);
+    };
+    const auto uniqueJoint = [&](const Node& j, const std::string& name, std::size_t k) {
+      if (!jindex.emplace(name, static_cast<int>(k))) fail(j, "duplicate joint name '" + shown(name) + "'");
+    };
+    if (joints && joints.IsSequence() &&
+        !readLongList(joints, m.joints, [&](const Reader& r, const Node& j, Joint& jt) { readJoint(r, j, jt, [](auto&&...) {}); },
+                      [&](const Node& j, std::size_t k) { uniqueJoint(j, m.joints[k].name, k); })) {
+      m.joints.reserve(joints.size());
+      for (const auto& j : joints) {
+        Joint jt;
+        readJoint(*this, j, jt, [&](const std::string& name) { uniqueJoint(j, name, m.joints.size()); });
         m.joints.push_back(std::move(jt));
       }
+    }
 
     const Node drivers = root["drivers"];
     if (drivers && drivers.IsNull()) emptySection(root, "drivers");
@@ -1473,7 +1543,7 @@ void checkAliases(const std::string& text, const std::string& name) {
 
 // The length of the UTF-8 sequence at text[i] (RFC 3629: no overlong forms, no surrogates, nothing
 // above U+10FFFF), 0 when it is not one
-std::size_t utf8Length(const std::string& text, std::size_t i) {
+std::size_t utf8Length(std::string_view text, std::size_t i) {
   const auto at = [&](std::size_t k) { return i + k < text.size() ? static_cast<unsigned char>(text[i + k]) : 0u; };
   const unsigned c = at(0);
   const auto tail = [&](std::size_t k) { return (at(k) & 0xc0u) == 0x80u; };
@@ -1495,7 +1565,7 @@ std::size_t utf8Length(const std::string& text, std::size_t i) {
 // reports a NUL a line later, as an unknown escape). And the text is UTF-8: a byte that is not
 // (a Latin-1 letter, a damaged file) is reported where it is too (yaml-cpp takes it into names,
 // messages and CSV headers as it is); a UTF-16 or UTF-32 file is named as such.
-void checkControlCharacters(const std::string& text, const std::string& name) {
+void checkControlCharacters(std::string_view text, const std::string& name) {
   if (text.compare(0, 2, "\xff\xfe") == 0 || text.compare(0, 2, "\xfe\xff") == 0 ||
       text.compare(0, 4, std::string("\0\0\xfe\xff", 4)) == 0)
     throw ModelError({name, 1, 1}, "the file is UTF-16 or UTF-32 text (it starts with that byte order mark): "
@@ -1545,15 +1615,18 @@ void checkControlCharacters(const std::string& text, const std::string& name) {
   }
 }
 
-Model parse(const std::string& text, const std::string& name) {
+Model parse(std::string_view text, const std::string& name) {
   checkControlCharacters(text, name);
-  // the files skymbd writes take the fast scanner, the rest yaml-cpp's parser (io/yaml_tree.hpp)
+  // the files skymbd writes take the fast scanner, the rest yaml-cpp's parser (io/yaml_tree.hpp),
+  // which reads from a std::string of its own (the tree's scalars point into it)
+  std::string owned;
   yaml::Tree tree;
   if (!yaml::fastTree(text, tree)) {
-    checkAliases(text, name);
+    owned.assign(text);
+    checkAliases(owned, name);
     try {
-      yaml::buildTree(text, tree);
-      if (!restIsEmpty(text, tree.root())) checkRestOfStream(text, name);
+      yaml::buildTree(owned, tree);
+      if (!restIsEmpty(owned, tree.root())) checkRestOfStream(owned, name);
     } catch (const YAML::DeepRecursion& e) {
       throw syntaxError(name, e.mark, "nested too deeply");
     } catch (const YAML::Exception& e) {
@@ -1637,23 +1710,60 @@ class Sink final : public elements::FieldSink {
   const Model& m_;
 };
 
+// a regular file mapped read-only for as long as it is parsed; ok() is false when it cannot be
+// (the caller then reads it, and reports why it cannot)
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+      size_ = static_cast<std::size_t>(st.st_size);
+      if (size_ == 0) {
+        ok_ = true;
+      } else {
+        void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+        if (p != MAP_FAILED) data_ = static_cast<const char*>(p), ok_ = true;
+      }
+    }
+    ::close(fd);
+  }
+  ~MappedFile() {
+    if (data_) ::munmap(const_cast<char*>(data_), size_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  bool ok() const { return ok_; }
+  std::string_view text() const { return data_ ? std::string_view(data_, size_) : std::string_view(); }
+
+ private:
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+  bool ok_ = false;
+};
+
 }  // namespace
 
 Model readModelFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw ModelError({path, 0, 0}, "is a directory, not a model file");
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError({path, 0, 0}, std::string("cannot open the file: ") + std::strerror(errno ? errno : ENOENT));
   // read in pieces up to a limit: a device or pipe without end (/dev/zero) is an error, not a
   // memory that grows without bound
   constexpr std::size_t kMaxModelBytes = std::size_t{1} << 29;
   const char* const too_large = "the file is larger than 512 MiB: not a model file this reader takes";
-  if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) > kMaxModelBytes)
-    throw ModelError({path, 0, 0}, too_large);
+  // a regular file is mapped, not copied: its pages come from the page cache, where a copy would
+  // cost as many fresh pages again, each cleared by the kernel (0.2 s of a 10^6-link chain's
+  // load, docs/performance.md)
+  if (std::filesystem::is_regular_file(path, ec)) {
+    if (std::filesystem::file_size(path, ec) > kMaxModelBytes) throw ModelError({path, 0, 0}, too_large);
+    const MappedFile mapped(path);
+    if (mapped.ok()) return parse(mapped.text(), path);
+  }
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ModelError({path, 0, 0}, std::string("cannot open the file: ") + std::strerror(errno ? errno : ENOENT));
   std::string text;
-  // (a regular file's size up front: no doubling copies of a large file as it is read)
-  if (std::filesystem::is_regular_file(path, ec)) text.reserve(static_cast<std::size_t>(std::filesystem::file_size(path, ec)) + 1);
   std::vector<char> buf(std::size_t{1} << 20);
   while (in) {
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));

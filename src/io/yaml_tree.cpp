@@ -19,7 +19,7 @@ void Tree::clear() {
   tags_.resize(3);
   open_.clear();
   expander_ = nullptr;
-  expanded_ = UINT32_MAX;
+  for (Scratch& sc : scratch_) sc.expanded = UINT32_MAX;
   ++generation_;  // every Node into the old contents is stale
 }
 
@@ -61,15 +61,25 @@ std::uint16_t Tree::tagId(std::string_view tag) {
   return static_cast<std::uint16_t>(tags_.size() - 1);
 }
 
+namespace {
+thread_local int t_read_slot = 0;
+}  // namespace
+
+void Tree::setReadSlot(int slot) {
+  if (slot < 0 || slot >= kReadSlots) throw std::logic_error("YAML tree: no such read slot");
+  t_read_slot = slot;
+}
+
 Node::Ref Tree::expand(std::uint32_t lazy) const {
-  if (!scratch_) scratch_ = std::make_unique<Tree>();
-  if (expanded_ != lazy) {
-    scratch_->clear();
-    scratch_->source_ = source_;
-    expander_(*this, recs_[lazy], *scratch_);
-    expanded_ = lazy;
+  Scratch& sc = scratch_[t_read_slot];
+  if (!sc.tree) sc.tree = std::make_unique<Tree>();
+  if (sc.expanded != lazy) {
+    sc.tree->clear();
+    sc.tree->source_ = source_;
+    expander_(*this, recs_[lazy], *sc.tree);
+    sc.expanded = lazy;
   }
-  return {scratch_.get(), 0};
+  return {sc.tree.get(), 0};
 }
 
 // ---- Node ------------------------------------------------------------------------------------

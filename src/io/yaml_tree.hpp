@@ -142,6 +142,13 @@ class Tree {
   /// The expander of lazy items (set by fastTree).
   using Expander = void (*)(const Tree& owner, const Rec& lazy, Tree& into);
 
+  /// A lazy item is read into a scratch tree: a node of it is valid until the next item is read
+  /// on the same read slot. A thread reads on slot 0 unless it says otherwise: a reader that
+  /// reads the items of one list on several threads gives each thread a slot of its own, and the
+  /// tree is then safe to read from all of them at once (nothing else in it changes).
+  static constexpr int kReadSlots = 8;
+  static void setReadSlot(int slot);  // this thread's, 0 <= slot < kReadSlots
+
  private:
   friend class Node;
   const Rec& at(std::uint32_t i) const { return recs_[i]; }
@@ -153,8 +160,12 @@ class Tree {
   std::vector<std::uint32_t> open_;
   std::string_view source_;
   Expander expander_ = nullptr;
-  mutable std::unique_ptr<Tree> scratch_;  // the expanded lazy item
-  mutable std::uint32_t expanded_ = UINT32_MAX;
+  // the expanded lazy item, one per read slot (each on a cache line of its own)
+  struct alignas(64) Scratch {
+    std::unique_ptr<Tree> tree;
+    std::uint32_t expanded = UINT32_MAX;
+  };
+  mutable Scratch scratch_[kReadSlots];
   mutable std::uint32_t generation_ = 0;
   friend bool fastTree(std::string_view text, Tree& out);
 };

@@ -1046,3 +1046,113 @@ TEST(ModelIo, CodeAndFileMakeTheSameModel) {
 
 }  // namespace
 }  // namespace skymbd
+
+// ---- long lists read on several threads (the reader's readLongList) ---------------------------
+
+#include <omp.h>
+
+namespace skymbd {
+namespace {
+
+// a chain of n links as skymbd writes it, every 97th joint a distance joint whose length the
+// reader computes from the bodies' initial positions
+std::vector<std::string> longChainLines(int n) {
+  std::istringstream in(io::writeModelYaml(io::makeChain(n)));
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  int joint = 0;
+  for (std::string& l : lines)
+    if (l.find("type: revolute") != std::string::npos && ++joint % 97 == 0) {
+      l.replace(l.find("type: revolute"), 14, "type: distance");
+      l.replace(l.find("point_j: [-0.5, 0]"), 18, "point_j: [-0.25, 0]");
+    }
+  return lines;
+}
+std::string joined(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const std::string& l : lines) s += l + "\n";
+  return s;
+}
+// the line (0-based) of the item named name
+std::size_t lineOf(const std::vector<std::string>& lines, const std::string& name) {
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    if (lines[i].find("{name: " + name + ",") != std::string::npos) return i;
+  ADD_FAILURE() << name << " not found";
+  return 0;
+}
+// the message of reading text on this many threads ("" when it reads)
+std::string errorOn(int threads, const std::string& text) {
+  omp_set_num_threads(threads);
+  std::string what;
+  try {
+    io::readModelString(text, "long.yaml");
+  } catch (const ModelError& e) {
+    what = e.what();
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  return what;
+}
+
+TEST(LongLists, TwoThreadsReadWhatOneReads) {
+  const std::string text = joined(longChainLines(30000));
+  omp_set_num_threads(1);
+  const Model one = io::readModelString(text, "long.yaml");
+  omp_set_num_threads(2);
+  const Model two = io::readModelString(text, "long.yaml");
+  omp_set_num_threads(omp_get_num_procs());
+  expectSameModel(one, two);
+  ASSERT_EQ(one.joints.size(), 30000u);
+  EXPECT_EQ(one.joints[96].type, JointType::distance);
+  EXPECT_NEAR(one.joints[96].distance, 0.25, 1e-15);  // from the bodies' positions: x = 96.25 - 96
+  EXPECT_EQ(io::writeModelYaml(one), io::writeModelYaml(two));
+  for (std::size_t k : {std::size_t{0}, std::size_t{14999}, std::size_t{15000}, std::size_t{29999}}) {
+    EXPECT_EQ(one.bodies[k].mark.line, two.bodies[k].mark.line);
+    EXPECT_EQ(one.bodies[k].mark.column, two.bodies[k].mark.column);
+    EXPECT_EQ(one.joints[k].mark.line, two.joints[k].mark.line);
+    EXPECT_EQ(one.joints[k].mark.file.str(), "long.yaml");
+  }
+  EXPECT_EQ(one.bodies[20000].mark.line, static_cast<int>(lineOf(longChainLines(30000), "link20001")) + 1);
+}
+
+// with several errors in a long list, the first in the file's order is the one reported, on any
+// number of threads, whichever thread's slice it is in
+TEST(LongLists, TheFirstErrorInTheFileIsReportedOnAnyNumberOfThreads) {
+  const std::vector<std::string> base = longChainLines(30000);
+  struct Case {
+    std::vector<std::pair<std::string, std::string>> edits;  // item name, (from -> to) as "from|to"
+    std::string expected;                                    // in the message
+    std::string at;                                          // the item whose line it names
+  };
+  const std::vector<Case> cases = {
+      // a name used twice (late), and a bad mass after it: the duplicate
+      {{{"link25001", "name: link25001|name: link7"}, {"link26001", "mass: 1|mass: -1"}}, "duplicate body name 'link7'", "link25001"},
+      // a bad mass in the second half before a duplicate: the mass
+      {{{"link20001", "mass: 1|mass: -1"}, {"link29001", "name: link29001|name: link3"}}, "mass must be positive", "link20001"},
+      // errors in both halves: the first half's
+      {{{"link101", "inertia: 0.08333333333333333|inertia: 0"}, {"link25001", "mass: 1|mass: 0"}}, "inertia must be positive", "link101"},
+      // an unknown field in a joint, and a duplicate joint name before it
+      {{{"J17001", "name: J17001|name: J5"}, {"J27001", "point_i|point_k"}}, "duplicate joint name 'J5'", "J17001"},
+      // an unknown body in a joint in the second half
+      {{{"J29999", "body_j: link29999|body_j: link0"}}, "unknown body 'link0'", "J29999"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> lines = base;
+    std::size_t line = 0;
+    for (const auto& [item, edit] : c.edits) {
+      const std::size_t i = lineOf(lines, item);
+      const std::string from = edit.substr(0, edit.find('|')), to = edit.substr(edit.find('|') + 1);
+      ASSERT_NE(lines[i].find(from), std::string::npos) << from;
+      lines[i].replace(lines[i].find(from), from.size(), to);
+      if (item == c.at) line = i + 1;
+    }
+    const std::string text = joined(lines);
+    const std::string one = errorOn(1, text), two = errorOn(2, text), three = errorOn(3, text);
+    EXPECT_NE(one.find(c.expected), std::string::npos) << one;
+    EXPECT_EQ(one.rfind("long.yaml:" + std::to_string(line) + ":", 0), 0u) << one;
+    EXPECT_EQ(one, two);
+    EXPECT_EQ(one, three);
+  }
+}
+
+}  // namespace
+}  // namespace skymbd
