@@ -107,6 +107,10 @@ class NameMap {
   /// -1 when the name is not there
   int find(std::string_view name) const { return index_.find(name, nameOf()); }
   bool count(std::string_view name) const { return find(name) >= 0; }
+  /// NameIndex::prefetch of items[k]'s name (none past the end)
+  void prefetch(std::size_t k) const {
+    if (k < items_.size()) index_.prefetch(items_[k].name);
+  }
 
  private:
   auto nameOf() const {
@@ -1118,7 +1122,10 @@ class Reader {
       if (!names.emplace(name, static_cast<int>(k))) fail(b, "duplicate body name '" + shown(name) + "'");
     };
     if (!readLongList(bodies, m.bodies, [](const Reader& r, const Node& b, Body& body) { r.readBody(b, body, [](auto&&...) {}); },
-                      [&](const Node& b, std::size_t k) { uniqueBody(b, m.bodies[k].name, k); })) {
+                      [&](const Node& b, std::size_t k) {
+                        names.prefetch(k + NameIndex::kPrefetchAhead);
+                        uniqueBody(b, m.bodies[k].name, k);
+                      })) {
       m.bodies.reserve(bodies.size());
       for (const auto& b : bodies) {
         Body body;
@@ -1172,7 +1179,10 @@ class Reader {
     };
     if (joints && joints.IsSequence() &&
         !readLongList(joints, m.joints, [&](const Reader& r, const Node& j, Joint& jt) { readJoint(r, j, jt, [](auto&&...) {}); },
-                      [&](const Node& j, std::size_t k) { uniqueJoint(j, m.joints[k].name, k); })) {
+                      [&](const Node& j, std::size_t k) {
+                        jindex.prefetch(k + NameIndex::kPrefetchAhead);
+                        uniqueJoint(j, m.joints[k].name, k);
+                      })) {
       m.joints.reserve(joints.size());
       for (const auto& j : joints) {
         Joint jt;

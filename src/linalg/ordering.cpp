@@ -11,23 +11,37 @@
 namespace skymbd::linalg {
 
 Graph Graph::fromEdges(int n, const std::vector<std::pair<int, int>>& edges) {
-  std::vector<std::vector<int>> lists(static_cast<std::size_t>(n));
+  // compressed rows by counting (no list per node: a million joints were two million mallocs),
+  // then each node's neighbours sorted and made unique in place
+  Graph g;
+  g.start.assign(static_cast<std::size_t>(n) + 1, 0);
   for (auto [a, b] : edges) {
     if (a == b) continue;
     if (a < 0 || b < 0 || a >= n || b >= n) throw std::invalid_argument("Graph::fromEdges: node out of range");
-    lists[a].push_back(b);
-    lists[b].push_back(a);
+    ++g.start[static_cast<std::size_t>(a) + 1];
+    ++g.start[static_cast<std::size_t>(b) + 1];
   }
-  Graph g;
-  g.start.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (int v = 0; v < n; ++v) {
-    auto& l = lists[v];
-    std::sort(l.begin(), l.end());
-    l.erase(std::unique(l.begin(), l.end()), l.end());
-    g.start[v + 1] = g.start[v] + static_cast<int>(l.size());
+  for (std::size_t v = 0; v < static_cast<std::size_t>(n); ++v) g.start[v + 1] += g.start[v];
+  g.adj.resize(static_cast<std::size_t>(g.start[static_cast<std::size_t>(n)]));
+  {
+    std::vector<int> next(g.start.begin(), g.start.end() - 1);
+    for (auto [a, b] : edges) {
+      if (a == b) continue;
+      g.adj[static_cast<std::size_t>(next[static_cast<std::size_t>(a)]++)] = b;
+      g.adj[static_cast<std::size_t>(next[static_cast<std::size_t>(b)]++)] = a;
+    }
   }
-  g.adj.reserve(static_cast<std::size_t>(g.start[n]));
-  for (auto& l : lists) g.adj.insert(g.adj.end(), l.begin(), l.end());
+  int out = 0;
+  for (std::size_t v = 0; v < static_cast<std::size_t>(n); ++v) {
+    const auto first = g.adj.begin() + g.start[v], last = g.adj.begin() + g.start[v + 1];
+    std::sort(first, last);
+    const auto end = std::unique(first, last);
+    g.start[v] = out;
+    out = static_cast<int>(std::copy(first, end, g.adj.begin() + out) - g.adj.begin());
+  }
+  g.start[static_cast<std::size_t>(n)] = out;
+  g.adj.resize(static_cast<std::size_t>(out));
+  g.adj.shrink_to_fit();
   return g;
 }
 

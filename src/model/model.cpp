@@ -242,6 +242,8 @@ void Model::validate() const {
   names.reserve(bodies.size());
   const auto bodyName = [&](int i) -> const std::string& { return bodies[static_cast<std::size_t>(i)].name; };
   for (const auto& b : bodies) {
+    const std::size_t k = static_cast<std::size_t>(&b - bodies.data());
+    if (k + NameIndex::kPrefetchAhead < bodies.size()) names.prefetch(bodies[k + NameIndex::kPrefetchAhead].name);
     if (b.name.empty()) throw ModelError(b.mark, "body without a name");
     checkName(b.mark, "body", b.name);
     if (b.name == "ground") throw ModelError(b.mark, "body name 'ground' is reserved for the ground");
@@ -257,6 +259,8 @@ void Model::validate() const {
   jnames.reserve(joints.size() + drivers.size());
   const auto constraintName = [&](int i) -> const std::string& { return this->constraintName(i); };
   for (const auto& j : joints) {
+    const std::size_t k = static_cast<std::size_t>(&j - joints.data());
+    if (k + NameIndex::kPrefetchAhead < joints.size()) jnames.prefetch(joints[k + NameIndex::kPrefetchAhead].name);
     if (j.name.empty()) throw ModelError(j.mark, "joint without a name");
     checkName(j.mark, "joint", j.name);
     if (jnames.insert(j.name, static_cast<int>(&j - joints.data()), constraintName) >= 0) throw ModelError(j.mark, "duplicate joint name '" + j.name + "'");

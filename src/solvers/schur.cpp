@@ -362,7 +362,9 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
       ends_.push_back({static_cast<std::uint32_t>(e->offset), 0, e->body, e->rows, crow0[a]});
     }
   }
-  std::stable_sort(ends_.begin(), ends_.end(), [](const End& x, const End& y) { return x.rows < y.rows; });
+  const auto by_rows = [](const End& x, const End& y) { return x.rows < y.rows; };
+  // (a model of one joint type is sorted already: no merge buffer as large as the ends)
+  if (!std::is_sorted(ends_.begin(), ends_.end(), by_rows)) std::stable_sort(ends_.begin(), ends_.end(), by_rows);
   std::size_t w = 0;
   std::vector<std::pair<int, int>> body_end;  // (body, end)
   body_end.reserve(ends_.size());
