@@ -30,7 +30,6 @@
 #include <cstdio>
 #include <cstring>
 #if defined(__GLIBC__)
-#include <malloc.h>
 #endif
 #include <filesystem>
 #include <iostream>
@@ -479,13 +478,6 @@ int runCli(int argc, char** argv);
 }  // namespace
 
 int main(int argc, char** argv) {
-#if defined(__GLIBC__)
-  // blocks of 1 MiB and more straight from the system and back to it when freed. glibc's default
-  // threshold grows to the largest block freed (up to 32 MiB), after which the reader's and the
-  // ordering's transient vectors were kept as free heap: 60 MiB of a 10^6-link chain's peak
-  // (docs/performance.md, issue 13). Nothing allocates per step, so the system calls are few.
-  mallopt(M_MMAP_THRESHOLD, 1 << 20);
-#endif
   const int code = runCli(argc, argv);
   // what went to standard output must have arrived (a closed or full stdout is a failure: gen,
   // bench, --help and the summaries would otherwise exit 0 having written nothing)

@@ -6,9 +6,23 @@
 
 #include <cstdio>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 namespace skymbd::cli {
 
-Model readModelFor(const std::string& path) { return io::readModelFile(path); }
+void releaseFreeMemory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
+Model readModelFor(const std::string& path) {
+  Model m = io::readModelFile(path);
+  releaseFreeMemory();  // the reader's tree
+  return m;
+}
 
 std::string describeSolverPartition(const Model& model, const PartitionedSolver& p, std::optional<int> partition) {
   char head[160];
@@ -30,6 +44,7 @@ std::unique_ptr<LinearSolver> makeSolver(System& sys, const Settings& s, std::op
     if (print) std::printf("%s", describeSolverPartition(sys.model(), *p, partition).c_str());
   }
   solver->analyze(sys);
+  releaseFreeMemory();  // the ordering's and the analysis' working arrays
   return solver;
 }
 

@@ -18,6 +18,15 @@ namespace skymbd::cli {
 /// commands load their model (planar and spatial models alike; every command takes both).
 Model readModelFor(const std::string& path);
 
+/// The heap's free memory given back to the system (glibc's malloc_trim), between the set-up's
+/// stages: after reading (the reader's tree) and after the solver's analysis (the ordering's
+/// working arrays). The program leaves glibc's own threshold for mapping large blocks as it is,
+/// so that one stage's freed blocks are used again by the next without the kernel clearing
+/// fresh pages for it (a third of a 10^6-link chain's set-up went to that); the trims keep the
+/// peak where mapping every block of 1 MiB and more by itself had it (docs/performance.md,
+/// "Loading large models", session 14).
+void releaseFreeMemory();
+
 /// The command line's settings over the model's, then the checks of the combination (an
 /// integrator without an error estimate needs a fixed step, ...) and Model::validate().
 /// Throws std::invalid_argument (or ModelError).
