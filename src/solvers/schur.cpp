@@ -257,6 +257,25 @@ struct Buckets {
   const int* begin(int k) const { return items.data() + start[static_cast<std::size_t>(k)]; }
   const int* end(int k) const { return items.data() + start[static_cast<std::size_t>(k) + 1]; }
 };
+// runs[2 kind + mode] (mode 0 the writing ones) laid one after another into items, writing runs
+// first and kinds in order within each, each non-empty run's place in spans; runs emptied
+template <class Item, class Span>
+void flattenRuns(std::vector<std::vector<Item>>& runs, std::vector<Item>& items, std::vector<Span>& spans) {
+  std::size_t total = 0;
+  for (const std::vector<Item>& run : runs) total += run.size();
+  std::vector<Item>().swap(items);
+  items.reserve(total);
+  spans.clear();
+  const int kinds = static_cast<int>(runs.size()) / 2;
+  for (int mode = 0; mode < 2; ++mode)
+    for (int kind = 0; kind < kinds; ++kind) {
+      std::vector<Item>& run = runs[static_cast<std::size_t>(2 * kind + mode)];
+      if (run.empty()) continue;
+      spans.push_back({kind, mode == 0, items.size(), items.size() + run.size()});
+      items.insert(items.end(), run.begin(), run.end());
+      std::vector<Item>().swap(run);
+    }
+}
 }  // namespace
 
 void SchurComplement::analyze(const System& sys, const std::vector<int>& joints, const std::vector<int>& bodies,
@@ -443,37 +462,8 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
               {ea.jac_offset, eb.jac_offset, static_cast<std::uint32_t>(b), ea.crow0, eb.crow0});
         }
       }
-  products_.clear();
-  runs_.clear();
-  {
-    std::size_t total = 0;
-    for (const std::vector<Product>& run : runs) total += run.size();
-    std::vector<Product>().swap(products_);
-    products_.reserve(total);
-  }
-  for (int mode = 0; mode < 2; ++mode)
-    for (int kind = 0; kind < kKinds; ++kind) {
-      std::vector<Product>& run = runs[2 * kind + mode];
-      if (run.empty()) continue;
-      runs_.push_back({kind, mode == 0, products_.size(), products_.size() + run.size()});
-      products_.insert(products_.end(), run.begin(), run.end());
-      std::vector<Product>().swap(run);
-    }
-  diag_runs_.clear();
-  {
-    std::size_t total = 0;
-    for (const std::vector<std::uint32_t>& run : diag_runs) total += run.size();
-    std::vector<std::uint32_t>().swap(diag_products_);
-    diag_products_.reserve(total);
-  }
-  for (int mode = 0; mode < 2; ++mode)
-    for (int kind = 0; kind < kKinds; ++kind) {
-      std::vector<std::uint32_t>& run = diag_runs[2 * kind + mode];
-      if (run.empty()) continue;
-      diag_runs_.push_back({kind, mode == 0, diag_products_.size(), diag_products_.size() + run.size()});
-      diag_products_.insert(diag_products_.end(), run.begin(), run.end());
-      std::vector<std::uint32_t>().swap(run);
-    }
+  flattenRuns(runs, products_, runs_);
+  flattenRuns(diag_runs, diag_products_, diag_runs_);
   products6_.clear();
   runs6_.clear();
   for (int mode = 0; mode < 2 && width_ == kW; ++mode)
