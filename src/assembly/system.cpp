@@ -300,7 +300,7 @@ void System::setThreads(int n, const std::vector<int>& body_group) {
         if (bodies[k] != kGround) return body_group[bodies[k]];
       return 0;
     };
-    // (a spatial model's elements are in elems3_; its evaluation is serial and reads no groups)
+    // (a spatial model's elements are in elems3_, grouped the same way)
     for (int j = 0; j < numJoints(); ++j) {
       const bool spatial = kw_ != kC;
       groups[spatial ? groupOf(elems3_[j].body, 2) : groupOf(elems_[j].body, elems_[j].nbody)].joints.push_back(j);

@@ -24,6 +24,10 @@
 
 namespace skymbd {
 
+namespace elements::spatial {
+struct Frame3;
+}
+
 /// One end of a joint that is not the ground: its Jacobian block Phi_q^{joint, body}.
 struct JointEnd {  // 16 bytes (2 10^6 of them at 10^6 links)
   int joint = 0;
@@ -221,6 +225,11 @@ class System {
   void layoutSpatial();
   void completeSpatialLoads();
   void evaluateSpatial(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const;
+  // (f: two frames of the caller's, storage: the loops keep them out of the per-element work)
+  void evaluateJoint3(int c, double t, const double* q, const double* qd, unsigned what, Evaluation& ev,
+                      elements::spatial::Frame3* f) const;
+  void evaluateLoad3(int l, double t, const double* q, const double* qd, Evaluation& ev, elements::spatial::Frame3* f) const;
+  void gatherForces3(int b0, int b1, const double* q, const double* qd, Evaluation& ev) const;  // Q of bodies [b0, b1)
   void initialStateSpatial(std::vector<double>& q, std::vector<double>& qd) const;
   double kineticEnergySpatial(const double* qd) const;
   double potentialEnergySpatial(double t, const double* q) const;

@@ -312,61 +312,65 @@ void System::normalizeOrientations(double* q) const {
   }
 }
 
-void System::evaluateSpatial(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
+// one spatial constraint element: its rows of Phi, Phi_t, gamma and its Jacobian blocks
+inline void System::evaluateJoint3(int c, double t, const double* q, const double* qd, unsigned what,
+                                   Evaluation& ev, sp::Frame3* f) const {
   const SpatialModel& sm = model_.spatial;
-  sp::Frame3 f[2] = {sp::Frame3(sp::Frame3::Uninitialized{}), sp::Frame3(sp::Frame3::Uninitialized{})};
-  for (int c = 0; c < numJoints(); ++c) {
-    const Element3& el = elems3_[c];
-    sp::ConstraintView3 v;
-    v.what = what;
-    v.t = t;
-    for (int e = 0; e < 2; ++e) {
-      sp::setFrame3(f[e], el.body[e], q, qd);
-      v.f[e] = &f[e];
-      v.J[e] = el.jac[e] == kNoBlock ? nullptr : ev.jac.data() + el.jac[e];
-    }
-    v.Phi = ev.Phi.data() + row0_[c];
-    v.Phi_t = ev.Phi_t.data() + row0_[c];
-    v.gamma = ev.gamma.data() + row0_[c];
-    if (el.kind >= kRevoluteDriver) {
-      const Driver3& d = sm.drivers[el.index];
-      double fn[3] = {0.0, 0.0, 0.0};
-      d.position.eval(t, fn[0], fn[1], fn[2]);
-      const JointGeometry3& g = sm.joints[d.joint].geometry;
-      if (el.kind == kRevoluteDriver) sp::RevoluteDriver::evaluate(g, fn, v);
-      else sp::TranslationalDriver::evaluate(g, fn, v);
-      continue;
-    }
-    const JointGeometry3& g = sm.joints[el.index].geometry;
-    switch (static_cast<JointType3>(el.kind)) {
-      case JointType3::spherical: sp::Spherical::evaluate(g, v); break;
-      case JointType3::revolute: sp::Revolute::evaluate(g, v); break;
-      case JointType3::universal: sp::Universal::evaluate(g, v); break;
-      case JointType3::cylindrical: sp::Cylindrical::evaluate(g, v); break;
-      case JointType3::translational: sp::Translational::evaluate(g, v); break;
-      case JointType3::fixed: sp::Fixed::evaluate(g, v); break;
-      case JointType3::distance: sp::Distance::evaluate(g, v); break;
-    }
+  const Element3& el = elems3_[c];
+  sp::ConstraintView3 v;
+  v.what = what;
+  v.t = t;
+  for (int e = 0; e < 2; ++e) {
+    sp::setFrame3(f[e], el.body[e], q, qd);
+    v.f[e] = &f[e];
+    v.J[e] = el.jac[e] == kNoBlock ? nullptr : ev.jac.data() + el.jac[e];
   }
-  if (!removed_.empty()) maskRemovedRows(what, ev);
-  if (!(what & kForces)) return;
-  for (std::size_t l = 0; l < loads_.size(); ++l) {
-    const LoadSlot& s = loads_[l];
-    sp::ForceView3 v;
-    v.what = elements::kWantForces;
-    v.t = t;
-    for (int k = 0; k < 2; ++k) {
-      sp::setFrame3(f[k], s.body[k], q, qd);
-      v.f[k] = &f[k];
-      v.Q[k] = s.body[k] == kGround ? nullptr : ev.Qload.data() + 2 * kV * l + kV * k;
-    }
-    withLoad(sm, sm.loads[l], t, [&](auto type, const auto& data) { decltype(type)::evaluate(data, v); });
+  v.Phi = ev.Phi.data() + row0_[c];
+  v.Phi_t = ev.Phi_t.data() + row0_[c];
+  v.gamma = ev.gamma.data() + row0_[c];
+  if (el.kind >= kRevoluteDriver) {
+    const Driver3& d = sm.drivers[el.index];
+    double fn[3] = {0.0, 0.0, 0.0};
+    d.position.eval(t, fn[0], fn[1], fn[2]);
+    const JointGeometry3& g = sm.joints[d.joint].geometry;
+    if (el.kind == kRevoluteDriver) sp::RevoluteDriver::evaluate(g, fn, v);
+    else sp::TranslationalDriver::evaluate(g, fn, v);
+    return;
   }
-  // each body: gravity, the gyroscopic term -w' x (J w'), what is applied from outside (its
-  // torque given in global axes, so turned into body axes here, at this q: a torque that stays
-  // fixed in space while the body turns), then its load slots in model order
-  const Vec3 g = sm.gravity;
-  for (int b = 0; b < nb_; ++b) {
+  const JointGeometry3& g = sm.joints[el.index].geometry;
+  switch (static_cast<JointType3>(el.kind)) {
+    case JointType3::spherical: sp::Spherical::evaluate(g, v); break;
+    case JointType3::revolute: sp::Revolute::evaluate(g, v); break;
+    case JointType3::universal: sp::Universal::evaluate(g, v); break;
+    case JointType3::cylindrical: sp::Cylindrical::evaluate(g, v); break;
+    case JointType3::translational: sp::Translational::evaluate(g, v); break;
+    case JointType3::fixed: sp::Fixed::evaluate(g, v); break;
+    case JointType3::distance: sp::Distance::evaluate(g, v); break;
+  }
+}
+
+// one spatial load: its generalized forces on its two bodies, into its slots of Qload
+inline void System::evaluateLoad3(int l, double t, const double* q, const double* qd, Evaluation& ev,
+                                  sp::Frame3* f) const {
+  const SpatialModel& sm = model_.spatial;
+  const LoadSlot& s = loads_[static_cast<std::size_t>(l)];
+  sp::ForceView3 v;
+  v.what = elements::kWantForces;
+  v.t = t;
+  for (int k = 0; k < 2; ++k) {
+    sp::setFrame3(f[k], s.body[k], q, qd);
+    v.f[k] = &f[k];
+    v.Q[k] = s.body[k] == kGround ? nullptr : ev.Qload.data() + 2 * kV * l + kV * k;
+  }
+  withLoad(sm, sm.loads[static_cast<std::size_t>(l)], t, [&](auto type, const auto& data) { decltype(type)::evaluate(data, v); });
+}
+
+// Q of the bodies [b0, b1): gravity, the gyroscopic term -w' x (J w'), what is applied from
+// outside (its torque given in global axes, so turned into body axes here, at this q: a torque
+// that stays fixed in space while the body turns), then its load slots in model order
+void System::gatherForces3(int b0, int b1, const double* q, const double* qd, Evaluation& ev) const {
+  const Vec3 g = model_.spatial.gravity;
+  for (int b = b0; b < b1; ++b) {
     double* Q = ev.Q.data() + kV * b;
     const double m = mass_[b];
     const double* A = applied_.data() + kV * b;
@@ -387,6 +391,56 @@ void System::evaluateSpatial(double t, const double* q, const double* qd, unsign
       for (int i = 0; i < kV; ++i) Q[i] += Ql[i];
     }
   }
+}
+
+void System::evaluateSpatial(double t, const double* q, const double* qd, unsigned what, Evaluation& ev) const {
+  const int nj = numJoints();
+  const int nl = static_cast<int>(loads_.size());
+  const bool forces = (what & kForces) != 0;
+  // as the planar evaluation: each element writes its own rows and blocks, each load its own
+  // slots, each body its own Q (from the slots, after every load): threads split them
+  // statically, by group when there are groups, and every sum runs in the order it does on one
+  // thread, so the results are the same bits on any number of threads
+  if (threads_ > 1 && nj >= kParallelMin && !groups_.empty()) {
+    const int ng = static_cast<int>(groups_.size());
+#pragma omp parallel num_threads(threads_)
+    {
+      sp::Frame3 f[2] = {sp::Frame3(sp::Frame3::Uninitialized{}), sp::Frame3(sp::Frame3::Uninitialized{})};
+#pragma omp for schedule(static)
+      for (int gi = 0; gi < ng; ++gi) {
+        const Group& gr = groups_[gi];
+        for (int j : gr.joints) evaluateJoint3(j, t, q, qd, what, ev, f);
+        if (forces)
+          for (int l : gr.loads) evaluateLoad3(l, t, q, qd, ev, f);
+      }
+      if (forces) {
+#pragma omp for schedule(static)
+        for (int gi = 0; gi < ng; ++gi)
+          for (int b : groups_[gi].bodies) gatherForces3(b, b + 1, q, qd, ev);
+      }
+    }
+  } else if (threads_ > 1 && nj >= kParallelMin) {
+#pragma omp parallel num_threads(threads_)
+    {
+      sp::Frame3 f[2] = {sp::Frame3(sp::Frame3::Uninitialized{}), sp::Frame3(sp::Frame3::Uninitialized{})};
+#pragma omp for schedule(static) nowait
+      for (int j = 0; j < nj; ++j) evaluateJoint3(j, t, q, qd, what, ev, f);
+      if (forces) {
+#pragma omp for schedule(static)
+        for (int l = 0; l < nl; ++l) evaluateLoad3(l, t, q, qd, ev, f);
+#pragma omp for schedule(static)
+        for (int b = 0; b < nb_; ++b) gatherForces3(b, b + 1, q, qd, ev);
+      }
+    }
+  } else {
+    sp::Frame3 f[2] = {sp::Frame3(sp::Frame3::Uninitialized{}), sp::Frame3(sp::Frame3::Uninitialized{})};
+    for (int j = 0; j < nj; ++j) evaluateJoint3(j, t, q, qd, what, ev, f);
+    if (forces) {
+      for (int l = 0; l < nl; ++l) evaluateLoad3(l, t, q, qd, ev, f);
+      gatherForces3(0, nb_, q, qd, ev);
+    }
+  }
+  if (!removed_.empty()) maskRemovedRows(what, ev);
 }
 
 void System::loadJacobiansSpatial(double t, const double* q, const double* qd, double* K, double* D) const {

@@ -434,3 +434,59 @@ TEST(SpatialSystem, MassProductsAndTangentDifference) {
 
 }  // namespace
 }  // namespace skymbd
+
+namespace skymbd {
+namespace {
+
+// Threads in the spatial evaluation: a 700-link chain (more joints than the parallel threshold)
+// with loads of every one-body and two-body type on scattered bodies, evaluated on one thread,
+// on two split by index, and on two by the groups of a partition: the same bits
+TEST(SpatialSystem, TwoThreadsEvaluateTheBitsOfOne) {
+  std::mt19937 g(31);
+  Model m = io::makeSpatialChain(700, Vec3(0.2, -0.4, 1.0));
+  const Model every = everyElement(g);
+  for (int k = 1; k + 1 < 700; k += 13)
+    for (const Load3& proto : every.spatial.loads) {
+      Load3 l = proto;
+      l.name = proto.name + "_" + std::to_string(k);
+      if (l.type == LoadType3::rotational_spring_damper) {
+        l.joint = k;  // joint k joins bodies k - 1 and k
+        l.body = k - 1;
+        l.body_j = k;
+      } else {
+        l.body = k;
+        if (l.type == LoadType3::spring_damper) l.body_j = (k * 7) % 700;
+      }
+      m.spatial.loads.push_back(l);
+    }
+  System serial(m), split(m), grouped(m);
+  split.setThreads(2);
+  std::vector<int> group(700);
+  for (int b = 0; b < 700; ++b) group[b] = (b * 7919) % 5;
+  grouped.setThreads(2, group);
+  std::vector<double> q, v;
+  serial.initialState(q, v);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> dq(serial.nv());
+  for (double& x : dq) x = 0.3 * u(g);
+  serial.retract(q.data(), dq.data());
+  for (double& x : v) x = 2.0 * u(g);
+  Evaluation a = serial.makeEvaluation(), b = split.makeEvaluation(), c = grouped.makeEvaluation();
+  serial.evaluate(0.3, q.data(), v.data(), System::kAll, a);
+  split.evaluate(0.3, q.data(), v.data(), System::kAll, b);
+  grouped.evaluate(0.3, q.data(), v.data(), System::kAll, c);
+  double qmax = 0.0;
+  for (double x : a.Q) qmax = std::max(qmax, std::abs(x));
+  EXPECT_GT(qmax, 1.0);  // the loads are there
+  for (const Evaluation* e : {&b, &c}) {
+    EXPECT_EQ(a.Phi, e->Phi);
+    EXPECT_EQ(a.Phi_t, e->Phi_t);
+    EXPECT_EQ(a.jac, e->jac);
+    EXPECT_EQ(a.gamma, e->gamma);
+    EXPECT_EQ(a.Q, e->Q);
+    EXPECT_EQ(a.Qload, e->Qload);
+  }
+}
+
+}  // namespace
+}  // namespace skymbd
