@@ -1051,14 +1051,14 @@ class Reader {
 
   // A long list (bodies, joints) read on this process's threads (OpenMP; OMP_NUM_THREADS), item
   // k into out[k] by read(reader, item, out[k]), each thread on a slice of the list, with a
-  // Reader and a read slot of its own (yaml::Tree::setReadSlot), then unique(item, k) for every
-  // item in order on this thread: the names, the only thing an item checks against the others.
+  // Reader and a read slot of its own (yaml::Tree::setReadSlot); all but the names' uniqueness,
+  // the only thing an item checks against the others (readNamedList does that after, in order).
   // False, and out empty, when the list is short, there is one thread, or any item failed: the
   // caller then reads the list on one thread, which reports the first error in the file's order.
   // What it reads is the same either way, and so is every message: with no item failing, the
   // first one the single thread would report is the first name not unique, at the same item.
-  template <class T, class Read, class Unique>
-  bool readLongList(const Node& list, std::vector<T>& out, Read&& read, Unique&& unique) const {
+  template <class T, class Read>
+  bool readInParallel(const Node& list, std::vector<T>& out, Read&& read) const {
     constexpr std::size_t kMinItems = 20000;  // below, starting the threads costs more than it saves
     const std::size_t n = list.size();
     const int threads = std::min(omp_get_max_threads(), yaml::Tree::kReadSlots);
@@ -1089,9 +1089,33 @@ class Reader {
       out.shrink_to_fit();
       return false;
     }
-    std::size_t k = 0;
-    for (const auto& item : list) unique(item, k++);
     return true;
+  }
+
+  // A list of named items (bodies, joints) into out: read(reader, item, out_item, unique) reads
+  // one, calling unique(name) where its name is to be checked against the ones before it (in
+  // index, a NameMap of out). On threads when readInParallel takes the list, the names then
+  // checked in order on this thread; else item by item, as the list is.
+  template <class T, class Index, class Read>
+  void readNamedList(const Node& list, std::vector<T>& out, Index& index, const char* kind, Read&& read) const {
+    const auto unique = [&](const Node& item, const std::string& name, std::size_t k) {
+      if (!index.emplace(name, static_cast<int>(k))) fail(item, std::string("duplicate ") + kind + " name '" + shown(name) + "'");
+    };
+    if (readInParallel(list, out, [&](const Reader& r, const Node& item, T& x) { read(r, item, x, [](auto&&...) {}); })) {
+      std::size_t k = 0;
+      for (const auto& item : list) {
+        index.prefetch(k + NameIndex::kPrefetchAhead);
+        unique(item, out[k].name, k);
+        ++k;
+      }
+      return;
+    }
+    out.reserve(list.size());
+    for (const auto& item : list) {
+      T x;
+      read(*this, item, x, [&](const std::string& name) { unique(item, name, out.size()); });
+      out.push_back(std::move(x));
+    }
   }
 
   Model read(const Node& root) const {
@@ -1118,21 +1142,8 @@ class Reader {
     BodyIndex names(m.bodies);
     // (a list's size is at most its file's bytes)
     names.reserve(bodies.size());
-    const auto uniqueBody = [&](const Node& b, const std::string& name, std::size_t k) {
-      if (!names.emplace(name, static_cast<int>(k))) fail(b, "duplicate body name '" + shown(name) + "'");
-    };
-    if (!readLongList(bodies, m.bodies, [](const Reader& r, const Node& b, Body& body) { r.readBody(b, body, [](auto&&...) {}); },
-                      [&](const Node& b, std::size_t k) {
-                        names.prefetch(k + NameIndex::kPrefetchAhead);
-                        uniqueBody(b, m.bodies[k].name, k);
-                      })) {
-      m.bodies.reserve(bodies.size());
-      for (const auto& b : bodies) {
-        Body body;
-        readBody(b, body, [&](const std::string& name) { uniqueBody(b, name, m.bodies.size()); });
-        m.bodies.push_back(std::move(body));
-      }
-    }
+    readNamedList(bodies, m.bodies, names, "body",
+                  [](const Reader& r, const Node& b, Body& body, auto&& unique) { r.readBody(b, body, unique); });
 
     const Node joints = root["joints"];
     if (joints && joints.IsNull()) emptySection(root, "joints");
@@ -1174,22 +1185,7 @@ class Reader {
       // (a joint reads the bodies, never the joints: jindex is not asked)
       elements::readJoint(Fields(r, j, w, m, names, jindex), jt);
     };
-    const auto uniqueJoint = [&](const Node& j, const std::string& name, std::size_t k) {
-      if (!jindex.emplace(name, static_cast<int>(k))) fail(j, "duplicate joint name '" + shown(name) + "'");
-    };
-    if (joints && joints.IsSequence() &&
-        !readLongList(joints, m.joints, [&](const Reader& r, const Node& j, Joint& jt) { readJoint(r, j, jt, [](auto&&...) {}); },
-                      [&](const Node& j, std::size_t k) {
-                        jindex.prefetch(k + NameIndex::kPrefetchAhead);
-                        uniqueJoint(j, m.joints[k].name, k);
-                      })) {
-      m.joints.reserve(joints.size());
-      for (const auto& j : joints) {
-        Joint jt;
-        readJoint(*this, j, jt, [&](const std::string& name) { uniqueJoint(j, name, m.joints.size()); });
-        m.joints.push_back(std::move(jt));
-      }
-    }
+    if (joints && joints.IsSequence()) readNamedList(joints, m.joints, jindex, "joint", readJoint);
 
     const Node drivers = root["drivers"];
     if (drivers && drivers.IsNull()) emptySection(root, "drivers");
