@@ -312,6 +312,13 @@ void System::normalizeOrientations(double* q) const {
   }
 }
 
+namespace {
+// two frames' storage for the element loops, one per thread (setFrame3 fills them before each use)
+struct FramePair {
+  sp::Frame3 f[2] = {sp::Frame3(sp::Frame3::Uninitialized{}), sp::Frame3(sp::Frame3::Uninitialized{})};
+};
+}  // namespace
+
 // one spatial constraint element: its rows of Phi, Phi_t, gamma and its Jacobian blocks
 inline void System::evaluateJoint3(int c, double t, const double* q, const double* qd, unsigned what,
                                    Evaluation& ev, sp::Frame3* f) const {
@@ -405,7 +412,8 @@ void System::evaluateSpatial(double t, const double* q, const double* qd, unsign
     const int ng = static_cast<int>(groups_.size());
 #pragma omp parallel num_threads(threads_)
     {
-      sp::Frame3 f[2] = {sp::Frame3(sp::Frame3::Uninitialized{}), sp::Frame3(sp::Frame3::Uninitialized{})};
+      FramePair fp;
+      sp::Frame3* f = fp.f;
 #pragma omp for schedule(static)
       for (int gi = 0; gi < ng; ++gi) {
         const Group& gr = groups_[gi];
@@ -422,7 +430,8 @@ void System::evaluateSpatial(double t, const double* q, const double* qd, unsign
   } else if (threads_ > 1 && nj >= kParallelMin) {
 #pragma omp parallel num_threads(threads_)
     {
-      sp::Frame3 f[2] = {sp::Frame3(sp::Frame3::Uninitialized{}), sp::Frame3(sp::Frame3::Uninitialized{})};
+      FramePair fp;
+      sp::Frame3* f = fp.f;
 #pragma omp for schedule(static) nowait
       for (int j = 0; j < nj; ++j) evaluateJoint3(j, t, q, qd, what, ev, f);
       if (forces) {
@@ -433,7 +442,8 @@ void System::evaluateSpatial(double t, const double* q, const double* qd, unsign
       }
     }
   } else {
-    sp::Frame3 f[2] = {sp::Frame3(sp::Frame3::Uninitialized{}), sp::Frame3(sp::Frame3::Uninitialized{})};
+    FramePair fp;
+    sp::Frame3* f = fp.f;
     for (int j = 0; j < nj; ++j) evaluateJoint3(j, t, q, qd, what, ev, f);
     if (forces) {
       for (int l = 0; l < nl; ++l) evaluateLoad3(l, t, q, qd, ev, f);

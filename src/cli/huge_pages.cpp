@@ -6,9 +6,12 @@
 // chain touches some 1.7 GB on its way to its first acceleration analysis: a third of the run
 // went to page faults (perf: clear_page_erms), in 4 KiB pages. A 2 MiB page is one fault where
 // there were 512, and the clearing is faster too. docs/performance.md, "Loading large models"
-// (session 14), has the figures. The blocks come from malloc as before (a block of 1 MiB or
-// more is mapped by itself: main.cpp's mallopt), and only the 2 MiB-aligned inside of one is
-// advised, so no block takes more memory than it did. Where THP is off, madvise does nothing.
+// (session 14), has the figures. The blocks come from malloc as before (mapped by themselves or
+// from the heap, as glibc decides), and only the 2 MiB-aligned inside of one is advised, so a
+// block takes no more memory than it did while it lives. The advice stays on its address range
+// after it is freed: smaller blocks malloc later puts there may sit on huge pages too (the peak
+// of the 10^6-link run was measured with this: 973 MiB). Where THP is off, madvise does nothing.
+// (No new-handler is called before bad_alloc: the project sets none.)
 //
 // Only the program: the library (and Python, which has its own allocator) is left as it is.
 #include <cstdint>

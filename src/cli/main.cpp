@@ -29,8 +29,6 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
-#if defined(__GLIBC__)
-#endif
 #include <filesystem>
 #include <iostream>
 #include <new>

@@ -47,12 +47,17 @@ class MpiSession {
   MpiSession() {
 #ifdef SKYMBD_HAVE_MPI
     if (launcherSize() > 0) {
-      // Open MPI's point-to-point layer and transports where the user (or mpirun's --mca) chose
-      // none: the sweep sends one message a rank, so what matters is the start-up, and probing
-      // for UCX and InfiniBand took 0.26 s of MPI_Init here against 0.05 s for these
-      // (docs/performance.md, "Design studies"); TCP keeps it working across machines
-      setenv("OMPI_MCA_pml", "ob1", 0);
-      setenv("OMPI_MCA_btl", "self,vader,tcp", 0);
+      // Open MPI's point-to-point layer and transports where the environment (the user, or
+      // mpirun's --mca) chose none: the sweep sends one message a rank, so what matters is the
+      // start-up, and probing for UCX and InfiniBand took 0.26 s of MPI_Init here against 0.05 s
+      // for these (docs/performance.md, "Design studies"); TCP keeps it working across machines.
+      // (An environment variable outranks Open MPI's mca-params.conf: SKYMBD_MPI_DEFAULTS=0
+      // leaves the choice to a site's configuration file.)
+      const char* defaults = std::getenv("SKYMBD_MPI_DEFAULTS");
+      if (!defaults || std::strcmp(defaults, "0") != 0) {
+        setenv("OMPI_MCA_pml", "ob1", 0);
+        setenv("OMPI_MCA_btl", "self,vader,tcp", 0);
+      }
       int provided = 0;
       MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);  // only the main thread calls MPI
       active_ = true;

@@ -8,10 +8,6 @@
 #include "model/name_index.hpp"
 #include "model/text.hpp"
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <omp.h>
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
@@ -1716,60 +1712,25 @@ class Sink final : public elements::FieldSink {
   const Model& m_;
 };
 
-// a regular file mapped read-only for as long as it is parsed; ok() is false when it cannot be
-// (the caller then reads it, and reports why it cannot)
-class MappedFile {
- public:
-  explicit MappedFile(const std::string& path) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return;
-    struct stat st {};
-    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
-      size_ = static_cast<std::size_t>(st.st_size);
-      if (size_ == 0) {
-        ok_ = true;
-      } else {
-        void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
-        if (p != MAP_FAILED) data_ = static_cast<const char*>(p), ok_ = true;
-      }
-    }
-    ::close(fd);
-  }
-  ~MappedFile() {
-    if (data_) ::munmap(const_cast<char*>(data_), size_);
-  }
-  MappedFile(const MappedFile&) = delete;
-  MappedFile& operator=(const MappedFile&) = delete;
-  bool ok() const { return ok_; }
-  std::string_view text() const { return data_ ? std::string_view(data_, size_) : std::string_view(); }
-
- private:
-  const char* data_ = nullptr;
-  std::size_t size_ = 0;
-  bool ok_ = false;
-};
-
 }  // namespace
 
 Model readModelFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw ModelError({path, 0, 0}, "is a directory, not a model file");
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ModelError({path, 0, 0}, std::string("cannot open the file: ") + std::strerror(errno ? errno : ENOENT));
   // read in pieces up to a limit: a device or pipe without end (/dev/zero) is an error, not a
   // memory that grows without bound
   constexpr std::size_t kMaxModelBytes = std::size_t{1} << 29;
   const char* const too_large = "the file is larger than 512 MiB: not a model file this reader takes";
-  // a regular file is mapped, not copied: its pages come from the page cache, where a copy would
-  // cost as many fresh pages again, each cleared by the kernel (0.2 s of a 10^6-link chain's
-  // load, docs/performance.md)
-  if (std::filesystem::is_regular_file(path, ec)) {
-    if (std::filesystem::file_size(path, ec) > kMaxModelBytes) throw ModelError({path, 0, 0}, too_large);
-    const MappedFile mapped(path);
-    if (mapped.ok()) return parse(mapped.text(), path);
-  }
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError({path, 0, 0}, std::string("cannot open the file: ") + std::strerror(errno ? errno : ENOENT));
+  if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) > kMaxModelBytes)
+    throw ModelError({path, 0, 0}, too_large);
+  // Copied, not mapped: the reader checks the text once and reads its list items again later,
+  // so it needs a snapshot (a mapped file truncated meanwhile is a SIGBUS, one rewritten in place
+  // changes what was checked already). A regular file's size up front: no doubling copies.
   std::string text;
+  if (std::filesystem::is_regular_file(path, ec)) text.reserve(static_cast<std::size_t>(std::filesystem::file_size(path, ec)) + 1);
   std::vector<char> buf(std::size_t{1} << 20);
   while (in) {
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));

@@ -13,6 +13,7 @@ namespace skymbd::linalg {
 Graph Graph::fromEdges(int n, const std::vector<std::pair<int, int>>& edges) {
   // compressed rows by counting (no list per node: a million joints were two million mallocs),
   // then each node's neighbours sorted and made unique in place
+  if (n < 0) throw std::invalid_argument("Graph::fromEdges: negative node count");
   Graph g;
   g.start.assign(static_cast<std::size_t>(n) + 1, 0);
   for (auto [a, b] : edges) {

@@ -259,8 +259,10 @@ struct Buckets {
 };
 // runs[2 kind + mode] (mode 0 the writing ones) laid one after another into items, writing runs
 // first and kinds in order within each, each non-empty run's place in spans; runs emptied
-template <class Item, class Span>
-void flattenRuns(std::vector<std::vector<Item>>& runs, std::vector<Item>& items, std::vector<Span>& spans) {
+// (span(kind, assign, begin, end) makes a run's entry of spans)
+template <class Item, class Span, class MakeSpan>
+void flattenRuns(std::vector<std::vector<Item>>& runs, std::vector<Item>& items, std::vector<Span>& spans,
+                 MakeSpan&& span) {
   std::size_t total = 0;
   for (const std::vector<Item>& run : runs) total += run.size();
   std::vector<Item>().swap(items);
@@ -271,7 +273,7 @@ void flattenRuns(std::vector<std::vector<Item>>& runs, std::vector<Item>& items,
     for (int kind = 0; kind < kinds; ++kind) {
       std::vector<Item>& run = runs[static_cast<std::size_t>(2 * kind + mode)];
       if (run.empty()) continue;
-      spans.push_back({kind, mode == 0, items.size(), items.size() + run.size()});
+      spans.push_back(span(kind, mode == 0, items.size(), items.size() + run.size()));
       items.insert(items.end(), run.begin(), run.end());
       std::vector<Item>().swap(run);
     }
@@ -462,19 +464,14 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
               {ea.jac_offset, eb.jac_offset, static_cast<std::uint32_t>(b), ea.crow0, eb.crow0});
         }
       }
-  flattenRuns(runs, products_, runs_);
-  flattenRuns(diag_runs, diag_products_, diag_runs_);
-  products6_.clear();
-  runs6_.clear();
-  for (int mode = 0; mode < 2 && width_ == kW; ++mode)
-    for (int kind = 0; kind < kKinds6; ++kind) {
-      const std::vector<Product6>& run = runs6[2 * kind + mode];
-      if (run.empty()) continue;
-      const bool diagonal = kind >= 36;
-      const int ra = diagonal ? kind - 35 : kind / 6 + 1, rb = diagonal ? ra : kind % 6 + 1;
-      runs6_.push_back({ra, rb, diagonal, mode == 0, products6_.size(), products6_.size() + run.size()});
-      products6_.insert(products6_.end(), run.begin(), run.end());
-    }
+  const auto run = [](int kind, bool assign, std::size_t b, std::size_t e) { return Run{kind, assign, b, e}; };
+  flattenRuns(runs, products_, runs_, run);
+  flattenRuns(diag_runs, diag_products_, diag_runs_, run);
+  flattenRuns(runs6, products6_, runs6_, [](int kind, bool assign, std::size_t b, std::size_t e) {
+    const bool diagonal = kind >= 36;
+    const int ra = diagonal ? kind - 35 : kind / 6 + 1, rb = diagonal ? ra : kind % 6 + 1;
+    return Run6{ra, rb, diagonal, assign, b, e};
+  });
   gaps_.clear();
   for (std::size_t k = 0; k < covered.size();) {
     if (covered[k]) {
@@ -519,7 +516,7 @@ void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
 
 void SchurComplement::assembleSpatial(const Evaluation& ev, const double* m_inv) {
   // STEP 2 as in assemble(), with M^-1 per body a 6 x 6 block: diag(1/m I, J^-1)
-  forEndRuns6([&](auto rows, const End* b, const End* e) {
+  forEndRuns<6>([&](auto rows, const End* b, const End* e) {
     for (; b != e; ++b)
       blockTimesMinv<rows()>(ev.jac.data() + b->jac_offset, m_inv + kMi * b->body, W_.data() + b->w_offset, b->rows);
   });
@@ -616,14 +613,14 @@ void SchurComplement::loadRhs(const Evaluation& ev, const double* r2, const doub
     return;
   }
   const double* jac = ev.jac.data();
-  forEndRuns([&](auto rows, const End* b, const End* e) {
+  forEndRuns<3>([&](auto rows, const End* b, const End* e) {
     for (; b != e; ++b) addJx<rows()>(jac + b->jac_offset, x + kC * b->body, rhs_.data() + b->crow0, b->rows);
   });
 }
 
 void SchurComplement::addJxSpatial(const Evaluation& ev, const double* x) {
   const double* jac = ev.jac.data();
-  forEndRuns6([&](auto rows, const End* b, const End* e) {
+  forEndRuns<6>([&](auto rows, const End* b, const End* e) {
     for (; b != e; ++b) addJx6<rows()>(jac + b->jac_offset, x + kW * b->body, rhs_.data() + b->crow0, b->rows);
   });
 }
@@ -640,7 +637,7 @@ void SchurComplement::unloadSolution(const Evaluation& ev, const double* m_inv, 
     return;
   }
   const double* jac = ev.jac.data();
-  forEndRuns([&](auto rows, const End* b, const End* e) {
+  forEndRuns<3>([&](auto rows, const End* b, const End* e) {
     for (; b != e; ++b)
       subMinvJty<rows()>(jac + b->jac_offset, rhs_.data() + b->crow0, m_inv + kC * b->body, x + kC * b->body, b->rows);
   });
@@ -648,7 +645,7 @@ void SchurComplement::unloadSolution(const Evaluation& ev, const double* m_inv, 
 
 void SchurComplement::subMinvJtySpatial(const Evaluation& ev, const double* m_inv, double* x) const {
   const double* jac = ev.jac.data();
-  forEndRuns6([&](auto rows, const End* b, const End* e) {
+  forEndRuns<6>([&](auto rows, const End* b, const End* e) {
     for (; b != e; ++b)
       subMinvJty6<rows()>(jac + b->jac_offset, rhs_.data() + b->crow0, m_inv + kMi * b->body, x + kW * b->body,
                           b->rows);

@@ -140,36 +140,17 @@ class SchurComplement {
   };
   std::vector<EndRun> end_runs_;
   /// f(rows, first, last) for each run of ends of one block size, rows an integral constant
-  /// (1, 2, 3; 0 for any other size: read End::rows)
-  template <class F>
+  /// 1 ... kMax (3 for planar sweeps, 6 for spatial ones: the planar ones keep their three
+  /// cases), 0 for any other size (read End::rows)
+  template <int kMax, class F>
   void forEndRuns(F&& f) const {
     for (const EndRun& r : end_runs_) {
       const End* b = ends_.data() + r.begin;
       const End* e = ends_.data() + r.end;
-      switch (r.rows) {
-        case 1: f(std::integral_constant<int, 1>{}, b, e); break;
-        case 2: f(std::integral_constant<int, 2>{}, b, e); break;
-        case 3: f(std::integral_constant<int, 3>{}, b, e); break;
-        default: f(std::integral_constant<int, 0>{}, b, e); break;
-      }
-    }
-  }
-  /// The same for spatial blocks: rows 1 to 6 as integral constants (a function of its own, so
-  /// that the planar sweeps keep their three cases)
-  template <class F>
-  void forEndRuns6(F&& f) const {
-    for (const EndRun& r : end_runs_) {
-      const End* b = ends_.data() + r.begin;
-      const End* e = ends_.data() + r.end;
-      switch (r.rows) {
-        case 1: f(std::integral_constant<int, 1>{}, b, e); break;
-        case 2: f(std::integral_constant<int, 2>{}, b, e); break;
-        case 3: f(std::integral_constant<int, 3>{}, b, e); break;
-        case 4: f(std::integral_constant<int, 4>{}, b, e); break;
-        case 5: f(std::integral_constant<int, 5>{}, b, e); break;
-        case 6: f(std::integral_constant<int, 6>{}, b, e); break;
-        default: f(std::integral_constant<int, 0>{}, b, e); break;
-      }
+      [&]<int... R>(std::integer_sequence<int, R...>) {
+        if (!((r.rows == R + 1 ? (f(std::integral_constant<int, R + 1>{}, b, e), true) : false) || ...))
+          f(std::integral_constant<int, 0>{}, b, e);
+      }(std::make_integer_sequence<int, kMax>{});
     }
   }
   std::vector<int> tail_bodies_;

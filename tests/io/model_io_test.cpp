@@ -1080,26 +1080,51 @@ std::size_t lineOf(const std::vector<std::string>& lines, const std::string& nam
   ADD_FAILURE() << name << " not found";
   return 0;
 }
+// the OpenMP thread count for the scope of one of these, then the one there was
+class Threads {
+ public:
+  explicit Threads(int n) : before_(omp_get_max_threads()) { omp_set_num_threads(n); }
+  ~Threads() { omp_set_num_threads(before_); }
+  Threads(const Threads&) = delete;
+  Threads& operator=(const Threads&) = delete;
+
+ private:
+  int before_;
+};
+// how many threads a parallel region of n gets here (the reader's parallel path needs two)
+int teamOf(int n) {
+  const Threads scope(n);
+  int got = 0;
+#pragma omp parallel
+  {
+#pragma omp single
+    got = omp_get_num_threads();
+  }
+  return got;
+}
 // the message of reading text on this many threads ("" when it reads)
 std::string errorOn(int threads, const std::string& text) {
-  omp_set_num_threads(threads);
+  const Threads scope(threads);
   std::string what;
   try {
     io::readModelString(text, "long.yaml");
   } catch (const ModelError& e) {
     what = e.what();
   }
-  omp_set_num_threads(omp_get_num_procs());
   return what;
 }
 
 TEST(LongLists, TwoThreadsReadWhatOneReads) {
+  ASSERT_EQ(teamOf(2), 2) << "the OpenMP runtime gives one thread: the parallel path is not tested";
   const std::string text = joined(longChainLines(30000));
-  omp_set_num_threads(1);
-  const Model one = io::readModelString(text, "long.yaml");
-  omp_set_num_threads(2);
-  const Model two = io::readModelString(text, "long.yaml");
-  omp_set_num_threads(omp_get_num_procs());
+  const Model one = [&] {
+    const Threads scope(1);
+    return io::readModelString(text, "long.yaml");
+  }();
+  const Model two = [&] {
+    const Threads scope(2);
+    return io::readModelString(text, "long.yaml");
+  }();
   expectSameModel(one, two);
   ASSERT_EQ(one.joints.size(), 30000u);
   EXPECT_EQ(one.joints[96].type, JointType::distance);
@@ -1117,11 +1142,12 @@ TEST(LongLists, TwoThreadsReadWhatOneReads) {
 // with several errors in a long list, the first in the file's order is the one reported, on any
 // number of threads, whichever thread's slice it is in
 TEST(LongLists, TheFirstErrorInTheFileIsReportedOnAnyNumberOfThreads) {
+  ASSERT_EQ(teamOf(2), 2) << "the OpenMP runtime gives one thread: the parallel path is not tested";
   const std::vector<std::string> base = longChainLines(30000);
   struct Case {
     std::vector<std::pair<std::string, std::string>> edits;  // item name, (from -> to) as "from|to"
     std::string expected;                                    // in the message
-    std::string at;                                          // the item whose line it names
+    std::string at;                                          // the item (of the unedited file) whose line it names
   };
   const std::vector<Case> cases = {
       // a name used twice (late), and a bad mass after it: the duplicate
@@ -1134,16 +1160,20 @@ TEST(LongLists, TheFirstErrorInTheFileIsReportedOnAnyNumberOfThreads) {
       {{{"J17001", "name: J17001|name: J5"}, {"J27001", "point_i|point_k"}}, "duplicate joint name 'J5'", "J17001"},
       // an unknown body in a joint in the second half
       {{{"J29999", "body_j: link29999|body_j: link0"}}, "unknown body 'link0'", "J29999"},
+      // only names used twice, every item good on its own: the threads read the lists, and the
+      // names' pass after them finds the first duplicate (bodies: in the second half; joints:
+      // two of them, the earlier one reported)
+      {{{"link27001", "name: link27001|name: link22001"}}, "duplicate body name 'link22001'", "link27001"},
+      {{{"J28001", "name: J28001|name: J9"}, {"J16001", "name: J16001|name: J20001"}}, "duplicate joint name 'J20001'", "J20001"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> lines = base;
-    std::size_t line = 0;
+    const std::size_t line = lineOf(base, c.at) + 1;  // (the edits move no line)
     for (const auto& [item, edit] : c.edits) {
-      const std::size_t i = lineOf(lines, item);
+      const std::size_t i = lineOf(base, item);
       const std::string from = edit.substr(0, edit.find('|')), to = edit.substr(edit.find('|') + 1);
       ASSERT_NE(lines[i].find(from), std::string::npos) << from;
       lines[i].replace(lines[i].find(from), from.size(), to);
-      if (item == c.at) line = i + 1;
     }
     const std::string text = joined(lines);
     const std::string one = errorOn(1, text), two = errorOn(2, text), three = errorOn(3, text);
