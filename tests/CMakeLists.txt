@@ -46,6 +46,7 @@ add_dependencies(cli_test skymbd)  # runs the built CLI
 skymbd_add_test(pattern_test cli/pattern_test.cpp)
 add_dependencies(pattern_test skymbd)  # runs the built CLI
 skymbd_add_test(animation_test output/animation_test.cpp)
+skymbd_add_test(csv_test output/csv_test.cpp)
 # HDF5 results read back through the HDF5 C API (tests/output/h5_test_support.hpp)
 skymbd_add_test(hdf5_test output/hdf5_test.cpp)
 target_link_libraries(hdf5_test PRIVATE skymbd_hdf5)

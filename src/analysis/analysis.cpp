@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 namespace skymbd {
@@ -15,6 +16,33 @@ Analyzer::Analyzer(const System& sys, LinearSolver& solver) : sys_(sys), solver_
   r2_.assign(nc, 0.0);
   dmu_.assign(nc, 0.0);
   mu_.assign(nc, 0.0);
+  jac_q_.assign(nq, 0.0);
+}
+
+void Analyzer::evaluate(double t, const double* q, const double* qd, unsigned what) {
+  const auto nq = static_cast<std::size_t>(sys_.nq());
+  // the same bits of q (memcmp: -0.0 is not 0.0 here), the same t and the same removed rows:
+  // the same Jacobian
+  if ((what & System::kJacobian) && jac_valid_ && t == jac_t_ && jac_rows_ == sys_.rowsRevision() &&
+      std::memcmp(q, jac_q_.data(), nq * sizeof(double)) == 0)
+    what &= ~static_cast<unsigned>(System::kJacobian);
+  const bool jacobian = (what & System::kJacobian) != 0;
+  if (jacobian) jac_valid_ = factored_ = false;
+  sys_.evaluate(t, q, qd, what, ev_);
+  if (jacobian) {
+    std::memcpy(jac_q_.data(), q, nq * sizeof(double));
+    jac_t_ = t;
+    jac_rows_ = sys_.rowsRevision();
+    jac_valid_ = true;
+  }
+}
+
+linalg::FactorStatus Analyzer::factorize() {
+  if (factored_ && factor_rev_ == solver_.revision()) return factor_st_;
+  factor_st_ = solver_.factorize(sys_, ev_);
+  factor_rev_ = solver_.revision();
+  factored_ = factor_st_.ok();
+  return factor_st_;
 }
 
 NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
@@ -29,7 +57,7 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
   // below this residual no correction is made at all
   const double floor = 1e-6 * tol;
   for (int it = 0;; ++it) {
-    sys_.evaluate(t, q, nullptr, System::kPhi | System::kJacobian, ev_);
+    evaluate(t, q, nullptr, System::kPhi | System::kJacobian);
     // over the rows not removed as redundant: the removed ones cannot be corrected, and where
     // the redundancy is consistent they hold with the rest (the callers check them)
     res.residual = sys_.maxViolation(ev_, &res.worst_joint, true);
@@ -56,7 +84,7 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
       ++res.restarts;
     }
     last_residual = res.residual;
-    res.factor = solver_.factorize(sys_, ev_);
+    res.factor = factorize();
     if (!res.factor.ok()) {
       res.flag = NewtonResult::Flag::singular;
       return res;
@@ -96,8 +124,8 @@ NewtonResult Analyzer::assemble(double t, double* q, double rel_tol, int max_ite
 
 linalg::FactorStatus Analyzer::velocity(double t, const double* q, double* qd) {
   const int nc = sys_.nc();
-  sys_.evaluate(t, q, nullptr, System::kJacobian | System::kPhiT, ev_);
-  const linalg::FactorStatus st = solver_.factorize(sys_, ev_);
+  evaluate(t, q, nullptr, System::kJacobian | System::kPhiT);
+  const linalg::FactorStatus st = factorize();
   if (!st.ok()) return st;
   // Eq. 13: R1' = M Y_init, R2' = -Phi_t
   sys_.multiplyMass(qd, r1_.data());
@@ -108,8 +136,8 @@ linalg::FactorStatus Analyzer::velocity(double t, const double* q, double* qd) {
 
 linalg::FactorStatus Analyzer::acceleration(double t, const double* q, const double* qd, double* qdd, double* lambda) {
   // STEP 1: Q and gamma; Jacobian
-  sys_.evaluate(t, q, qd, System::kJacobian | System::kGamma | System::kForces, ev_);
-  const linalg::FactorStatus st = solver_.factorize(sys_, ev_);
+  evaluate(t, q, qd, System::kJacobian | System::kGamma | System::kForces);
+  const linalg::FactorStatus st = factorize();
   if (!st.ok()) return st;
   // the position analysis' step buffers take what the caller does not want
   double* x = qdd ? qdd : dz_.data();
@@ -135,7 +163,7 @@ linalg::FactorStatus Analyzer::acceleration(double t, const double* q, const dou
 }
 
 void Analyzer::residuals(double t, const double* q, const double* qd, double& pos, double& vel, int* worst_joint) {
-  sys_.evaluate(t, q, qd, System::kPhi | System::kJacobian | System::kPhiT, ev_);
+  evaluate(t, q, qd, System::kPhi | System::kJacobian | System::kPhiT);
   pos = sys_.maxViolation(ev_, worst_joint);
   sys_.multiplyJacobian(ev_, qd, dmu_.data());
   vel = 0.0;

@@ -1,5 +1,12 @@
 // Position, velocity and acceleration analyses by local parametrization (section 2 of the
 // method), all through one LinearSolver. Buffers are sized once in the constructor.
+//
+// An analysis at the (t, q) of the last Jacobian evaluated (the same bits) takes that Jacobian
+// and, while the solver holds it (LinearSolver::revision), its factorisation, instead of making
+// them again: the results are the same bits. This is what an integration step does twice: the
+// projection starts where an FSAL method's last stage was evaluated (dopri5, bs32), and the
+// velocity analysis runs where the position analysis' last iteration evaluated Phi_q; an
+// rkf45 step's first stage runs at the projected state.
 #pragma once
 
 #include "assembly/system.hpp"
@@ -7,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -79,9 +87,22 @@ class Analyzer {
   std::string describeJointOfRow(const linalg::FactorStatus& st) const;
 
  private:
+  /// ev_ at (t, q, qd) for what: the Jacobian only where ev_ does not hold it at (t, q) already.
+  void evaluate(double t, const double* q, const double* qd, unsigned what);
+  /// The solver's factorisation of ev_'s Jacobian: made unless the solver still holds it.
+  linalg::FactorStatus factorize();
+
   const System& sys_;
   LinearSolver& solver_;
   Evaluation ev_;
+  // the Jacobian in ev_: at (jac_t_, jac_q_) with the system's removed rows at jac_rows_
+  // (jac_valid_ false: none); the solver's factorisation of it, at the solver's revision
+  // factor_rev_ (factored_), and its status
+  bool jac_valid_ = false, factored_ = false;
+  double jac_t_ = 0.0;
+  std::uint64_t jac_rows_ = 0, factor_rev_ = 0;
+  std::vector<double> jac_q_;  // (nq)
+  linalg::FactorStatus factor_st_;
   // (nv, nq for zinit_, or nc) workspace; dz_ and dmu_ also take the solutions a caller does not want (qdd,
   // lambda, mu'), so the analyses keep six vectors, not eight (a million links: 40 MB)
   std::vector<double> r1_, r2_, dz_, dmu_, mu_, zinit_;

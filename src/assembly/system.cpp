@@ -134,6 +134,7 @@ void System::removeRows(const std::vector<int>& rows) {
 void System::setRemovedRows(const std::vector<int>& rows) {
   for (int r : rows)
     if (r < 0 || r >= nc_) throw std::out_of_range("System::removeRows: row out of range");
+  ++rows_revision_;
   removed_ = rows;
   std::sort(removed_.begin(), removed_.end());
   removed_.erase(std::unique(removed_.begin(), removed_.end()), removed_.end());

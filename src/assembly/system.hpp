@@ -105,6 +105,9 @@ class System {
   void setRemovedRows(const std::vector<int>& rows);
   /// The removed rows, ascending.
   const std::vector<int>& removedRows() const { return removed_; }
+  /// Changes with every removeRows() and setRemovedRows(): the Jacobian evaluate() writes at a
+  /// given q is the same while it stays.
+  std::uint64_t rowsRevision() const { return rows_revision_; }
   bool rowRemoved(int r) const { return !removed_.empty() && std::binary_search(removed_.begin(), removed_.end(), r); }
 
   /// Spatial: the mass of body b, its inertia J about the centre of mass in body axes and J^-1
@@ -274,6 +277,7 @@ class System {
   std::vector<double> m_, m_inv_;            // (nv) diagonal of M, planar: of M^-1
   std::vector<double> minv_blocks_;          // spatial: massInverse(), 12 per body
   std::vector<double> applied_;              // (nv) appliedForces(); planar: empty until asked for
+  std::uint64_t rows_revision_ = 0;          // rowsRevision()
   std::vector<Element> elems_;               // (nj + nd)
   struct KindRun {
     int kind, begin, end;  // by_kind_[begin, end) are the elements of this kind

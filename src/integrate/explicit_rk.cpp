@@ -12,6 +12,34 @@ namespace {
 
 constexpr double kSafety = 0.9, kShrinkMin = 0.2, kGrowMax = 5.0, kPiGrowMax = 10.0;
 
+// into = y + h (c_0 k_0 + ... + c_{M-1} k_{M-1}) in one pass over the components, the products
+// summed in that order (the bits of M passes that each add one term); into aliases none of them
+template <int M>
+void combineTerms(const double* const* k, const double* c, const double* y, double h, double* __restrict into,
+                  int n) {
+  const double* __restrict kk[M];
+  double cc[M];
+  for (int j = 0; j < M; ++j) kk[j] = k[j], cc[j] = c[j];
+  for (int m = 0; m < n; ++m) {
+    double s = cc[0] * kk[0][m];
+    for (int j = 1; j < M; ++j) s += cc[j] * kk[j][m];
+    into[m] = y[m] + h * s;
+  }
+}
+
+// sum_j c_j k_j (c_j != 0 only, j ascending) into e, over n components
+template <int M>
+void sumTerms(const double* const* k, const double* c, double* __restrict e, int n) {
+  const double* __restrict kk[M];
+  double cc[M];
+  for (int j = 0; j < M; ++j) kk[j] = k[j], cc[j] = c[j];
+  for (int m = 0; m < n; ++m) {
+    double s = cc[0] * kk[0][m];
+    for (int j = 1; j < M; ++j) s += cc[j] * kk[j][m];
+    e[m] = s;
+  }
+}
+
 }  // namespace
 
 namespace integrate {
@@ -45,21 +73,21 @@ bool ExplicitRungeKutta::stages(double t, const double* y, double h, double* out
   double* w = tmp_.data();
   // into = y + h sum_{j < count} c_j k_j, the terms in order, zeros skipped
   auto combine = [&](const double* c, int count, double* into) {
-    bool first = true;
-    for (int j = 0; j < count; ++j) {
-      if (c[j] == 0.0) continue;
-      const double cj = c[j];
-      const double* kj = k_[j].data();
-      if (first)
-        for (int m = 0; m < n; ++m) w[m] = cj * kj[m];
-      else
-        for (int m = 0; m < n; ++m) w[m] += cj * kj[m];
-      first = false;
+    const double* kj[kMaxStages];
+    double cj[kMaxStages];
+    int m = 0;
+    for (int j = 0; j < count; ++j)
+      if (c[j] != 0.0) kj[m] = k_[j].data(), cj[m++] = c[j];
+    switch (m) {
+      case 0: std::copy(y, y + n, into); break;
+      case 1: combineTerms<1>(kj, cj, y, h, into, n); break;
+      case 2: combineTerms<2>(kj, cj, y, h, into, n); break;
+      case 3: combineTerms<3>(kj, cj, y, h, into, n); break;
+      case 4: combineTerms<4>(kj, cj, y, h, into, n); break;
+      case 5: combineTerms<5>(kj, cj, y, h, into, n); break;
+      case 6: combineTerms<6>(kj, cj, y, h, into, n); break;
+      default: combineTerms<7>(kj, cj, y, h, into, n); break;
     }
-    if (first)
-      std::copy(y, y + n, into);
-    else
-      for (int m = 0; m < n; ++m) into[m] = y[m] + h * w[m];
   };
   failed_stage_ = 0;
   if (!have_k1 && !eval(t, y, k_[0].data())) return false;
@@ -77,30 +105,44 @@ bool ExplicitRungeKutta::stages(double t, const double* y, double h, double* out
   return true;
 }
 
-double ExplicitRungeKutta::errorNorm(const double* y, const double* out, double h) const {
-  const int s = tab_.stages;
+double ExplicitRungeKutta::errorNorm(const double* y, const double* out, double h) {
+  // quadratures outside the error control: only required to stay finite
+  for (int i = nc_; i < n_; ++i)
+    if (!std::isfinite(out[i])) return -1.0;
+  // the estimate sum_j e_j k_j over the controlled components into tmp_ (free after stages()),
+  // in one pass; then the norm of h times it
+  double* e = tmp_.data();
+  const double* kj[kMaxStages];
+  double ej[kMaxStages];
+  int m = 0;
+  for (int j = 0; j < tab_.stages; ++j)
+    if (tab_.e[j] != 0.0) kj[m] = k_[j].data(), ej[m++] = tab_.e[j];
+  switch (m) {
+    case 0: std::fill(e, e + nc_, 0.0); break;
+    case 1: sumTerms<1>(kj, ej, e, nc_); break;
+    case 2: sumTerms<2>(kj, ej, e, nc_); break;
+    case 3: sumTerms<3>(kj, ej, e, nc_); break;
+    case 4: sumTerms<4>(kj, ej, e, nc_); break;
+    case 5: sumTerms<5>(kj, ej, e, nc_); break;
+    case 6: sumTerms<6>(kj, ej, e, nc_); break;
+    default: sumTerms<7>(kj, ej, e, nc_); break;
+  }
   double err = 0.0;
-  for (int i = 0; i < n_; ++i) {
-    if (i >= nc_) {
-      // quadratures outside the error control: only required to stay finite
-      if (!std::isfinite(out[i])) return -1.0;
-      continue;
+  if (opt_.norm == ErrorNorm::paper) {
+    for (int i = 0; i < nc_; ++i) {
+      const double ymax = std::max(std::abs(y[i]), std::abs(out[i]));
+      err = std::max(err, std::abs(e[i] * h) / (opt_.tol * std::max(1.0, ymax)));
     }
-    double e = 0.0;
-    for (int j = 0; j < s; ++j)
-      if (tab_.e[j] != 0.0) e += tab_.e[j] * k_[j][i];
-    e *= h;
-    const double ymax = std::max(std::abs(y[i]), std::abs(out[i]));
-    if (opt_.norm == ErrorNorm::paper) {
-      err = std::max(err, std::abs(e) / (opt_.tol * std::max(1.0, ymax)));
-    } else {
-      const double r = e / (atol_ + rtol_ * ymax);
+    // error per unit step: the local error measured per second of simulated time
+    if (opt_.per_unit_step) err /= std::min(1.0, h);
+  } else {
+    for (int i = 0; i < nc_; ++i) {
+      const double ymax = std::max(std::abs(y[i]), std::abs(out[i]));
+      const double r = e[i] * h / (atol_ + rtol_ * ymax);
       err += r * r;
     }
+    err = std::sqrt(err / std::max(1, nc_));
   }
-  if (opt_.norm == ErrorNorm::rms) err = std::sqrt(err / std::max(1, nc_));
-  // error per unit step: the local error measured per second of simulated time
-  else if (opt_.per_unit_step) err /= std::min(1.0, h);
   return std::isfinite(err) ? err : -1.0;
 }
 

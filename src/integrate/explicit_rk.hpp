@@ -23,8 +23,8 @@ class ExplicitRungeKutta final : public Integrator {
   // The stages of a step of h from (t, y), the first one taken as it is when have_k1, and the
   // solution into out; false on a failed evaluation (last_status_, reason_).
   bool stages(double t, const double* y, double h, double* out, bool have_k1);
-  // The error norm of the step just taken (stages) from y to out (< 0: not finite).
-  double errorNorm(const double* y, const double* out, double h) const;
+  // The error norm of the step just taken (stages) from y to out (< 0: not finite); uses tmp_.
+  double errorNorm(const double* y, const double* out, double h);
   // The continuous extension at t + theta h of the step just taken from y.
   void dense(const double* y, double h, double theta, double* out) const;
   bool eval(double t, const double* y, double* k);

@@ -1,6 +1,7 @@
 #include "output/csv_writer.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <stdexcept>
 
@@ -75,24 +76,45 @@ void CsvWriter::setBlankColumns(std::vector<bool> blank) {
   blank_ = std::move(blank);
 }
 
+void CsvWriter::put(double v) {
+  // 25 characters hold any %.17g ("-2.2250738585072014e-308" is 24), and a comma
+  if (len_ + 32 > buf_.size()) drain();
+  buf_[len_++] = ',';
+  len_ = static_cast<std::size_t>(
+      std::to_chars(buf_.data() + len_, buf_.data() + buf_.size(), v, std::chars_format::general, 17).ptr -
+      buf_.data());
+}
+
+void CsvWriter::drain() {
+  if (len_ > 0) std::fwrite(buf_.data(), 1, len_, f_);
+  len_ = 0;
+}
+
 void CsvWriter::row(double t, const double* q, const double* qd, const double* qdd, const double* extra) {
-  std::fprintf(f_, "%.17g", t);
   if (!f_) throw std::logic_error("CsvWriter::row after finish");
+  if (buf_.empty()) buf_.resize(kChunk);
+  // the first field without a comma
+  len_ = static_cast<std::size_t>(
+      std::to_chars(buf_.data(), buf_.data() + buf_.size(), t, std::chars_format::general, 17).ptr - buf_.data());
   for (const int b : bodies_) {
     if (model_->dimension != 3) {
       const int i = 3 * b;
-      std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", q[i], q[i + 1], q[i + 2], qd[i],
-                   qd[i + 1], qd[i + 2], qdd[i], qdd[i + 1], qdd[i + 2]);
+      for (const double* v : {q + i, qd + i, qdd + i}) put(v[0]), put(v[1]), put(v[2]);
       continue;
     }
     bodyValues(*model_, b, q, qd, qdd, values_.data());
-    for (double v : values_) std::fprintf(f_, ",%.17g", v);
+    for (double v : values_) put(v);
   }
   for (int k = 0; k < nextra_; ++k) {
-    if (!blank_.empty() && blank_[k]) std::fputc(',', f_);
-    else std::fprintf(f_, ",%.17g", extra[k]);
+    if (!blank_.empty() && blank_[k]) {
+      if (len_ + 32 > buf_.size()) drain();
+      buf_[len_++] = ',';
+    } else {
+      put(extra[k]);
+    }
   }
-  std::fputc('\n', f_);
+  buf_[len_++] = '\n';
+  drain();
   if (std::fflush(f_) != 0 || std::ferror(f_))
     throw std::runtime_error(path_ + ": write error after " + std::to_string(rows_) + " rows: " + std::strerror(errno));
   ++rows_;

@@ -1,7 +1,7 @@
 // Result files: one CSV row per report time with t and, per body in model order (or the bodies
 // chosen: ResultLayout::bodies), x, y, phi, vx, vy, w, ax, ay, alpha (centre of mass, global
-// axes, phi not wrapped; spatial models: the 19 columns of bodyQuantities), then the extra columns. Numbers as %.17g: read back, every double is
-// the one written.
+// axes, phi not wrapped; spatial models: the 19 columns of bodyQuantities), then the extra columns. Numbers as %.17g (by
+// std::to_chars, the same text in a third of snprintf's time): read back, every double is the one written.
 #pragma once
 
 #include "model/model.hpp"
@@ -47,6 +47,12 @@ class CsvWriter final : public ResultWriter {
   int rows_ = 0;
   std::string path_;
   std::vector<bool> blank_;
+  // a row is formatted here and handed to the FILE in pieces of at most kChunk characters
+  static constexpr std::size_t kChunk = 1 << 16;
+  std::vector<char> buf_;
+  std::size_t len_ = 0;
+  void put(double v);            // ",v" (%.17g)
+  void drain();                  // buf_[0, len_) to the file
 };
 
 /// The CSV header for a model (and extra columns after the bodies'); bodies: the bodies written

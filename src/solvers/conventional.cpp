@@ -24,7 +24,7 @@ struct ConventionalSolver::Impl {
 ConventionalSolver::ConventionalSolver() : impl_(std::make_unique<Impl>()) {}
 ConventionalSolver::~ConventionalSolver() = default;
 
-void ConventionalSolver::analyze(const System& sys) {
+void ConventionalSolver::doAnalyze(const System& sys) {
   n_ = sys.nv() + sys.nc();
   // the matrix and its LU factors, dense: refused before allocating where they cannot fit
   const double bytes = 2.0 * 8.0 * static_cast<double>(n_) * static_cast<double>(n_);
@@ -43,7 +43,7 @@ void ConventionalSolver::analyze(const System& sys) {
   impl_->sol.setZero(n_);
 }
 
-linalg::FactorStatus ConventionalSolver::factorize(const System& sys, const Evaluation& ev) {
+linalg::FactorStatus ConventionalSolver::doFactorize(const System& sys, const Evaluation& ev) {
   Eigen::MatrixXd& K = impl_->K;
   const int nv = sys.nv(), w = sys.bodyWidth();
   K.setZero();

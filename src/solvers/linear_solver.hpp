@@ -17,6 +17,7 @@
 #include "linalg/skyline.hpp"
 #include "solvers/schur.hpp"
 
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -30,9 +31,19 @@ class LinearSolver {
   virtual ~LinearSolver() = default;
   virtual std::string name() const = 0;
   /// Orderings, envelopes, index maps: once per system. May allocate.
-  virtual void analyze(const System& sys) = 0;
+  void analyze(const System& sys) {
+    ++revision_;
+    doAnalyze(sys);
+  }
   /// Factorises the coefficient matrix at the Jacobian held in ev.
-  virtual linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) = 0;
+  linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) {
+    ++revision_;
+    return doFactorize(sys, ev);
+  }
+  /// Changes with every analyze(), factorize() and anything else that rewrites the matrix: a
+  /// caller who factorised at revision r still has that factorisation while revision() == r
+  /// (the Analyzer reuses it for the next analysis at the same Jacobian).
+  std::uint64_t revision() const { return revision_; }
   /// Solves the augmented system with the last factorisation. x, r1: nv; y, r2: nc (model row order).
   /// x must not alias r1, nor y r2.
   virtual void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
@@ -45,6 +56,15 @@ class LinearSolver {
   }
   /// Dimension of the matrix this solver factorises (nc for proposed, nv + nc for conventional).
   virtual int matrixSize() const = 0;
+
+ protected:
+  virtual void doAnalyze(const System& sys) = 0;
+  virtual linalg::FactorStatus doFactorize(const System& sys, const Evaluation& ev) = 0;
+  /// For what rewrites the matrix outside factorize() (ProposedSolver::assemble).
+  void touch() { ++revision_; }
+
+ private:
+  std::uint64_t revision_ = 0;
 };
 
 /// Throws std::invalid_argument unless sys is planar: for what takes blocks of 3 columns and a
@@ -75,8 +95,6 @@ class ProposedSolver final : public LinearSolver {
  public:
   explicit ProposedSolver(std::string ordering = "sloan") : ordering_(std::move(ordering)) {}
   std::string name() const override { return "proposed"; }
-  void analyze(const System& sys) override;
-  linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) override;
   void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
              double* y) override;
   bool solveZeroFirst(const System& sys, const Evaluation& ev, const double* r2, double* x, double* y) override;
@@ -91,6 +109,9 @@ class ProposedSolver final : public LinearSolver {
   const std::vector<int>& jointOrder() const { return schur_.jointOrder(); }
 
  private:
+  void doAnalyze(const System& sys) override;
+  linalg::FactorStatus doFactorize(const System& sys, const Evaluation& ev) override;
+
   std::string ordering_;
   SchurComplement schur_;
 };
@@ -101,13 +122,14 @@ class ConventionalSolver final : public LinearSolver {
   ConventionalSolver();
   ~ConventionalSolver() override;
   std::string name() const override { return "conventional"; }
-  void analyze(const System& sys) override;
-  linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) override;
   void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
              double* y) override;
   int matrixSize() const override { return n_; }
 
  private:
+  void doAnalyze(const System& sys) override;
+  linalg::FactorStatus doFactorize(const System& sys, const Evaluation& ev) override;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   int n_ = 0;

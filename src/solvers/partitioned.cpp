@@ -34,7 +34,7 @@ void forSubsystems(bool parallel, int threads, int K, F&& f) {
 PartitionedSolver::PartitionedSolver(Partition partition, int threads)
     : partition_(std::move(partition)), threads_(threads > 0 ? threads : omp_get_num_procs()) {}
 
-void PartitionedSolver::analyze(const System& sys) {
+void PartitionedSolver::doAnalyze(const System& sys) {
   const Model& m = sys.model();
   if (partition_.body_subsystem.size() != static_cast<std::size_t>(sys.numBodies()))
     throw std::invalid_argument("partition does not match the model's bodies");
@@ -149,7 +149,7 @@ double PartitionedSolver::interfaceRowDot(const Sub& sub, const Evaluation& ev, 
   return s;
 }
 
-linalg::FactorStatus PartitionedSolver::factorize(const System& sys, const Evaluation& ev) {
+linalg::FactorStatus PartitionedSolver::doFactorize(const System& sys, const Evaluation& ev) {
   const double* minv = sys.massInverse().data();
   const int K = partition_.count();
   // STEP 0 per subsystem, and its share of S = Phi_FJ M̄^-1 Phi_FJ^T (STEPs 2-3)

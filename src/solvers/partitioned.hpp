@@ -25,8 +25,6 @@ class PartitionedSolver final : public LinearSolver {
   /// threads <= 0: all cores.
   PartitionedSolver(Partition partition, int threads);
   std::string name() const override { return "partitioned"; }
-  void analyze(const System& sys) override;
-  linalg::FactorStatus factorize(const System& sys, const Evaluation& ev) override;
   void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
              double* y) override;
   /// Size of the interface matrix S (Eq. 31).
@@ -38,6 +36,9 @@ class PartitionedSolver final : public LinearSolver {
   const SchurComplement& subsystem(int s) const { return subs_[s].schur; }
 
  private:
+  void doAnalyze(const System& sys) override;
+  linalg::FactorStatus doFactorize(const System& sys, const Evaluation& ev) override;
+
   // an interface-joint block on a body of a subsystem
   struct InterfaceEnd {
     std::size_t jac_offset;

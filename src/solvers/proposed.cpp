@@ -10,7 +10,7 @@
 
 namespace skymbd {
 
-void ProposedSolver::analyze(const System& sys) {
+void ProposedSolver::doAnalyze(const System& sys) {
   std::vector<int> joints(static_cast<std::size_t>(sys.numJoints())), bodies(static_cast<std::size_t>(sys.numBodies()));
   std::iota(joints.begin(), joints.end(), 0);
   std::iota(bodies.begin(), bodies.end(), 0);
@@ -24,10 +24,11 @@ std::vector<int> ProposedSolver::rowOfModelRow() const {
 }
 
 void ProposedSolver::assemble(const System& sys, const Evaluation& ev) {
+  touch();
   schur_.assemble(ev, sys.massInverse().data());
 }
 
-linalg::FactorStatus ProposedSolver::factorize(const System& sys, const Evaluation& ev) {
+linalg::FactorStatus ProposedSolver::doFactorize(const System& sys, const Evaluation& ev) {
   return schur_.factorize(ev, sys.massInverse().data());
 }
 

@@ -7,6 +7,8 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstring>
 #include <random>
 
 namespace {
@@ -112,6 +114,99 @@ TEST_P(Solvers, ImpossibleClosureFailsWithTheResidualAndAJoint) {
     EXPECT_NE(what.find("|Phi| ="), std::string::npos) << what;
     EXPECT_NE(what.find("joint '"), std::string::npos) << what;
   }
+}
+
+bool sameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// An analysis at the (t, q) of the Jacobian evaluated last takes that Jacobian and, while the
+// solver holds it, its factorisation: what an integration step does (an FSAL stage, then the
+// projection there; the velocity analysis where the position analysis ended; rkf45's first
+// stage at the projected state). Every result must be the bits of an Analyzer that starts afresh.
+TEST_P(Solvers, AnAnalysisAtTheLastJacobiansPointReusesItToTheBit) {
+  Model m = io::makeFourbar();
+  m.bodies[1].position += Vec2(0.05, -0.04);  // off the manifold: the projection iterates
+  System sys(m);
+  auto solver = makeLinearSolver(GetParam());
+  solver->analyze(sys);
+  Analyzer an(sys, *solver);
+  std::vector<double> q, qd;
+  sys.initialState(q, qd);
+  std::mt19937_64 rng(5);
+  qd = fixtures::randomVector(rng, sys.nq(), 1.0);
+  const int nq = sys.nq(), nc = sys.nc();
+  const double t = 0.25;
+  // the same call on an Analyzer and solver of its own, made for it
+  auto fresh = [&](auto&& call) {
+    auto s = makeLinearSolver(GetParam());
+    s->analyze(sys);
+    Analyzer a(sys, *s);
+    return call(a);
+  };
+  using Out = std::vector<std::vector<double>>;
+  auto accel = [&](const std::vector<double>& qq, const std::vector<double>& vv) {
+    return [qq, vv, nq, nc, t](Analyzer& a) {
+      std::vector<double> qdd(static_cast<std::size_t>(nq)), lambda(static_cast<std::size_t>(nc));
+      EXPECT_TRUE(a.acceleration(t, qq.data(), vv.data(), qdd.data(), lambda.data()).ok());
+      return Out{qdd, lambda};
+    };
+  };
+  // 1. the acceleration off the manifold, as an FSAL stage at the end of a step
+  const Out a1 = accel(q, qd)(an);
+  EXPECT_TRUE(sameBits(a1[0], fresh(accel(q, qd))[0]));
+  // 2. the projection from there: its first iteration takes that Jacobian and factorisation
+  std::uint64_t rev = solver->revision();
+  std::vector<double> qp = q;
+  const NewtonResult r = an.position(t, qp.data(), 1e-12, 20);
+  ASSERT_TRUE(r.ok());
+  ASSERT_GE(r.iterations, 2);
+  EXPECT_EQ(solver->revision() - rev, static_cast<std::uint64_t>(r.iterations - 1)) << "one factorisation reused";
+  std::vector<double> qf = q;
+  const NewtonResult rf = fresh([&](Analyzer& a) { return a.position(t, qf.data(), 1e-12, 20); });
+  EXPECT_EQ(rf.iterations, r.iterations);
+  EXPECT_TRUE(sameBits(qp, qf));
+  // 3. the velocity analysis where the last iteration evaluated Phi_q: the Jacobian reused, one factorisation
+  rev = solver->revision();
+  std::vector<double> vp = qd, vf = qd;
+  ASSERT_TRUE(an.velocity(t, qp.data(), vp.data()).ok());
+  EXPECT_EQ(solver->revision() - rev, 1u);
+  ASSERT_TRUE(fresh([&](Analyzer& a) { return a.velocity(t, qp.data(), vf.data()); }).ok());
+  EXPECT_TRUE(sameBits(vp, vf));
+  // 4. the acceleration at the projected state (rkf45's next first stage): nothing factorised
+  rev = solver->revision();
+  const Out a4 = accel(qp, vp)(an);
+  EXPECT_EQ(solver->revision(), rev);
+  const Out a4f = fresh(accel(qp, vp));
+  EXPECT_TRUE(sameBits(a4[0], a4f[0]));
+  EXPECT_TRUE(sameBits(a4[1], a4f[1]));
+  // 5. another Analyzer on the same solver factorises elsewhere: this one factorises again
+  {
+    Analyzer other(sys, *solver);
+    (void)accel(q, qd)(other);
+  }
+  rev = solver->revision();
+  const Out a5 = accel(qp, vp)(an);
+  EXPECT_EQ(solver->revision() - rev, 1u);
+  EXPECT_TRUE(sameBits(a5[0], a4f[0]));
+  EXPECT_TRUE(sameBits(a5[1], a4f[1]));
+  // 6. the system's removed rows replaced: the Jacobian is evaluated (and factorised) again
+  sys.setRemovedRows({});
+  rev = solver->revision();
+  const Out a6 = accel(qp, vp)(an);
+  EXPECT_EQ(solver->revision() - rev, 1u);
+  EXPECT_TRUE(sameBits(a6[0], a4f[0]));
+  // 7. a different point, if only in a last bit, or in the time: evaluated afresh
+  std::vector<double> qn = qp;
+  qn[2] = std::nextafter(qn[2], 10.0);
+  rev = solver->revision();
+  const Out a7 = accel(qn, vp)(an);
+  EXPECT_EQ(solver->revision() - rev, 1u);
+  EXPECT_TRUE(sameBits(a7[0], fresh(accel(qn, vp))[0]));
+  rev = solver->revision();
+  std::vector<double> v8 = vp;
+  ASSERT_TRUE(an.velocity(t + 1e-3, qn.data(), v8.data()).ok());
+  EXPECT_EQ(solver->revision() - rev, 1u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Both, Solvers, ::testing::Values("proposed", "conventional"));
