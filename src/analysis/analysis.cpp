@@ -16,7 +16,13 @@ Analyzer::Analyzer(const System& sys, LinearSolver& solver) : sys_(sys), solver_
   r2_.assign(nc, 0.0);
   dmu_.assign(nc, 0.0);
   mu_.assign(nc, 0.0);
-  jac_q_.assign(nq, 0.0);
+}
+
+void Analyzer::reuseJacobians(bool on) {
+  reuse_ = on;
+  jac_valid_ = factored_ = false;
+  if (on) jac_q_.assign(static_cast<std::size_t>(sys_.nq()), 0.0);
+  else std::vector<double>().swap(jac_q_);
 }
 
 void Analyzer::evaluate(double t, const double* q, const double* qd, unsigned what) {
@@ -29,7 +35,7 @@ void Analyzer::evaluate(double t, const double* q, const double* qd, unsigned wh
   const bool jacobian = (what & System::kJacobian) != 0;
   if (jacobian) jac_valid_ = factored_ = false;
   sys_.evaluate(t, q, qd, what, ev_);
-  if (jacobian) {
+  if (jacobian && reuse_) {
     std::memcpy(jac_q_.data(), q, nq * sizeof(double));
     jac_t_ = t;
     jac_rows_ = sys_.rowsRevision();

@@ -1,12 +1,14 @@
 // Position, velocity and acceleration analyses by local parametrization (section 2 of the
 // method), all through one LinearSolver. Buffers are sized once in the constructor.
 //
-// An analysis at the (t, q) of the last Jacobian evaluated (the same bits) takes that Jacobian
-// and, while the solver holds it (LinearSolver::revision), its factorisation, instead of making
-// them again: the results are the same bits. This is what an integration step does twice: the
-// projection starts where an FSAL method's last stage was evaluated (dopri5, bs32), and the
-// velocity analysis runs where the position analysis' last iteration evaluated Phi_q; an
-// rkf45 step's first stage runs at the projected state.
+// With reuseJacobians(true) (the Simulation's integration runs), an analysis at the (t, q) of
+// the last Jacobian evaluated (the same bits) takes that Jacobian and, while the solver holds it
+// (LinearSolver::revision), its factorisation, instead of making them again: the results are
+// the same bits. An integration step does so twice: the projection starts where an FSAL
+// method's last stage was evaluated (dopri5, bs32), and the velocity analysis runs where the
+// position analysis' last iteration evaluated Phi_q; an rkf45 step's first stage runs at the
+// projected state. Off by default: repeated analyses at one state (the benchmarks) then each
+// do all their work, and the key (a copy of q) takes no memory.
 #pragma once
 
 #include "assembly/system.hpp"
@@ -67,6 +69,10 @@ class Analyzer {
   /// 7-link spatial chain at tol 1e-11, whose steps collapsed without it).
   linalg::FactorStatus acceleration(double t, const double* q, const double* qd, double* qdd, double* lambda);
 
+  /// Reuse the Jacobian and its factorisation at the same (t, q) (above), or stop doing so.
+  void reuseJacobians(bool on);
+  bool reusesJacobians() const { return reuse_; }
+
   /// max |Phi| and max |Phi_q qd + Phi_t| at a state.
   void residuals(double t, const double* q, const double* qd, double& pos, double& vel, int* worst_joint = nullptr);
 
@@ -98,10 +104,10 @@ class Analyzer {
   // the Jacobian in ev_: at (jac_t_, jac_q_) with the system's removed rows at jac_rows_
   // (jac_valid_ false: none); the solver's factorisation of it, at the solver's revision
   // factor_rev_ (factored_), and its status
-  bool jac_valid_ = false, factored_ = false;
+  bool reuse_ = false, jac_valid_ = false, factored_ = false;
   double jac_t_ = 0.0;
   std::uint64_t jac_rows_ = 0, factor_rev_ = 0;
-  std::vector<double> jac_q_;  // (nq)
+  std::vector<double> jac_q_;  // (nq when reuse_)
   linalg::FactorStatus factor_st_;
   // (nv, nq for zinit_, or nc) workspace; dz_ and dmu_ also take the solutions a caller does not want (qdd,
   // lambda, mu'), so the analyses keep six vectors, not eight (a million links: 40 MB)

@@ -491,6 +491,7 @@ IntegratorOptions Simulation::integratorOptions() const {
 }
 
 void Simulation::start() {
+  an_.reuseJacobians(true);  // as run()
   std::vector<double> q, qd;
   sys_.initialState(q, qd);
   recent_ = overall_ = {};
@@ -549,6 +550,8 @@ const IntegratorStats& Simulation::stepStats() const {
 SimulationResult Simulation::run(const Sink& sink) {
   const auto start = std::chrono::steady_clock::now();
   SimulationResult res;
+  // the analyses of a step reuse each other's Jacobian and factorisation where they share a point
+  an_.reuseJacobians(true);
   const int nq = sys_.nq();
   std::vector<double> q, qd;
   sys_.initialState(q, qd);

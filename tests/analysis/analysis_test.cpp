@@ -134,6 +134,7 @@ TEST_P(Solvers, AnAnalysisAtTheLastJacobiansPointReusesItToTheBit) {
   std::vector<double> q, qd;
   sys.initialState(q, qd);
   std::mt19937_64 rng(5);
+  an.reuseJacobians(true);
   qd = fixtures::randomVector(rng, sys.nq(), 1.0);
   const int nq = sys.nq(), nc = sys.nc();
   const double t = 0.25;
@@ -142,6 +143,7 @@ TEST_P(Solvers, AnAnalysisAtTheLastJacobiansPointReusesItToTheBit) {
     auto s = makeLinearSolver(GetParam());
     s->analyze(sys);
     Analyzer a(sys, *s);
+    a.reuseJacobians(true);
     return call(a);
   };
   using Out = std::vector<std::vector<double>>;
@@ -207,6 +209,12 @@ TEST_P(Solvers, AnAnalysisAtTheLastJacobiansPointReusesItToTheBit) {
   std::vector<double> v8 = vp;
   ASSERT_TRUE(an.velocity(t + 1e-3, qn.data(), v8.data()).ok());
   EXPECT_EQ(solver->revision() - rev, 1u);
+  // 8. off (the default, and the benchmarks' analyses at one state): every analysis factorises
+  an.reuseJacobians(false);
+  rev = solver->revision();
+  (void)accel(qn, vp)(an);
+  (void)accel(qn, vp)(an);
+  EXPECT_EQ(solver->revision() - rev, 2u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Both, Solvers, ::testing::Values("proposed", "conventional"));
