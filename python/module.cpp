@@ -102,7 +102,6 @@ struct Engine {
       warn(model.mark.file.str() + (model.mark.file.empty() ? "" : ": ") + "rtol and atol apply to the rms norm (error_norm='rms'); " + s.integrator +
            " with the paper norm uses tol");
     sys = std::make_unique<System>(model);
-    refuseImplicitOnSpatial(*sys, s.integrator);  // (before the assembly, as the CLI's order)
     const RedundancyReport rep = removeRedundantConstraints(*sys);
     if (!rep.singular.empty()) throw AssemblyError("initial conditions: " + rep.singular);
     if (!rep.removed.empty()) {

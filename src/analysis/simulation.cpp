@@ -1,6 +1,7 @@
 #include "analysis/simulation.hpp"
 
 #include "analysis/redundancy.hpp"
+#include "elements/spatial/frame.hpp"
 
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
@@ -92,13 +93,6 @@ std::string nonFiniteState(const Model& m, double t, const double* q, const doub
       if (!std::isfinite(x)) return say(m.bodies[b].name + "." + names[k], x);
     }
   return {};
-}
-
-void refuseImplicitOnSpatial(const System& sys, const std::string& method) {
-  if (sys.dimension() == 3 && method == "bdf")
-    throw std::invalid_argument("integrator " + method +
-                                " does not take spatial models (dimension: 3) yet: use genalpha (implicit), rkf45, "
-                                "dopri5, bs32 or rk4");
 }
 
 // The Newton matrix of generalized-alpha on a spatial model, [M + E, Phi_q^T; Phi_q, 0] with
@@ -301,11 +295,9 @@ StepStatus Simulation::setupNewtonMatrix(double t, const double* y, double c_d, 
 }
 
 StepStatus Simulation::newtonSetup(double t, const double* y, double gamma) {
-  if (sys_.dimension() == 3) {  // (refused before a run: refuseImplicitOnSpatial)
-    last_error_ = "bdf's Newton matrix takes planar models only";
-    return StepStatus::fatal;
-  }
   newton_gamma_ = gamma;
+  // spatial: the orientations where it is set up, for the quaternions' kinematics in newtonSolve
+  if (sys_.dimension() == 3) newton_q_.assign(y, y + sys_.nq());
   return setupNewtonMatrix(t, y, gamma, gamma * gamma);
 }
 
@@ -338,13 +330,68 @@ StepStatus Simulation::accelerationNewtonSolve(const double* r, double* x) {
 
 StepStatus Simulation::newtonSolve(const double* b, double* x) {
   const int nq = sys_.nq();
-  if (!newton_) {
+  if (sp_newton_ && sp_newton_->analyzed && newton_q_.size() == static_cast<std::size_t>(nq)) {
+    spatialNewtonSolve(b, x);
+  } else if (newton_) {
+    newton_->solve(ev_newton_, newton_gamma_, b, b + nq, x, x + nq);
+  } else {
     last_error_ = "newtonSolve() before newtonSetup()";
     return StepStatus::fatal;
   }
-  newton_->solve(ev_newton_, newton_gamma_, b, b + nq, x, x + nq);
   for (int i = nq + sys_.nv(); i < stateSize(); ++i) x[i] = b[i];  // the energy integrals: not stiff
   return StepStatus::ok;
+}
+
+void Simulation::spatialNewtonSolve(const double* b, double* x) {
+  namespace sp = elements::spatial;
+  // y = (q, v), q per body (r, p), v per body (r', w in body axes); q' = P(q) v with r' = v and
+  // p' = p (x) (0, w) / 2. (I - gamma J) x = b, J as the planar ImplicitNewton takes it (the
+  // loads' K and D, not the constraints' nor the gyroscopic terms' derivatives), and the
+  // quaternions' rate without its derivative in p (|gamma w| / 2 against 1: a modified Newton):
+  //     x_q = b_q + gamma P x_v,
+  //     [M + E, Phi_q^T; Phi_q, 0] [x_v; mu] = [M b_v + gamma K d; Phi_q b_v]
+  // with d = (b_r, 2 vec(p* (x) b_p)) per body, b_q in the tangent space (the inverse of P:
+  // d(P x_v) = x_v), and E = -(gamma D + gamma^2 K) as set up
+  SpatialNewton& sn = *sp_newton_;
+  const int nq = sys_.nq(), nv = sys_.nv(), nb = sys_.numBodies();
+  const int w = sys_.bodyWidth(), wq = sys_.bodyPositionWidth(), wl = 2 * w;
+  const double g = newton_gamma_;
+  const double* bq = b;
+  const double* bv = b + nq;
+  double* d = newton_r1_.data();  // (nv) the tangent b_q
+  for (int k = 0; k < nb; ++k) {
+    const double* p = newton_q_.data() + wq * k + 3;
+    const double* bp = bq + wq * k + 3;
+    const sp::Quat t = sp::quatProduct(sp::quatConjugate(sp::Quat(p[0], p[1], p[2], p[3])),
+                                       sp::Quat(bp[0], bp[1], bp[2], bp[3]));
+    for (int c = 0; c < 3; ++c) d[w * k + c] = bq[wq * k + c], d[w * k + 3 + c] = 2.0 * t[1 + c];
+  }
+  sys_.multiplyMass(bv, sn.rhs.data());
+  for (int l = 0; l < sys_.numLoads(); ++l)
+    for (int r = 0; r < wl; ++r) {
+      const int br = sys_.loadBody(l, r / w);
+      if (br == kGround) continue;
+      double sum = 0.0;
+      for (int c = 0; c < wl; ++c) {
+        const int bc = sys_.loadBody(l, c / w);
+        if (bc == kGround) continue;
+        sum += sn.K[static_cast<std::size_t>(wl * wl) * static_cast<std::size_t>(l) + static_cast<std::size_t>(wl * r + c)] *
+               d[w * bc + c % w];
+      }
+      sn.rhs[w * br + r % w] += g * sum;
+    }
+  sys_.multiplyJacobian(ev_newton_, bv, sn.rhs.data() + nv);
+  for (int k : sys_.removedRows()) sn.rhs[nv + k] = 0.0;
+  sn.x = sn.lu.solve(sn.rhs);
+  double* xq = x;
+  double* xv = x + nq;
+  std::copy(sn.x.data(), sn.x.data() + nv, xv);
+  for (int k = 0; k < nb; ++k) {
+    for (int c = 0; c < 3; ++c) xq[wq * k + c] = bq[wq * k + c] + g * xv[w * k + c];
+    double rate[4];
+    sp::quaternionRate(newton_q_.data() + wq * k + 3, xv + w * k + 3, rate);
+    for (int c = 0; c < 4; ++c) xq[wq * k + 3 + c] = bq[wq * k + 3 + c] + g * rate[c];
+  }
 }
 
 double Simulation::driverPower(double t, const double* q, const double* lambda) {
@@ -502,7 +549,6 @@ void Simulation::start() {
   std::copy(qd.begin(), qd.end(), y_.begin() + nq);
   t_ = 0.0;
   IntegratorOptions io = integratorOptions();
-  refuseImplicitOnSpatial(sys_, io.method);
   if (refusesFixedStep(io.method))
     throw std::invalid_argument("advance() takes one step at a time: integrator " + io.method +
                                 " is a multistep method (use rkf45, dopri5, bs32, rk4 or genalpha)");
@@ -565,7 +611,6 @@ SimulationResult Simulation::run(const Sink& sink) {
   std::copy(qd.begin(), qd.end(), y.begin() + nq);
   const std::vector<double> times = reportTimes();
 
-  refuseImplicitOnSpatial(sys_, opt_.integrator);
   const std::unique_ptr<Integrator> integrator = makeIntegrator(*this, integratorOptions());
   Integrator& rk = *integrator;
   running_ = &rk;

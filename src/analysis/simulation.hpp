@@ -91,10 +91,6 @@ void checkRunSettings(const Settings& s);
 /// finite.
 std::string nonFiniteState(const Model& m, double t, const double* q, const double* qd, const double* qdd);
 
-/// Throws std::invalid_argument when method is bdf and sys spatial (its Newton matrix is planar
-/// so far; generalized-alpha takes spatial models).
-void refuseImplicitOnSpatial(const System& sys, const std::string& method);
-
 class Simulation final : public Integrable {
  public:
   /// (t, q, qd, qdd, lambda) at a report time; return false to stop.
@@ -188,6 +184,8 @@ class Simulation final : public Integrable {
   Evaluation ev_newton_;                    // Phi_q, K, D where the Newton matrix was set up
   double newton_gamma_ = 0.0;
   std::vector<double> newton_r1_, newton_r2_;
+  std::vector<double> newton_q_;            // spatial bdf: q where the Newton matrix was set up
+  void spatialNewtonSolve(const double* b, double* x);  // newtonSolve of a spatial model
   StepStatus setupNewtonMatrix(double t, const double* y, double c_d, double c_k);
   void makeNewton();  // the implicit methods' Newton solver, laid out once
   std::vector<double> y_;

@@ -1113,9 +1113,9 @@ namespace {
 
 // skymbd run on a spatial model: the 19 columns per body (docs/output.md), unit quaternions,
 // the angular velocity in global axes (about the chain's z axes: wz only), every row finite; the
-// HDF5 result holds the same numbers; what spatial runs do not have yet is refused in one line
-// (--animate they have: SpatialAnimate below)
-TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
+// HDF5 result holds the same numbers; the implicit methods, bdf too, follow the same motion
+// (--animate: SpatialAnimate below)
+TEST_F(Cli, SpatialRunWritesItsColumnsAndTakesEveryIntegrator) {
   const Outcome g = run("gen spatial-chain 3");
   ASSERT_EQ(g.code, 0) << g.err;
   const std::string file = write("spatial_run.yaml", g.out);
@@ -1163,17 +1163,28 @@ TEST_F(Cli, SpatialRunWritesItsColumnsAndRefusesWhatItLacks) {
     for (int r = 0; r < t.rows(); ++r) ASSERT_EQ(t.columns[c][r], rows[r][c]) << t.names[c] << " row " << r;
   const Outcome p = run("plot " + quote(h5.string()) + " --y link3.qz,link3.wz -o " + quote(path("s.png").string()));
   EXPECT_EQ(p.code, 0) << p.err;
-  // refused in one line, exit 2
-  const std::pair<std::string, std::string> refused[] = {
-      {" --integrator bdf",
-       "integrator bdf does not take spatial models (dimension: 3) yet: use genalpha (implicit), rkf45, dopri5, bs32 or rk4"},
-  };
-  for (const auto& [extra, message] : refused) {
-    SCOPED_TRACE(extra);
-    const Outcome r = run("run " + quote(file) + " -o " + quote(path("refused.csv").string()) + extra);
-    EXPECT_EQ(r.code, 2) << r.err;
-    ASSERT_EQ(linesOf(r.err).size(), 1u) << r.err;
-    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  // the implicit methods, bdf included, on the spatial model: the default run's motion to their
+  // tolerance, unit quaternions
+  for (const char* method : {"bdf", "genalpha"}) {
+    SCOPED_TRACE(method);
+    const fs::path out = path(std::string("spatial_") + method + ".csv");
+    const Outcome r = run("run " + quote(file) + " -o " + quote(out.string()) + " --t-end 1 --integrator " + method +
+                          " --error-norm rms --rtol 1e-8 --atol 1e-8 --nr-tol 1e-10");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find(std::string("integrator ") + method), std::string::npos) << r.out;
+    const auto got = linesOf(slurp(out));
+    ASSERT_EQ(got.size(), lines.size());
+    for (std::size_t row = 1; row < got.size(); ++row) {
+      std::istringstream in(got[row]);
+      std::vector<double> v;
+      for (std::string cell; std::getline(in, cell, ',');) v.push_back(std::stod(cell));
+      ASSERT_EQ(v.size(), rows[row - 1].size());
+      for (int b = 0; b < 3; ++b) {
+        const double* x = v.data() + 1 + 19 * b;
+        EXPECT_NEAR(std::hypot(std::hypot(x[3], x[4]), std::hypot(x[5], x[6])), 1.0, 1e-14);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(x[k], rows[row - 1][1 + 19 * b + k], 1e-4) << "row " << row;
+      }
+    }
   }
   // bench on a spatial model
   const Outcome b = run("bench " + quote(file) + " --evals 3");

@@ -475,11 +475,15 @@ def test_spatial_dict_is_the_yaml_model(tmp_path):
         skymbd.from_dict({**d, "bodies": [{**d["bodies"][0], "inertia": [1, 1, 3]}]})
 
 
-def test_spatial_bdf_is_refused_and_genalpha_runs():
+def test_spatial_bdf_and_genalpha_run():
     path = spatial("rssr.yaml")
     m = skymbd.load(path)
-    with pytest.raises(ValueError, match=r"rssr\.yaml: integrator bdf does not take spatial models.*use genalpha"):
-        skymbd.simulate(m, integrator="bdf")
+    # bdf: the default run's motion to its tolerance, unit quaternions
+    ref = skymbd.simulate(m, t_end=0.2, tol=1e-9, nr_tol=1e-10)
+    r = skymbd.simulate(m, integrator="bdf", t_end=0.2, error_norm="rms", rtol=1e-9, atol=1e-9, nr_tol=1e-10)
+    assert r.columns == ref.columns and r.data.shape == ref.data.shape
+    assert np.all(np.isfinite(r.data))
+    assert np.max(np.abs(r.data - ref.data)) < 1e-4
     # generalized-alpha (and 'implicit', its name) steps spatial models, as the CLI runs them
     s = skymbd.Simulation(m, integrator="genalpha", step=0.01)
     s.step(n=10)

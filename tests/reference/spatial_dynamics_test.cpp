@@ -447,6 +447,67 @@ TEST(SpatialGeneralizedAlpha, StiffJointSpringsTakeLargeSteps) {
   EXPECT_LT(ga.result.max_position_residual, 1e-9);
 }
 
+// BDF (CVODE) on a spatial model: its Newton matrix is generalized-alpha's [M + E, Phi_q^T;
+// Phi_q, 0] with the quaternions' kinematics around it (Simulation::spatialNewtonSolve). On the
+// stiff tilted chain7 it takes a fraction of rkf45's steps at the same tolerance, its error
+// against a tight rkf45 run shrinks with its tolerance, the chain stays in its plane and on the
+// manifold (unit quaternions); on the plain tilted chain7 it matches the independent reference
+TEST(SpatialBdf, StiffJointSpringsAndTheTiltedChain) {
+  Model m = chain7(tiltedPlane());
+  for (std::size_t j = 0; j < m.spatial.joints.size(); ++j) {
+    Load3 l;
+    l.name = std::string("S").append(std::to_string(j + 1));
+    l.type = LoadType3::rotational_spring_damper;
+    l.joint = static_cast<int>(j);
+    l.stiffness = 1e5;
+    l.damping = 1.0;
+    m.spatial.loads.push_back(l);
+  }
+  const Trajectory tight = simulate(m, "proposed", 1e-10, 0.2, 0.01, "rkf45");
+  const Trajectory rk = simulate(m, "proposed", 1e-4, 0.2, 0.01, "rkf45");
+  const Trajectory bdf = simulate(m, "proposed", 1e-4, 0.2, 0.01, "bdf");
+  const Trajectory bdf_tight = simulate(m, "proposed", 1e-7, 0.2, 0.01, "bdf");
+  for (const Trajectory* r : {&tight, &rk, &bdf, &bdf_tight}) ASSERT_TRUE(r->result.ok) << r->result.error;
+  EXPECT_EQ(bdf.result.integrator, "bdf");
+  const double e = positionDifference(bdf, tight), e_tight = positionDifference(bdf_tight, tight);
+  std::printf("stiff spatial chain7, 0.2 s: rkf45 %ld steps, bdf %ld (%ld Newton matrices, %ld failed), error %.3g; "
+              "at tol 1e-7 %ld steps, error %.3g\n",
+              rk.result.stats.steps, bdf.result.stats.steps, bdf.result.stats.newton_setups, bdf.result.stats.failed, e,
+              bdf_tight.result.stats.steps, e_tight);
+  EXPECT_LE(2 * bdf.result.stats.steps, rk.result.stats.steps);
+  EXPECT_EQ(bdf.result.stats.failed, 0);
+  EXPECT_LT(e, 1e-2);
+  EXPECT_LT(e_tight, e / 10.0);
+  for (const Trajectory* r : {&bdf, &bdf_tight}) {
+    EXPECT_LT(r->result.max_position_residual, 1e-9);
+    for (const std::vector<double>& q : r->q)
+      for (std::size_t k = 0; k < q.size() / 7; ++k) {
+        const double* p = q.data() + 7 * k + 3;
+        EXPECT_NEAR(std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]), 1.0, 1e-14);
+      }
+  }
+  // the plain chain against the independent reference (relative joint angles, SciPy)
+  const Mat3 R = tiltedPlane();
+  const Table ref = readCsv(std::string(SKYMBD_REFERENCE_DIR) + "/chain7.csv");
+  const Trajectory run = simulate(chain7(R), "proposed", 1e-8, 1.0, 0.05, "bdf");
+  ASSERT_TRUE(run.result.ok) << run.result.error;
+  double err = 0.0, off = 0.0, c[9];
+  std::vector<double> phi_prev(7, 0.0);
+  ASSERT_LE(run.t.size(), ref.rows.size());
+  for (std::size_t i = 0; i < run.t.size(); ++i)
+    for (int k = 0; k < 7; ++k) {
+      ASSERT_NEAR(ref.rows[i][0], run.t[i], 1e-12);
+      planarColumns(R, run.q[i].data(), run.qd[i].data(), run.qdd[i].data(), k, phi_prev[k], c, off);
+      phi_prev[k] = c[2];
+      const std::string link = "link" + std::to_string(k + 1);
+      for (int n = 0; n < 2; ++n)
+        err = std::max(err, std::abs(c[n] - ref.rows[i][ref.column(link + (n == 0 ? ".x" : ".y"))]));
+    }
+  std::printf("bdf on the tilted spatial chain7 over 1 s at tol 1e-8: %ld steps, error %.3g\n", run.result.stats.steps, err);
+  EXPECT_LT(off, 1e-8);
+  EXPECT_LT(err, 1e-4);
+}
+
 // The same in three dimensions: the heavy top (spinning at 40 rad/s about its tilted axis and
 // precessing, so its rotations do not commute) on fixed steps of h, 2 h and 4 h, reported
 // between steps (every 0.0125 s against steps of 2e-3 s and less): the centre's error against a
@@ -488,6 +549,31 @@ TEST(SpatialGeneralizedAlpha, HeavyTopOnFixedStepsConvergesAtSecondOrder) {
     EXPECT_LT(order, 2.4) << k;
   }
   EXPECT_LT(err[2], 1e-4);
+}
+
+// BDF on the heavy top: the quaternions' kinematics of its Newton solve where the rotations do
+// not commute; its error against a tight rkf45 run falls with its tolerance, the quaternion unit
+TEST(SpatialBdf, HeavyTopFollowsATightRun) {
+  const Top tp;
+  const Model m = topModel(tp);
+  const Trajectory ref = simulate(m, "proposed", 1e-12, 0.5, 0.0125);
+  ASSERT_TRUE(ref.result.ok) << ref.result.error;
+  double err[2] = {0.0, 0.0};
+  const double tols[2] = {1e-6, 1e-9};
+  for (int k = 0; k < 2; ++k) {
+    const Trajectory r = simulate(m, "proposed", tols[k], 0.5, 0.0125, "bdf");
+    ASSERT_TRUE(r.result.ok) << r.result.error;
+    ASSERT_EQ(r.t.size(), ref.t.size());
+    for (std::size_t i = 0; i < r.t.size(); ++i) {
+      const double* q = r.q[i].data();
+      EXPECT_NEAR(std::sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6]), 1.0, 1e-14);
+      for (int c = 0; c < 3; ++c) err[k] = std::max(err[k], std::abs(q[c] - ref.q[i][c]));
+    }
+    std::printf("bdf on the heavy top at tol %g: %ld steps, %ld Newton matrices, %ld failed, error %.3g\n", tols[k],
+                r.result.stats.steps, r.result.stats.newton_setups, r.result.stats.failed, err[k]);
+  }
+  EXPECT_LT(err[0], 1e-3);
+  EXPECT_LT(err[1], err[0] / 30.0);
 }
 
 }  // namespace
