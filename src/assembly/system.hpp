@@ -8,7 +8,7 @@
 // positions (the centre of mass and a unit quaternion) and v_b = (r', w' in body axes): 6
 // velocities, the width of its Jacobian blocks (src/elements/spatial/frame.hpp); nq() counts
 // positions, nv() velocities (equal for planar models). The linear solvers, the analyses, the
-// explicit integrators and generalized-alpha take both; bdf planar models only so far.
+// integrators (explicit, generalized-alpha and bdf) take both.
 // Rows: the constraint equations of every constraint element — the joints in model order, then
 // the drivers. "Joint" below means a constraint element (numJoints() counts the drivers too).
 #pragma once

@@ -214,7 +214,8 @@ inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
   run->add_option("--report-step", a.report_step, "report interval [s] (default 0.05 or the model's)")
       ->check(positiveFinite());
   run->add_option("--integrator", a.integrator,
-                  "rkf45 (the paper's, default), dopri5 (Dormand-Prince 5(4), PI control, dense output), bs32 "
+                  "rkf45 (the paper's, default), dopri5 (Dormand-Prince 5(4), PI control, dense output), tsit5 "
+                  "(Tsitouras 5(4), as dopri5 with smaller error coefficients), bs32 "
                   "(Bogacki-Shampine 3(2)), rk4 (fixed steps only), or for stiff models genalpha (generalized-alpha, "
                   "= implicit) and bdf (SUNDIALS CVODE's BDF, orders 1-5); the implicit methods use the rms norm")
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(kIntegratorNames), std::end(kIntegratorNames))));

@@ -55,6 +55,41 @@ constexpr ButcherTable kDopri5{
     {71.0 / 57600, 0.0, -71.0 / 16695, 71.0 / 1920, -17253.0 / 339200, 22.0 / 525, -1.0 / 40},
     dopriDense, 4};
 
+// Tsitouras 5(4) (Ch. Tsitouras, Runge–Kutta pairs of order 5(4) satisfying only the first
+// column simplifying assumption, Comput. Math. Appl. 62 (2011) 770-775): FSAL, 7 stages as
+// dopri5, with smaller error coefficients; the paper's coefficients to 16 digits and its
+// 4th-order continuous extension, b_j(theta) = theta (r_j1 + theta (r_j2 + theta (r_j3 + theta r_j4)))
+constexpr std::array<double, kMaxStages> kTsitB{0.09646076681806523, 0.01, 0.4798896504144996, 1.379008574103742,
+                                                -3.290069515436081, 2.324710524099774, 0.0};
+
+void tsitDense(double th, double* w) {
+  constexpr double r[kMaxStages][4] = {{1.0, -2.763706197274826, 2.9132554618219126, -1.0530884977290216},
+                                       {0.0, 0.1317, -0.2234, 0.1017},
+                                       {0.0, 3.930296236894751, -5.941033872131505, 2.490627285651252793},
+                                       {0.0, -12.411077166933676, 30.33818863028232, -16.54810288924490272},
+                                       {0.0, 37.50931341651104, -88.1789048947664, 47.37952196281928122},
+                                       {0.0, -27.89652628919729, 65.09189467479368, -34.87065786149660974},
+                                       {0.0, 1.5, -4.0, 2.5}};
+  for (int j = 0; j < kMaxStages; ++j) w[j] = th * (r[j][0] + th * (r[j][1] + th * (r[j][2] + th * r[j][3])));
+}
+
+constexpr ButcherTable kTsit5{
+    "tsit5", 7, 5, 4, true, true,
+    {0.0, 0.161, 0.327, 0.9, 0.9800255409045097, 1.0, 1.0},
+    {{{},
+      {0.161},
+      {-0.008480655492356992, 0.3354806554923570},
+      {2.897153057105495, -6.359448489975075, 4.362295432869581},
+      {5.32586482843926, -11.74888356406283, 7.495539342889836, -0.09249506636175525},
+      {5.86145544294642, -12.92096931784711, 8.159367898576159, -0.07158497328140100, -0.02826905039406838},
+      kTsitB}},
+    kTsitB,
+    // b - b_embedded
+    {0.09646076681806523 - 0.09824077787029123, 0.01 - 0.010816434459657, 0.4798896504144996 - 0.4720087724042376,
+     1.379008574103742 - 1.5237195812770048, -3.290069515436081 + 3.872426680888636,
+     2.324710524099774 - 2.7827926300289607, 1.0 / 66.0},
+    tsitDense, 4};
+
 // Bogacki–Shampine 3(2) (1989), FSAL; cubic Hermite output from y, f at both ends
 constexpr std::array<double, kMaxStages> kBsB{2.0 / 9, 1.0 / 3, 4.0 / 9, 0.0, 0.0, 0.0, 0.0};
 
@@ -83,7 +118,7 @@ constexpr ButcherTable kRk4{
     {},
     nullptr, 0};
 
-constexpr const ButcherTable* kTables[] = {&kRkf45, &kDopri5, &kBs32, &kRk4};
+constexpr const ButcherTable* kTables[] = {&kRkf45, &kDopri5, &kTsit5, &kBs32, &kRk4};
 
 // the tables' own consistency, at compile time: row sums of a equal c, the weights sum to 1,
 // the error weights to 0
@@ -99,7 +134,7 @@ constexpr bool consistent(const ButcherTable& t) {
   }
   return near(sb, 1.0) && near(se, 0.0);
 }
-static_assert(consistent(kRkf45) && consistent(kDopri5) && consistent(kBs32) && consistent(kRk4));
+static_assert(consistent(kRkf45) && consistent(kDopri5) && consistent(kTsit5) && consistent(kBs32) && consistent(kRk4));
 
 }  // namespace
 

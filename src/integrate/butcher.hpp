@@ -26,7 +26,7 @@ struct ButcherTable {
   int dense_order;
 };
 
-/// The tables makeIntegrator knows: rkf45, dopri5, bs32, rk4 (nullptr for any other name).
+/// The tables makeIntegrator knows: rkf45, dopri5, tsit5, bs32, rk4 (nullptr for any other name).
 const ButcherTable* butcherTable(const char* name);
 
 }  // namespace skymbd::integrate

@@ -6,6 +6,8 @@
 //           solution propagated (local extrapolation), |y5 - y4| the error estimate
 //   dopri5  Dormand–Prince 5(4) (Hairer, Nørsett & Wanner, Solving ODEs I, II.5): FSAL, a
 //           4th-order continuous extension for the report times, PI step control
+//   tsit5   Tsitouras 5(4) (2011): FSAL, 7 stages as dopri5 with smaller error coefficients, its
+//           own 4th-order continuous extension, PI step control
 //   bs32    Bogacki–Shampine 3(2): FSAL, cubic Hermite output; cheap at loose tolerances
 //   rk4     the classical 4th-order method, no error estimate: for fixed steps
 //   genalpha  the generalized-alpha method (Chung & Hulbert 1993) on the accelerations with the
@@ -92,7 +94,7 @@ class Integrable {
 
 enum class ErrorNorm { paper, rms };
 enum class StepControl {
-  automatic,  ///< the method's own: I for rkf45 (the paper's), PI for dopri5 and bs32
+  automatic,  ///< the method's own: I for rkf45 (the paper's), PI for dopri5, tsit5 and bs32
   i,          ///< h_new = h clamp(0.9 err^(-1/k), 0.2, 5)
   pi          ///< Gustafsson's PI as in Hairer's DOPRI5: h_new = h 0.9 err^(-a) err_prev^(b)
 };
@@ -179,7 +181,7 @@ class Integrator {
 };
 
 /// The names makeIntegrator takes, the default first.
-inline constexpr const char* kIntegratorNames[] = {"rkf45", "dopri5", "bs32", "rk4", "genalpha", "bdf", "implicit"};
+inline constexpr const char* kIntegratorNames[] = {"rkf45", "dopri5", "tsit5", "bs32", "rk4", "genalpha", "bdf", "implicit"};
 /// The implicit methods (they need the Integrable's Newton matrices).
 inline bool isImplicit(std::string_view method) { return method == "genalpha" || method == "bdf" || method == "implicit"; }
 /// The methods that take no fixed step (bdf: a variable-order multistep method).

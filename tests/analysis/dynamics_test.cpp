@@ -101,7 +101,8 @@ std::string caseName(const IntegratorCase& c) { return std::string(c.method) + "
 
 constexpr IntegratorCase kIntegratorCases[] = {
     {"rkf45", ErrorNorm::paper, 5, false}, {"rkf45", ErrorNorm::rms, 5, false}, {"dopri5", ErrorNorm::paper, 5, false},
-    {"dopri5", ErrorNorm::rms, 5, false},  {"bs32", ErrorNorm::paper, 3, false}, {"bs32", ErrorNorm::rms, 3, false},
+    {"dopri5", ErrorNorm::rms, 5, false},  {"tsit5", ErrorNorm::rms, 5, false},  {"tsit5", ErrorNorm::paper, 5, true},
+    {"bs32", ErrorNorm::paper, 3, false},  {"bs32", ErrorNorm::rms, 3, false},
     {"rkf45", ErrorNorm::paper, 5, true},  {"dopri5", ErrorNorm::paper, 5, true}, {"bs32", ErrorNorm::paper, 3, true},
     {"rk4", ErrorNorm::paper, 4, true},    {"genalpha", ErrorNorm::rms, 2, false}, {"genalpha", ErrorNorm::paper, 2, true},
     {"bdf", ErrorNorm::rms, 5, false}};
@@ -260,7 +261,7 @@ TEST(Simulation, AdvanceIsTheFixedStepRun) {
   // advance(h) from start() is run() with fixed_step = h: the same steps (FSAL methods reuse
   // their last stage in both), the same states to rounding (measured <= 1e-14)
   const double h = 0.005;
-  for (const char* method : {"rkf45", "dopri5", "bs32", "rk4", "genalpha"})
+  for (const char* method : {"rkf45", "dopri5", "tsit5", "bs32", "rk4", "genalpha"})
     for (const Model& m : {io::makeChain(7), io::makeFourbar(), fixtures::sliderCrank()}) {
       SimulationOptions o;
       o.integrator = method;

@@ -188,8 +188,8 @@ struct Method {
 };
 void PrintTo(const Method& m, std::ostream* os) { *os << m.name; }
 
-constexpr Method kMethods[] = {{"rkf45", 5}, {"dopri5", 5}, {"bs32", 3}, {"rk4", 4}};
-constexpr const char* kAdaptive[] = {"rkf45", "dopri5", "bs32"};
+constexpr Method kMethods[] = {{"rkf45", 5}, {"dopri5", 5}, {"tsit5", 5}, {"bs32", 3}, {"rk4", 4}};
+constexpr const char* kAdaptive[] = {"rkf45", "dopri5", "tsit5", "bs32"};
 constexpr ErrorNorm kNorms[] = {ErrorNorm::paper, ErrorNorm::rms};
 
 // ---------------------------------------------------------------------------------------------
@@ -511,8 +511,9 @@ TEST(integrator, FixedStepFailureStopsTheRun) {
 // Report times: the continuous extensions, and the step sequence they leave alone
 
 // One step of h from the exact initial state, reported at theta h inside it: the local error of
-// the continuous extension is O(h^(q+1)), q its order (dopri5 4, bs32 3). Measured local orders
-// on the oscillator, h = 0.4 .. 0.05, theta 0.3 and 0.7: dopri5 4.95-5.11, bs32 4.00. Without the
+// the continuous extension is O(h^(q+1)), q its order (dopri5 4, tsit5 4, bs32 3). Measured local
+// orders on the oscillator, h = 0.4 .. 0.05, theta 0.3 and 0.7: dopri5 4.95-5.11, tsit5 (0.2, 0.3)
+// 4.91-5.00, bs32 4.00. Without the
 // extension (a separate step to theta h) dopri5's is 6.00 (its order 5 plus one).
 TEST(integrator, DenseOutputConvergesAtTheInterpolantsOrder) {
   Oscillator osc;
@@ -520,9 +521,13 @@ TEST(integrator, DenseOutputConvergesAtTheInterpolantsOrder) {
     const char* method;
     bool dense;
     int local_order;
+    double theta[2];
   };
-  for (const Case& c : {Case{"dopri5", true, 5}, Case{"bs32", true, 4}, Case{"dopri5", false, 6}})
-    for (double theta : {0.3, 0.7}) {
+  // (tsit5 at theta 0.7 is one order better on the oscillator, where its interpolant's leading
+  // error term nearly vanishes: measured 6.00, 6.00, 5.88)
+  for (const Case& c : {Case{"dopri5", true, 5, {0.3, 0.7}}, Case{"tsit5", true, 5, {0.2, 0.3}},
+                        Case{"bs32", true, 4, {0.3, 0.7}}, Case{"dopri5", false, 6, {0.3, 0.7}}})
+    for (double theta : c.theta) {
       double e[4];
       for (int k = 0; k < 4; ++k) {
         IntegratorOptions o = options(c.method);
@@ -612,7 +617,7 @@ INSTANTIATE_TEST_SUITE_P(integrator, EveryAdaptiveMethod, ::testing::ValuesIn(kA
 // 7.9e-10; evaluations on the circle, reuse and fresh: dopri5 596 and 694, 308 and 358, bs32
 // 24206 and 32271, 1814 and 2417.
 TEST(integrator, FsalReuseSavesEvaluationsAndBothConverge) {
-  for (const char* m : {"dopri5", "bs32"})
+  for (const char* m : {"dopri5", "tsit5", "bs32"})
     for (ErrorNorm norm : kNorms) {
       Oscillator osc;
       CircleOscillator circle;
@@ -653,7 +658,7 @@ TEST(integrator, MakeIntegratorNamesAndFixedStepRequirement) {
     EXPECT_THROW(makeIntegrator(osc, o), std::invalid_argument) << bad;
   }
   EXPECT_EQ(integratorNames(),
-            (std::vector<std::string>{"rkf45", "dopri5", "bs32", "rk4", "genalpha", "bdf", "implicit"}));
+            (std::vector<std::string>{"rkf45", "dopri5", "tsit5", "bs32", "rk4", "genalpha", "bdf", "implicit"}));
   IntegratorOptions o;
   EXPECT_EQ(makeIntegrator(osc, o)->name(), "rkf45");  // the default
   for (const Method& m : kMethods) {
