@@ -4,7 +4,7 @@
 For each model and each tolerance 1e-3 ... 1e-10, runs t = 0 ... 1 s with report step 1 s:
   skymbd (build/bin/skymbd, proposed solver, NR tol = min(tol, 1e-3) ... tight, see NR_TOL):
     rkf45 (paper norm, tol), dopri5 (paper norm, tol), dopri5 and tsit5 (rms, rtol = atol = tol),
-    bs32, bdf, genalpha (rms, rtol = atol = tol)
+    bs32, bdf, genalpha (rms, rtol = atol = tol); tsit5 rms with --projection violated
   Simbody 3.7 (build/validation/simbody_ref, joint coordinates): fehlberg (RKF), merson (RKM),
     cpodes (BDF), accuracy = tol, constraint tolerance = accuracy
 and prints each run's time (the program's own clock around its simulation: skymbd's "wall",
@@ -38,6 +38,9 @@ SKY_METHODS = [  # label, skymbd options (tol substituted)
     ('dopri5 paper', ['--integrator', 'dopri5', '--tol', '{tol}']),
     ('dopri5 rms', ['--integrator', 'dopri5', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),
     ('tsit5 rms', ['--integrator', 'tsit5', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),
+    # q corrected only where |Phi| > NR tol (Simbody's default); the velocities every step
+    ('tsit5 rms violated', ['--integrator', 'tsit5', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}',
+                            '--projection', 'violated']),
     ('bs32 rms', ['--integrator', 'bs32', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),
     ('bdf rms', ['--integrator', 'bdf', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),
     ('genalpha rms', ['--integrator', 'genalpha', '--error-norm', 'rms', '--rtol', '{tol}', '--atol', '{tol}']),

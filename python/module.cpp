@@ -43,7 +43,7 @@ class SimulationFailure : public std::runtime_error {
 struct Overrides {
   std::optional<double> t_end, report_step, tol, nr_tol, rtol, atol, fixed_step;
   std::optional<long> max_steps;
-  std::optional<std::string> solver, ordering, integrator, error_norm;
+  std::optional<std::string> solver, ordering, integrator, error_norm, projection;
   std::optional<int> partition, threads;
   std::string redundant = "remove";
 };
@@ -84,6 +84,7 @@ struct Engine {
     if (o.rtol) s.rtol = *o.rtol;
     if (o.atol) s.atol = *o.atol;
     if (o.fixed_step) s.fixed_step = *o.fixed_step;
+    if (o.projection) s.projection = *o.projection;
     // a value the CLI's options refuse before anything (a negative t_end) said as such, then
     // the CLI's order: the combination of settings, then the model
     if (!(s.t_end > 0.0) || !(s.report_step > 0.0) || !(s.fixed_step >= 0.0) || !(s.tol > 0.0)) model.validate();
@@ -573,6 +574,7 @@ Overrides overridesFrom(const py::kwargs& kw) {
     else if (key == "ordering") o.ordering = v.cast<std::string>();
     else if (key == "integrator") o.integrator = v.cast<std::string>();
     else if (key == "error_norm") o.error_norm = v.cast<std::string>();
+    else if (key == "projection") o.projection = v.cast<std::string>();
     else if (key == "partition") o.partition = v.cast<int>();
     else if (key == "threads") o.threads = v.cast<int>();
     else if (key == "redundant") o.redundant = v.cast<std::string>();
@@ -681,6 +683,7 @@ PYBIND11_MODULE(_skymbd, mod) {
                                d["rtol"] = s.rtol;
                                d["atol"] = s.atol;
                                d["fixed_step"] = s.fixed_step;
+                               d["projection"] = s.projection;
                                return d;
                              })
       .def("body_index", &bodyIndex, py::arg("name"))

@@ -188,7 +188,7 @@ class Result:
 
 def simulate(model, t_end=None, *, report_step=None, solver=None, ordering=None, integrator=None, tol=None,
              nr_tol=None, error_norm=None, rtol=None, atol=None, fixed_step=None, max_steps=None, reactions=False,
-             energy=False, redundant="remove", partition=None, threads=None, check=True):
+             energy=False, redundant="remove", partition=None, threads=None, check=True, projection=None):
     """Runs a model as `skymbd run` does, with the same options (None: the model's setting).
     model: a Model, a dict (from_dict) or a file's path. Returns a Result; a failed run raises
     SimulationError with the rows up to the failure in .result (check=False returns it instead)."""
@@ -197,7 +197,7 @@ def simulate(model, t_end=None, *, report_step=None, solver=None, ordering=None,
         model, reactions=reactions, energy=energy, t_end=t_end, report_step=report_step, solver=solver,
         ordering=ordering, integrator=integrator, tol=tol, nr_tol=nr_tol, error_norm=error_norm, rtol=rtol,
         atol=atol, fixed_step=fixed_step, max_steps=max_steps, redundant=redundant, partition=partition,
-        threads=threads)
+        threads=threads, projection=projection)
     result = Result(columns, data, info)
     if check and not result.ok:
         err = SimulationError(result.error)

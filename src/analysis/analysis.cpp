@@ -51,7 +51,7 @@ linalg::FactorStatus Analyzer::factorize() {
   return factor_st_;
 }
 
-NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
+NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter, bool only_if_violated) {
   const int nq = sys_.nq(), nv = sys_.nv(), nc = sys_.nc();
   NewtonResult res;
   // spatial models: every quaternion unit before the projection (an integration step leaves
@@ -61,7 +61,7 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter) {
   std::fill(mu_.begin(), mu_.end(), 0.0);
   double last_step = HUGE_VAL, last_residual = HUGE_VAL;
   // below this residual no correction is made at all
-  const double floor = 1e-6 * tol;
+  const double floor = only_if_violated ? tol : 1e-6 * tol;
   for (int it = 0;; ++it) {
     evaluate(t, q, nullptr, System::kPhi | System::kJacobian);
     // over the rows not removed as redundant: the removed ones cannot be corrected, and where

@@ -53,7 +53,9 @@ class Analyzer {
   /// quaternions made unit first and kept unit). Converged when |Phi|_inf <= tol and the last |dZ|_inf <= tol
   /// (|Phi| over the rows not removed as redundant: System::removeRows).
   /// Where |Phi| fails to halve in an iteration, the projection restarts from the current point.
-  NewtonResult position(double t, double* q, double tol, int max_iter);
+  /// No correction is made where |Phi| <= 1e-6 tol at Z_init, or, when only_if_violated, where
+  /// |Phi| <= tol there.
+  NewtonResult position(double t, double* q, double tol, int max_iter, bool only_if_violated = false);
   /// Position analysis held to rel_tol times the size of the coordinates (max(1, |q|_inf)) where
   /// they end up: a body given far away and pulled in by its joints is held to the scale where it
   /// ends (Newton again from there, up to 4 times). The result's residual is |Phi| at q; it is

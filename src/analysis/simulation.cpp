@@ -28,6 +28,7 @@ SimulationOptions SimulationOptions::fromSettings(const Settings& s) {
   o.rtol = s.rtol;
   o.atol = s.atol;
   o.fixed_step = s.fixed_step;
+  o.project_every_step = s.projection != "violated";
   return o;
 }
 
@@ -40,6 +41,8 @@ Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOption
 }
 
 void checkRunSettings(const Settings& s) {
+  if (std::find(std::begin(kProjectionNames), std::end(kProjectionNames), s.projection) == std::end(kProjectionNames))
+    throw std::invalid_argument("projection must be 'always' or 'violated', not '" + s.projection + "'");
   if (needsFixedStep(s.integrator) && !(s.fixed_step > 0.0))
     throw std::invalid_argument("integrator " + s.integrator +
                                 " has no error estimate: it needs a fixed step (--fixed-step H, or the model's "
@@ -509,7 +512,10 @@ SimulationResult Simulation::runKinematic(const Sink& sink, std::vector<double>&
 
 StepStatus Simulation::project(double t, double* y) {
   const int nq = sys_.nq();
-  const NewtonResult r = an_.position(t, y, opt_.nr_tol, opt_.nr_max_iter);
+  // (projection "violated": no correction where |Phi| <= nr_tol; the velocity analysis then runs
+  // at the step's own end, where an FSAL method's last stage left the Jacobian and its
+  // factorisation: one solve)
+  const NewtonResult r = an_.position(t, y, opt_.nr_tol, opt_.nr_max_iter, !opt_.project_every_step);
   if (r.iterations > 0 || !r.ok()) watch(r.factor, t);
   if (!r.ok()) {
     last_error_ = an_.describeFailure(r);

@@ -27,6 +27,9 @@ struct SimulationOptions {
   double tol = 1e-4;
   double nr_tol = 1e-3;
   int nr_max_iter = 25;
+  /// false (Settings::projection "violated"): the position analysis corrects q after a step only
+  /// where |Phi| > nr_tol; the velocity analysis runs after every step either way.
+  bool project_every_step = true;
   double assembly_tol = 1e-10;  ///< position tolerance of the initial assembly, times max(1, |q|_inf)
   int assembly_max_iter = 200;
   long max_steps = 10000000;

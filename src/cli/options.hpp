@@ -103,7 +103,7 @@ struct RunArgs {
   std::optional<double> t_end, report_step, tol, nr_tol;
   std::optional<long> max_steps;
   std::optional<int> partition, threads;
-  std::optional<std::string> integrator, error_norm;
+  std::optional<std::string> integrator, error_norm, projection;
   std::optional<double> rtol, atol, fixed_step;
   bool quiet = false;
   bool reactions = false;
@@ -233,6 +233,10 @@ inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
   run->add_option("--nr-tol", a.nr_tol,
                   "Newton-Raphson tolerance of the position projection, in (0, 1) (default 1e-3 or the model's)")
       ->check(openUnit());
+  run->add_option("--projection", a.projection,
+                  "always (the position analysis corrects q after every step: the paper's, default) or violated (only "
+                  "where |Phi| exceeds --nr-tol, as Simbody; the velocities are projected after every step either way)")
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(kProjectionNames), std::end(kProjectionNames))));
   run->add_option("--max-steps", a.max_steps, "stop after this many steps (default 1e7)")
       ->transform(positiveCount(kMaxSteps));
   run->add_flag("-q,--quiet", a.quiet, "print nothing on success (warnings still go to stderr)");

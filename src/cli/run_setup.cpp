@@ -61,6 +61,7 @@ void applyOverrides(Model& m, const RunArgs& a) {
   if (a.rtol) m.settings.rtol = *a.rtol;
   if (a.atol) m.settings.atol = *a.atol;
   if (a.fixed_step) m.settings.fixed_step = *a.fixed_step;
+  if (a.projection) m.settings.projection = *a.projection;
   checkRunSettings(m.settings);
   m.validate();
 }

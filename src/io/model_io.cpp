@@ -1272,7 +1272,7 @@ class Reader {
     if (sim) {
       if (!sim.IsMap()) fail(sim, std::string("'simulation' must be a mapping, got ") + kindOf(sim));
       static const char* const fields[] = {"t_end",      "report_step", "tol",  "nr_tol", "solver",    "ordering",
-                                           "integrator", "error_norm",  "rtol", "atol",   "fixed_step"};
+                                           "integrator", "error_norm",  "rtol", "atol",   "fixed_step", "projection"};
       checkFields(sim, "simulation", fields);
       Settings& s = m.settings;
       s.t_end = number(sim, "t_end", "simulation", false, s.t_end);
@@ -1286,6 +1286,7 @@ class Reader {
       s.rtol = number(sim, "rtol", "simulation", false, s.rtol);
       s.atol = number(sim, "atol", "simulation", false, s.atol);
       s.fixed_step = number(sim, "fixed_step", "simulation", false, s.fixed_step);
+      s.projection = choice(sim, "projection", "simulation", false, s.projection, kProjectionNames);
       // 0: the default (rtol = tol, atol = rtol; no fixed step)
       for (const char* k : {"rtol", "atol"}) {
         const double v = k[0] == 'r' ? s.rtol : s.atol;
@@ -1821,6 +1822,7 @@ void writeSettings(const Settings& s, std::ostream& os) {
   if (s.rtol != defaults.rtol) os << ", rtol: " << num(s.rtol);
   if (s.atol != defaults.atol) os << ", atol: " << num(s.atol);
   if (s.fixed_step != defaults.fixed_step) os << ", fixed_step: " << num(s.fixed_step);
+  if (s.projection != defaults.projection) os << ", projection: " << yamlName(s.projection);
   os << "}\n";
 }
 

@@ -179,7 +179,14 @@ struct Settings {
   double rtol = 0.0;                 ///< rms norm: relative tolerance (0: tol)
   double atol = 0.0;                 ///< rms norm: absolute tolerance (0: rtol)
   double fixed_step = 0.0;           ///< > 0: every step this long, no error control (real time)
+  /// After each step the position analysis corrects q: always (the paper's local
+  /// parametrization, |Phi| to rounding) or only where |Phi| exceeds nr_tol ("violated", as
+  /// Simbody projects by default); the velocities are projected after every step either way.
+  std::string projection = "always";
 };
+
+/// The values of Settings::projection, the default first.
+inline constexpr const char* kProjectionNames[] = {"always", "violated"};
 
 // ---- spatial models (issue 14; `dimension: 3` in a model file) -------------------------------
 // Coordinates and conventions: src/elements/spatial/frame.hpp. Axes are right-handed; y is up by

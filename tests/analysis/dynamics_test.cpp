@@ -254,6 +254,61 @@ TEST_P(EveryIntegrator, Chain7AndFourbarConserveEnergyAndStayOnTheManifold) {
     EXPECT_LE(tr.result.max_velocity_residual, 1e-9) << m.name;
   }
 }
+// Projection "violated" (Simbody's default): the position analysis corrects q only where |Phi|
+// exceeds nr_tol, the velocity analysis runs after every step. |Phi| stays within nr_tol, the
+// velocity constraints hold to rounding, the motion is the every-step run's to the tolerances;
+// with an nr_tol below the drift of one step it is corrected as it goes, and |Phi| stays there
+TEST(Simulation, ProjectionWhereViolatedKeepsPhiWithinItsTolerance) {
+  for (const Model& m : {io::makeChain(7), io::makeFourbar(), fixtures::sliderCrank()}) {
+    SCOPED_TRACE(m.name);
+    auto run = [&](bool every, double nr_tol, std::vector<std::vector<double>>& rows) {
+      System sys(m);
+      auto solver = makeLinearSolver("proposed");
+      solver->analyze(sys);
+      SimulationOptions o;
+      o.t_end = 2.0;
+      o.report_step = 0.1;
+      o.integrator = "tsit5";
+      o.error_norm = ErrorNorm::rms;
+      o.tol = 1e-8;
+      o.nr_tol = nr_tol;
+      o.project_every_step = every;
+      Simulation sim(sys, *solver, o);
+      const SimulationResult r = sim.run([&](double, const double* q, const double* qd, const double*, const double*) {
+        std::vector<double> v(q, q + sys.nq());
+        v.insert(v.end(), qd, qd + sys.nv());
+        rows.push_back(v);
+        return true;
+      });
+      EXPECT_TRUE(r.ok) << r.error;
+      return r;
+    };
+    std::vector<std::vector<double>> every, lazy, tight_every, tight_lazy;
+    const SimulationResult re = run(true, 1e-6, every), rl = run(false, 1e-6, lazy);
+    EXPECT_LT(re.max_position_residual, 1e-12);
+    EXPECT_LE(rl.max_position_residual, 1e-6);
+    EXPECT_GT(rl.max_position_residual, 1e-12);  // it did drift: nothing was corrected below 1e-6
+    EXPECT_LT(rl.max_velocity_residual, 1e-10);
+    ASSERT_EQ(every.size(), lazy.size());
+    double d = 0.0;
+    for (std::size_t i = 0; i < every.size(); ++i)
+      for (std::size_t k = 0; k < every[i].size(); ++k) d = std::max(d, std::abs(every[i][k] - lazy[i][k]));
+    std::printf("%s: projection where violated (nr_tol 1e-6): max |Phi| %.2e, velocity residual %.2e, %.2e from every "
+                "step\n", m.name.c_str(), rl.max_position_residual, rl.max_velocity_residual, d);
+    EXPECT_LT(d, 1e-4);
+    // nr_tol 1e-13, below a step's drift: corrected (nearly) every step, the every-step motion
+    run(true, 1e-13, tight_every);
+    const SimulationResult rt = run(false, 1e-13, tight_lazy);
+    EXPECT_LE(rt.max_position_residual, 1e-13);
+    ASSERT_EQ(tight_every.size(), tight_lazy.size());
+    double dt = 0.0;
+    for (std::size_t i = 0; i < tight_every.size(); ++i)
+      for (std::size_t k = 0; k < tight_every[i].size(); ++k)
+        dt = std::max(dt, std::abs(tight_every[i][k] - tight_lazy[i][k]));
+    EXPECT_LT(dt, 1e-9);
+  }
+}
+
 
 // A real-time loop: start(), then advance(h) again and again, against run() with fixed_step = h
 // at the report times (every 0.05 s to 1 s, h = 5 ms).

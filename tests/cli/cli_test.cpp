@@ -279,6 +279,7 @@ TEST_F(Cli, BadOptionValuesExitNonZeroWithOneLine) {
       {"--solver fastest", "--solver"}, {"--order best", "--order"},
       {"--t-end 1e9 --report-step 1e-9", "--report-step"},
       {"--integrator rk5", "--integrator"}, {"--error-norm max", "--error-norm"},
+      {"--projection never", "--projection"},
       {"--rtol 0", "--rtol"},          {"--atol 1.5", "--atol"},
       {"--fixed-step 0", "--fixed-step"}, {"--fixed-step -1e-3", "--fixed-step"},
       {"--integrator rk4", "--fixed-step"},  // no error estimate: it needs a fixed step

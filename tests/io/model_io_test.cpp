@@ -53,6 +53,7 @@ void expectSameModel(const Model& a, const Model& b) {
   EXPECT_EQ(sa.rtol, sb.rtol);
   EXPECT_EQ(sa.atol, sb.atol);
   EXPECT_EQ(sa.fixed_step, sb.fixed_step);
+  EXPECT_EQ(sa.projection, sb.projection);
   expectSameVec(a.gravity, b.gravity, "gravity");
   ASSERT_EQ(a.bodies.size(), b.bodies.size());
   for (std::size_t i = 0; i < a.bodies.size(); ++i) {
@@ -217,7 +218,7 @@ Model everything() {
       "  - {name: g, type: force, body: with space, force: [0, 0.1]}\n"
       "  - {name: t, type: torque, body: \"null\", torque: 1.5e-7}\n"
       "simulation: {t_end: 2.5, report_step: 0.001, tol: 1e-9, nr_tol: 3e-11, solver: conventional, ordering: shuffled,\n"
-      "             integrator: dopri5, error_norm: rms, rtol: 1e-7, atol: 1e-9, fixed_step: 0.002}\n",
+      "             integrator: dopri5, error_norm: rms, rtol: 1e-7, atol: 1e-9, fixed_step: 0.002, projection: violated}\n",
       "everything.yaml");
   return m;
 }
@@ -353,6 +354,7 @@ std::vector<BadCase> badCases() {
       {"tol out of (0, 1)", std::string(kBase) + "simulation:\n  tol: 2\n", 25, "tol must lie in (0, 1)"},
       {"unknown integrator", std::string(kBase) + "simulation:\n  integrator: rk5\n", 25, "unknown integrator 'rk5'"},
       {"unknown error norm", std::string(kBase) + "simulation:\n  error_norm: max\n", 25, "unknown error_norm 'max'"},
+      {"unknown projection", std::string(kBase) + "simulation:\n  projection: never\n", 25, "unknown projection 'never'"},
       {"fixed step longer than the run", std::string(kBase) + "simulation:\n  t_end: 1\n  fixed_step: 2\n", 26,
        "fixed_step must be 0 (adaptive steps) or positive and at most t_end"},
       {"negative fixed step", std::string(kBase) + "simulation:\n  fixed_step: -1\n", 25, "fixed_step must be 0"},

@@ -48,6 +48,8 @@ def same_bits(a, b):
     ("chain7.yaml", ["--integrator", "dopri5", "--error-norm", "rms", "--rtol", "1e-9", "--t-end", "1"],
      {"integrator": "dopri5", "error_norm": "rms", "rtol": 1e-9, "t_end": 1.0}),
     ("fourbar.yaml", ["--solver", "conventional", "--t-end", "1"], {"solver": "conventional", "t_end": 1.0}),
+    ("chain7.yaml", ["--projection", "violated", "--nr-tol", "1e-8", "--t-end", "1"],
+     {"projection": "violated", "nr_tol": 1e-8, "t_end": 1.0}),
 ])
 def test_simulate_equals_cli_to_the_last_bit(tmp_path, name, args, kw):
     p, columns, data = cli_run(tmp_path, example(name), *args)
@@ -152,6 +154,8 @@ def test_names_the_command_line_checks_are_checked_too():
         skymbd.simulate(example("fourbar.yaml"), integrator="nope")
     with pytest.raises(ValueError, match="solver"):
         skymbd.simulate(example("fourbar.yaml"), solver="nope")
+    with pytest.raises(ValueError, match="fourbar.yaml: projection must be 'always' or 'violated', not 'nope'"):
+        skymbd.simulate(example("fourbar.yaml"), projection="nope")
     # options named as Python names them
     with pytest.raises(ValueError, match=r"fourbar.yaml: threads applies to the partitioned solver only \(add solver='partitioned'\)"):
         skymbd.simulate(example("fourbar.yaml"), threads=2)
