@@ -12,31 +12,46 @@ namespace {
 
 constexpr double kSafety = 0.9, kShrinkMin = 0.2, kGrowMax = 5.0, kPiGrowMax = 10.0;
 
-// into = y + h (c_0 k_0 + ... + c_{M-1} k_{M-1}) in one pass over the components, the products
-// summed in that order (the bits of M passes that each add one term); into aliases none of them
+// into = y + h (c_0 k_0 + ... + c_{M-1} k_{M-1}), or the sum alone where y is nullptr, in one
+// pass over the components, the products summed in that order (the bits of M passes that each
+// add one term); into aliases none of them
 template <int M>
 void combineTerms(const double* const* k, const double* c, const double* y, double h, double* __restrict into,
                   int n) {
   const double* __restrict kk[M];
   double cc[M];
   for (int j = 0; j < M; ++j) kk[j] = k[j], cc[j] = c[j];
-  for (int m = 0; m < n; ++m) {
+  auto sum = [&](int m) {
     double s = cc[0] * kk[0][m];
     for (int j = 1; j < M; ++j) s += cc[j] * kk[j][m];
-    into[m] = y[m] + h * s;
-  }
+    return s;
+  };
+  if (y)
+    for (int m = 0; m < n; ++m) into[m] = y[m] + h * sum(m);
+  else
+    for (int m = 0; m < n; ++m) into[m] = sum(m);
 }
 
-// sum_j c_j k_j (c_j != 0 only, j ascending) into e, over n components
-template <int M>
-void sumTerms(const double* const* k, const double* c, double* __restrict e, int n) {
-  const double* __restrict kk[M];
-  double cc[M];
-  for (int j = 0; j < M; ++j) kk[j] = k[j], cc[j] = c[j];
-  for (int m = 0; m < n; ++m) {
-    double s = cc[0] * kk[0][m];
-    for (int j = 1; j < M; ++j) s += cc[j] * kk[j][m];
-    e[m] = s;
+// the same over the nonzero c_j of c[0, count) (j ascending), for any count up to kMaxStages
+void combine(const std::vector<double>* stages, const double* c, int count, const double* y, double h, double* into,
+             int n) {
+  const double* k[integrate::kMaxStages];
+  double nz[integrate::kMaxStages];
+  int m = 0;
+  for (int j = 0; j < count; ++j)
+    if (c[j] != 0.0) k[m] = stages[j].data(), nz[m++] = c[j];
+  switch (m) {
+    case 0:
+      if (y) std::copy(y, y + n, into);
+      else std::fill(into, into + n, 0.0);
+      break;
+    case 1: combineTerms<1>(k, nz, y, h, into, n); break;
+    case 2: combineTerms<2>(k, nz, y, h, into, n); break;
+    case 3: combineTerms<3>(k, nz, y, h, into, n); break;
+    case 4: combineTerms<4>(k, nz, y, h, into, n); break;
+    case 5: combineTerms<5>(k, nz, y, h, into, n); break;
+    case 6: combineTerms<6>(k, nz, y, h, into, n); break;
+    default: combineTerms<7>(k, nz, y, h, into, n); break;
   }
 }
 
@@ -71,29 +86,11 @@ bool ExplicitRungeKutta::eval(double t, const double* y, double* k) {
 bool ExplicitRungeKutta::stages(double t, const double* y, double h, double* out, bool have_k1) {
   const int n = n_, s = tab_.stages;
   double* w = tmp_.data();
-  // into = y + h sum_{j < count} c_j k_j, the terms in order, zeros skipped
-  auto combine = [&](const double* c, int count, double* into) {
-    const double* kj[kMaxStages];
-    double cj[kMaxStages];
-    int m = 0;
-    for (int j = 0; j < count; ++j)
-      if (c[j] != 0.0) kj[m] = k_[j].data(), cj[m++] = c[j];
-    switch (m) {
-      case 0: std::copy(y, y + n, into); break;
-      case 1: combineTerms<1>(kj, cj, y, h, into, n); break;
-      case 2: combineTerms<2>(kj, cj, y, h, into, n); break;
-      case 3: combineTerms<3>(kj, cj, y, h, into, n); break;
-      case 4: combineTerms<4>(kj, cj, y, h, into, n); break;
-      case 5: combineTerms<5>(kj, cj, y, h, into, n); break;
-      case 6: combineTerms<6>(kj, cj, y, h, into, n); break;
-      default: combineTerms<7>(kj, cj, y, h, into, n); break;
-    }
-  };
   failed_stage_ = 0;
   if (!have_k1 && !eval(t, y, k_[0].data())) return false;
   for (int i = 1; i < s; ++i) {
     failed_stage_ = i;
-    combine(tab_.a[static_cast<std::size_t>(i)].data(), i, w);
+    combine(k_, tab_.a[static_cast<std::size_t>(i)].data(), i, y, h, w, n);
     // FSAL: the last stage is at the step's end, whose solution is this very w
     if (!eval(t + tab_.c[i] * h, w, k_[i].data())) return false;
     if (tab_.fsal && i == s - 1) {
@@ -101,7 +98,7 @@ bool ExplicitRungeKutta::stages(double t, const double* y, double h, double* out
       return true;
     }
   }
-  combine(tab_.b.data(), s, out);
+  combine(k_, tab_.b.data(), s, y, h, out, n);
   return true;
 }
 
@@ -112,21 +109,7 @@ double ExplicitRungeKutta::errorNorm(const double* y, const double* out, double 
   // the estimate sum_j e_j k_j over the controlled components into tmp_ (free after stages()),
   // in one pass; then the norm of h times it
   double* e = tmp_.data();
-  const double* kj[kMaxStages];
-  double ej[kMaxStages];
-  int m = 0;
-  for (int j = 0; j < tab_.stages; ++j)
-    if (tab_.e[j] != 0.0) kj[m] = k_[j].data(), ej[m++] = tab_.e[j];
-  switch (m) {
-    case 0: std::fill(e, e + nc_, 0.0); break;
-    case 1: sumTerms<1>(kj, ej, e, nc_); break;
-    case 2: sumTerms<2>(kj, ej, e, nc_); break;
-    case 3: sumTerms<3>(kj, ej, e, nc_); break;
-    case 4: sumTerms<4>(kj, ej, e, nc_); break;
-    case 5: sumTerms<5>(kj, ej, e, nc_); break;
-    case 6: sumTerms<6>(kj, ej, e, nc_); break;
-    default: sumTerms<7>(kj, ej, e, nc_); break;
-  }
+  combine(k_, tab_.e.data(), tab_.stages, nullptr, 0.0, e, nc_);
   double err = 0.0;
   if (opt_.norm == ErrorNorm::paper) {
     for (int i = 0; i < nc_; ++i) {

@@ -364,6 +364,22 @@ Mat3 tiltedPlane() {
   return (Eigen::AngleAxisd(0.4, n) * Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), n)).toRotationMatrix();
 }
 
+// the tilted chain7 with a rotational spring-damper of k = 1e5 N m/rad, c = 1 N m s/rad at
+// every joint: the stiff model of issue 10, spatial
+Model stiffTiltedChain7() {
+  Model m = chain7(tiltedPlane());
+  for (std::size_t j = 0; j < m.spatial.joints.size(); ++j) {
+    Load3 l;
+    l.name = std::string("S").append(std::to_string(j + 1));
+    l.type = LoadType3::rotational_spring_damper;
+    l.joint = static_cast<int>(j);
+    l.stiffness = 1e5;
+    l.damping = 1.0;
+    m.spatial.loads.push_back(l);
+  }
+  return m;
+}
+
 // the largest distance of a run's centres of mass from another's, report by report
 double positionDifference(const Trajectory& a, const Trajectory& b) {
   double worst = 0.0;
@@ -419,16 +435,7 @@ TEST(SpatialGeneralizedAlpha, Chain7ConvergesAtSecondOrderToTheReference) {
 // no failed Newton iteration (the loads' Jacobians in its matrix: without them the iteration
 // diverges at these steps), and its error shrinks with its tolerance
 TEST(SpatialGeneralizedAlpha, StiffJointSpringsTakeLargeSteps) {
-  Model m = chain7(tiltedPlane());
-  for (std::size_t j = 0; j < m.spatial.joints.size(); ++j) {
-    Load3 l;
-    l.name = std::string("S").append(std::to_string(j + 1));
-    l.type = LoadType3::rotational_spring_damper;
-    l.joint = static_cast<int>(j);
-    l.stiffness = 1e5;
-    l.damping = 1.0;
-    m.spatial.loads.push_back(l);
-  }
+  const Model m = stiffTiltedChain7();
   const Trajectory tight = simulate(m, "proposed", 1e-10, 0.2, 0.01, "rkf45");
   const Trajectory rk = simulate(m, "proposed", 1e-4, 0.2, 0.01, "rkf45");
   const Trajectory ga = simulate(m, "proposed", 1e-4, 0.2, 0.01, "genalpha");
@@ -453,16 +460,7 @@ TEST(SpatialGeneralizedAlpha, StiffJointSpringsTakeLargeSteps) {
 // against a tight rkf45 run shrinks with its tolerance, the chain stays in its plane and on the
 // manifold (unit quaternions); on the plain tilted chain7 it matches the independent reference
 TEST(SpatialBdf, StiffJointSpringsAndTheTiltedChain) {
-  Model m = chain7(tiltedPlane());
-  for (std::size_t j = 0; j < m.spatial.joints.size(); ++j) {
-    Load3 l;
-    l.name = std::string("S").append(std::to_string(j + 1));
-    l.type = LoadType3::rotational_spring_damper;
-    l.joint = static_cast<int>(j);
-    l.stiffness = 1e5;
-    l.damping = 1.0;
-    m.spatial.loads.push_back(l);
-  }
+  const Model m = stiffTiltedChain7();
   const Trajectory tight = simulate(m, "proposed", 1e-10, 0.2, 0.01, "rkf45");
   const Trajectory rk = simulate(m, "proposed", 1e-4, 0.2, 0.01, "rkf45");
   const Trajectory bdf = simulate(m, "proposed", 1e-4, 0.2, 0.01, "bdf");
