@@ -38,6 +38,14 @@ Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOption
   // (a million links without any: 160 MB less)
   if (sys.numJoints() > sys.numModelJoints()) ev_t_ = sys.makeEvaluation();
   lambda_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
+  // bdf: CVODE's error test sees the projection's corrections (CVodeSetProjFn), so the
+  // projection is held to a hundredth of its tolerances (a correction of the size of rtol left
+  // to the last moment failed its error test down to h = 1e-14: fourbar at rtol 1e-9, nr_tol 1e-3)
+  proj_tol_ = opt_.nr_tol;
+  if (opt_.integrator == "bdf") {
+    const IntegratorOptions io = integratorOptions();
+    proj_tol_ = std::min(proj_tol_, 0.01 * std::min(io.rmsRtol(), io.rmsAtol()));
+  }
 }
 
 void checkRunSettings(const Settings& s) {
@@ -515,7 +523,7 @@ StepStatus Simulation::project(double t, double* y) {
   // (projection "violated": no correction where |Phi| <= nr_tol; the velocity analysis then runs
   // at the step's own end, where an FSAL method's last stage left the Jacobian and its
   // factorisation: one solve)
-  const NewtonResult r = an_.position(t, y, opt_.nr_tol, opt_.nr_max_iter, !opt_.project_every_step);
+  const NewtonResult r = an_.position(t, y, proj_tol_, opt_.nr_max_iter, !opt_.project_every_step);
   if (r.iterations > 0 || !r.ok()) watch(r.factor, t);
   if (!r.ok()) {
     last_error_ = an_.describeFailure(r);

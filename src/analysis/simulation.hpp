@@ -25,7 +25,7 @@ struct SimulationOptions {
   double t_end = 5.0;
   double report_step = 0.05;
   double tol = 1e-4;
-  double nr_tol = 1e-3;
+  double nr_tol = 1e-3;  ///< the position projection's tolerance; bdf: at most 1/100 of its rtol and atol
   int nr_max_iter = 25;
   /// false (Settings::projection "violated"): the position analysis corrects q after a step only
   /// where |Phi| > nr_tol; the velocity analysis runs after every step either way.
@@ -188,6 +188,7 @@ class Simulation final : public Integrable {
   double newton_gamma_ = 0.0;
   std::vector<double> newton_r1_, newton_r2_;
   std::vector<double> newton_q_;            // spatial bdf: q where the Newton matrix was set up
+  double proj_tol_ = 1e-3;                  // the position projection's tolerance (nr_tol; bdf: below its tolerances)
   void spatialNewtonSolve(const double* b, double* x);  // newtonSolve of a spatial model
   StepStatus setupNewtonMatrix(double t, const double* y, double c_d, double c_k);
   void makeNewton();  // the implicit methods' Newton solver, laid out once

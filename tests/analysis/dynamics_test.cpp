@@ -254,6 +254,28 @@ TEST_P(EveryIntegrator, Chain7AndFourbarConserveEnergyAndStayOnTheManifold) {
     EXPECT_LE(tr.result.max_velocity_residual, 1e-9) << m.name;
   }
 }
+// bdf at tight tolerances with the default NR tolerance (1e-3): the projection is held to a
+// hundredth of bdf's tolerances, as CVODE's error test sees its corrections (before, the fourbar
+// at rtol 1e-9 stopped at t = 1.19 s with h = 1e-14, CV_ERR_FAILURE)
+TEST(Simulation, BdfAtTightTolerancesWithTheDefaultNrTol) {
+  for (const Model& m : {io::makeFourbar(), io::makeChain(7)}) {
+    SCOPED_TRACE(m.name);
+    System sys(m);
+    auto solver = makeLinearSolver("proposed");
+    solver->analyze(sys);
+    SimulationOptions o;
+    o.t_end = 2.0;
+    o.report_step = 0.05;
+    o.integrator = "bdf";
+    o.error_norm = ErrorNorm::rms;
+    o.tol = 1e-9;
+    Simulation sim(sys, *solver, o);
+    const SimulationResult r = sim.run([](double, const double*, const double*, const double*, const double*) { return true; });
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_LT(r.max_position_residual, 1e-11);
+  }
+}
+
 // Projection "violated" (Simbody's default): the position analysis corrects q only where |Phi|
 // exceeds nr_tol, the velocity analysis runs after every step. |Phi| stays within nr_tol, the
 // velocity constraints hold to rounding, the motion is the every-step run's to the tolerances;
