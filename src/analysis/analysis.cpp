@@ -61,7 +61,7 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter, b
   std::fill(mu_.begin(), mu_.end(), 0.0);
   double last_step = HUGE_VAL, last_residual = HUGE_VAL;
   // below this residual no correction is made at all
-  const double floor = only_if_violated ? tol : 1e-6 * tol;
+  const double floor = 1e-6 * tol;
   for (int it = 0;; ++it) {
     evaluate(t, q, nullptr, System::kPhi | System::kJacobian);
     // over the rows not removed as redundant: the removed ones cannot be corrected, and where
@@ -72,7 +72,10 @@ NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter, b
       res.flag = NewtonResult::Flag::not_converged;
       return res;
     }
-    if (res.residual <= floor || (it > 0 && res.residual <= tol && last_step <= tol)) {
+    // only_if_violated: nothing to do where every row holds to tol at Z_init, the rows removed as
+    // redundant too (they hold with the rest only where the rest is corrected)
+    if (res.residual <= floor || (it > 0 && res.residual <= tol && last_step <= tol) ||
+        (it == 0 && only_if_violated && res.residual <= tol && sys_.maxViolation(ev_) <= tol)) {
       res.flag = NewtonResult::Flag::converged;
       return res;
     }

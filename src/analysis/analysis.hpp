@@ -54,7 +54,7 @@ class Analyzer {
   /// (|Phi| over the rows not removed as redundant: System::removeRows).
   /// Where |Phi| fails to halve in an iteration, the projection restarts from the current point.
   /// No correction is made where |Phi| <= 1e-6 tol at Z_init, or, when only_if_violated, where
-  /// |Phi| <= tol there.
+  /// every row (the removed ones too) holds to tol there.
   NewtonResult position(double t, double* q, double tol, int max_iter, bool only_if_violated = false);
   /// Position analysis held to rel_tol times the size of the coordinates (max(1, |q|_inf)) where
   /// they end up: a body given far away and pulled in by its joints is held to the scale where it

@@ -40,11 +40,12 @@ Simulation::Simulation(const System& sys, LinearSolver& solver, SimulationOption
   lambda_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
   // bdf: CVODE's error test sees the projection's corrections (CVodeSetProjFn), so the
   // projection is held to a hundredth of its tolerances (a correction of the size of rtol left
-  // to the last moment failed its error test down to h = 1e-14: fourbar at rtol 1e-9, nr_tol 1e-3)
+  // to the last moment failed its error test down to h = 1e-14: fourbar at rtol 1e-9, nr_tol 1e-3),
+  // but not below 1e-12, where a Newton step's rounding is (an nr_tol below it is the user's)
   proj_tol_ = opt_.nr_tol;
   if (opt_.integrator == "bdf") {
     const IntegratorOptions io = integratorOptions();
-    proj_tol_ = std::min(proj_tol_, 0.01 * std::min(io.rmsRtol(), io.rmsAtol()));
+    proj_tol_ = std::min(proj_tol_, std::max(kBdfProjectionFloor, 0.01 * std::min(io.rmsRtol(), io.rmsAtol())));
   }
 }
 

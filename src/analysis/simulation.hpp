@@ -25,10 +25,12 @@ struct SimulationOptions {
   double t_end = 5.0;
   double report_step = 0.05;
   double tol = 1e-4;
-  double nr_tol = 1e-3;  ///< the position projection's tolerance; bdf: at most 1/100 of its rtol and atol
+  /// The position projection's tolerance; bdf: at most 1/100 of its rtol and atol (not below 1e-12).
+  double nr_tol = 1e-3;
   int nr_max_iter = 25;
   /// false (Settings::projection "violated"): the position analysis corrects q after a step only
-  /// where |Phi| > nr_tol; the velocity analysis runs after every step either way.
+  /// where |Phi| exceeds the projection's tolerance (nr_tol, or bdf's: above) in any row, the
+  /// rows removed as redundant included; the velocity analysis runs after every step either way.
   bool project_every_step = true;
   double assembly_tol = 1e-10;  ///< position tolerance of the initial assembly, times max(1, |q|_inf)
   int assembly_max_iter = 200;
@@ -189,6 +191,7 @@ class Simulation final : public Integrable {
   std::vector<double> newton_r1_, newton_r2_;
   std::vector<double> newton_q_;            // spatial bdf: q where the Newton matrix was set up
   double proj_tol_ = 1e-3;                  // the position projection's tolerance (nr_tol; bdf: below its tolerances)
+  static constexpr double kBdfProjectionFloor = 1e-12;
   void spatialNewtonSolve(const double* b, double* x);  // newtonSolve of a spatial model
   StepStatus setupNewtonMatrix(double t, const double* y, double c_d, double c_k);
   void makeNewton();  // the implicit methods' Newton solver, laid out once

@@ -134,6 +134,12 @@ int cmdRun(const RunArgs& a) {
   if (a.error_norm && *a.error_norm == "paper" && isImplicit(st.integrator))
     printError("warning: " + a.model + ": integrator " + st.integrator +
                " controls its error in the rms norm (rtol, atol; --tol where they are not given), not the paper norm");
+  if (st.projection == "violated" && st.nr_tol > st.tol && st.integrator != "bdf") {
+    char nr[32];
+    std::snprintf(nr, sizeof nr, "%g", st.nr_tol);
+    printError("warning: " + a.model + ": with projection 'violated' |Phi| drifts up to nr_tol (" + nr +
+               "), above the integration's tolerance; set --nr-tol as tight as the accuracy wanted");
+  }
   cli::refuseOverwritingModel(a.model, a.out);
   const std::vector<int> bodies = selectBodies(model, a.bodies);
   if (!a.animate.empty() && !bodies.empty() && static_cast<int>(bodies.size()) < model.numBodies())

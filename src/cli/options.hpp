@@ -235,7 +235,8 @@ inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
       ->check(openUnit());
   run->add_option("--projection", a.projection,
                   "always (the position analysis corrects q after every step: the paper's, default) or violated (only "
-                  "where |Phi| exceeds --nr-tol, as Simbody; the velocities are projected after every step either way)")
+                  "where |Phi| exceeds --nr-tol (bdf: its own, at most 1/100 of rtol and atol), as Simbody; the "
+                  "velocities are projected after every step either way)")
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(kProjectionNames), std::end(kProjectionNames))));
   run->add_option("--max-steps", a.max_steps, "stop after this many steps (default 1e7)")
       ->transform(positiveCount(kMaxSteps));

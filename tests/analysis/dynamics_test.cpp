@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 namespace {
@@ -277,13 +278,25 @@ TEST(Simulation, BdfAtTightTolerancesWithTheDefaultNrTol) {
 }
 
 // Projection "violated" (Simbody's default): the position analysis corrects q only where |Phi|
-// exceeds nr_tol, the velocity analysis runs after every step. |Phi| stays within nr_tol, the
-// velocity constraints hold to rounding, the motion is the every-step run's to the tolerances;
-// with an nr_tol below the drift of one step it is corrected as it goes, and |Phi| stays there
+// exceeds nr_tol, the velocity analysis runs after every step. At nr_tol 1e-6 nothing is
+// corrected (the drift stays below it: 4e-10 ... 5e-9 measured) and the factorisations fall to
+// those of the stages; at 1e-10 the drift is corrected where it passes that; either way |Phi|
+// stays within nr_tol, the velocity constraints hold to rounding and the motion is the
+// every-step run's
 TEST(Simulation, ProjectionWhereViolatedKeepsPhiWithinItsTolerance) {
+  Settings st;
+  st.projection = "violated";
+  EXPECT_FALSE(SimulationOptions::fromSettings(st).project_every_step);
+  st.projection = "always";
+  EXPECT_TRUE(SimulationOptions::fromSettings(st).project_every_step);
   for (const Model& m : {io::makeChain(7), io::makeFourbar(), fixtures::sliderCrank()}) {
     SCOPED_TRACE(m.name);
-    auto run = [&](bool every, double nr_tol, std::vector<std::vector<double>>& rows) {
+    struct Run {
+      SimulationResult result;
+      std::vector<std::vector<double>> rows;
+      std::uint64_t factorisations = 0;
+    };
+    auto run = [&](bool every, double nr_tol) {
       System sys(m);
       auto solver = makeLinearSolver("proposed");
       solver->analyze(sys);
@@ -296,38 +309,47 @@ TEST(Simulation, ProjectionWhereViolatedKeepsPhiWithinItsTolerance) {
       o.nr_tol = nr_tol;
       o.project_every_step = every;
       Simulation sim(sys, *solver, o);
-      const SimulationResult r = sim.run([&](double, const double* q, const double* qd, const double*, const double*) {
+      Run r;
+      const std::uint64_t rev0 = solver->revision();
+      r.result = sim.run([&](double, const double* q, const double* qd, const double*, const double*) {
         std::vector<double> v(q, q + sys.nq());
         v.insert(v.end(), qd, qd + sys.nv());
-        rows.push_back(v);
+        r.rows.push_back(v);
         return true;
       });
-      EXPECT_TRUE(r.ok) << r.error;
+      r.factorisations = solver->revision() - rev0;
+      EXPECT_TRUE(r.result.ok) << r.result.error;
       return r;
     };
-    std::vector<std::vector<double>> every, lazy, tight_every, tight_lazy;
-    const SimulationResult re = run(true, 1e-6, every), rl = run(false, 1e-6, lazy);
-    EXPECT_LT(re.max_position_residual, 1e-12);
-    EXPECT_LE(rl.max_position_residual, 1e-6);
-    EXPECT_GT(rl.max_position_residual, 1e-12);  // it did drift: nothing was corrected below 1e-6
-    EXPECT_LT(rl.max_velocity_residual, 1e-10);
-    ASSERT_EQ(every.size(), lazy.size());
-    double d = 0.0;
-    for (std::size_t i = 0; i < every.size(); ++i)
-      for (std::size_t k = 0; k < every[i].size(); ++k) d = std::max(d, std::abs(every[i][k] - lazy[i][k]));
-    std::printf("%s: projection where violated (nr_tol 1e-6): max |Phi| %.2e, velocity residual %.2e, %.2e from every "
-                "step\n", m.name.c_str(), rl.max_position_residual, rl.max_velocity_residual, d);
-    EXPECT_LT(d, 1e-4);
-    // nr_tol 1e-13, below a step's drift: corrected (nearly) every step, the every-step motion
-    run(true, 1e-13, tight_every);
-    const SimulationResult rt = run(false, 1e-13, tight_lazy);
-    EXPECT_LE(rt.max_position_residual, 1e-13);
-    ASSERT_EQ(tight_every.size(), tight_lazy.size());
-    double dt = 0.0;
-    for (std::size_t i = 0; i < tight_every.size(); ++i)
-      for (std::size_t k = 0; k < tight_every[i].size(); ++k)
-        dt = std::max(dt, std::abs(tight_every[i][k] - tight_lazy[i][k]));
-    EXPECT_LT(dt, 1e-9);
+    auto difference = [](const Run& a, const Run& b) {
+      EXPECT_EQ(a.rows.size(), b.rows.size());
+      double d = 0.0;
+      for (std::size_t i = 0; i < std::min(a.rows.size(), b.rows.size()); ++i)
+        for (std::size_t k = 0; k < a.rows[i].size(); ++k) d = std::max(d, std::abs(a.rows[i][k] - b.rows[i][k]));
+      return d;
+    };
+    const Run every = run(true, 1e-6), loose = run(false, 1e-6), every10 = run(true, 1e-10), tight = run(false, 1e-10);
+    EXPECT_LT(every.result.max_position_residual, 1e-12);
+    EXPECT_GT(loose.result.max_position_residual, 1e-12);  // it drifted: nothing corrected below 1e-6
+    EXPECT_LE(tight.result.max_position_residual, 1e-10);
+    EXPECT_GT(tight.result.max_position_residual, 1e-13);
+    EXPECT_LT(loose.result.max_velocity_residual, 1e-12);
+    EXPECT_LT(tight.result.max_velocity_residual, 1e-12);
+    // the stages' factorisations and one per step for the velocities (rkf45-like methods would
+    // need one more), against two more per step and iteration projected every step
+    const long steps = every.result.stats.steps;
+    EXPECT_EQ(loose.result.stats.steps, steps);
+    EXPECT_LE(loose.factorisations + static_cast<std::uint64_t>(steps) / 2, every.factorisations);
+    EXPECT_LT(tight.factorisations, every10.factorisations);
+    const double d = difference(every, loose), dt = difference(every10, tight);
+    std::printf("%s: projection where violated: nr_tol 1e-6: max |Phi| %.2e, %.2e from every step, %llu against %llu "
+                "factorisations; 1e-10: %.2e, %.2e, %llu against %llu\n",
+                m.name.c_str(), loose.result.max_position_residual, d,
+                static_cast<unsigned long long>(loose.factorisations), static_cast<unsigned long long>(every.factorisations),
+                tight.result.max_position_residual, dt, static_cast<unsigned long long>(tight.factorisations),
+                static_cast<unsigned long long>(every10.factorisations));
+    EXPECT_LT(d, 1e-6);
+    EXPECT_LT(dt, 2e-7);
   }
 }
 

@@ -169,6 +169,12 @@ TEST_F(Check, RedundantParallelogramIsNamedAndRuns) {
   const Outcome r = run("run " + quote(testModel("parallelogram5")) + " -q --t-end 0.05 -o " + quote(path("p5.csv").string()));
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: " + testModel("parallelogram5") + ": joint 'F' (revolute)"), std::string::npos) << r.err;
+  // projected only where violated: the removed row counts in that test too (the kept rows alone
+  // let it drift past nr_tol: the run stopped at t = 3.82 s with |Phi| 4.4e-3 at 'F')
+  const Outcome v = run("run " + quote(testModel("parallelogram5")) +
+                        " -q --t-end 5 --integrator rk4 --fixed-step 0.01 --projection violated --nr-tol 1e-6 -o " +
+                        quote(path("p5v.csv").string()));
+  EXPECT_EQ(v.code, 0) << v.err;
 }
 
 // door: 1 body, 3 coordinates; two revolutes at the same axis = 4 rows: Gruebler -1. The lower
