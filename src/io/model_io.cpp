@@ -213,12 +213,14 @@ const char* spatialLoadName(LoadType3 t) {
 }
 
 // elements::spatial::completeGeometry, but a vector that is complete already (unit, a reference
-// normal to its axis) to 1e-15 is kept bit for bit: a model written and read back is the same
+// normal to its axis) to 1e-12 is kept bit for bit: a model written and read back is the same
+// (completing a completed reference moved it by 1.4e-15, 50 ulps, on an axis given as
+// [0, 8, 1]: fuzz/findings/model_reader/spatial-ref-reorthogonalised-50-ulps.yaml)
 void completeKeepingBits(JointGeometry3& g) {
   JointGeometry3 c = g;
   elements::spatial::completeGeometry(c);
   const auto keep = [](Vec3& done, const Vec3& given) {
-    if ((done - given).cwiseAbs().maxCoeff() <= 1e-15) done = given;
+    if ((done - given).cwiseAbs().maxCoeff() <= 1e-12) done = given;
   };
   keep(c.axis_i, g.axis_i);
   keep(c.axis_j, g.axis_j);
