@@ -222,6 +222,18 @@ inline Verdict checkCommandLine(const std::string& bytes) {
   };
   const auto solverOk = [&](const std::string& s) { return isOneOf(s, {"proposed", "conventional", "partitioned"}); };
   const auto orderOk = [&](const std::string& s) { return isOneOf(s, {"natural", "sloan", "rcm", "shuffled"}); };
+  // every file named is a path, never an empty word (fuzz/findings/cli_options/check-empty-model-path)
+  require(o.command == Command::gen || !o.modelPath().empty(), "an empty model, result or study path");
+  const std::string* out = o.command == Command::run       ? &o.run.out
+                           : o.command == Command::statics ? &o.statics.out
+                           : o.command == Command::matrix  ? &o.matrix.out
+                           : o.command == Command::pattern ? &o.pattern.out
+                           : o.command == Command::plot    ? &o.plot.out
+                           : o.command == Command::animate ? &o.animate.out
+                           : o.command == Command::sweep   ? &o.sweep.out
+                                                           : nullptr;
+  require(!out || !out->empty(), "an empty output path");
+  require(o.command != Command::animate || !o.animate.csv.empty(), "animate: an empty result path");
   switch (o.command) {
     case Command::run: {
       const RunArgs& a = o.run;
@@ -242,7 +254,7 @@ inline Verdict checkCommandLine(const std::string& bytes) {
       require(orderOk(o.pattern.order), "pattern: --order " + o.pattern.order);
       require(o.pattern.cell == 0 || (o.pattern.cell >= 1 && o.pattern.cell <= kMaxCell), "pattern: --cell out of range");
       break;
-    case Command::check: require(!o.check.model.empty(), "check: no model"); break;
+    case Command::check: break;
     case Command::sweep:
       require(!o.sweep.out.empty() && o.sweep.jobs >= 1 && o.sweep.jobs <= kMaxJobs, "sweep: no -o or --jobs out of range");
       break;

@@ -82,6 +82,12 @@ inline CLI::Validator positiveCount(long max) {
       max >= 1000000000L ? std::string("POSITIVE") : "1.." + std::to_string(max), "count");
 }
 
+inline CLI::Validator filePath() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string { return s.empty() ? "must name a file, got an empty path" : std::string(); },
+      "PATH", "path");
+}
+
 /// The commands, and the limits their count options take.
 enum class Command { none, run, statics, matrix, pattern, gen, bench, check, plot, animate, sweep };
 
@@ -197,10 +203,11 @@ inline void addRedundantOption(CLI::App& cmd, std::string& value) {
 
 inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
   auto* run = app.add_subcommand("run", "simulate a model (RKF45 or another integrator) and write the report times as CSV or HDF5");
-  run->add_option("model", a.model, "model file (YAML or JSON, see docs/model-format.md)")->required();
+  run->add_option("model", a.model, "model file (YAML or JSON, see docs/model-format.md)")->check(filePath())->required();
   run->add_option("-o,--output", a.out,
                   "result file: CSV (t, then per body x,y,phi,vx,vy,w,ax,ay,alpha), or HDF5 when it ends in .h5 or .hdf5 "
                   "(datasets t, q, qd, qdd, lambda, extra: docs/output.md)")
+      ->check(filePath())
       ->required();
   run->add_option("--solver", a.solver, "linear solver: proposed (default), conventional or partitioned")
       ->check(solverNames());
@@ -248,7 +255,8 @@ inline CLI::App* addRunOptions(CLI::App& app, RunArgs& a) {
                 "add energy.kinetic,.potential,.dissipated,.input columns (kinetic + potential + dissipated - input is "
                 "constant)");
   run->add_option("--animate", a.animate,
-                  "also write the animation of the run to this HTML file (as skymbd animate does)");
+                  "also write the animation of the run to this HTML file (as skymbd animate does)")
+      ->check(filePath());
   run->add_option("--bodies", a.bodies,
                   "write only these bodies' columns, comma-separated (in model order; the extra columns stay whole)");
   run->add_option("--every", a.every, "write every K-th report time only (t = 0, then every K-th after it; default 1)")
@@ -260,16 +268,16 @@ inline CLI::App* addCheckOptions(CLI::App& app, CheckArgs& a) {
   auto* check = app.add_subcommand(
       "check", "what the model is and whether it will run: bodies, joints, degrees of freedom (Gruebler and rank), "
                "redundant joints, assembly, C's profile by order, the partition; exit 0 when it will run, 2 when not");
-  check->add_option("model", a.model, "model file")->required();
+  check->add_option("model", a.model, "model file")->check(filePath())->required();
   return check;
 }
 
 inline CLI::App* addPlotOptions(CLI::App& app, PlotArgs& a) {
   auto* plot = app.add_subcommand("plot", "line plots of a result's columns (gnuplot): PNG or SVG");
-  plot->add_option("result", a.csv, "result file, CSV or HDF5 (skymbd run -o)")->required();
+  plot->add_option("result", a.csv, "result file, CSV or HDF5 (skymbd run -o)")->check(filePath())->required();
   plot->add_option("--y", a.y, "columns to plot, comma-separated (e.g. link7.ax,link7.ay)")->required()->delimiter(',');
   plot->add_option("--x", a.x, "column of the horizontal axis (default t)");
-  plot->add_option("-o,--output", a.out, "image file: .png or .svg")->required();
+  plot->add_option("-o,--output", a.out, "image file: .png or .svg")->check(filePath())->required();
   plot->add_option("--title", a.title, "title (default: the result's file name)");
   plot->add_option("--width", a.width, "width in pixels, 100 to 8192 (default 800)")->check(CLI::Range(100, 8192));
   plot->add_option("--height", a.height, "height in pixels, 100 to 8192 (default 500)")->check(CLI::Range(100, 8192));
@@ -279,9 +287,9 @@ inline CLI::App* addPlotOptions(CLI::App& app, PlotArgs& a) {
 inline CLI::App* addAnimateOptions(CLI::App& app, AnimateArgs& a) {
   auto* animate = app.add_subcommand(
       "animate", "one self-contained HTML file that plays the mechanism of a result, with plots below it");
-  animate->add_option("model", a.model, "model file")->required();
-  animate->add_option("result", a.csv, "result file of that model, CSV or HDF5 (skymbd run -o)")->required();
-  animate->add_option("-o,--output", a.out, "HTML file")->required();
+  animate->add_option("model", a.model, "model file")->check(filePath())->required();
+  animate->add_option("result", a.csv, "result file of that model, CSV or HDF5 (skymbd run -o)")->check(filePath())->required();
+  animate->add_option("-o,--output", a.out, "HTML file")->check(filePath())->required();
   animate->add_option("--plot", a.plot,
                       "columns plotted below the mechanism, comma-separated (default: the traced body's x and y; spatial: x, y, z)")
       ->delimiter(',');
@@ -293,8 +301,8 @@ inline CLI::App* addAnimateOptions(CLI::App& app, AnimateArgs& a) {
 
 inline CLI::App* addMatrixOptions(CLI::App& app, MatrixArgs& a) {
   auto* matrix = app.add_subcommand("matrix", "write C = Phi_q M^-1 Phi_q^T at the initial state (Matrix Market)");
-  matrix->add_option("model", a.model, "model file")->required();
-  matrix->add_option("-o,--output", a.out, "Matrix Market file")->required();
+  matrix->add_option("model", a.model, "model file")->check(filePath())->required();
+  matrix->add_option("-o,--output", a.out, "Matrix Market file")->check(filePath())->required();
   matrix->add_option("--order", a.order, "joint ordering: natural, sloan (default), rcm, shuffled")
       ->check(orderingNames());
   return matrix;
@@ -303,8 +311,8 @@ inline CLI::App* addMatrixOptions(CLI::App& app, MatrixArgs& a) {
 inline CLI::App* addPatternOptions(CLI::App& app, PatternArgs& a) {
   auto* pattern =
       app.add_subcommand("pattern", "draw the pattern of C with its skyline (PNG) and print size, profile, bandwidth");
-  pattern->add_option("model", a.model, "model file")->required();
-  pattern->add_option("-o,--output", a.out, "PNG file")->required();
+  pattern->add_option("model", a.model, "model file")->check(filePath())->required();
+  pattern->add_option("-o,--output", a.out, "PNG file")->check(filePath())->required();
   pattern->add_option("--order", a.order, "joint ordering: natural, sloan (default), rcm, shuffled")
       ->check(orderingNames());
   pattern->add_option("--cell", a.cell, "pixels per matrix entry, 1 to 64 (default: 720 / rows, from 1 to 48)")
@@ -315,9 +323,10 @@ inline CLI::App* addPatternOptions(CLI::App& app, PatternArgs& a) {
 inline CLI::App* addStaticsOptions(CLI::App& app, StaticsArgs& a) {
   auto* statics = app.add_subcommand(
       "statics", "static equilibrium from the model's initial position (drivers held at t = 0): one CSV (or HDF5) row with reactions");
-  statics->add_option("model", a.model, "model file")->required();
+  statics->add_option("model", a.model, "model file")->check(filePath())->required();
   statics->add_option("-o,--output", a.out,
                       "result CSV (HDF5 when it ends in .h5 or .hdf5): the usual columns (velocities 0), reactions and efforts")
+      ->check(filePath())
       ->required();
   statics->add_flag("-q,--quiet", a.quiet, "print nothing on success (warnings still go to stderr)");
   addRedundantOption(*statics, a.redundant);
@@ -343,7 +352,7 @@ inline CLI::App* addGenOptions(CLI::App& app, GenArgs& a) {
 
 inline CLI::App* addBenchOptions(CLI::App& app, BenchArgs& a) {
   auto* bench = app.add_subcommand("bench", "time one acceleration analysis: prints us_per_eval");
-  bench->add_option("model", a.model, "model file")->required();
+  bench->add_option("model", a.model, "model file")->check(filePath())->required();
   bench->add_option("--solver", a.solver, "proposed (default), conventional or partitioned")
       ->check(solverNames());
   bench->add_option("--partition", a.partition, "partitioned: K subsystems (default: the model's, else 2)")
@@ -359,9 +368,10 @@ inline CLI::App* addSweepOptions(CLI::App& app, SweepArgs& a) {
   auto* sweep = app.add_subcommand(
       "sweep", "a design study: many runs of a model with parameters varied (grid, list, random), one table row per "
                "run, CSV or HDF5 (docs/sweep.md); in parallel with --jobs, across machines with mpirun");
-  sweep->add_option("study", a.study, "study file (YAML, see docs/sweep.md)")->required();
+  sweep->add_option("study", a.study, "study file (YAML, see docs/sweep.md)")->check(filePath())->required();
   sweep->add_option("-o,--output", a.out,
                     "table CSV: run, parameters, outputs, steps, status, error (HDF5 when it ends in .h5 or .hdf5)")
+      ->check(filePath())
       ->required();
   sweep->add_option("--jobs", a.jobs, "runs at a time in this process, 1 to 1024 (default 1; under mpirun: per rank)")
       ->transform(positiveCount(kMaxJobs));
