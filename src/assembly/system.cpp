@@ -375,16 +375,48 @@ void System::evaluatePlanar(double t, const double* q, const double* qd, unsigne
     gatherForces(0, nb_, ev);
 }
 
+namespace {
+// A spatial block of `rows` rows against 6 velocities, its translational columns as
+// jointPointRows says (P = 3: rows 0..2 a point's, +-I, the others zero; 0: all zero; -1: any).
+// The known zeros are skipped and the remaining terms summed in the order of the general loop,
+// so the sums are the same bits (up to the sign of a zero).
+// y(r) += J(r, :) . x
+template <int P>
+inline void addJx6(const double* __restrict J, const double* __restrict x, double* __restrict y, int rows) {
+  const double x0 = x[0], x1 = x[1], x2 = x[2], x3 = x[3], x4 = x[4], x5 = x[5];
+  for (int r = 0; r < rows; ++r, J += 6) {
+    if constexpr (P < 0) y[r] += J[0] * x0 + J[1] * x1 + J[2] * x2 + J[3] * x3 + J[4] * x4 + J[5] * x5;
+    else if (r < P) y[r] += J[r] * x[r] + J[3] * x3 + J[4] * x4 + J[5] * x5;
+    else y[r] += J[3] * x3 + J[4] * x4 + J[5] * x5;
+  }
+}
+// y += J^T l
+template <int P>
+inline void addJty6(const double* __restrict J, const double* __restrict l, double* __restrict y, int rows) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0, s5 = 0.0;
+  if constexpr (P == 3) s0 = J[0] * l[0], s1 = J[7] * l[1], s2 = J[14] * l[2];
+  for (int r = 0; r < rows; ++r) {
+    const double* Jr = J + 6 * r;
+    const double lr = l[r];
+    if constexpr (P < 0) s0 += Jr[0] * lr, s1 += Jr[1] * lr, s2 += Jr[2] * lr;
+    s3 += Jr[3] * lr, s4 += Jr[4] * lr, s5 += Jr[5] * lr;
+  }
+  y[0] += s0, y[1] += s1, y[2] += s2, y[3] += s3, y[4] += s4, y[5] += s5;
+}
+}  // namespace
+
 void System::multiplyJacobian(const Evaluation& ev, const double* x, double* y) const {
   std::fill(y, y + nc_, 0.0);
   if (kw_ != kC) {
     for (const JointEnd& e : ends_) {
-      const double* __restrict J = ev.jac.data() + e.offset;
-      const double* __restrict xb = x + 6 * e.body;
-      double* __restrict yr = y + row0_[e.joint];
-      const double x0 = xb[0], x1 = xb[1], x2 = xb[2], x3 = xb[3], x4 = xb[4], x5 = xb[5];
-      for (int r = 0; r < e.rows; ++r, J += 6)
-        yr[r] += J[0] * x0 + J[1] * x1 + J[2] * x2 + J[3] * x3 + J[4] * x4 + J[5] * x5;
+      const double* J = ev.jac.data() + e.offset;
+      const double* xb = x + 6 * e.body;
+      double* yr = y + row0_[e.joint];
+      switch (jointPointRows(e.joint)) {
+        case 3: addJx6<3>(J, xb, yr, e.rows); break;
+        case 0: addJx6<0>(J, xb, yr, e.rows); break;
+        default: addJx6<-1>(J, xb, yr, e.rows); break;
+      }
     }
     return;
   }
@@ -399,15 +431,14 @@ void System::multiplyJacobian(const Evaluation& ev, const double* x, double* y) 
 void System::addJacobianTranspose(const Evaluation& ev, const double* lambda, double* y) const {
   if (kw_ != kC) {
     for (const JointEnd& e : ends_) {
-      const double* __restrict J = ev.jac.data() + e.offset;
-      const double* __restrict lr = lambda + row0_[e.joint];
-      double* __restrict yb = y + 6 * e.body;
-      double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0, s5 = 0.0;
-      for (int r = 0; r < e.rows; ++r, J += 6) {
-        const double l = lr[r];
-        s0 += J[0] * l, s1 += J[1] * l, s2 += J[2] * l, s3 += J[3] * l, s4 += J[4] * l, s5 += J[5] * l;
+      const double* J = ev.jac.data() + e.offset;
+      const double* lr = lambda + row0_[e.joint];
+      double* yb = y + 6 * e.body;
+      switch (jointPointRows(e.joint)) {
+        case 3: addJty6<3>(J, lr, yb, e.rows); break;
+        case 0: addJty6<0>(J, lr, yb, e.rows); break;
+        default: addJty6<-1>(J, lr, yb, e.rows); break;
       }
-      yb[0] += s0, yb[1] += s1, yb[2] += s2, yb[3] += s3, yb[4] += s4, yb[5] += s5;
     }
     return;
   }

@@ -83,6 +83,11 @@ class System {
   /// First row of joint j; rowStart(numJoints()) == nc.
   int rowStart(int j) const { return row0_[j]; }
   int jointRows(int j) const { return row0_[j + 1] - row0_[j]; }
+  /// Spatial models: the structure of constraint element j's translational Jacobian columns, its
+  /// type's kPointRows (elements/spatial/joints.hpp: 3 when rows 0..2 are a point's, +I for
+  /// body i and -I for body j, and the other rows zero; 0 when every row's are zero); -1
+  /// (general) for the other types and for planar models.
+  int jointPointRows(int j) const { return point_rows_.empty() ? -1 : point_rows_[static_cast<std::size_t>(j)]; }
   /// Non-ground ends of joint j (0, 1 or 2 entries, in order i then j).
   const JointEnd* endsBegin(int j) const { return ends_.data() + end0_[j]; }
   const JointEnd* endsEnd(int j) const { return ends_.data() + end0_[j + 1]; }
@@ -246,6 +251,7 @@ class System {
     std::size_t jac[2];
   };
   std::vector<Element3> elems3_;
+  std::vector<std::int8_t> point_rows_;  // spatial: jointPointRows per constraint element; planar: empty
   static const char* spatialTypeName(int kind);
   struct Group {
     std::vector<int> joints, bodies, loads;

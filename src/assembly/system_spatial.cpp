@@ -25,6 +25,10 @@ constexpr int kRevoluteDriver = 7, kTranslationalDriver = 8;
 constexpr int kRows3[] = {sp::Spherical::kRows,     sp::Revolute::kRows, sp::Universal::kRows,
                           sp::Cylindrical::kRows,   sp::Translational::kRows, sp::Fixed::kRows,
                           sp::Distance::kRows,      1,                   1};
+constexpr int kPointRows3[] = {sp::Spherical::kPointRows,   sp::Revolute::kPointRows,      sp::Universal::kPointRows,
+                               sp::Cylindrical::kPointRows, sp::Translational::kPointRows, sp::Fixed::kPointRows,
+                               sp::Distance::kPointRows,    sp::RevoluteDriver::kPointRows,
+                               sp::TranslationalDriver::kPointRows};
 constexpr const char* kNames3[] = {"spherical", "revolute",        "universal",           "cylindrical", "translational",
                                    "fixed",     "distance",        "revolute driver",     "translational driver"};
 
@@ -107,6 +111,7 @@ void System::layoutSpatial() {
   row0_.assign(static_cast<std::size_t>(nj + nd) + 1, 0);
   end0_.assign(static_cast<std::size_t>(nj + nd) + 1, 0);
   elems3_.resize(static_cast<std::size_t>(nj + nd));
+  point_rows_.assign(static_cast<std::size_t>(nj + nd), 0);
   for (int c = 0; c < nj + nd; ++c) {
     Element3& el = elems3_[c];
     if (c < nj) {
@@ -127,6 +132,7 @@ void System::layoutSpatial() {
       el.body[0] = jt.body_i, el.body[1] = jt.body_j;
     }
     const int rows = kRows3[el.kind];
+    point_rows_[c] = static_cast<std::int8_t>(kPointRows3[el.kind]);
     row0_[c + 1] = row0_[c] + rows;
     for (int e = 0; e < 2; ++e) {
       const int b = el.body[e];

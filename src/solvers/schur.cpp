@@ -125,6 +125,10 @@ inline void subMinvJty(const double* __restrict J, const double* __restrict y, c
 // the spatial kernels: 6 columns (r', w'), M^-1 per body as 12 values (1/m three times, J^-1
 // row-major, symmetric)
 constexpr int kW = 6;    // velocities per spatial body
+// a spatial product's translational part (Run6::trans), from the two blocks' jointPointRows:
+// general; both 3 (both rows 0..2 +-I, the other rows zero: the diagonal of rows 0..2 only);
+// one of them 0 (none)
+constexpr int kTransGeneral = 0, kTransPoint = 1, kTransZero = 2;
 constexpr int kMi = 12;  // values per body of a spatial M^-1
 
 // W = J M^-1 for the R (or rows) rows of one block: the translational part times 1/m, the
@@ -146,7 +150,11 @@ inline void blockTimesMinv(const double* __restrict J, const double* __restrict 
 // C(row r, col c) (+)= sum_k W(r, k) J(c, k) for every product of a run: RA rows of a against
 // RB rows of b (the lower part when Diagonal, RB = RA); both sizes known, so that the loops
 // unroll whole
-template <int RA, int RB, bool Diagonal, bool Assign, class Product>
+// Trans (kTrans*): the translational columns' part of each sum, which the
+// blocks' structure (System::jointPointRows) makes known: general, a point's (the product of
+// the two diagonals of rows 0..2 only) or none. The terms left are summed in the general
+// order, so C is the same bits (up to the sign of a zero) at half the multiplications.
+template <int RA, int RB, bool Diagonal, bool Assign, int Trans, class Product>
 void runProducts6(const Product* p, const Product* end, const double* __restrict W, const double* __restrict J,
                   double* __restrict C) {
   for (; p != end; ++p) {
@@ -159,7 +167,13 @@ void runProducts6(const Product* p, const Product* end, const double* __restrict
       const double w0 = wr[0], w1 = wr[1], w2 = wr[2], w3 = wr[3], w4 = wr[4], w5 = wr[5];
       for (int c = 0; c < (Diagonal ? r + 1 : RB); ++c) {
         const double* jc = j + kW * c;
-        const double v = w0 * jc[0] + w1 * jc[1] + w2 * jc[2] + w3 * jc[3] + w4 * jc[4] + w5 * jc[5];
+        double v;
+        if constexpr (Trans == kTransGeneral)
+          v = w0 * jc[0] + w1 * jc[1] + w2 * jc[2] + w3 * jc[3] + w4 * jc[4] + w5 * jc[5];
+        else if (Trans == kTransPoint && r < 3 && r == c)
+          v = wr[r] * jc[r] + w3 * jc[3] + w4 * jc[4] + w5 * jc[5];
+        else
+          v = w3 * jc[3] + w4 * jc[4] + w5 * jc[5];
         if constexpr (Assign) Crow[c] = v;
         else Crow[c] += v;
       }
@@ -167,55 +181,70 @@ void runProducts6(const Product* p, const Product* end, const double* __restrict
   }
 }
 
-template <int RA, bool Diagonal, bool Assign, class Product>
+template <int RA, bool Diagonal, bool Assign, int Trans, class Product>
 void runRowsB6(int rb, const Product* b, const Product* e, const double* W, const double* J, double* C) {
   if constexpr (Diagonal) {
-    runProducts6<RA, RA, true, Assign>(b, e, W, J, C);
+    runProducts6<RA, RA, true, Assign, Trans>(b, e, W, J, C);
     return;
   }
   switch (rb) {
-    case 1: runProducts6<RA, 1, false, Assign>(b, e, W, J, C); break;
-    case 2: runProducts6<RA, 2, false, Assign>(b, e, W, J, C); break;
-    case 3: runProducts6<RA, 3, false, Assign>(b, e, W, J, C); break;
-    case 4: runProducts6<RA, 4, false, Assign>(b, e, W, J, C); break;
-    case 5: runProducts6<RA, 5, false, Assign>(b, e, W, J, C); break;
-    case 6: runProducts6<RA, 6, false, Assign>(b, e, W, J, C); break;
+    case 1: runProducts6<RA, 1, false, Assign, Trans>(b, e, W, J, C); break;
+    case 2: runProducts6<RA, 2, false, Assign, Trans>(b, e, W, J, C); break;
+    case 3: runProducts6<RA, 3, false, Assign, Trans>(b, e, W, J, C); break;
+    case 4: runProducts6<RA, 4, false, Assign, Trans>(b, e, W, J, C); break;
+    case 5: runProducts6<RA, 5, false, Assign, Trans>(b, e, W, J, C); break;
+    case 6: runProducts6<RA, 6, false, Assign, Trans>(b, e, W, J, C); break;
+    default: break;
+  }
+}
+
+template <bool Diagonal, bool Assign, int Trans, class Product>
+void runRowsA6(int ra, int rb, const Product* b, const Product* e, const double* W, const double* J, double* C) {
+  switch (ra) {
+    case 1: runRowsB6<1, Diagonal, Assign, Trans>(rb, b, e, W, J, C); break;
+    case 2: runRowsB6<2, Diagonal, Assign, Trans>(rb, b, e, W, J, C); break;
+    case 3: runRowsB6<3, Diagonal, Assign, Trans>(rb, b, e, W, J, C); break;
+    case 4: runRowsB6<4, Diagonal, Assign, Trans>(rb, b, e, W, J, C); break;
+    case 5: runRowsB6<5, Diagonal, Assign, Trans>(rb, b, e, W, J, C); break;
+    case 6: runRowsB6<6, Diagonal, Assign, Trans>(rb, b, e, W, J, C); break;
     default: break;
   }
 }
 
 template <bool Diagonal, bool Assign, class Product>
-void runKind6(int ra, int rb, const Product* b, const Product* e, const double* W, const double* J, double* C) {
-  switch (ra) {
-    case 1: runRowsB6<1, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    case 2: runRowsB6<2, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    case 3: runRowsB6<3, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    case 4: runRowsB6<4, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    case 5: runRowsB6<5, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    case 6: runRowsB6<6, Diagonal, Assign>(rb, b, e, W, J, C); break;
-    default: break;
+void runKind6(int trans, int ra, int rb, const Product* b, const Product* e, const double* W, const double* J,
+              double* C) {
+  switch (trans) {
+    case kTransPoint: runRowsA6<Diagonal, Assign, kTransPoint>(ra, rb, b, e, W, J, C); break;
+    case kTransZero: runRowsA6<Diagonal, Assign, kTransZero>(ra, rb, b, e, W, J, C); break;
+    default: runRowsA6<Diagonal, Assign, kTransGeneral>(ra, rb, b, e, W, J, C); break;
   }
 }
 
-// out(r) += J(r, :) . x
-template <int R>
+// out(r) += J(r, :) . x; P: System::jointPointRows of the block (3, 0, or -1: general), whose
+// known zeros are skipped as in runProducts6
+template <int R, int P>
 inline void addJx6(const double* __restrict J, const double* __restrict x, double* __restrict out, int rows) {
   const int n = R ? R : rows;
   const double x0 = x[0], x1 = x[1], x2 = x[2], x3 = x[3], x4 = x[4], x5 = x[5];
   for (int r = 0; r < n; ++r) {
     const double* j = J + kW * r;
-    out[r] += j[0] * x0 + j[1] * x1 + j[2] * x2 + j[3] * x3 + j[4] * x4 + j[5] * x5;
+    if constexpr (P < 0) out[r] += j[0] * x0 + j[1] * x1 + j[2] * x2 + j[3] * x3 + j[4] * x4 + j[5] * x5;
+    else if (r < P) out[r] += j[r] * x[r] + j[3] * x3 + j[4] * x4 + j[5] * x5;
+    else out[r] += j[3] * x3 + j[4] * x4 + j[5] * x5;
   }
 }
 
-// x -= M^-1 J^T y
-template <int R>
+// x -= M^-1 J^T y (P as in addJx6)
+template <int R, int P>
 inline void subMinvJty6(const double* __restrict J, const double* __restrict y, const double* __restrict mi,
                         double* __restrict x, int rows) {
   const int n = R ? R : rows;
   double s[kW] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  if constexpr (P == 3)
+    for (int k = 0; k < 3; ++k) s[k] = J[(kW + 1) * k] * y[k];
   for (int r = 0; r < n; ++r)
-    for (int k = 0; k < kW; ++k) s[k] += J[kW * r + k] * y[r];
+    for (int k = P < 0 ? 0 : 3; k < kW; ++k) s[k] += J[kW * r + k] * y[r];
   const double* Ji = mi + 3;
   x[0] -= mi[0] * s[0];
   x[1] -= mi[1] * s[1];
@@ -380,10 +409,11 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e) {
       if (e->offset + static_cast<std::size_t>(width_ * e->rows) > UINT32_MAX)
         throw std::invalid_argument("SchurComplement: Jacobian of 2^32 entries or more");
-      ends_.push_back({static_cast<std::uint32_t>(e->offset), 0, e->body, e->rows, crow0[a]});
+      ends_.push_back({static_cast<std::uint32_t>(e->offset), 0, e->body, e->rows,
+                       static_cast<std::int16_t>(sys.jointPointRows(joints[a])), crow0[a]});
     }
   }
-  const auto by_rows = [](const End& x, const End& y) { return x.rows < y.rows; };
+  const auto by_rows = [](const End& x, const End& y) { return x.rows < y.rows || (x.rows == y.rows && x.point < y.point); };
   // (a model of one joint type is sorted already: no merge buffer as large as the ends)
   if (!std::is_sorted(ends_.begin(), ends_.end(), by_rows)) std::stable_sort(ends_.begin(), ends_.end(), by_rows);
   std::size_t w = 0;
@@ -395,7 +425,8 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     e.w_offset = static_cast<std::uint32_t>(w);  // below 2^32: as the Jacobian, which is as large
     w += static_cast<std::size_t>(width_ * e.rows);
     body_end.emplace_back(e.body, static_cast<int>(k));
-    if (end_runs_.empty() || end_runs_.back().rows != e.rows) end_runs_.push_back({e.rows, k, k});
+    if (end_runs_.empty() || end_runs_.back().rows != e.rows || end_runs_.back().point != e.point)
+      end_runs_.push_back({e.rows, e.point, k, k});
     end_runs_.back().end = k + 1;
   }
   // planar products form W themselves (see Product)
@@ -418,8 +449,9 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
 
   // products: each ordered pair of blocks on a common body in the lower triangle of C, sorted
   // into runs by kind, the first into each block assigning (model order within a block).
-  // Spatial kinds: off-diagonal (ra, rb) = 6 (ra - 1) + rb - 1, diagonal (r, r) = 36 + r - 1
-  constexpr int kKinds6 = 42;
+  // Spatial kinds: off-diagonal (ra, rb) = 6 (ra - 1) + rb - 1, diagonal (r, r) = 36 + r - 1,
+  // plus 42 trans (kTrans*)
+  constexpr int kKinds6 = 3 * 42;
   std::vector<std::vector<Product>> runs(kRuns);
   std::vector<std::vector<std::uint32_t>> diag_runs(kRuns);
   std::vector<std::vector<Product6>> runs6(width_ == kW ? 2 * kKinds6 : 0);
@@ -456,7 +488,10 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
           p.c_offset = c_offset;
           for (int r = 0; r < ea.rows; ++r)
             p.row_off[r] = static_cast<std::int32_t>(C_.pos(ea.crow0 + r, eb.crow0) - p.c_offset);
-          runs6[2 * kind + (first ? 0 : 1)].push_back(p);
+          const int trans = ea.point == 0 || eb.point == 0  ? kTransZero
+                            : ea.point == 3 && eb.point == 3 ? kTransPoint
+                                                             : kTransGeneral;
+          runs6[2 * (42 * trans + kind) + (first ? 0 : 1)].push_back(p);
         } else if (diagonal) {
           diag_runs[2 * kind + (first ? 0 : 1)].push_back(static_cast<std::uint32_t>(ia));
         } else {
@@ -467,10 +502,11 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
   const auto run = [](int kind, bool assign, std::size_t b, std::size_t e) { return Run{kind, assign, b, e}; };
   flattenRuns(runs, products_, runs_, run);
   flattenRuns(diag_runs, diag_products_, diag_runs_, run);
-  flattenRuns(runs6, products6_, runs6_, [](int kind, bool assign, std::size_t b, std::size_t e) {
+  flattenRuns(runs6, products6_, runs6_, [](int kind_trans, bool assign, std::size_t b, std::size_t e) {
+    const int trans = kind_trans / 42, kind = kind_trans % 42;
     const bool diagonal = kind >= 36;
     const int ra = diagonal ? kind - 35 : kind / 6 + 1, rb = diagonal ? ra : kind % 6 + 1;
-    return Run6{ra, rb, diagonal, assign, b, e};
+    return Run6{ra, rb, trans, diagonal, assign, b, e};
   });
   gaps_.clear();
   for (std::size_t k = 0; k < covered.size();) {
@@ -516,7 +552,7 @@ void SchurComplement::assemble(const Evaluation& ev, const double* m_inv) {
 
 void SchurComplement::assembleSpatial(const Evaluation& ev, const double* m_inv) {
   // STEP 2 as in assemble(), with M^-1 per body a 6 x 6 block: diag(1/m I, J^-1)
-  forEndRuns<6>([&](auto rows, const End* b, const End* e) {
+  forEndRuns6([&](auto rows, auto, const End* b, const End* e) {
     for (; b != e; ++b)
       blockTimesMinv<rows()>(ev.jac.data() + b->jac_offset, m_inv + kMi * b->body, W_.data() + b->w_offset, b->rows);
   });
@@ -527,12 +563,13 @@ void SchurComplement::assembleSpatial(const Evaluation& ev, const double* m_inv)
   for (const Run6& r : runs6_) {
     const Product6* b = products6_.data() + r.begin;
     const Product6* e = products6_.data() + r.end;
+    const double* J = ev.jac.data();
     if (r.diagonal) {
-      if (r.assign) runKind6<true, true>(r.rows_a, r.rows_b, b, e, W_.data(), ev.jac.data(), Cv);
-      else runKind6<true, false>(r.rows_a, r.rows_b, b, e, W_.data(), ev.jac.data(), Cv);
+      if (r.assign) runKind6<true, true>(r.trans, r.rows_a, r.rows_b, b, e, W_.data(), J, Cv);
+      else runKind6<true, false>(r.trans, r.rows_a, r.rows_b, b, e, W_.data(), J, Cv);
     } else {
-      if (r.assign) runKind6<false, true>(r.rows_a, r.rows_b, b, e, W_.data(), ev.jac.data(), Cv);
-      else runKind6<false, false>(r.rows_a, r.rows_b, b, e, W_.data(), ev.jac.data(), Cv);
+      if (r.assign) runKind6<false, true>(r.trans, r.rows_a, r.rows_b, b, e, W_.data(), J, Cv);
+      else runKind6<false, false>(r.trans, r.rows_a, r.rows_b, b, e, W_.data(), J, Cv);
     }
   }
   for (std::size_t p : removed_diag_) Cv[p] = 1.0;
@@ -553,7 +590,11 @@ template <class End>
 inline void addEndJx(const End& e, int width, const double* jac, const double* x, double* out) {
   const double* J = jac + e.jac_offset;
   if (width == kW) {
-    addJx6<0>(J, x + kW * e.body, out, e.rows);
+    switch (e.point) {
+      case 3: addJx6<0, 3>(J, x + kW * e.body, out, e.rows); break;
+      case 0: addJx6<0, 0>(J, x + kW * e.body, out, e.rows); break;
+      default: addJx6<0, -1>(J, x + kW * e.body, out, e.rows); break;
+    }
     return;
   }
   switch (e.rows) {
@@ -568,7 +609,12 @@ template <class End>
 inline void subEndMinvJty(const End& e, int width, const double* jac, const double* y, const double* m_inv, double* x) {
   const double* J = jac + e.jac_offset;
   if (width == kW) {
-    subMinvJty6<0>(J, y, m_inv + kMi * e.body, x + kW * e.body, e.rows);
+    const double* mi = m_inv + kMi * e.body;
+    switch (e.point) {
+      case 3: subMinvJty6<0, 3>(J, y, mi, x + kW * e.body, e.rows); break;
+      case 0: subMinvJty6<0, 0>(J, y, mi, x + kW * e.body, e.rows); break;
+      default: subMinvJty6<0, -1>(J, y, mi, x + kW * e.body, e.rows); break;
+    }
     return;
   }
   switch (e.rows) {
@@ -620,8 +666,9 @@ void SchurComplement::loadRhs(const Evaluation& ev, const double* r2, const doub
 
 void SchurComplement::addJxSpatial(const Evaluation& ev, const double* x) {
   const double* jac = ev.jac.data();
-  forEndRuns<6>([&](auto rows, const End* b, const End* e) {
-    for (; b != e; ++b) addJx6<rows()>(jac + b->jac_offset, x + kW * b->body, rhs_.data() + b->crow0, b->rows);
+  forEndRuns6([&](auto rows, auto point, const End* b, const End* e) {
+    for (; b != e; ++b)
+      addJx6<rows(), point()>(jac + b->jac_offset, x + kW * b->body, rhs_.data() + b->crow0, b->rows);
   });
 }
 
@@ -645,10 +692,10 @@ void SchurComplement::unloadSolution(const Evaluation& ev, const double* m_inv, 
 
 void SchurComplement::subMinvJtySpatial(const Evaluation& ev, const double* m_inv, double* x) const {
   const double* jac = ev.jac.data();
-  forEndRuns<6>([&](auto rows, const End* b, const End* e) {
+  forEndRuns6([&](auto rows, auto point, const End* b, const End* e) {
     for (; b != e; ++b)
-      subMinvJty6<rows()>(jac + b->jac_offset, rhs_.data() + b->crow0, m_inv + kMi * b->body, x + kW * b->body,
-                          b->rows);
+      subMinvJty6<rows(), point()>(jac + b->jac_offset, rhs_.data() + b->crow0, m_inv + kMi * b->body,
+                                   x + kW * b->body, b->rows);
   });
 }
 

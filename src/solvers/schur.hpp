@@ -82,7 +82,10 @@ class SchurComplement {
   // entries or more; W, spatial only, is never larger than the Jacobian)
   struct End {
     std::uint32_t jac_offset, w_offset;  // block in Evaluation::jac, in W_ (spatial)
-    int body, rows, crow0;               // body, block rows, first C row of the joint
+    int body;
+    std::int16_t rows;                   // block rows
+    std::int16_t point;                  // System::jointPointRows (spatial; -1 planar)
+    int crow0;                           // first C row of the joint
   };
   // W^{a,k} (Phi_q^{b,k})^T into the block (a, b) of C, body k shared by joints a and b. The
   // products are kept in runs of one kind (rows of a, rows of b, diagonal or not) and one mode:
@@ -109,8 +112,10 @@ class SchurComplement {
     std::uint32_t w_offset, j_offset;
     std::int32_t row_off[kMaxRows];
   };
+  // trans: the translational columns' products, from the two blocks' System::jointPointRows
+  // (schur.cpp: kTransGeneral, kTransPoint, kTransZero)
   struct Run6 {
-    int rows_a, rows_b;
+    int rows_a, rows_b, trans;
     bool diagonal, assign;
     std::size_t begin, end;  // products6_[begin, end)
   };
@@ -135,10 +140,28 @@ class SchurComplement {
   int c2m_offset_ = -1;         // the model row of C row i is c2m_offset_ + i for every i, or -1
   std::vector<End> ends_;       // grouped by rows, C order within
   struct EndRun {
-    int rows;
-    std::size_t begin, end;     // ends_[begin, end) have this many rows
+    int rows, point;
+    std::size_t begin, end;     // ends_[begin, end) have this many rows and this End::point
   };
   std::vector<EndRun> end_runs_;
+  /// The spatial sweeps: f(rows, point, first, last) for each run of ends, rows as forEndRuns<6>
+  /// gives it and point an integral constant 3, 0 or -1 (End::point; -1 for any other value).
+  template <class F>
+  void forEndRuns6(F&& f) const {
+    for (const EndRun& r : end_runs_) {
+      const End* b = ends_.data() + r.begin;
+      const End* e = ends_.data() + r.end;
+      const auto withRows = [&](auto point) {
+        [&]<int... R>(std::integer_sequence<int, R...>) {
+          if (!((r.rows == R + 1 ? (f(std::integral_constant<int, R + 1>{}, point, b, e), true) : false) || ...))
+            f(std::integral_constant<int, 0>{}, point, b, e);
+        }(std::make_integer_sequence<int, 6>{});
+      };
+      if (r.point == 3) withRows(std::integral_constant<int, 3>{});
+      else if (r.point == 0) withRows(std::integral_constant<int, 0>{});
+      else withRows(std::integral_constant<int, -1>{});
+    }
+  }
   /// f(rows, first, last) for each run of ends of one block size, rows an integral constant
   /// 1 ... kMax (3 for planar sweeps, 6 for spatial ones: the planar ones keep their three
   /// cases), 0 for any other size (read End::rows)

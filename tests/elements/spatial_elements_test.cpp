@@ -163,6 +163,7 @@ struct Element {
   std::string name;
   int rows;
   std::function<void(const ConstraintView3&)> eval;
+  int point_rows = kGeneralTranslation;  // the type's kPointRows (primitives: not declared)
 };
 
 JointGeometry3 randomGeometry(Rng& rng) {
@@ -180,15 +181,17 @@ JointGeometry3 randomGeometry(Rng& rng) {
 
 template <class E>
 Element joint(const JointGeometry3& g) {
-  return {E::kName, E::kRows, [g](const ConstraintView3& v) { E::evaluate(g, v); }};
+  return {E::kName, E::kRows, [g](const ConstraintView3& v) { E::evaluate(g, v); }, E::kPointRows};
 }
 template <class E>
 Element driver(const JointGeometry3& g) {
-  return {E::kName, E::kRows, [g](const ConstraintView3& v) {
+  return {E::kName, E::kRows,
+          [g](const ConstraintView3& v) {
             double f[3];
             driverFunction(v.t, f);
             E::evaluate(g, f, v);
-          }};
+          },
+          E::kPointRows};
 }
 
 /// Every primitive (with arbitrary, not unit, vectors), joint and driver, random geometry.
@@ -284,6 +287,31 @@ TEST(SpatialConstraints, JacobianBlocksAreDifferencesOfPhiAlongTheRetraction) {
               << e.name << " state " << state << " body " << k << "\nJ =\n" << r.J[k] << "\nfd =\n" << fd;
         }
       }
+}
+
+// kPointRows, on which the solvers' products rely (they skip the zeros it declares): rows
+// 0 .. P-1 of the translational columns are +I for body i and -I for body j, every other
+// entry of them zero, exactly, at any state
+TEST(SpatialConstraints, TranslationalColumnsAreWhatTheTypeDeclares) {
+  Rng rng(19);
+  int declared = 0;
+  for (int state = 0; state < kStates; ++state)
+    for (const auto& [bi, bj] : statePairs(rng))
+      for (const Element& e : allElements(rng)) {
+        if (e.point_rows == kGeneralTranslation) continue;
+        ASSERT_TRUE(e.point_rows == 0 || (e.point_rows == 3 && e.rows >= 3)) << e.name;
+        ++declared;
+        const Result r = evaluate(e, frameOf(bi), frameOf(bj), bi.ground, bj.ground, rng.uniform(-1.0, 2.0));
+        for (int k = 0; k < 2; ++k) {
+          if (k == 0 ? bi.ground : bj.ground) continue;
+          for (int row = 0; row < e.rows; ++row)
+            for (int c = 0; c < 3; ++c) {
+              const double expected = row < e.point_rows && c == row ? (k == 0 ? 1.0 : -1.0) : 0.0;
+              EXPECT_EQ(r.J[k](row, c), expected) << e.name << " body " << k << " row " << row << " column " << c;
+            }
+        }
+      }
+  EXPECT_EQ(declared, kStates * 3 * 5);  // spherical, revolute, universal, fixed (3); the revolute driver (0)
 }
 
 TEST(SpatialConstraints, RateOfPhiAlongAMotionIsJvPlusPhiT) {

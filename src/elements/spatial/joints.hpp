@@ -36,6 +36,12 @@
 //   translational  cylindrical; dot-1 (g_i, f_j): no rotation about the axis (f_j = f_i)  5
 //   fixed          spherical; dot-1 (f_i, h_j), dot-1 (g_i, h_j), dot-1 (g_i, f_j)         6
 //   distance       distance (axes and references unused)                                 1
+// The translational (r') columns of a joint's Jacobian blocks, declared by each type as
+// kPointRows so that the solvers skip the products they know (SchurComplement, System's
+// Jacobian products): 3 when rows 0..2 are a spherical point's (+I for body i, -I for body j)
+// and every other row's are zero; 0 when every row's are zero (a function of the orientations
+// alone); kGeneralTranslation otherwise. tests/elements/spatial_elements_test.cpp checks each
+// type's declaration against its evaluated Jacobian, entry by entry.
 // Units: the point, dot-2 and distance rows are lengths; the dot-1 rows are dimensionless
 // (cosines of angles near pi/2: an angle in radians to first order), as the planar angle rows.
 // Assembled: P_j = P_i (+ a slide along h_i), h_j = h_i (universal: h_j normal to h_i),
@@ -224,15 +230,20 @@ inline JointVectors jointVectors(const JointGeometry3& jg, const Frame3& fi, con
 
 // ---- joints ----------------------------------------------------------------------------------
 
+/// kPointRows of a type whose translational columns are general (see the header).
+inline constexpr int kGeneralTranslation = -1;
+
 struct Spherical {
   static constexpr const char* kName = "spherical";
   static constexpr int kRows = 3;
+  static constexpr int kPointRows = 3;
   static void evaluate(const JointGeometry3& jg, const ConstraintView3& v) { spherical(jg.point_i, jg.point_j, v, 0); }
 };
 
 struct Revolute {
   static constexpr const char* kName = "revolute";
   static constexpr int kRows = 5;
+  static constexpr int kPointRows = 3;
   static void evaluate(const JointGeometry3& jg, const ConstraintView3& v) {
     spherical(jg.point_i, jg.point_j, v, 0);
     const JointVectors a = jointVectors(jg, *v.f[0], *v.f[1]);
@@ -244,6 +255,7 @@ struct Revolute {
 struct Universal {
   static constexpr const char* kName = "universal";
   static constexpr int kRows = 4;
+  static constexpr int kPointRows = 3;
   static void evaluate(const JointGeometry3& jg, const ConstraintView3& v) {
     spherical(jg.point_i, jg.point_j, v, 0);
     dot1(v.f[0]->A * jg.axis_i, v.f[1]->A * jg.axis_j, v, 3);
@@ -253,6 +265,7 @@ struct Universal {
 struct Cylindrical {
   static constexpr const char* kName = "cylindrical";
   static constexpr int kRows = 4;
+  static constexpr int kPointRows = kGeneralTranslation;
   static void evaluate(const JointGeometry3& jg, const ConstraintView3& v) {
     const JointVectors a = jointVectors(jg, *v.f[0], *v.f[1]);
     evaluateRows(a, v);
@@ -269,6 +282,7 @@ struct Cylindrical {
 struct Translational {
   static constexpr const char* kName = "translational";
   static constexpr int kRows = 5;
+  static constexpr int kPointRows = kGeneralTranslation;
   static void evaluate(const JointGeometry3& jg, const ConstraintView3& v) {
     const JointVectors a = jointVectors(jg, *v.f[0], *v.f[1]);
     Cylindrical::evaluateRows(a, v);
@@ -279,6 +293,7 @@ struct Translational {
 struct Fixed {
   static constexpr const char* kName = "fixed";
   static constexpr int kRows = 6;
+  static constexpr int kPointRows = 3;
   static void evaluate(const JointGeometry3& jg, const ConstraintView3& v) {
     spherical(jg.point_i, jg.point_j, v, 0);
     const JointVectors a = jointVectors(jg, *v.f[0], *v.f[1]);
@@ -291,6 +306,7 @@ struct Fixed {
 struct Distance {
   static constexpr const char* kName = "distance";
   static constexpr int kRows = 1;
+  static constexpr int kPointRows = kGeneralTranslation;
   static void evaluate(const JointGeometry3& jg, const ConstraintView3& v) {
     const Frame3& fi = *v.f[0];
     const Frame3& fj = *v.f[1];
@@ -319,6 +335,7 @@ inline RelativeAngle relativeAngle(const JointGeometry3& jg, const Frame3& fi, c
 struct RevoluteDriver {
   static constexpr const char* kName = "revolute_driver";
   static constexpr int kRows = 1;
+  static constexpr int kPointRows = 0;
   static void evaluate(const JointGeometry3& jg, const double f[3], const ConstraintView3& v) {
     const Frame3& fi = *v.f[0];
     const Frame3& fj = *v.f[1];
@@ -345,6 +362,7 @@ struct RevoluteDriver {
 struct TranslationalDriver {
   static constexpr const char* kName = "translational_driver";
   static constexpr int kRows = 1;
+  static constexpr int kPointRows = kGeneralTranslation;
   static void evaluate(const JointGeometry3& jg, const double f[3], const ConstraintView3& v) {
     const Frame3& fi = *v.f[0];
     const Frame3& fj = *v.f[1];
