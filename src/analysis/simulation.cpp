@@ -4,7 +4,6 @@
 #include "elements/spatial/frame.hpp"
 
 #include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
 
 #include <algorithm>
 #include <chrono>
@@ -107,21 +106,12 @@ std::string nonFiniteState(const Model& m, double t, const double* q, const doub
   return {};
 }
 
-// The Newton matrix of generalized-alpha on a spatial model, [M + E, Phi_q^T; Phi_q, 0] with
-// E = -(c_d D + c_k K), K and D the loads' Jacobians in the tangent space (System::
-// loadJacobiansSpatial: central differences, the spatial loads having no analytic ones), M the
-// bodies' 6 x 6 blocks diag(m I, J). Factorised by Eigen's SparseLU (its column ordering, the
-// pattern analysed once: every entry of the blocks is kept, zero or not, so it never changes).
-// E is taken whole, not only its positive part as the planar ImplicitNewton's extra rows take
-// it: an LU needs no definiteness. Not the project's skyline (a spatial ImplicitNewton of 6-column
-// blocks is the next step): setup allocates, as the factorisation does, once per Newton setup.
+// Spatial models' Newton matrix is the planar one's (ImplicitNewton, 6-column blocks) with the
+// loads' Jacobians in the tangent space, K and D, from System::loadJacobiansSpatial (central
+// differences: the spatial loads have no analytic ones), 144 values a load each; d: the
+// tangent b_q of spatialNewtonSolve, r1 its right-hand side.
 struct Simulation::SpatialNewton {
-  std::vector<double> K, D;
-  std::vector<Eigen::Triplet<double>> entries;
-  Eigen::SparseMatrix<double> A;
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  bool analyzed = false;
-  Eigen::VectorXd rhs, x;
+  std::vector<double> K, D, d, r1;
 };
 
 Simulation::~Simulation() = default;
@@ -230,18 +220,15 @@ StepStatus Simulation::rhs(double t, const double* y, double* ydot) {
 }
 
 void Simulation::makeNewton() {
-  if (newton_ || sp_newton_) return;
+  if (newton_) return;
   if (sys_.dimension() == 3) {
     sp_newton_ = std::make_unique<SpatialNewton>();
-    const auto n = static_cast<std::size_t>(sys_.nv() + sys_.nc());
     sp_newton_->K.assign(144 * static_cast<std::size_t>(sys_.numLoads()), 0.0);
     sp_newton_->D = sp_newton_->K;
-    sp_newton_->rhs = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-    sp_newton_->x = sp_newton_->rhs;
-    sp_newton_->A.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-  } else {
-    newton_ = std::make_unique<ImplicitNewton>(sys_);
+    sp_newton_->d.assign(static_cast<std::size_t>(sys_.nv()), 0.0);
+    sp_newton_->r1 = sp_newton_->d;
   }
+  newton_ = std::make_unique<ImplicitNewton>(sys_);
   ev_newton_ = sys_.makeEvaluation();
   newton_r1_.assign(static_cast<std::size_t>(sys_.nv()), 0.0);
   newton_r2_.assign(static_cast<std::size_t>(sys_.nc()), 0.0);
@@ -250,55 +237,16 @@ void Simulation::makeNewton() {
 StepStatus Simulation::setupNewtonMatrix(double t, const double* y, double c_d, double c_k) {
   const int nq = sys_.nq();
   makeNewton();
+  linalg::FactorStatus st;
   if (sp_newton_) {
     SpatialNewton& sn = *sp_newton_;
-    const int nv = sys_.nv();
-    const int w = sys_.bodyWidth(), wl = 2 * w;  // velocities of a body (6), of a load's two (K, D: wl x wl)
     sys_.evaluate(t, y, y + nq, System::kJacobian, ev_newton_);
     sys_.loadJacobiansSpatial(t, y, y + nq, sn.K.data(), sn.D.data());
-    std::vector<Eigen::Triplet<double>>& e = sn.entries;
-    e.clear();
-    for (int b = 0; b < sys_.numBodies(); ++b) {
-      for (int k = 0; k < 3; ++k) e.emplace_back(w * b + k, w * b + k, sys_.bodyMass(b));
-      const double* J = sys_.inertia(b);
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) e.emplace_back(w * b + 3 + r, w * b + 3 + c, J[3 * r + c]);
-    }
-    for (int l = 0; l < sys_.numLoads(); ++l)
-      for (int r = 0; r < wl; ++r) {
-        const int br = sys_.loadBody(l, r / w);
-        if (br == kGround) continue;
-        for (int c = 0; c < wl; ++c) {
-          const int bc = sys_.loadBody(l, c / w);
-          if (bc == kGround) continue;
-          const std::size_t at = static_cast<std::size_t>(wl * wl) * static_cast<std::size_t>(l) + static_cast<std::size_t>(wl * r + c);
-          e.emplace_back(w * br + r % w, w * bc + c % w, -(c_d * sn.D[at] + c_k * sn.K[at]));
-        }
-      }
-    for (const JointEnd& je : sys_.ends()) {
-      const double* J = ev_newton_.jac.data() + je.offset;
-      const int r0 = nv + sys_.rowStart(je.joint);
-      for (int r = 0; r < je.rows; ++r)
-        for (int c = 0; c < w; ++c) {
-          e.emplace_back(r0 + r, w * je.body + c, J[w * r + c]);
-          e.emplace_back(w * je.body + c, r0 + r, J[w * r + c]);
-        }
-    }
-    for (int r : sys_.removedRows()) e.emplace_back(nv + r, nv + r, 1.0);
-    sn.A.setFromTriplets(e.begin(), e.end());
-    if (!sn.analyzed) {
-      sn.lu.analyzePattern(sn.A);
-      sn.analyzed = true;
-    }
-    sn.lu.factorize(sn.A);
-    if (sn.lu.info() != Eigen::Success) {
-      last_error_ = "the Newton matrix of the implicit step is singular (" + sn.lu.lastErrorMessage() + ")";
-      return StepStatus::recoverable;
-    }
-    return StepStatus::ok;
+    st = newton_->setup(ev_newton_, c_d, c_k, sn.K.data(), sn.D.data());
+  } else {
+    sys_.evaluate(t, y, y + nq, System::kJacobian | System::kForces | System::kForceJacobians, ev_newton_);
+    st = newton_->setup(ev_newton_, c_d, c_k);
   }
-  sys_.evaluate(t, y, y + nq, System::kJacobian | System::kForces | System::kForceJacobians, ev_newton_);
-  const linalg::FactorStatus st = newton_->setup(ev_newton_, c_d, c_k);
   if (!st.ok()) {
     last_error_ = "the Newton matrix of the implicit step is singular: " + st.message();
     return StepStatus::recoverable;
@@ -318,23 +266,12 @@ StepStatus Simulation::accelerationNewtonSetup(double t, const double* y, double
 }
 
 StepStatus Simulation::accelerationNewtonSolve(const double* r, double* x) {
-  if (sp_newton_ && sp_newton_->analyzed) {
-    SpatialNewton& sn = *sp_newton_;
-    const int nv = sys_.nv();
-    sys_.multiplyMass(r, sn.rhs.data());
-    sys_.multiplyJacobian(ev_newton_, r, sn.rhs.data() + nv);
-    for (int k : sys_.removedRows()) sn.rhs[nv + k] = 0.0;
-    sn.x = sn.lu.solve(sn.rhs);
-    std::copy(sn.x.data(), sn.x.data() + nv, x);
-    return StepStatus::ok;
-  }
   if (!newton_) {
     last_error_ = "accelerationNewtonSolve() before its setup";
     return StepStatus::fatal;
   }
   // (I - c_v S D - c_q S K) x = r:  [M + E, Phi_q^T; Phi_q, 0] [x; mu] = [M r; Phi_q r]
-  const double* m = sys_.massDiag().data();
-  for (int i = 0; i < sys_.nq(); ++i) newton_r1_[i] = m[i] * r[i];
+  sys_.multiplyMass(r, newton_r1_.data());
   sys_.multiplyJacobian(ev_newton_, r, newton_r2_.data());
   newton_->solveKkt(ev_newton_, newton_r1_.data(), newton_r2_.data(), x);
   return StepStatus::ok;
@@ -342,13 +279,18 @@ StepStatus Simulation::accelerationNewtonSolve(const double* r, double* x) {
 
 StepStatus Simulation::newtonSolve(const double* b, double* x) {
   const int nq = sys_.nq();
-  if (sp_newton_ && sp_newton_->analyzed && newton_q_.size() == static_cast<std::size_t>(nq)) {
-    spatialNewtonSolve(b, x);
-  } else if (newton_) {
-    newton_->solve(ev_newton_, newton_gamma_, b, b + nq, x, x + nq);
-  } else {
+  if (!newton_) {
     last_error_ = "newtonSolve() before newtonSetup()";
     return StepStatus::fatal;
+  }
+  if (sp_newton_) {
+    if (newton_q_.size() != static_cast<std::size_t>(nq)) {
+      last_error_ = "newtonSolve() after a setup of another method's Newton matrix";
+      return StepStatus::fatal;
+    }
+    spatialNewtonSolve(b, x);
+  } else {
+    newton_->solve(ev_newton_, newton_gamma_, b, b + nq, x, x + nq);
   }
   for (int i = nq + sys_.nv(); i < stateSize(); ++i) x[i] = b[i];  // the energy integrals: not stiff
   return StepStatus::ok;
@@ -365,12 +307,12 @@ void Simulation::spatialNewtonSolve(const double* b, double* x) {
   // with d = (b_r, 2 vec(p* (x) b_p)) per body, b_q in the tangent space (the inverse of P:
   // d(P x_v) = x_v), and E = -(gamma D + gamma^2 K) as set up
   SpatialNewton& sn = *sp_newton_;
-  const int nq = sys_.nq(), nv = sys_.nv(), nb = sys_.numBodies();
+  const int nq = sys_.nq(), nb = sys_.numBodies();
   const int w = sys_.bodyWidth(), wq = sys_.bodyPositionWidth(), wl = 2 * w;
   const double g = newton_gamma_;
   const double* bq = b;
   const double* bv = b + nq;
-  double* d = newton_r1_.data();  // (nv) the tangent b_q
+  double* d = sn.d.data();  // (nv) the tangent b_q
   for (int k = 0; k < nb; ++k) {
     const double* p = newton_q_.data() + wq * k + 3;
     const double* bp = bq + wq * k + 3;
@@ -378,7 +320,8 @@ void Simulation::spatialNewtonSolve(const double* b, double* x) {
                                        sp::Quat(bp[0], bp[1], bp[2], bp[3]));
     for (int c = 0; c < 3; ++c) d[w * k + c] = bq[wq * k + c], d[w * k + 3 + c] = 2.0 * t[1 + c];
   }
-  sys_.multiplyMass(bv, sn.rhs.data());
+  double* r1 = sn.r1.data();
+  sys_.multiplyMass(bv, r1);
   for (int l = 0; l < sys_.numLoads(); ++l)
     for (int r = 0; r < wl; ++r) {
       const int br = sys_.loadBody(l, r / w);
@@ -390,14 +333,12 @@ void Simulation::spatialNewtonSolve(const double* b, double* x) {
         sum += sn.K[static_cast<std::size_t>(wl * wl) * static_cast<std::size_t>(l) + static_cast<std::size_t>(wl * r + c)] *
                d[w * bc + c % w];
       }
-      sn.rhs[w * br + r % w] += g * sum;
+      r1[w * br + r % w] += g * sum;
     }
-  sys_.multiplyJacobian(ev_newton_, bv, sn.rhs.data() + nv);
-  for (int k : sys_.removedRows()) sn.rhs[nv + k] = 0.0;
-  sn.x = sn.lu.solve(sn.rhs);
+  sys_.multiplyJacobian(ev_newton_, bv, newton_r2_.data());
   double* xq = x;
   double* xv = x + nq;
-  std::copy(sn.x.data(), sn.x.data() + nv, xv);
+  newton_->solveKkt(ev_newton_, r1, newton_r2_.data(), xv);
   for (int k = 0; k < nb; ++k) {
     for (int c = 0; c < 3; ++c) xq[wq * k + c] = bq[wq * k + c] + g * xv[w * k + c];
     double rate[4];
@@ -569,8 +510,7 @@ void Simulation::start() {
                                 " is a multistep method (use rkf45, dopri5, bs32, rk4 or genalpha)");
   if (!(io.fixed_step > 0.0)) io.fixed_step = 1.0;  // the step is advance()'s; any method may take it
   stepper_ = makeIntegrator(*this, io);
-  // laid out here: advance() allocates nothing (planar models; a spatial model's Newton matrix,
-  // Eigen's SparseLU, allocates in its setups and solves)
+  // laid out here: advance() allocates nothing
   if (isImplicit(io.method)) makeNewton();
 }
 

@@ -146,8 +146,7 @@ class Simulation final : public Integrable {
   /// for a bad name, or bdf: a multistep method).
   void start();
   /// One step of h from the current state with the options' method, no error control, then the
-  /// projection of q and qd; allocates nothing (but generalized-alpha on a spatial model: its
-  /// Newton matrix's SparseLU allocates). On a non-ok status the state is unchanged and
+  /// projection of q and qd; allocates nothing. On a non-ok status the state is unchanged and
   /// lastError() says why. qdd and lambda of the new state: analyzer().acceleration.
   StepStatus advance(double h);
   /// Replaces the state of start()/advance() by (t, q, qd), q nq values, qd nv; project: moved onto
@@ -184,7 +183,7 @@ class Simulation final : public Integrable {
   const Integrator* running_ = nullptr;   // run()'s, while it runs (its steps for the progress)
   unsigned progress_count_ = 0;
   std::unique_ptr<ImplicitNewton> newton_;  // implicit methods, made on their first setup
-  struct SpatialNewton;                     // spatial models' (generalized-alpha), simulation.cpp
+  struct SpatialNewton;                     // spatial models' load Jacobians and workspace, simulation.cpp
   std::unique_ptr<SpatialNewton> sp_newton_;
   Evaluation ev_newton_;                    // Phi_q, K, D where the Newton matrix was set up
   double newton_gamma_ = 0.0;

@@ -13,49 +13,60 @@
 namespace skymbd {
 
 namespace {
-constexpr int kC = elements::kBodyCoords;
-constexpr int kSlot = 2 * kC;  // a load's 6 x 6 Jacobian: (body_i, body_j) x (x, y, phi)
-using Mat6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSlot, kSlot>;
+constexpr int kMaxSlot = 12;  // a load's Jacobian: (body_i, body_j) x velocities (planar 6 x 6, spatial 12 x 12)
+using MatE = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSlot, kMaxSlot>;
 }  // namespace
 
-ImplicitNewton::ImplicitNewton(const System& sys) : sys_(sys) {
-  // planar only: its extra rows G and the load Jacobians K, D are laid out for 3 columns and a
-  // diagonal M (spatial loads have no dQ/dq yet)
-  requirePlanar(sys, "implicit integrators' Newton solver");
-  if (kC != 3) throw std::logic_error("ImplicitNewton: planar bodies only");
-  const Model& m = sys.model();
+ImplicitNewton::ImplicitNewton(const System& sys)
+    : sys_(sys), w_(sys.bodyWidth()), slot_(2 * sys.bodyWidth()) {
+  if (w_ != 3 && w_ != 6) throw std::logic_error("ImplicitNewton: bodies of 3 or 6 velocities only");
   const int nj = sys.numJoints();
+  const int nl = sys.numLoads();
+  const auto slot = static_cast<std::size_t>(slot_);
   // the coordinates each load's K or D reaches, probed at the initial state and at a perturbed
   // one (a spring at rest has no geometric stiffness yet)
   std::vector<double> q, qd;
   sys.initialState(q, qd);
   Evaluation ev = sys.makeEvaluation();
-  std::vector<std::array<bool, kSlot>> active(m.loads.size());
+  std::vector<std::array<bool, kMaxSlot>> active(static_cast<std::size_t>(nl));
   for (auto& a : active) a.fill(false);
+  std::vector<double> K(slot * slot * static_cast<std::size_t>(nl)), D(K.size());
   std::mt19937_64 rng(20261215);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int probe = 0; probe < 2; ++probe) {
     if (probe == 1) {
-      for (double& v : q) v += 0.1 * u(rng);
+      if (w_ == 3) {
+        for (double& v : q) v += 0.1 * u(rng);
+      } else {  // along the tangent space, the quaternions kept unit
+        std::vector<double> dq(static_cast<std::size_t>(sys.nv()));
+        for (double& v : dq) v = 0.1 * u(rng);
+        sys.retract(q.data(), dq.data());
+      }
       for (double& v : qd) v += u(rng);
     }
-    sys.evaluate(0.0, q.data(), qd.data(), System::kForces | System::kForceJacobians, ev);
-    for (std::size_t l = 0; l < m.loads.size(); ++l) {
-      const double* K = ev.Kload.data() + kSlot * kSlot * l;
-      const double* D = ev.Dload.data() + kSlot * kSlot * l;
-      for (int r = 0; r < kSlot; ++r)
-        for (int c = 0; c < kSlot; ++c)
-          if (K[kSlot * r + c] != 0.0 || D[kSlot * r + c] != 0.0) active[l][r] = active[l][c] = true;
+    const double *Kp = nullptr, *Dp = nullptr;
+    if (w_ == 3) {
+      sys.evaluate(0.0, q.data(), qd.data(), System::kForces | System::kForceJacobians, ev);
+      Kp = ev.Kload.data(), Dp = ev.Dload.data();
+    } else {
+      sys.loadJacobiansSpatial(0.0, q.data(), qd.data(), K.data(), D.data());
+      Kp = K.data(), Dp = D.data();
+    }
+    for (int l = 0; l < nl; ++l) {
+      const double* Kl = Kp + slot * slot * static_cast<std::size_t>(l);
+      const double* Dl = Dp + slot * slot * static_cast<std::size_t>(l);
+      for (int r = 0; r < slot_; ++r)
+        for (int c = 0; c < slot_; ++c)
+          if (Kl[slot_ * r + c] != 0.0 || Dl[slot_ * r + c] != 0.0) active[l][r] = active[l][c] = true;
     }
   }
-  for (std::size_t l = 0; l < m.loads.size(); ++l) {
-    const Load& ld = m.loads[l];
-    const int b[2] = {ld.body, elements::forceType(ld.type).bodies == 2 ? ld.body_j : kGround};
+  for (int l = 0; l < nl; ++l) {
+    const int b[2] = {sys.loadBody(l, 0), sys.loadBody(l, 1)};
     ForceRows f{};
-    f.load = static_cast<int>(l);
+    f.load = l;
     for (int s = 0; s < 2; ++s) {
       if (b[s] < 0) {
-        for (int c = 0; c < kC; ++c) active[l][kC * s + c] = false;
+        for (int c = 0; c < w_; ++c) active[l][w_ * s + c] = false;
         continue;
       }
       f.slot[f.nbody] = s;
@@ -63,7 +74,7 @@ ImplicitNewton::ImplicitNewton(const System& sys) : sys_(sys) {
       ++f.nbody;
     }
     if (f.nbody == 2 && f.body[0] == f.body[1]) throw std::invalid_argument("ImplicitNewton: a load on one body twice");
-    for (int k = 0; k < kSlot; ++k)
+    for (int k = 0; k < slot_; ++k)
       if (active[l][k]) f.coord[f.rows++] = k;
     if (f.rows > 0) forces_.push_back(f);
   }
@@ -104,7 +115,7 @@ ImplicitNewton::ImplicitNewton(const System& sys) : sys_(sys) {
   auto add = [&](const Block& b) {
     body_blocks_[b.body].push_back(static_cast<int>(blocks_.size()));
     blocks_.push_back(b);
-    w += static_cast<std::size_t>(kC * b.rows);
+    w += static_cast<std::size_t>(w_ * b.rows);
   };
   for (int j = 0; j < nj; ++j)
     for (const JointEnd* e = sys.endsBegin(j); e != sys.endsEnd(j); ++e) add({e->body, e->rows, node_row[j], false, e->offset});
@@ -115,27 +126,32 @@ ImplicitNewton::ImplicitNewton(const System& sys) : sys_(sys) {
     for (int s = 0; s < f.nbody; ++s) {
       f.block[s] = blocks_.size();
       add({f.body[s], f.rows, f.crow, true, goff});
-      goff += static_cast<std::size_t>(kC * f.rows);
+      goff += static_cast<std::size_t>(w_ * f.rows);
     }
   }
   G_.assign(goff, 0.0);
   W_.assign(w, 0.0);
   wofs_.clear();
-  for (std::size_t k = 0, o = 0; k < blocks_.size(); o += static_cast<std::size_t>(kC * blocks_[k].rows), ++k) wofs_.push_back(o);
-  r1_.assign(static_cast<std::size_t>(sys.nq()), 0.0);
+  for (std::size_t k = 0, o = 0; k < blocks_.size(); o += static_cast<std::size_t>(w_ * blocks_[k].rows), ++k) wofs_.push_back(o);
+  r1_.assign(static_cast<std::size_t>(sys.nv()), 0.0);
   u_ = r1_;
+  acc_ = r1_;
   rhs_.assign(static_cast<std::size_t>(C_.size()), 0.0);
   r2_.assign(static_cast<std::size_t>(sys.nc()), 0.0);
 }
 
-linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double c_d, double c_k) {
+linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double c_d, double c_k, const double* Kload,
+                                           const double* Dload) {
   // G of each force element: the positive eigenpairs of the symmetric part of
   // E = -(gamma D + gamma^2 K) over its active coordinates
-  Mat6 E;
-  Eigen::SelfAdjointEigenSolver<Mat6> eig(kSlot);
+  const int kSlot = slot_, kC = w_;
+  if (!Kload) Kload = ev.Kload.data();
+  if (!Dload) Dload = ev.Dload.data();
+  MatE E;
+  Eigen::SelfAdjointEigenSolver<MatE> eig(kSlot);
   for (const ForceRows& f : forces_) {
-    const double* K = ev.Kload.data() + kSlot * kSlot * f.load;
-    const double* D = ev.Dload.data() + kSlot * kSlot * f.load;
+    const double* K = Kload + kSlot * kSlot * f.load;
+    const double* D = Dload + kSlot * kSlot * f.load;
     const int n = f.rows;
     E.resize(n, n);
     for (int a = 0; a < n; ++a)
@@ -162,14 +178,22 @@ linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double c_d, dou
       }
     }
   }
-  // W = block M^-1, then C_ext body by body: every pair of blocks on it
-  const double* m_inv = sys_.massInvDiag().data();
+  // W = block M^-1 (spatial: the rotational part times J^-1, symmetric), then C_ext body by
+  // body: every pair of blocks on it
+  const double* m_inv = sys_.massInverse().data();
+  const int mw = sys_.massInverseWidth();
   for (std::size_t k = 0; k < blocks_.size(); ++k) {
     const Block& b = blocks_[k];
     const double* J = values(ev, b);
     double* W = W_.data() + wofs_[k];
-    for (int r = 0; r < b.rows; ++r)
-      for (int c = 0; c < kC; ++c) W[kC * r + c] = J[kC * r + c] * m_inv[kC * b.body + c];
+    const double* mi = m_inv + mw * b.body;
+    for (int r = 0; r < b.rows; ++r) {
+      const double* j = J + kC * r;
+      double* wr = W + kC * r;
+      for (int c = 0; c < 3; ++c) wr[c] = j[c] * mi[c];
+      if (kC == 6)
+        for (int c = 0; c < 3; ++c) wr[3 + c] = j[3] * mi[3 + c] + j[4] * mi[6 + c] + j[5] * mi[9 + c];
+    }
   }
   C_.setZero();
   for (const std::vector<int>& on : body_blocks_)
@@ -183,7 +207,10 @@ linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double c_d, dou
           for (int s = 0; s < Q.rows; ++s) {
             const int i = P.crow + r, j = Q.crow + s;
             if (x == y && j > i) continue;
-            const double v = WP[kC * r] * JQ[kC * s] + WP[kC * r + 1] * JQ[kC * s + 1] + WP[kC * r + 2] * JQ[kC * s + 2];
+            const double* wr = WP + kC * r;
+            const double* jq = JQ + kC * s;
+            double v = wr[0] * jq[0] + wr[1] * jq[1] + wr[2] * jq[2];
+            if (kC == 6) v += wr[3] * jq[3] + wr[4] * jq[4] + wr[5] * jq[5];
             if (i >= j)
               C_.at(i, j) += v;
             else
@@ -198,6 +225,8 @@ linalg::FactorStatus ImplicitNewton::setup(const Evaluation& ev, double c_d, dou
 }
 
 void ImplicitNewton::addK(const Evaluation& ev, double c, const double* x, double* out) const {
+  requirePlanar(sys_, "ImplicitNewton::addK");
+  constexpr int kC = 3, kSlot = 6;
   for (const ForceRows& f : forces_) {
     const double* K = ev.Kload.data() + kSlot * kSlot * f.load;
     for (int a = 0; a < f.nbody; ++a)
@@ -211,12 +240,10 @@ void ImplicitNewton::addK(const Evaluation& ev, double c, const double* x, doubl
 }
 
 void ImplicitNewton::solveKkt(const Evaluation& ev, const double* r1, const double* r2, double* z) {
-  const int nq = sys_.nq();
-  const double* m_inv = sys_.massInvDiag().data();
-  for (int i = 0; i < nq; ++i) {
-    u_[i] = m_inv[i] * r1[i];
-    z[i] = r1[i];
-  }
+  const int nv = sys_.nv(), kC = w_;
+  sys_.multiplyMassInverse(r1, u_.data());
+  double* acc = acc_.data();
+  for (int i = 0; i < nv; ++i) acc[i] = r1[i];
   // [Phi_q M^-1 r1 - r2; G M^-1 r1]
   for (double& v : rhs_) v = 0.0;
   for (int r = 0; r < sys_.nc(); ++r) rhs_[crow_[r]] = -r2[r];
@@ -225,23 +252,26 @@ void ImplicitNewton::solveKkt(const Evaluation& ev, const double* r1, const doub
     const double* x = u_.data() + kC * b.body;
     for (int r = 0; r < b.rows; ++r) {
       const double* row = J + kC * r;
-      rhs_[b.crow + r] += row[0] * x[0] + row[1] * x[1] + row[2] * x[2];
+      double v = row[0] * x[0] + row[1] * x[1] + row[2] * x[2];
+      if (kC == 6) v += row[3] * x[3] + row[4] * x[4] + row[5] * x[5];
+      rhs_[b.crow + r] += v;
     }
   }
   C_.solveInPlace(rhs_.data());
   // z = M^-1 (r1 - [Phi_q; G]^T [mu; nu])
   for (const Block& b : blocks_) {
     const double* J = values(ev, b);
-    double* acc = z + kC * b.body;
+    double* ab = acc + kC * b.body;
     for (int r = 0; r < b.rows; ++r) {
       const double y = rhs_[b.crow + r];
-      for (int c = 0; c < kC; ++c) acc[c] -= J[kC * r + c] * y;
+      for (int c = 0; c < kC; ++c) ab[c] -= J[kC * r + c] * y;
     }
   }
-  for (int i = 0; i < nq; ++i) z[i] *= m_inv[i];
+  sys_.multiplyMassInverse(acc, z);
 }
 
 void ImplicitNewton::solve(const Evaluation& ev, double gamma, const double* bq, const double* bv, double* xq, double* xv) {
+  requirePlanar(sys_, "ImplicitNewton::solve");
   const int nq = sys_.nq();
   const double* m = sys_.massDiag().data();
   // r1 = M b_v + gamma K b_q, r2 = Phi_q b_v

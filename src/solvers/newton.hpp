@@ -25,6 +25,11 @@
 // force elements and factorised by the skyline LDL^T, like C. A force element gets one row per
 // coordinate its K or D reaches (probed at analysis: two for a rotational spring); rows of zero
 // eigenvalues are zero rows, with 1 on the diagonal.
+//
+// Spatial models (6 velocities per body, M^-1 per body diag(1/m I, J^-1)): the same matrix with
+// 6-column blocks, K and D those of System::loadJacobiansSpatial (in the tangent space, given to
+// setup), the velocity-level solve solveKkt; the step's kinematics (the quaternions' rate) are
+// the caller's (Simulation::spatialNewtonSolve).
 #pragma once
 
 #include "assembly/system.hpp"
@@ -40,15 +45,18 @@ class ImplicitNewton {
   /// Lays out the rows, the ordering and the envelope (allocates; once).
   explicit ImplicitNewton(const System& sys);
   /// C_ext at ev (Phi_q, and Kload, Dload: evaluated with kForceJacobians) for
-  /// E = -(c_d D + c_k K), assembled and factorised. Allocates nothing.
-  linalg::FactorStatus setup(const Evaluation& ev, double c_d, double c_k);
+  /// E = -(c_d D + c_k K), assembled and factorised. Allocates nothing. K, D: the loads'
+  /// Jacobians (2 bodyWidth() squared values each) where not ev's (spatial models:
+  /// System::loadJacobiansSpatial's).
+  linalg::FactorStatus setup(const Evaluation& ev, double c_d, double c_k, const double* K = nullptr,
+                             const double* D = nullptr);
   /// z of [M + E_psd, Phi_q^T; Phi_q, 0] [z; mu] = [r1; r2] with the last setup (ev: the one
   /// given to it; r2 in model rows). Allocates nothing; z must not alias r1.
   void solveKkt(const Evaluation& ev, const double* r1, const double* r2, double* z);
-  /// out += c K x (K = dQ/dq of the force elements with rows, at ev).
+  /// out += c K x (K = dQ/dq of the force elements with rows, at ev; planar).
   void addK(const Evaluation& ev, double c, const double* x, double* out) const;
   /// BDF: (x_q, x_v) = (I - gamma J)^-1 (b_q, b_v), the setup made with (gamma, gamma^2).
-  /// Allocates nothing; x must not alias b.
+  /// Allocates nothing; x must not alias b. Planar.
   void solve(const Evaluation& ev, double gamma, const double* bq, const double* bv, double* xq, double* xv);
   /// Rows of C_ext: the constraint rows and the force elements' rows.
   int size() const { return C_.size(); }
@@ -56,35 +64,35 @@ class ImplicitNewton {
   const linalg::SkylineMatrix& matrix() const { return C_; }
 
  private:
-  struct Block {          // a rows x 3 block of [Phi_q; G] on one body
+  struct Block {          // a rows x bodyWidth() block of [Phi_q; G] on one body
     int body, rows;
     int crow;             // first C_ext row of its element
     bool own;             // G (in G_) or Phi_q (in Evaluation::jac)
-    std::size_t offset;   // of its rows x 3 values
+    std::size_t offset;   // of its rows x bodyWidth() values
   };
   struct ForceRows {      // a force element with rows in C_ext
     int load, rows, crow;
     int nbody;            // non-ground bodies (1 or 2)
     int slot[2];          // its slot (0: body_i, 1: body_j) of each non-ground body
     int body[2];
-    int coord[6];         // its active coordinates (slot 3 k + c)
+    int coord[12];        // its active coordinates (slot w k + c, w = bodyWidth())
     std::size_t block[2]; // index into blocks_ of each body's block
   };
   const double* values(const Evaluation& ev, const Block& b) const {
     return b.own ? G_.data() + b.offset : ev.jac.data() + b.offset;
   }
-  void minv(const double* r, double* out) const;
 
   const System& sys_;
+  int w_, slot_;                        // velocities of a body (3, 6), of a load's two bodies
   std::vector<int> crow_;               // (nc) C_ext row of each model row
   std::vector<Block> blocks_;
   std::vector<std::vector<int>> body_blocks_;  // (bodies) blocks on each body
   std::vector<ForceRows> forces_;
   std::vector<double> G_;               // the force elements' blocks
-  std::vector<double> W_;               // block M^-1 per block (rows x 3), as blocks_
+  std::vector<double> W_;               // block M^-1 per block, as blocks_
   std::vector<std::size_t> wofs_;       // offset of each block's W
   linalg::SkylineMatrix C_;
-  std::vector<double> r1_, u_, rhs_, r2_;  // workspace
+  std::vector<double> r1_, u_, acc_, rhs_, r2_;  // workspace
 };
 
 }  // namespace skymbd

@@ -182,4 +182,35 @@ TEST(Spatial, EvaluationFactorisationSolveAndAccelerationDoNotAllocate) {
   }
 }
 
+// The real-time loop on a spatial model (a chain with a rotational spring-damper at every
+// joint): advance allocates nothing, generalized-alpha's Newton matrix (ImplicitNewton with
+// 6-column blocks, the loads' Jacobians by System::loadJacobiansSpatial) included
+TEST(Spatial, AdvanceDoesNotAllocate) {
+  Model m = io::makeSpatialChain(8, Vec3(0.2, 0.4, 1.0));
+  for (std::size_t j = 0; j < m.spatial.joints.size(); ++j) {
+    Load3 l;
+    l.name = "S" + std::to_string(j);
+    l.type = LoadType3::rotational_spring_damper;
+    l.joint = static_cast<int>(j);
+    l.stiffness = 1e3;
+    l.damping = 0.5;
+    m.spatial.loads.push_back(l);
+  }
+  for (const char* method : {"rkf45", "dopri5", "rk4", "genalpha"}) {
+    const System sys(m);
+    auto solver = makeLinearSolver("proposed");
+    solver->analyze(sys);
+    SimulationOptions o;
+    o.integrator = method;
+    o.nr_tol = 1e-10;
+    Simulation sim(sys, *solver, o);
+    sim.start();
+    ASSERT_EQ(sim.advance(1e-3), StepStatus::ok) << sim.lastError();
+    Counting c;
+    for (int k = 0; k < 20; ++k) ASSERT_EQ(sim.advance(1e-3), StepStatus::ok) << sim.lastError();
+    EXPECT_EQ(c.count(), 0) << method;
+    EXPECT_EQ(sim.stepStats().steps, 21);
+  }
+}
+
 }  // namespace

@@ -542,12 +542,92 @@ TEST(SpatialSolvers, PartitionedOnThreadsEqualsSerialAndProposed) {
   EXPECT_NO_THROW(makeLinearSolver("partitioned", m, SolverOptions{})->analyze(sys));  // K = 2
 }
 
-// What is planar still refuses a spatial model in so many words: the implicit integrators'
-// Newton matrix; the position, velocity and acceleration analyses take it
-TEST(SpatialSolvers, ImplicitNewtonRefusesTheAnalysesTakeSpatialModels) {
+// The implicit methods' Newton matrix on a spatial model (ImplicitNewton with 6-column blocks,
+// the loads' K and D from System::loadJacobiansSpatial): solveKkt solves
+// [M + E+, Phi_q^T; Phi_q, 0] [z; mu] = [r1; r2], E+ the positive part of each load's symmetric
+// E = -(c_d D + c_k K), against a dense solve that forms E+ itself
+TEST(SpatialSolvers, ImplicitNewtonSolvesTheDenseNewtonSystemWithTheLoadsPositivePart) {
+  std::mt19937 g(111);
+  Model m = spatialFourbar(g);
+  Load3 rot;
+  rot.name = "rot";
+  rot.type = LoadType3::rotational_spring_damper;
+  rot.joint = 0;
+  rot.stiffness = 2e3, rot.damping = 5.0, rot.free_angle = 0.4;
+  Load3 spring;
+  spring.name = "spring";
+  spring.type = LoadType3::spring_damper;
+  spring.body = 0, spring.body_j = 2;
+  spring.point = Vec3(0.05, 0.02, -0.01), spring.point_j = Vec3(-0.03, 0.04, 0.02);
+  spring.stiffness = 1e4, spring.damping = 20.0, spring.free_length = 0.3;  // in tension
+  Load3 push;
+  push.name = "push";
+  push.type = LoadType3::force;
+  push.body = 1;
+  push.point = Vec3(0.1, -0.05, 0.02);
+  push.force[0] = TimeFunction(3.0), push.force[1] = TimeFunction(-2.0);
+  m.spatial.loads = {rot, spring, push};
+  const System sys(m);
+  std::vector<double> q, qd;
+  sys.initialState(q, qd);
+  for (double& v : qd) v = std::uniform_real_distribution<double>(-1.0, 1.0)(g);
+  Evaluation ev = sys.makeEvaluation();
+  sys.evaluate(0.2, q.data(), qd.data(), System::kJacobian, ev);
+  const int nv = sys.nv(), nc = sys.nc(), nl = sys.numLoads();
+  std::vector<double> K(144 * static_cast<std::size_t>(nl)), D(K.size());
+  sys.loadJacobiansSpatial(0.2, q.data(), qd.data(), K.data(), D.data());
+  ImplicitNewton newton(sys);
+  EXPECT_GT(newton.forceRows(), 0);
+  const Eigen::MatrixXd M = denseMass(sys), J = denseJacobian(sys, ev);
+  for (const auto& [c_d, c_k] : {std::pair{1e-3, 1e-6}, std::pair{5e-2, 2.5e-3}}) {
+    ASSERT_TRUE(newton.setup(ev, c_d, c_k, K.data(), D.data()).ok());
+    // E+ of each load over its bodies' velocities (the ground's left out)
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nv, nv);
+    for (int l = 0; l < nl; ++l) {
+      std::vector<int> at;  // (load coordinate, model velocity)
+      for (int s = 0; s < 2; ++s)
+        if (sys.loadBody(l, s) != kGround)
+          for (int c = 0; c < 6; ++c) at.push_back(6 * sys.loadBody(l, s) + c), at.push_back(6 * s + c);
+      const int n = static_cast<int>(at.size()) / 2;
+      Eigen::MatrixXd El(n, n);
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) {
+          const std::size_t i = static_cast<std::size_t>(at[2 * a + 1]), j = static_cast<std::size_t>(at[2 * b + 1]);
+          const std::size_t o = 144 * static_cast<std::size_t>(l);
+          El(a, b) = -0.5 * (c_d * (D[o + 12 * i + j] + D[o + 12 * j + i]) + c_k * (K[o + 12 * i + j] + K[o + 12 * j + i]));
+        }
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(El);
+      const Eigen::VectorXd lam = eig.eigenvalues().cwiseMax(0.0);
+      const Eigen::MatrixXd Ep = eig.eigenvectors() * lam.asDiagonal() * eig.eigenvectors().transpose();
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) E(at[2 * a], at[2 * b]) += Ep(a, b);
+    }
+    ASSERT_GT(E.cwiseAbs().maxCoeff(), 1e-3 * c_k * 1e4);  // the loads are in it
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nv + nc, nv + nc);
+    A.topLeftCorner(nv, nv) = M + E;
+    A.topRightCorner(nv, nc) = J.transpose();
+    A.bottomLeftCorner(nc, nv) = J;
+    std::vector<double> r1(static_cast<std::size_t>(nv)), r2(static_cast<std::size_t>(nc)), z(r1.size());
+    for (double& v : r1) v = std::uniform_real_distribution<double>(-5.0, 5.0)(g);
+    for (double& v : r2) v = std::uniform_real_distribution<double>(-1.0, 1.0)(g);
+    Eigen::VectorXd rhs(nv + nc);
+    for (int i = 0; i < nv; ++i) rhs[i] = r1[i];
+    for (int i = 0; i < nc; ++i) rhs[nv + i] = r2[i];
+    const Eigen::VectorXd ref = Eigen::FullPivLU<Eigen::MatrixXd>(A).solve(rhs).head(nv);
+    newton.solveKkt(ev, r1.data(), r2.data(), z.data());
+    const Eigen::Map<const Eigen::VectorXd> zv(z.data(), nv);
+    EXPECT_LE(maxAbs(zv - ref), 1e-10 * maxAbs(ref)) << "c_d " << c_d;
+    // without E+ the answer is another (so the comparison above sees the loads)
+    Eigen::MatrixXd A0 = A;
+    A0.topLeftCorner(nv, nv) = M;
+    EXPECT_GT(maxAbs(Eigen::FullPivLU<Eigen::MatrixXd>(A0).solve(rhs).head(nv) - ref), 1e-6 * maxAbs(ref));
+  }
+}
+
+// The position, velocity and acceleration analyses take a spatial model
+TEST(SpatialSolvers, TheAnalysesTakeSpatialModels) {
   std::mt19937 g(110);
   const System sys(spatialFourbar(g));
-  EXPECT_THROW(ImplicitNewton{sys}, std::invalid_argument);
   ProposedSolver s;
   s.analyze(sys);
   Analyzer an(sys, s);
