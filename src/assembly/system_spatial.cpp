@@ -488,22 +488,33 @@ void System::loadJacobiansSpatial(double t, const double* q, const double* qd, d
       }
       withLoad(sm, sm.loads[l], t, [&](auto type, const auto& data) { decltype(type)::evaluate(data, v); });
     };
+    // only along what the type's Q depends on (forces.hpp: kMovesWith, kRatesWith): the other
+    // columns would be exact zeros
+    unsigned moves = 0, rates = 0;
+    withLoad(sm, sm.loads[l], t, [&](auto type, const auto&) {
+      moves = decltype(type)::kMovesWith;
+      rates = decltype(type)::kRatesWith;
+    });
     double plus[kN], minus[kN];
     for (int c = 0; c < kN; ++c) {
       const int k = c / kV, i = c % kV;
       if (s.body[k] == kGround) continue;
+      const unsigned part = i < 3 ? sp::kTranslation : sp::kRotation;
       // along the retraction: a step of a translation relative to the position's size, of a
       // rotation 1e-6 rad
-      const double hq = i < 3 ? 1e-6 * std::max(1.0, std::abs(qb[k][i])) : 1e-6;
-      double keep[kQ], dq[kV] = {};
-      std::copy(qb[k], qb[k] + kQ, keep);
-      for (const double sign : {1.0, -1.0}) {
-        dq[i] = sign * hq;
-        sp::retract(keep, dq, qb[k]);
-        generalized(sign > 0.0 ? plus : minus);
+      if (moves & part) {
+        const double hq = i < 3 ? 1e-6 * std::max(1.0, std::abs(qb[k][i])) : 1e-6;
+        double keep[kQ], dq[kV] = {};
+        std::copy(qb[k], qb[k] + kQ, keep);
+        for (const double sign : {1.0, -1.0}) {
+          dq[i] = sign * hq;
+          sp::retract(keep, dq, qb[k]);
+          generalized(sign > 0.0 ? plus : minus);
+        }
+        std::copy(keep, keep + kQ, qb[k]);
+        for (int r = 0; r < kN; ++r) Kl[kN * r + c] = (plus[r] - minus[r]) / (2.0 * hq);
       }
-      std::copy(keep, keep + kQ, qb[k]);
-      for (int r = 0; r < kN; ++r) Kl[kN * r + c] = (plus[r] - minus[r]) / (2.0 * hq);
+      if (!(rates & part)) continue;
       const double hv = 1e-6 * std::max(1.0, std::abs(vb[k][i]));
       const double v0 = vb[k][i];
       vb[k][i] = v0 + hv;

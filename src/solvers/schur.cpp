@@ -223,8 +223,9 @@ void runKind6(int trans, int ra, int rb, const Product* b, const Product* e, con
 
 // out(r) += J(r, :) . x; P: System::jointPointRows of the block (3, 0, or -1: general), whose
 // known zeros are skipped as in runProducts6
-template <int R, int P>
+template <int R, int P0>
 inline void addJx6(const double* __restrict J, const double* __restrict x, double* __restrict out, int rows) {
+  constexpr int P = R != 0 && R < 3 && P0 == 3 ? -1 : P0;  // (a point block has 3 rows or more)
   const int n = R ? R : rows;
   const double x0 = x[0], x1 = x[1], x2 = x[2], x3 = x[3], x4 = x[4], x5 = x[5];
   for (int r = 0; r < n; ++r) {
@@ -236,9 +237,10 @@ inline void addJx6(const double* __restrict J, const double* __restrict x, doubl
 }
 
 // x -= M^-1 J^T y (P as in addJx6)
-template <int R, int P>
+template <int R, int P0>
 inline void subMinvJty6(const double* __restrict J, const double* __restrict y, const double* __restrict mi,
                         double* __restrict x, int rows) {
+  constexpr int P = R != 0 && R < 3 && P0 == 3 ? -1 : P0;  // (a point block has 3 rows or more)
   const int n = R ? R : rows;
   double s[kW] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   if constexpr (P == 3)
@@ -403,7 +405,9 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
     ends_.reserve(n_ends);
   }
   // in C order, so that the sweeps over the joints and their W blocks run forward in memory, and
-  // grouped by block size (C order within), so that those sweeps dispatch on it once per size
+  // grouped by block size (C order within), so that those sweeps dispatch on it once per size;
+  // a run ends where the size or End::point changes (spatial: the sweeps dispatch on both; the
+  // C order within a size is kept, so that the sums into a body's x are in the same order)
   for (int k = 0; k < nj; ++k) {
     const int a = order[k];
     for (const JointEnd* e = sys.endsBegin(joints[a]); e != sys.endsEnd(joints[a]); ++e) {
@@ -413,7 +417,7 @@ void SchurComplement::analyze(const System& sys, const std::vector<int>& joints,
                        static_cast<std::int16_t>(sys.jointPointRows(joints[a])), crow0[a]});
     }
   }
-  const auto by_rows = [](const End& x, const End& y) { return x.rows < y.rows || (x.rows == y.rows && x.point < y.point); };
+  const auto by_rows = [](const End& x, const End& y) { return x.rows < y.rows; };
   // (a model of one joint type is sorted already: no merge buffer as large as the ends)
   if (!std::is_sorted(ends_.begin(), ends_.end(), by_rows)) std::stable_sort(ends_.begin(), ends_.end(), by_rows);
   std::size_t w = 0;

@@ -138,7 +138,7 @@ class SchurComplement {
   std::vector<int> joint_order_;
   std::vector<int> c2m_;        // (rows) model row of each C row; empty when c2m_offset_ says it
   int c2m_offset_ = -1;         // the model row of C row i is c2m_offset_ + i for every i, or -1
-  std::vector<End> ends_;       // grouped by rows, C order within
+  std::vector<End> ends_;       // grouped by rows, C order within (runs: end_runs_)
   struct EndRun {
     int rows, point;
     std::size_t begin, end;     // ends_[begin, end) have this many rows and this End::point
@@ -163,8 +163,8 @@ class SchurComplement {
     }
   }
   /// f(rows, first, last) for each run of ends of one block size, rows an integral constant
-  /// 1 ... kMax (3 for planar sweeps, 6 for spatial ones: the planar ones keep their three
-  /// cases), 0 for any other size (read End::rows)
+  /// 1 ... kMax (3: the planar sweeps' three cases; the spatial ones take forEndRuns6), 0 for
+  /// any other size (read End::rows)
   template <int kMax, class F>
   void forEndRuns(F&& f) const {
     for (const EndRun& r : end_runs_) {

@@ -206,10 +206,16 @@ TEST(Spatial, AdvanceDoesNotAllocate) {
     Simulation sim(sys, *solver, o);
     sim.start();
     ASSERT_EQ(sim.advance(1e-3), StepStatus::ok) << sim.lastError();
+    const long setups = sim.stepStats().newton_setups;
     Counting c;
-    for (int k = 0; k < 20; ++k) ASSERT_EQ(sim.advance(1e-3), StepStatus::ok) << sim.lastError();
+    // h alternating between 1 and 2 ms: generalized-alpha sets its Newton matrix up anew at
+    // each step (it keeps it while h stays within 20 %)
+    for (int k = 0; k < 20; ++k) ASSERT_EQ(sim.advance(k % 2 ? 1e-3 : 2e-3), StepStatus::ok) << sim.lastError();
     EXPECT_EQ(c.count(), 0) << method;
     EXPECT_EQ(sim.stepStats().steps, 21);
+    if (std::string(method) == "genalpha") {
+      EXPECT_GE(sim.stepStats().newton_setups, setups + 20);
+    }
   }
 }
 

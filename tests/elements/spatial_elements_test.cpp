@@ -798,13 +798,19 @@ struct Load {
   std::function<void(const ForceView3&)> eval;
   std::function<double(const Frame3* const[2])> potential;
   std::function<void(const Frame3* const[2], double&, double&)> power;
+  unsigned moves_with = kTranslation | kRotation, rates_with = kTranslation | kRotation;  // the type's declaration
 };
 
 template <class E>
 Load load(const std::string& name, const typename E::Data& d, bool conservative) {
-  return {name, E::kBodies, conservative, [d](const ForceView3& v) { E::evaluate(d, v); },
+  return {name,
+          E::kBodies,
+          conservative,
+          [d](const ForceView3& v) { E::evaluate(d, v); },
           [d](const Frame3* const f[2]) { return E::potential(d, f); },
-          [d](const Frame3* const f[2], double& dis, double& in) { E::power(d, f, dis, in); }};
+          [d](const Frame3* const f[2], double& dis, double& in) { E::power(d, f, dis, in); },
+          E::kMovesWith,
+          E::kRatesWith};
 }
 
 /// A random geometry whose relative angle is well away from its singularity (f_j along h_i,
@@ -865,6 +871,55 @@ double potentialAt(const Load& l, const Body& bi, const double* qi, const Body& 
   const Frame3 fi = frameOf(bi, qi, nullptr), fj = frameOf(bj, qj, nullptr);
   const Frame3* f[2] = {&fi, &fj};
   return l.potential(f);
+}
+
+// kMovesWith and kRatesWith, on which System::loadJacobiansSpatial relies (it differences Q
+// along nothing else): moving a body along a part its type does not declare, or changing that
+// part of its velocity, leaves Q the same to the bit; along a declared part Q changes (for some
+// state: so that the check sees the motions)
+TEST(SpatialForces, QDependsOnlyOnWhatTheTypeDeclares) {
+  Rng rng(47);
+  int unchanged = 0, changed = 0;
+  for (int state = 0; state < kStates; ++state)
+    for (const auto& [bi, bj] : statePairs(rng)) {
+      if (bi.ground) continue;
+      for (const Load& l : allLoads(rng, frameOf(bi), frameOf(bj))) {
+        if (l.name == "gravity") continue;  // a body term, not a load
+        const Vec12 Q0 = forcesOf(l, frameOf(bi), frameOf(bj), false, bj.ground);
+        for (int k = 0; k < l.bodies; ++k) {
+          const Body& b = k == 0 ? bi : bj;
+          if (b.ground) continue;
+          for (const unsigned part : {kTranslation, kRotation}) {
+            const int c0 = part == kTranslation ? 0 : 3;
+            for (const bool velocity : {false, true}) {
+              Body moved = b;
+              for (int c = c0; c < c0 + 3; ++c) {
+                if (velocity) moved.v[c] += rng.uniform(-2.0, 2.0);
+                else if (part == kTranslation) moved.q[c] += rng.uniform(-0.3, 0.3);  // (retract would round p)
+                else {
+                  double q[7];
+                  retracted(moved.q, c, rng.uniform(-0.3, 0.3), q);
+                  std::copy(q, q + 7, moved.q);
+                }
+              }
+              const Vec12 Q = k == 0 ? forcesOf(l, frameOf(moved), frameOf(bj), false, bj.ground)
+                                     : forcesOf(l, frameOf(bi), frameOf(moved), false, false);
+              const bool declared = ((velocity ? l.rates_with : l.moves_with) & part) != 0;
+              const std::string what = l.name + " body " + std::to_string(k) + (velocity ? " velocity " : " position ") +
+                                       (part == kTranslation ? "translation" : "rotation");
+              if (!declared) {
+                for (int r = 0; r < 12; ++r) EXPECT_EQ(Q[r], Q0[r]) << what << " entry " << r;
+                ++unchanged;
+              } else if (Q != Q0) {
+                ++changed;
+              }
+            }
+          }
+        }
+      }
+    }
+  EXPECT_GT(unchanged, 100);
+  EXPECT_GT(changed, 100);
 }
 
 TEST(SpatialForces, ConservativeForcesAreMinusTheGradientOfTheirPotentialAlongTheRetraction) {

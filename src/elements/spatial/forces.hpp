@@ -4,7 +4,8 @@
 // retraction. A force F (global axes) at the body point s' (body axes) gives
 //     Q = [F; s' x (A^T F)]      (the moment (A s') x F about the centre, in body axes).
 // Time functions are the model's business: a force, torque or actuator is given by its value
-// at the view's t. dQ/dq and dQ/dv are not provided yet.
+// at the view's t. dQ/dq and dQ/dv are not provided (System::loadJacobiansSpatial differences
+// Q along what kMovesWith and kRatesWith declare).
 //
 //   gravity          Q = [m g; 0], potential -m g . r
 //   gyroscopic       Q = [0; -w' x (J w')] (J the inertia about the centre, body axes): the
@@ -67,9 +68,16 @@ inline double kineticEnergy(double mass, const Mat3& J, const Frame3& f) {
 
 // ---- force elements --------------------------------------------------------------------------
 
+/// What a force element's Q depends on, for each of its bodies: kMovesWith its position, kRatesWith
+/// its velocity, each a set of kTranslation (r, r') and kRotation (p, w'). Q does not change
+/// at all, to the bit, along the others, so that System::loadJacobiansSpatial differences only
+/// these (tests/elements/spatial_elements_test.cpp checks each type's declaration).
+inline constexpr unsigned kTranslation = 1, kRotation = 2;
+
 struct PointForce {
   static constexpr const char* kName = "force";
   static constexpr int kBodies = 1;
+  static constexpr unsigned kMovesWith = kRotation, kRatesWith = 0;
   struct Data {
     Vec3 point = Vec3::Zero();  ///< s', body axes
     Vec3 force = Vec3::Zero();  ///< F (global axes) or F' (body axes) at the view's t
@@ -92,6 +100,7 @@ struct PointForce {
 struct Torque {
   static constexpr const char* kName = "torque";
   static constexpr int kBodies = 1;
+  static constexpr unsigned kMovesWith = kRotation, kRatesWith = 0;
   struct Data {
     Vec3 torque = Vec3::Zero();  ///< tau (global axes) or tau' (body axes) at the view's t
     bool body_frame = false;
@@ -114,6 +123,7 @@ struct Torque {
 struct SpringDamper {
   static constexpr const char* kName = "spring_damper";
   static constexpr int kBodies = 2;
+  static constexpr unsigned kMovesWith = kTranslation | kRotation, kRatesWith = kTranslation | kRotation;
   struct Data {
     Vec3 point_i = Vec3::Zero(), point_j = Vec3::Zero();  ///< s'_i, s'_j (body axes)
     double stiffness = 0.0, damping = 0.0, free_length = 0.0;
@@ -158,6 +168,7 @@ struct SpringDamper {
 struct RotationalSpringDamper {
   static constexpr const char* kName = "rotational_spring_damper";
   static constexpr int kBodies = 2;
+  static constexpr unsigned kMovesWith = kRotation, kRatesWith = kRotation;
   struct Data {
     JointGeometry3 joint;  ///< axis_i, ref_i, ref_j: the revolute's relative angle
     double stiffness = 0.0, damping = 0.0, free_angle = 0.0;
