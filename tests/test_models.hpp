@@ -240,4 +240,18 @@ inline Model spatialEveryElement(std::mt19937& g) {
   return m;
 }
 
+/// A spatial model's revolute joints each given a rotational spring-damper S1, S2, ... (stiffness
+/// k, damping c, free at the initial angle).
+inline void addRotationalSpringDampers(Model& m, double k, double c) {
+  for (std::size_t j = 0; j < m.spatial.joints.size(); ++j) {
+    Load3 l;
+    l.name = std::string("S").append(std::to_string(j + 1));
+    l.type = LoadType3::rotational_spring_damper;
+    l.joint = static_cast<int>(j);
+    l.stiffness = k;
+    l.damping = c;
+    m.spatial.loads.push_back(l);
+  }
+}
+
 }  // namespace skymbd::fixtures

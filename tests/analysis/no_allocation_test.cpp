@@ -103,10 +103,21 @@ TEST_P(BothSolvers, ElementsWithExpressionsAndDriversDoNotAllocate) {
   }
 }
 
+// A spatial chain with a rotational spring-damper at every joint (generalized-alpha's Newton
+// matrix then has load rows: ImplicitNewton with 6-column blocks, the loads' Jacobians by
+// System::loadJacobiansSpatial)
+Model spatialSpringChain() {
+  Model m = io::makeSpatialChain(8, Vec3(0.2, 0.4, 1.0));
+  fixtures::addRotationalSpringDampers(m, 1e3, 0.5);
+  return m;
+}
+
 // The real-time loop: after start() and one warm-up step, Simulation::advance allocates nothing,
-// with every integrator (its stages, the projection and the step timing)
+// with every integrator (its stages, the projection and the step timing), planar and spatial;
+// h alternates between 2 and 1 ms, so that generalized-alpha sets its Newton matrix up anew at
+// every step (it keeps it while h stays within 20 %)
 TEST_P(BothSolvers, AdvanceDoesNotAllocate) {
-  for (const Model& m : {io::makeChain(16), io::makeFourbar(), fixtures::sliderCrankWithShock()})
+  for (const Model& m : {io::makeChain(16), io::makeFourbar(), fixtures::sliderCrankWithShock(), spatialSpringChain()})
     for (const char* method : {"rkf45", "dopri5", "bs32", "rk4", "genalpha"}) {
       const System sys(m);
       auto solver = makeLinearSolver(GetParam());
@@ -117,14 +128,17 @@ TEST_P(BothSolvers, AdvanceDoesNotAllocate) {
       Simulation sim(sys, *solver, o);
       sim.start();
       ASSERT_EQ(sim.advance(1e-3), StepStatus::ok) << sim.lastError();
-      const long evals = sim.stepStats().rhs_evals;
+      const long evals = sim.stepStats().rhs_evals, setups = sim.stepStats().newton_setups;
       Counting c;
-      for (int k = 0; k < 50; ++k) ASSERT_EQ(sim.advance(1e-3), StepStatus::ok) << sim.lastError();
+      for (int k = 0; k < 50; ++k) ASSERT_EQ(sim.advance(k % 2 ? 1e-3 : 2e-3), StepStatus::ok) << sim.lastError();
       const long n = c.count();
       EXPECT_EQ(n, 0) << m.name << " " << method << " " << GetParam();
       EXPECT_EQ(sim.stepStats().steps, 51);
       EXPECT_GE(sim.stepStats().rhs_evals, evals + 50);  // the steps were taken
-      EXPECT_NEAR(sim.time(), 0.051, 1e-12);
+      EXPECT_NEAR(sim.time(), 0.076, 1e-12);
+      if (std::string(method) == "genalpha") {
+        EXPECT_GE(sim.stepStats().newton_setups, setups + 50) << m.name;
+      }
     }
 }
 
@@ -179,43 +193,6 @@ TEST(Spatial, EvaluationFactorisationSolveAndAccelerationDoNotAllocate) {
     Counting c;
     once();
     EXPECT_EQ(c.count(), 0) << solver->name();
-  }
-}
-
-// The real-time loop on a spatial model (a chain with a rotational spring-damper at every
-// joint): advance allocates nothing, generalized-alpha's Newton matrix (ImplicitNewton with
-// 6-column blocks, the loads' Jacobians by System::loadJacobiansSpatial) included
-TEST(Spatial, AdvanceDoesNotAllocate) {
-  Model m = io::makeSpatialChain(8, Vec3(0.2, 0.4, 1.0));
-  for (std::size_t j = 0; j < m.spatial.joints.size(); ++j) {
-    Load3 l;
-    l.name = "S" + std::to_string(j);
-    l.type = LoadType3::rotational_spring_damper;
-    l.joint = static_cast<int>(j);
-    l.stiffness = 1e3;
-    l.damping = 0.5;
-    m.spatial.loads.push_back(l);
-  }
-  for (const char* method : {"rkf45", "dopri5", "rk4", "genalpha"}) {
-    const System sys(m);
-    auto solver = makeLinearSolver("proposed");
-    solver->analyze(sys);
-    SimulationOptions o;
-    o.integrator = method;
-    o.nr_tol = 1e-10;
-    Simulation sim(sys, *solver, o);
-    sim.start();
-    ASSERT_EQ(sim.advance(1e-3), StepStatus::ok) << sim.lastError();
-    const long setups = sim.stepStats().newton_setups;
-    Counting c;
-    // h alternating between 1 and 2 ms: generalized-alpha sets its Newton matrix up anew at
-    // each step (it keeps it while h stays within 20 %)
-    for (int k = 0; k < 20; ++k) ASSERT_EQ(sim.advance(k % 2 ? 1e-3 : 2e-3), StepStatus::ok) << sim.lastError();
-    EXPECT_EQ(c.count(), 0) << method;
-    EXPECT_EQ(sim.stepStats().steps, 21);
-    if (std::string(method) == "genalpha") {
-      EXPECT_GE(sim.stepStats().newton_setups, setups + 20);
-    }
   }
 }
 

@@ -12,6 +12,7 @@
 #include "elements/spatial/frame.hpp"
 #include "io/model_io.hpp"
 #include "solvers/linear_solver.hpp"
+#include "test_models.hpp"
 
 #include <Eigen/Dense>
 
@@ -368,15 +369,7 @@ Mat3 tiltedPlane() {
 // every joint: the stiff model of issue 10, spatial
 Model stiffTiltedChain7() {
   Model m = chain7(tiltedPlane());
-  for (std::size_t j = 0; j < m.spatial.joints.size(); ++j) {
-    Load3 l;
-    l.name = std::string("S").append(std::to_string(j + 1));
-    l.type = LoadType3::rotational_spring_damper;
-    l.joint = static_cast<int>(j);
-    l.stiffness = 1e5;
-    l.damping = 1.0;
-    m.spatial.loads.push_back(l);
-  }
+  fixtures::addRotationalSpringDampers(m, 1e5, 1.0);
   return m;
 }
 
