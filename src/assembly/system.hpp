@@ -146,10 +146,12 @@ class System {
   int numLoads() const { return static_cast<int>(loads_.size()); }
   int loadBody(int l, int k) const { return loads_[l].body[k]; }
   /// Spatial: each load's stiffness and damping, dQ_l/d(dq) along retract and dQ_l/dv at
-  /// (t, q, qd) (qd nullptr: at rest), by central differences of that load alone: 144 values
-  /// each in K and D, row-major 12 x 12 over (loadBody(l, 0)'s 6 velocities, loadBody(l, 1)'s
-  /// 6), zero for the ground's. The implicit methods' Newton matrix takes them (the spatial
-  /// loads have no analytic Jacobians); allocates nothing.
+  /// (t, q, qd) (qd nullptr: at rest), by differences of that load alone (K central, D one-sided
+  /// of a unit step where Q is affine in v; along what its type declares Q depends on, the
+  /// other entries zero: elements/spatial/forces.hpp): 144 values each in K and D, row-major
+  /// 12 x 12 over (loadBody(l, 0)'s 6 velocities, loadBody(l, 1)'s 6), zero for the ground's.
+  /// The implicit methods' Newton matrix takes them (the spatial loads have no analytic
+  /// Jacobians); allocates nothing.
   void loadJacobiansSpatial(double t, const double* q, const double* qd, double* K, double* D) const;
   /// The tangent difference dq (nv) with q0 (+) dq = q (retract): planar q - q0; spatial r - r0
   /// and the body-axis rotation vector 2 log(p0* (x) p) per body (|angle| <= pi).

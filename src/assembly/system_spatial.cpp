@@ -491,11 +491,14 @@ void System::loadJacobiansSpatial(double t, const double* q, const double* qd, d
     // only along what the type's Q depends on (forces.hpp: kMovesWith, kRatesWith): the other
     // columns would be exact zeros
     unsigned moves = 0, rates = 0;
+    bool affine = false;
     withLoad(sm, sm.loads[l], t, [&](auto type, const auto&) {
       moves = decltype(type)::kMovesWith;
       rates = decltype(type)::kRatesWith;
+      affine = decltype(type)::kAffineInRates;
     });
-    double plus[kN], minus[kN];
+    double plus[kN], minus[kN], at[kN];
+    bool have_at = false;  // Q at the state itself (for the one-sided differences in v)
     for (int c = 0; c < kN; ++c) {
       const int k = c / kV, i = c % kV;
       if (s.body[k] == kGround) continue;
@@ -515,8 +518,17 @@ void System::loadJacobiansSpatial(double t, const double* q, const double* qd, d
         for (int r = 0; r < kN; ++r) Kl[kN * r + c] = (plus[r] - minus[r]) / (2.0 * hq);
       }
       if (!(rates & part)) continue;
-      const double hv = 1e-6 * std::max(1.0, std::abs(vb[k][i]));
       const double v0 = vb[k][i];
+      if (affine) {  // Q affine in v: one difference of a step of the velocity's size, exact but for rounding
+        if (!have_at) generalized(at), have_at = true;
+        const double hv = std::max(1.0, std::abs(v0));
+        vb[k][i] = v0 + hv;
+        generalized(plus);
+        vb[k][i] = v0;
+        for (int r = 0; r < kN; ++r) Dl[kN * r + c] = (plus[r] - at[r]) / hv;
+        continue;
+      }
+      const double hv = 1e-6 * std::max(1.0, std::abs(v0));
       vb[k][i] = v0 + hv;
       generalized(plus);
       vb[k][i] = v0 - hv;

@@ -922,6 +922,31 @@ TEST(SpatialForces, QDependsOnlyOnWhatTheTypeDeclares) {
   EXPECT_GT(changed, 100);
 }
 
+// kAffineInRates (every load type): Q along v + s u is affine in s, for a random u of the two
+// bodies' velocities: the second difference Q(2) - 2 Q(1) + Q(0) is rounding
+TEST(SpatialForces, QIsAffineInTheVelocities) {
+  Rng rng(48);
+  int checked = 0;
+  for (int state = 0; state < kStates; ++state)
+    for (const auto& [bi, bj] : statePairs(rng)) {
+      if (bi.ground) continue;
+      for (const Load& l : allLoads(rng, frameOf(bi), frameOf(bj))) {
+        Body ui = bi, uj = bj;
+        double u[12];
+        for (double& x : u) x = rng.uniform(-3.0, 3.0);
+        const auto at = [&](double s) {
+          for (int c = 0; c < 6; ++c) ui.v[c] = bi.v[c] + s * u[c], uj.v[c] = bj.ground ? 0.0 : bj.v[c] + s * u[6 + c];
+          return forcesOf(l, frameOf(ui), frameOf(uj), false, bj.ground);
+        };
+        const Vec12 q0 = at(0.0), q1 = at(1.0), q2 = at(2.0);
+        const double scale = 1.0 + std::max({q0.cwiseAbs().maxCoeff(), q1.cwiseAbs().maxCoeff(), q2.cwiseAbs().maxCoeff()});
+        EXPECT_LE((q2 - 2.0 * q1 + q0).cwiseAbs().maxCoeff(), 1e-13 * scale) << l.name;
+        ++checked;
+      }
+    }
+  EXPECT_GT(checked, 100);
+}
+
 TEST(SpatialForces, ConservativeForcesAreMinusTheGradientOfTheirPotentialAlongTheRetraction) {
   Rng rng(42);
   int checked = 0;

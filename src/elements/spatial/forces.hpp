@@ -73,11 +73,15 @@ inline double kineticEnergy(double mass, const Mat3& J, const Frame3& f) {
 /// at all, to the bit, along the others, so that System::loadJacobiansSpatial differences only
 /// these (tests/elements/spatial_elements_test.cpp checks each type's declaration).
 inline constexpr unsigned kTranslation = 1, kRotation = 2;
+/// kAffineInRates: Q is affine in the velocities (a damper's force is linear in its rate), so that
+/// System::loadJacobiansSpatial takes dQ/dv from one difference of a unit step, exact but for
+/// rounding (the test checks the second differences).
 
 struct PointForce {
   static constexpr const char* kName = "force";
   static constexpr int kBodies = 1;
   static constexpr unsigned kMovesWith = kRotation, kRatesWith = 0;
+  static constexpr bool kAffineInRates = true;
   struct Data {
     Vec3 point = Vec3::Zero();  ///< s', body axes
     Vec3 force = Vec3::Zero();  ///< F (global axes) or F' (body axes) at the view's t
@@ -101,6 +105,7 @@ struct Torque {
   static constexpr const char* kName = "torque";
   static constexpr int kBodies = 1;
   static constexpr unsigned kMovesWith = kRotation, kRatesWith = 0;
+  static constexpr bool kAffineInRates = true;
   struct Data {
     Vec3 torque = Vec3::Zero();  ///< tau (global axes) or tau' (body axes) at the view's t
     bool body_frame = false;
@@ -124,6 +129,7 @@ struct SpringDamper {
   static constexpr const char* kName = "spring_damper";
   static constexpr int kBodies = 2;
   static constexpr unsigned kMovesWith = kTranslation | kRotation, kRatesWith = kTranslation | kRotation;
+  static constexpr bool kAffineInRates = true;
   struct Data {
     Vec3 point_i = Vec3::Zero(), point_j = Vec3::Zero();  ///< s'_i, s'_j (body axes)
     double stiffness = 0.0, damping = 0.0, free_length = 0.0;
@@ -169,6 +175,7 @@ struct RotationalSpringDamper {
   static constexpr const char* kName = "rotational_spring_damper";
   static constexpr int kBodies = 2;
   static constexpr unsigned kMovesWith = kRotation, kRatesWith = kRotation;
+  static constexpr bool kAffineInRates = true;
   struct Data {
     JointGeometry3 joint;  ///< axis_i, ref_i, ref_j: the revolute's relative angle
     double stiffness = 0.0, damping = 0.0, free_angle = 0.0;
