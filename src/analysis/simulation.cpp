@@ -107,8 +107,8 @@ std::string nonFiniteState(const Model& m, double t, const double* q, const doub
 }
 
 // Spatial models' Newton matrix is the planar one's (ImplicitNewton, 6-column blocks) with the
-// loads' Jacobians in the tangent space, K and D, from System::loadJacobiansSpatial (central
-// differences: the spatial loads have no analytic ones), 144 values a load each; d: the
+// loads' Jacobians in the tangent space, K and D, from System::loadJacobiansSpatial (differences:
+// the spatial loads have no analytic ones), 144 values a load each; d: the
 // tangent b_q of spatialNewtonSolve, r1 its right-hand side.
 struct Simulation::SpatialNewton {
   std::vector<double> K, D, d, r1;

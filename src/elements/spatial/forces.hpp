@@ -1,4 +1,4 @@
-// Spatial force elements and the body terms (issue 14, phase 1: not yet used by System).
+// Spatial force elements and the body terms (issue 14; System evaluates them: system_spatial.cpp).
 // Q_b is 6 values: the force F in global axes (on the r' entries) and the torque in BODY axes
 // (on the w' entries), so that Q_b . v_b is the power and Q_b . dq_b the virtual work along the
 // retraction. A force F (global axes) at the body point s' (body axes) gives
@@ -73,9 +73,9 @@ inline double kineticEnergy(double mass, const Mat3& J, const Frame3& f) {
 /// at all, to the bit, along the others, so that System::loadJacobiansSpatial differences only
 /// these (tests/elements/spatial_elements_test.cpp checks each type's declaration).
 inline constexpr unsigned kTranslation = 1, kRotation = 2;
-/// kAffineInRates: Q is affine in the velocities (a damper's force is linear in its rate), so that
-/// System::loadJacobiansSpatial takes dQ/dv from one difference of a unit step, exact but for
-/// rounding (the test checks the second differences).
+// Each type's kAffineInRates: Q is affine in the velocities (a damper's force is linear in its
+// rate), so that System::loadJacobiansSpatial takes dQ/dv from one difference of a unit step,
+// exact but for rounding (the test checks the second differences).
 
 struct PointForce {
   static constexpr const char* kName = "force";
