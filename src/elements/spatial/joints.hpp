@@ -1,5 +1,5 @@
-// Spatial constraint primitives, joints and joint drivers (issue 14, phase 1: not yet used by
-// System). Conventions in frame.hpp: Jacobian blocks with respect to v_b = (r', w' in body
+// Spatial constraint primitives, joints and joint drivers (issue 14; System evaluates them:
+// system_spatial.cpp). Conventions in frame.hpp: Jacobian blocks with respect to v_b = (r', w' in body
 // axes), gamma = -(d/dt sum_b J_b v_b at constant v) - Phi_tt, so sum_b J_b v_b-dot = gamma.
 //
 // Notation (all in global axes at the state): body k has r_k, A_k, w_k = A_k w'_k; a body vector
