@@ -215,6 +215,17 @@ struct JointVectors {
   Vec3 fi, gi, hi; ///< body i's basis (f_i, g_i, h_i)
   Vec3 fj, hj;     ///< f_j, h_j
 };
+/// The bases' vectors alone (fi, gi, hi, fj, hj; si, sj, d left unset), as jointVectors computes
+/// them: for the joints whose point rows the spherical primitive writes.
+inline JointVectors axisVectors(const JointGeometry3& jg, const Frame3& fi, const Frame3& fj) {
+  JointVectors out;
+  out.fi = fi.A * jg.ref_i;
+  out.hi = fi.A * jg.axis_i;
+  out.gi = out.hi.cross(out.fi);
+  out.fj = fj.A * jg.ref_j;
+  out.hj = fj.A * jg.axis_j;
+  return out;
+}
 inline JointVectors jointVectors(const JointGeometry3& jg, const Frame3& fi, const Frame3& fj) {
   JointVectors out;
   out.si = fi.A * jg.point_i;
@@ -246,7 +257,7 @@ struct Revolute {
   static constexpr int kPointRows = 3;
   static void evaluate(const JointGeometry3& jg, const ConstraintView3& v) {
     spherical(jg.point_i, jg.point_j, v, 0);
-    const JointVectors a = jointVectors(jg, *v.f[0], *v.f[1]);
+    const JointVectors a = axisVectors(jg, *v.f[0], *v.f[1]);
     dot1(a.fi, a.hj, v, 3);
     dot1(a.gi, a.hj, v, 4);
   }
@@ -296,7 +307,7 @@ struct Fixed {
   static constexpr int kPointRows = 3;
   static void evaluate(const JointGeometry3& jg, const ConstraintView3& v) {
     spherical(jg.point_i, jg.point_j, v, 0);
-    const JointVectors a = jointVectors(jg, *v.f[0], *v.f[1]);
+    const JointVectors a = axisVectors(jg, *v.f[0], *v.f[1]);
     dot1(a.fi, a.hj, v, 3);
     dot1(a.gi, a.hj, v, 4);
     dot1(a.gi, a.fj, v, 5);
