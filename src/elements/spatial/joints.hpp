@@ -215,8 +215,8 @@ struct JointVectors {
   Vec3 fi, gi, hi; ///< body i's basis (f_i, g_i, h_i)
   Vec3 fj, hj;     ///< f_j, h_j
 };
-/// The bases' vectors alone (fi, gi, hi, fj, hj; si, sj, d left unset), as jointVectors computes
-/// them: for the joints whose point rows the spherical primitive writes.
+/// The bases' vectors alone (fi, gi, hi, fj, hj; si, sj, d left unset): for the joints whose
+/// point rows the spherical primitive writes (jointVectors adds those three).
 inline JointVectors axisVectors(const JointGeometry3& jg, const Frame3& fi, const Frame3& fj) {
   JointVectors out;
   out.fi = fi.A * jg.ref_i;
@@ -227,15 +227,10 @@ inline JointVectors axisVectors(const JointGeometry3& jg, const Frame3& fi, cons
   return out;
 }
 inline JointVectors jointVectors(const JointGeometry3& jg, const Frame3& fi, const Frame3& fj) {
-  JointVectors out;
+  JointVectors out = axisVectors(jg, fi, fj);
   out.si = fi.A * jg.point_i;
   out.sj = fj.A * jg.point_j;
   out.d = fj.r + out.sj - fi.r - out.si;
-  out.fi = fi.A * jg.ref_i;
-  out.hi = fi.A * jg.axis_i;
-  out.gi = out.hi.cross(out.fi);
-  out.fj = fj.A * jg.ref_j;
-  out.hj = fj.A * jg.axis_j;
   return out;
 }
 
