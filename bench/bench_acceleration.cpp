@@ -45,6 +45,40 @@ void accelerationBench(benchmark::State& state, const std::string& model, const 
 }
 
 
+// BM_AccelerationStage/<stage>/<model>: the stages of one proposed acceleration analysis apart,
+// at the rig's state: evaluate (System::evaluate of the Jacobian, gamma and Q), assemble (C
+// into the envelope), assemble_factor (the same, then the skyline LDL^T), solve (the solve with
+// the factors held: M^-1 Q, Phi_q M^-1 Q - gamma, the three sweeps, qdd), acceleration (the
+// analysis whole, as BM_Acceleration). The whole can cost less than its parts: factorise and
+// solve run as one pass there (LinearSolver::factorizeSolve).
+void stageBench(benchmark::State& state, const std::string& model, const std::string& stage) {
+  Rig& r = rig(model, "proposed");
+  Analyzer& an = r.sim->analyzer();
+  auto* solver = dynamic_cast<ProposedSolver*>(r.solver.get());
+  if (!solver) fail("stageBench: not the proposed solver");
+  const System& sys = r.sys;
+  Evaluation ev = sys.makeEvaluation();
+  const unsigned what = System::kJacobian | System::kGamma | System::kForces;
+  sys.evaluate(0.0, r.q.data(), r.qd.data(), what, ev);
+  if (!solver->factorize(sys, ev).ok()) fail("stageBench: the factorisation failed");
+  for (auto _ : state) {
+    if (stage == "evaluate") {
+      sys.evaluate(0.0, r.q.data(), r.qd.data(), what, ev);
+    } else if (stage == "assemble") {
+      solver->assemble(sys, ev);
+    } else if (stage == "assemble_factor") {
+      benchmark::DoNotOptimize(solver->factorize(sys, ev));
+    } else if (stage == "solve") {
+      solver->solve(sys, ev, ev.Q.data(), ev.gamma.data(), r.qdd.data(), r.lambda.data());
+    } else {
+      benchmark::DoNotOptimize(an.acceleration(0.0, r.q.data(), r.qd.data(), r.qdd.data(), r.lambda.data()));
+    }
+    benchmark::DoNotOptimize(r.qdd.data());
+    benchmark::ClobberMemory();
+  }
+  setCounters(state, sys.numBodies());
+}
+
 // Forwards to a Simulation; on project() first records how many Newton-Raphson iterations the
 // position analysis needs for that state (on a copy, same tolerances as Simulation::project).
 struct ProjectionProbe final : Integrable {
@@ -152,6 +186,10 @@ const bool registered = [] {
       if (m != "fourbar") limitIterations(b, solver, std::stoi(m.substr(5)), 1);
     }
   }
+  for (const std::string m : {"chain7", "chain1024", "fourbar", "spatial-revolute7", "spatial-revolute1024"})
+    for (const std::string stage : {"evaluate", "assemble", "assemble_factor", "solve", "acceleration"})
+      benchmark::RegisterBenchmark(("BM_AccelerationStage/" + stage + "/" + m).c_str(), stageBench, m, stage)
+          ->Unit(benchmark::kMicrosecond);
   // force elements on two bodies: a rotational spring-damper at every joint of chainN
   for (int n : {7, 64, 1024, 10000}) {
     const std::string m = "springchain" + std::to_string(n);

@@ -146,12 +146,21 @@ linalg::FactorStatus Analyzer::velocity(double t, const double* q, double* qd) {
 linalg::FactorStatus Analyzer::acceleration(double t, const double* q, const double* qd, double* qdd, double* lambda) {
   // STEP 1: Q and gamma; Jacobian
   evaluate(t, q, qd, System::kJacobian | System::kGamma | System::kForces);
-  const linalg::FactorStatus st = factorize();
-  if (!st.ok()) return st;
   // the position analysis' step buffers take what the caller does not want
   double* x = qdd ? qdd : dz_.data();
   double* y = lambda ? lambda : dmu_.data();
-  solver_.solve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), x, y);
+  // a factorisation still held is reused; a new one comes with its solve (factorizeSolve: the
+  // same results in fewer passes)
+  const bool held = factored_ && factor_rev_ == solver_.revision();
+  const linalg::FactorStatus st =
+      held ? factor_st_ : solver_.factorizeSolve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), x, y);
+  if (!held) {
+    factor_st_ = st;
+    factor_rev_ = solver_.revision();
+    factored_ = st.ok();
+  }
+  if (!st.ok()) return st;
+  if (held) solver_.solve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), x, y);
   if (sys_.dimension() == 3) {
     // refinement of the constraint rows: r2 = gamma - Phi_q x, solved with r1 = 0, (dx, dy) into
     // the position analysis' zinit_ and mu_, free here. The rows of M x + Phi_q^T y = Q hold to

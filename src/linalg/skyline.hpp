@@ -61,6 +61,12 @@ class SkylineMatrix {
   /// The solves use the 1 / D_i this stores next to the matrix: after writing new values into
   /// the envelope, factorise again before solving.
   FactorStatus factorize(double pivot_tol = 1e-13);
+  /// factorize(), and the forward sweep L z = b of a solve with it, in place (b becomes z), each
+  /// group of rows right after it is factorised: the same factors and the same z as factorize()
+  /// then forwardSolve(b), in one pass (the sweep's chain of dependent operations runs beside
+  /// the factorisation's). Then diagonalSolve(b) and backwardSolve(b) finish the solve. When a
+  /// pivot fails, b is partly swept.
+  FactorStatus factorizeForward(double* b, double pivot_tol = 1e-13);
   /// LDL^T that drops dependent rows, for a positive semidefinite (Gram) matrix (tol > 0): a row whose
   /// pivot is |d_i| <= tol * A(i,i) (or whose diagonal is 0) is linearly dependent on the rows
   /// before it; it is listed in dropped (ascending) and factorised as an identity row (L row 0,
@@ -111,8 +117,29 @@ class SkylineMatrix {
   // kMaxGroup at once, and factorised together up to kMaxFactorGroup (a spatial joint's 6)
   static constexpr int kMaxGroup = 3;
   static constexpr int kMaxFactorGroup = 6;
-  template <bool Drop>
-  FactorStatus factor(double tol, std::vector<int>* dropped, std::vector<std::vector<double>>* multipliers);
+  template <bool Drop, bool Fwd>
+  FactorStatus factor(double tol, std::vector<int>* dropped, std::vector<std::vector<double>>* multipliers,
+                      double* b);
+
+ public:
+  /// Consecutive groups of one shape, found once at construction (the whole factorisation and
+  /// the whole sweeps go over these, reading no index but the run's): `groups` groups of `rows`
+  /// rows each with `before` = i0 - first(i0) columns before the group, the first group's first
+  /// row i0 (backward runs: the groups in the order the backward sweep takes them, from the
+  /// bottom up, i0 the first one's first row and each next group `rows` rows above).
+  /// simple (factor runs): every column j before each group has first(j) <= first(group), so
+  /// the group reads each of those rows from its first column on.
+  struct GroupRun {
+    int i0, groups, rows, before;
+    bool simple;
+  };
+  const std::vector<GroupRun>& factorRuns() const { return factor_runs_; }
+  const std::vector<GroupRun>& forwardRuns() const { return forward_runs_; }
+  const std::vector<GroupRun>& backwardRuns() const { return backward_runs_; }
+
+ private:
+  std::vector<GroupRun> factor_runs_, forward_runs_, backward_runs_;
+  void findRuns();
 };
 
 }  // namespace skymbd::linalg

@@ -48,6 +48,13 @@ class LinearSolver {
   /// x must not alias r1, nor y r2.
   virtual void solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
                      double* y) = 0;
+  /// factorize(), then solve() when it succeeds: the same results (the proposed solver runs the
+  /// solve's forward sweep inside the factorisation). When it fails, x and y hold anything.
+  linalg::FactorStatus factorizeSolve(const System& sys, const Evaluation& ev, const double* r1, const double* r2,
+                                      double* x, double* y) {
+    ++revision_;
+    return doFactorizeSolve(sys, ev, r1, r2, x, y);
+  }
   /// solve() with r1 = 0, where the solver has a cheaper path for it (the refinement of a spatial
   /// acceleration analysis: the residual of the constraint rows only). Returns false, and
   /// writes nothing, where it has none: the caller then calls solve() with a zero r1.
@@ -60,6 +67,12 @@ class LinearSolver {
  protected:
   virtual void doAnalyze(const System& sys) = 0;
   virtual linalg::FactorStatus doFactorize(const System& sys, const Evaluation& ev) = 0;
+  virtual linalg::FactorStatus doFactorizeSolve(const System& sys, const Evaluation& ev, const double* r1,
+                                                const double* r2, double* x, double* y) {
+    const linalg::FactorStatus st = doFactorize(sys, ev);
+    if (st.ok()) solve(sys, ev, r1, r2, x, y);
+    return st;
+  }
   /// For what rewrites the matrix outside factorize() (ProposedSolver::assemble).
   void touch() { ++revision_; }
 
@@ -111,6 +124,8 @@ class ProposedSolver final : public LinearSolver {
  private:
   void doAnalyze(const System& sys) override;
   linalg::FactorStatus doFactorize(const System& sys, const Evaluation& ev) override;
+  linalg::FactorStatus doFactorizeSolve(const System& sys, const Evaluation& ev, const double* r1, const double* r2,
+                                        double* x, double* y) override;
 
   std::string ordering_;
   SchurComplement schur_;

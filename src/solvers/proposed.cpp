@@ -32,6 +32,11 @@ linalg::FactorStatus ProposedSolver::doFactorize(const System& sys, const Evalua
   return schur_.factorize(ev, sys.massInverse().data());
 }
 
+linalg::FactorStatus ProposedSolver::doFactorizeSolve(const System& sys, const Evaluation& ev, const double* r1,
+                                                      const double* r2, double* x, double* y) {
+  return schur_.factorizeSolve(ev, sys.massInverse().data(), r1, r2, x, y);
+}
+
 void ProposedSolver::solve(const System& sys, const Evaluation& ev, const double* r1, const double* r2, double* x,
                            double* y) {
   schur_.solve(ev, sys.massInverse().data(), r1, r2, x, y);

@@ -588,6 +588,23 @@ linalg::FactorStatus SchurComplement::factorize(const Evaluation& ev, const doub
   return st;
 }
 
+linalg::FactorStatus SchurComplement::factorizeSolve(const Evaluation& ev, const double* m_inv, const double* r1,
+                                                     const double* r2, double* x, double* y) {
+  // STEPs 4-5 first (they need Phi_q only), then C, its factors and the forward sweep in one
+  // pass, then the rest of STEP 6 and STEPs 7-9 as solve() does them; x holds M^-1 r1 until then
+  minvTimes(bodies_, bodies_consecutive_, width_, m_inv, r1, x);
+  loadRhs(ev, r2, x);
+  assemble(ev, m_inv);
+  linalg::FactorStatus st = C_.factorizeForward(rhs_.data());
+  if (!st.ok() && st.pivot >= 0) st.pivot = modelRow(st.pivot);
+  if (st.min_row >= 0) st.min_row = modelRow(st.min_row);
+  if (!st.ok()) return st;
+  C_.diagonalSolve(rhs_.data());
+  C_.backwardSolve(rhs_.data());
+  unloadSolution(ev, m_inv, x, y);
+  return st;
+}
+
 namespace {
 // out(rows of e) += Phi_q^e x_body (width: velocities per body, 3 or 6)
 template <class End>

@@ -40,6 +40,11 @@ class SchurComplement {
   void assemble(const Evaluation& ev, const double* m_inv);
   /// assemble + skyline LDL^T; a failed pivot is reported as a model row.
   linalg::FactorStatus factorize(const Evaluation& ev, const double* m_inv);
+  /// factorize() then solve(), with the solve's forward sweep inside the factorisation
+  /// (SkylineMatrix::factorizeForward): the same bits. When a pivot fails, y is not written and
+  /// x holds M^-1 r1.
+  linalg::FactorStatus factorizeSolve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2,
+                                      double* x, double* y);
   /// Reads r1 at its bodies and r2 at its rows; writes x at its bodies and y at its rows.
   void solve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x, double* y);
   /// solve() with r1 = 0 (not read): C y = -r2, x = -M^-1 Phi_q^T y; half the sweeps.

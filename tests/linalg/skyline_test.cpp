@@ -374,6 +374,79 @@ TEST(Skyline, BlockEnvelopesFactorAndSolveLikeTheReference) {
   EXPECT_GT(grouped_rows, 1000);  // the envelopes do have runs of rows sharing a first column
 }
 
+// factorizeForward: the factors of factorize() and the z of forwardSolve() after it, to the bit,
+// on block envelopes and on regular ones (long runs of one group shape, as a chain's C has); the
+// runs the sweeps take tile the rows in their groups; a failing pivot is reported as factorize()
+// reports it.
+TEST(Skyline, FactorizeForwardIsFactorizeThenForwardSolveToTheBit) {
+  std::mt19937_64 rng(515);
+  int cases = 0, long_runs = 0, not_simple = 0;
+  const auto regular = [](int n, int rows, int before) {
+    std::vector<int> first(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) first[i] = std::max(0, (i / rows) * rows - before);
+    return first;
+  };
+  for (int n = 1; n <= 60; ++n) {
+    std::vector<std::vector<int>> envelopes;
+    for (int max_reach : {0, 2, 6, 60}) envelopes.push_back(blockEnvelope(rng, n, max_reach));
+    for (int rows : {1, 2, 3, 5, 6})
+      for (int before : {0, 1, rows, 2 * rows + 1}) envelopes.push_back(regular(n, rows, before));
+    for (const std::vector<int>& first : envelopes) {
+      Case c = caseOn(rng, first);
+      SkylineMatrix a = load(c), b = load(c);
+      std::vector<double> za(static_cast<std::size_t>(n)), zb;
+      for (int i = 0; i < n; ++i) za[i] = std::sin(1.3 * i) - 0.2;
+      zb = za;
+      ASSERT_TRUE(a.factorize().ok());
+      a.forwardSolve(za.data());
+      const FactorStatus st = b.factorizeForward(zb.data());
+      ASSERT_TRUE(st.ok()) << st.message();
+      ASSERT_TRUE(b.factorized());
+      for (std::size_t p = 0; p < a.profile(); ++p) ASSERT_EQ(b.data()[p], a.data()[p]) << "n=" << n << " entry " << p;
+      for (int i = 0; i < n; ++i) ASSERT_EQ(zb[i], za[i]) << "n=" << n << " row " << i;
+      // the rest of the solve on either gives the same x
+      a.diagonalSolve(za.data());
+      a.backwardSolve(za.data());
+      b.diagonalSolve(zb.data());
+      b.backwardSolve(zb.data());
+      for (int i = 0; i < n; ++i) ASSERT_EQ(zb[i], za[i]) << "n=" << n << " row " << i;
+      // the runs: every row in one group of each sweep (the backward one leaves row 0 out)
+      for (const auto* runs : {&a.factorRuns(), &a.forwardRuns(), &a.backwardRuns()}) {
+        std::vector<int> seen(static_cast<std::size_t>(n), 0);
+        const bool backward = runs == &a.backwardRuns();
+        for (const SkylineMatrix::GroupRun& r : *runs) {
+          if (r.groups >= 4) ++long_runs;
+          if (!r.simple) ++not_simple;
+          for (int g = 0; g < r.groups; ++g) {
+            const int i0 = backward ? r.i0 - g * r.rows : r.i0 + g * r.rows;
+            for (int q = 0; q < r.rows; ++q) {
+              ASSERT_GE(i0 + q, 0);
+              ASSERT_LT(i0 + q, n);
+              EXPECT_EQ(first[i0 + q], i0 - r.before) << "n=" << n << " row " << i0 + q;
+              ++seen[i0 + q];
+            }
+          }
+        }
+        for (int i = backward ? 1 : 0; i < n; ++i) EXPECT_EQ(seen[i], 1) << "n=" << n << " row " << i;
+      }
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 60 * (4 + 5 * 4));
+  EXPECT_GT(long_runs, 500);
+  EXPECT_GT(not_simple, 50);  // groups that read first(j) of the rows before them
+  // a failing pivot: the same status as factorize()
+  Case c = caseOn(rng, blockEnvelope(rng, 30, 4));
+  c.dense[17 * c.n + 17] = -50.0;
+  SkylineMatrix a = load(c), b = load(c);
+  std::vector<double> z(static_cast<std::size_t>(c.n), 1.0);
+  const FactorStatus sa = a.factorize(), sb = b.factorizeForward(z.data());
+  EXPECT_FALSE(sb.ok());
+  EXPECT_EQ(sb.code, sa.code);
+  EXPECT_EQ(sb.pivot, sa.pivot);
+  EXPECT_EQ(sb.value, sa.value);
+}
+
 // The partial sweeps on block envelopes: as in PartialSweepsReproduceTheFullSolveOnTheTail.
 TEST(Skyline, PartialSweepsOnBlockEnvelopes) {
   std::mt19937_64 rng(77);

@@ -83,6 +83,43 @@ TEST(Solvers, ProposedAndConventionalSolveTheSameKktSystem) {
   }
 }
 
+// factorizeSolve (the acceleration analysis' path: the forward sweep inside the factorisation)
+// gives the bits of factorize() then solve(), for every solver and ordering, planar models and
+// the ladder's loops, and a later solve() with its factors is the plain one's too
+TEST(Solvers, FactorizeSolveIsFactorizeThenSolveToTheBit) {
+  std::mt19937_64 rng(23);
+  std::vector<Model> ms = models();
+  ms.push_back(io::makeLadder(12, 3));
+  for (const Model& m : ms) {
+    const System sys(m);
+    for (const std::string name : {"proposed", "conventional"})
+      for (const std::string ordering : {"sloan", "natural", "shuffled"}) {
+        if (name == "conventional" && ordering != "sloan") continue;
+        auto a = makeLinearSolver(name, ordering), b = makeLinearSolver(name, ordering);
+        a->analyze(sys);
+        b->analyze(sys);
+        Evaluation ev = sys.makeEvaluation();
+        std::vector<double> q, qd;
+        randomConsistentState(sys, *a, rng, q, qd);
+        sys.evaluate(0.0, q.data(), qd.data(), System::kAll, ev);
+        const auto r1 = randomVector(rng, sys.nq(), 5.0), r2 = randomVector(rng, sys.nc(), 5.0);
+        std::vector<double> xa(sys.nq()), ya(sys.nc()), xb(sys.nq()), yb(sys.nc());
+        ASSERT_TRUE(a->factorize(sys, ev).ok());
+        a->solve(sys, ev, r1.data(), r2.data(), xa.data(), ya.data());
+        const std::uint64_t rev = b->revision();
+        ASSERT_TRUE(b->factorizeSolve(sys, ev, r1.data(), r2.data(), xb.data(), yb.data()).ok());
+        EXPECT_NE(b->revision(), rev);  // a new factorisation
+        for (int i = 0; i < sys.nq(); ++i) ASSERT_EQ(xb[i], xa[i]) << m.name << " " << name << " " << ordering;
+        for (int i = 0; i < sys.nc(); ++i) ASSERT_EQ(yb[i], ya[i]) << m.name << " " << name << " " << ordering;
+        const auto r3 = randomVector(rng, sys.nq(), 1.0);
+        a->solve(sys, ev, r3.data(), r2.data(), xa.data(), ya.data());
+        b->solve(sys, ev, r3.data(), r2.data(), xb.data(), yb.data());
+        for (int i = 0; i < sys.nq(); ++i) ASSERT_EQ(xb[i], xa[i]) << m.name << " " << name;
+        for (int i = 0; i < sys.nc(); ++i) ASSERT_EQ(yb[i], ya[i]) << m.name << " " << name;
+      }
+  }
+}
+
 TEST(Solvers, SchurComplementEqualsDenseProductInEveryOrdering) {
   for (const Model& m : models()) {
     const System sys(m);
