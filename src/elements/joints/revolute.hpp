@@ -39,9 +39,13 @@ struct Revolute {
       setRow(v.J[1], 0, -1.0, 0.0, -Bj_sj.x()), setRow(v.J[1], 1, 0.0, -1.0, -Bj_sj.y());
     }
     if (v.what & kWantGamma) {
-      const Vec2 g = Ai_si * (fi.w * fi.w) - Aj_sj * (fj.w * fj.w);
-      v.gamma[0] = g.x();
-      v.gamma[1] = g.y();
+      // component by component: as Vec2 arithmetic GCC loads A s as one 16-byte vector from
+      // the two 8-byte stores it had just made of it, a store-to-load forwarding that fails
+      // (about 40 % of a chain's evaluation time went to that stall); the same products, the
+      // same bits
+      const double wi2 = fi.w * fi.w, wj2 = fj.w * fj.w;
+      v.gamma[0] = Ai_si.x() * wi2 - Aj_sj.x() * wj2;
+      v.gamma[1] = Ai_si.y() * wi2 - Aj_sj.y() * wj2;
     }
     if (v.what & kWantPhiT) v.Phi_t[0] = v.Phi_t[1] = 0.0;
   }
