@@ -9,10 +9,13 @@
 #include <utility>
 
 #if SKYMBD_HAVE_LIBMVEC
-#include <emmintrin.h>
-// glibc's libmvec, x86-64 vector ABI 'b' (SSE2, 2 lanes): at most 4 ulp from the exact value
+#include <immintrin.h>
+// glibc's libmvec, x86-64 vector ABI 'b' (SSE2, 2 lanes) and 'd' (AVX2, 4 lanes), at most 4
+// ulp from the exact value (3.5 measured for either, against long double, 4 10^6 angles)
 extern "C" __m128d _ZGVbN2v_sin(__m128d);
 extern "C" __m128d _ZGVbN2v_cos(__m128d);
+extern "C" __attribute__((target("avx2"))) __m256d _ZGVdN4v_sin(__m256d);
+extern "C" __attribute__((target("avx2"))) __m256d _ZGVdN4v_cos(__m256d);
 #endif
 
 namespace skymbd {
@@ -257,8 +260,41 @@ void System::gatherForces(int b0, int b1, Evaluation& ev) const {
   }
 }
 
+#if SKYMBD_HAVE_LIBMVEC
+namespace {
+// four bodies at a time where the CPU has AVX2 (3.2 x less time per angle than two at a time
+// here: 1.44 against 4.63 ns for a cosine and a sine); a body left over takes all four lanes,
+// so that every body's values come from the same function whatever the split of the bodies
+// (the AVX2 functions' values differ from the SSE2 ones' in the last bit for about one angle
+// in five: a machine without AVX2 gives other bits, of the same accuracy)
+__attribute__((target("avx2"))) void rotationsAvx2(int b0, int b1, const double* q, double* rot) {
+  int b = b0;
+  for (; b + 3 < b1; b += 4) {
+    const __m256d phi = _mm256_set_pd(q[kC * (b + 3) + 2], q[kC * (b + 2) + 2], q[kC * (b + 1) + 2], q[kC * b + 2]);
+    const __m256d c = _ZGVdN4v_cos(phi), s = _ZGVdN4v_sin(phi);
+    const __m256d lo = _mm256_unpacklo_pd(c, s), hi = _mm256_unpackhi_pd(c, s);  // (c0 s0 c2 s2), (c1 s1 c3 s3)
+    _mm256_storeu_pd(rot + 2 * b, _mm256_permute2f128_pd(lo, hi, 0x20));
+    _mm256_storeu_pd(rot + 2 * b + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
+  }
+  for (; b < b1; ++b) {
+    const __m256d phi = _mm256_set1_pd(q[kC * b + 2]);
+    const __m256d cs = _mm256_unpacklo_pd(_ZGVdN4v_cos(phi), _ZGVdN4v_sin(phi));
+    _mm_storeu_pd(rot + 2 * b, _mm256_castpd256_pd128(cs));
+  }
+}
+bool haveAvx2() {
+  static const bool avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
+  return avx2;
+}
+}  // namespace
+#endif
+
 void System::rotations(int b0, int b1, const double* q, double* rot) {
 #if SKYMBD_HAVE_LIBMVEC
+  if (haveAvx2()) {
+    rotationsAvx2(b0, b1, q, rot);
+    return;
+  }
   // two bodies at a time by glibc's vector functions; a body left over takes both lanes. Each
   // lane is computed on its own, so a body's values do not depend on its neighbour (nor on the
   // threads' split of the bodies)
