@@ -100,6 +100,16 @@ inline Mat3 rotationMatrix(const Quat& p) {
   return A;
 }
 
+/// A v, the sums in the order of Eigen's 3 x 3 product (rows 0 and 1 two at a time, row 2 by
+/// itself from its last term), in scalars: Eigen's packed loads of A's column pairs, right after
+/// A was stored element by element (rotationMatrix, a frame set up per joint end), are
+/// store-to-load forwardings that fail, the top stall of the spatial evaluation.
+inline Vec3 times(const Mat3& A, const Vec3& v) {
+  const double v0 = v[0], v1 = v[1], v2 = v[2];
+  return Vec3((A(0, 0) * v0 + A(0, 1) * v1) + A(0, 2) * v2, (A(1, 0) * v0 + A(1, 1) * v1) + A(1, 2) * v2,
+              (A(2, 2) * v2 + A(2, 1) * v1) + A(2, 0) * v0);
+}
+
 /// The unit quaternion p with A(p) = A (a rotation matrix), e0 >= 0 (Shepperd's method: the
 /// largest of 4 e0^2, 4 e1^2, 4 e2^2, 4 e3^2 is taken from the diagonal, the others from it).
 inline Quat quatFromRotationMatrix(const Mat3& A) {
@@ -153,11 +163,11 @@ struct Frame3 {
   /// Storage to be filled by setBodyFrame3.
   explicit Frame3(Uninitialized) : r(), rd(), p(), A(), wb(), w() {}
   /// A s: a body vector in global axes.
-  Vec3 global(const Vec3& s) const { return A * s; }
+  Vec3 global(const Vec3& s) const { return times(A, s); }
   /// A^T u: a global vector in body axes.
   Vec3 toBody(const Vec3& u) const { return A.transpose() * u; }
   /// Velocity of the body point s (body axes): r' + w x (A s).
-  Vec3 pointVelocity(const Vec3& s) const { return rd + w.cross(A * s); }
+  Vec3 pointVelocity(const Vec3& s) const { return rd + w.cross(times(A, s)); }
 };
 
 /// Fills f with the frame of a body (not the ground) from its coordinates q7 and its velocities
@@ -169,7 +179,7 @@ inline void setBodyFrame3(Frame3& f, const double* q7, const double* v6) {
   if (v6) {
     f.rd = Vec3(v6[0], v6[1], v6[2]);
     f.wb = Vec3(v6[3], v6[4], v6[5]);
-    f.w = f.A * f.wb;
+    f.w = times(f.A, f.wb);
   } else {
     f.rd = f.wb = f.w = Vec3::Zero();
   }

@@ -190,7 +190,7 @@ inline void dot2(const Vec3& ai, const Vec3& si, const Vec3& sj, const Vec3& d, 
 inline void spherical(const Vec3& spi, const Vec3& spj, const ConstraintView3& v, int row) {
   const Frame3& fi = *v.f[0];
   const Frame3& fj = *v.f[1];
-  const Vec3 si = fi.A * spi, sj = fj.A * spj;
+  const Vec3 si = times(fi.A, spi), sj = times(fj.A, spj);
   if (v.what & kWantPhi) {
     const Vec3 d = fi.r + si - fj.r - sj;
     for (int k = 0; k < 3; ++k) v.Phi[row + k] = d[k];
@@ -219,17 +219,17 @@ struct JointVectors {
 /// point rows the spherical primitive writes (jointVectors adds those three).
 inline JointVectors axisVectors(const JointGeometry3& jg, const Frame3& fi, const Frame3& fj) {
   JointVectors out;
-  out.fi = fi.A * jg.ref_i;
-  out.hi = fi.A * jg.axis_i;
+  out.fi = times(fi.A, jg.ref_i);
+  out.hi = times(fi.A, jg.axis_i);
   out.gi = out.hi.cross(out.fi);
-  out.fj = fj.A * jg.ref_j;
-  out.hj = fj.A * jg.axis_j;
+  out.fj = times(fj.A, jg.ref_j);
+  out.hj = times(fj.A, jg.axis_j);
   return out;
 }
 inline JointVectors jointVectors(const JointGeometry3& jg, const Frame3& fi, const Frame3& fj) {
   JointVectors out = axisVectors(jg, fi, fj);
-  out.si = fi.A * jg.point_i;
-  out.sj = fj.A * jg.point_j;
+  out.si = times(fi.A, jg.point_i);
+  out.sj = times(fj.A, jg.point_j);
   out.d = fj.r + out.sj - fi.r - out.si;
   return out;
 }
@@ -316,7 +316,7 @@ struct Distance {
   static void evaluate(const JointGeometry3& jg, const ConstraintView3& v) {
     const Frame3& fi = *v.f[0];
     const Frame3& fj = *v.f[1];
-    const Vec3 si = fi.A * jg.point_i, sj = fj.A * jg.point_j;
+    const Vec3 si = times(fi.A, jg.point_i), sj = times(fj.A, jg.point_j);
     putRow(distanceRow(fi, fj, si, sj, fj.r + sj - fi.r - si, jg.distance, v.what), v, 0);
   }
 };
@@ -330,9 +330,9 @@ struct RelativeAngle {
   double angle() const { return std::atan2(S.value, C.value); }
 };
 inline RelativeAngle relativeAngle(const JointGeometry3& jg, const Frame3& fi, const Frame3& fj, unsigned what) {
-  const Vec3 f_i = fi.A * jg.ref_i;
-  const Vec3 g_i = (fi.A * jg.axis_i).cross(f_i);
-  const Vec3 f_j = fj.A * jg.ref_j;
+  const Vec3 f_i = times(fi.A, jg.ref_i);
+  const Vec3 g_i = (times(fi.A, jg.axis_i)).cross(f_i);
+  const Vec3 f_j = times(fj.A, jg.ref_j);
   return {dot1Row(fi, fj, g_i, f_j, what), dot1Row(fi, fj, f_i, f_j, what)};
 }
 
@@ -372,8 +372,8 @@ struct TranslationalDriver {
   static void evaluate(const JointGeometry3& jg, const double f[3], const ConstraintView3& v) {
     const Frame3& fi = *v.f[0];
     const Frame3& fj = *v.f[1];
-    const Vec3 si = fi.A * jg.point_i, sj = fj.A * jg.point_j;
-    Row3 r = dot2Row(fi, fj, fi.A * jg.axis_i, si, sj, fj.r + sj - fi.r - si, v.what);
+    const Vec3 si = times(fi.A, jg.point_i), sj = times(fj.A, jg.point_j);
+    Row3 r = dot2Row(fi, fj, times(fi.A, jg.axis_i), si, sj, fj.r + sj - fi.r - si, v.what);
     r.value -= f[0];
     r.gamma += f[2];
     putRow(r, v, 0);
