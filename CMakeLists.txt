@@ -82,16 +82,26 @@ target_link_libraries(skymbd_elements PUBLIC skymbd_model)
 
 add_library(skymbd_assembly src/assembly/system.cpp src/assembly/system_spatial.cpp)
 target_link_libraries(skymbd_assembly PUBLIC skymbd_elements PRIVATE OpenMP::OpenMP_CXX)
-# glibc's vector sine and cosine (libmvec, x86-64, part of libc6-dev): every body's rotation two
-# at a time, 4x faster than scalar sincos (docs/performance.md, "Kernel"); without it the
-# scalar functions are used
+# glibc's vector sine and cosine (libmvec, x86-64, part of libc6-dev): every body's rotation four
+# at a time by the AVX2 functions where the CPU has AVX2 and FMA (chosen at run time), else two at
+# a time by the SSE2 ones, 4x (SSE2) to 13x (AVX2) faster than scalar sincos (docs/performance.md,
+# "Kernel", "Session 17"); without libmvec the scalar functions are used
 include(CheckCXXSourceCompiles)
 set(CMAKE_REQUIRED_LIBRARIES mvec)
 check_cxx_source_compiles("
-#include <emmintrin.h>
+#include <immintrin.h>
 extern \"C\" __m128d _ZGVbN2v_sin(__m128d);
 extern \"C\" __m128d _ZGVbN2v_cos(__m128d);
-int main() { __m128d x = _mm_set1_pd(0.5); x = _mm_add_pd(_ZGVbN2v_sin(x), _ZGVbN2v_cos(x)); return _mm_cvtsd_f64(x) > 0 ? 0 : 1; }
+extern \"C\" __attribute__((target(\"avx2\"))) __m256d _ZGVdN4v_sin(__m256d);
+extern \"C\" __attribute__((target(\"avx2\"))) __m256d _ZGVdN4v_cos(__m256d);
+__attribute__((target(\"avx2\"))) double four() {
+  const __m256d x = _mm256_set1_pd(0.5);
+  return _mm256_cvtsd_f64(_mm256_add_pd(_ZGVdN4v_sin(x), _ZGVdN4v_cos(x)));
+}
+int main(int argc, char**) {
+  __m128d x = _mm_set1_pd(0.5); x = _mm_add_pd(_ZGVbN2v_sin(x), _ZGVbN2v_cos(x));
+  return (argc > 5 ? four() : _mm_cvtsd_f64(x)) > 0 ? 0 : 1;
+}
 " SKYMBD_HAVE_LIBMVEC)
 unset(CMAKE_REQUIRED_LIBRARIES)
 if(SKYMBD_HAVE_LIBMVEC)

@@ -68,7 +68,9 @@ class Analyzer {
   /// again with the same factorisation, added), since C = Phi_q M^-1 Phi_q^T squares the
   /// conditioning and a thin body's 1/J (a rod's spin) makes its entries span 10^4 or more: the
   /// rounding left in the accelerations is then the augmented matrix's, not C's (measured: the
-  /// 7-link spatial chain at tol 1e-11, whose steps collapsed without it).
+  /// 7-link spatial chain at tol 1e-11, whose steps collapsed without it). When the
+  /// factorisation fails, qdd (or, with qdd nullptr, nothing of the caller's) may hold M^-1 Q and
+  /// lambda is not written.
   linalg::FactorStatus acceleration(double t, const double* q, const double* qd, double* qdd, double* lambda);
 
   /// Reuse the Jacobian and its factorisation at the same (t, q) (above), or stop doing so.

@@ -283,7 +283,9 @@ __attribute__((target("avx2"))) void rotationsAvx2(int b0, int b1, const double*
   }
 }
 bool haveAvx2() {
-  static const bool avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
+  // (glibc's AVX2 functions need FMA too: without it they are two calls of the SSE2 ones)
+  static const bool avx2 =
+      (__builtin_cpu_init(), __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"));
   return avx2;
 }
 }  // namespace
@@ -390,9 +392,9 @@ void System::evaluatePlanar(double t, const double* q, const double* qd, unsigne
   if (threads_ > 1 && nj >= kParallelMin) {
 #pragma omp parallel num_threads(threads_)
     {
-      // bodies in pairs: the vector functions take two angles at a time
+      // bodies four at a time: the vector functions take four angles (AVX2) or two at a time
 #pragma omp for schedule(static)
-      for (int p = 0; p < (nb_ + 1) / 2; ++p) rotations(2 * p, std::min(2 * p + 2, nb_), q, ev.rot.data());
+      for (int p = 0; p < (nb_ + 3) / 4; ++p) rotations(4 * p, std::min(4 * p + 4, nb_), q, ev.rot.data());
 #pragma omp for schedule(static)
       for (int j = 0; j < nj; ++j) evaluateJoint(j, t, q, qd, what, ev);
     }

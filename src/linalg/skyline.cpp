@@ -176,7 +176,7 @@ struct Pass {
   std::vector<int>* dropped;
   std::vector<std::vector<double>>* multipliers;
   FactorStatus fail;
-  // factorize(tol, b): the forward sweep L z = b group by group behind the factorisation, and
+  // factorizeForward(b, tol): the forward sweep L z = b group by group behind the factorisation, and
   // the z of the two rows before the next group (as forwardSolve keeps them)
   double* b = nullptr;
   double c1 = 0.0, c2 = 0.0;
@@ -280,6 +280,9 @@ template <int R, bool Drop, int M, bool Simple>
   // read back: the rows after them need them right after they are written, and through memory
   // each would put a store-to-load forwarding on the chain of dependent operations
   constexpr bool kLocal = M >= 0 && Simple;
+  // (factorizeDroppingDependent zeroes a dropped row in memory, which the copies would not see:
+  // it takes the general code, M = -1)
+  static_assert(!(kLocal && Drop));
   constexpr int kCols = (M >= 0 ? M : 0) + R;
   double gl[R][kCols], ll[R][kCols];
   const auto G = [&](int r, int u) -> double& {

@@ -152,7 +152,7 @@ TEST(Skyline, PartialSweepsReproduceTheFullSolveOnTheTail) {
         for (int i = from; i < n; ++i) z[i] = b2[i];
         a.forwardSolve(z.data(), from);
         a.forwardSolve(ref.data());
-        for (int i = 0; i < n; ++i) EXPECT_NEAR(z[i], ref[i], 1e-12) << "n=" << n << " from=" << from;
+        for (int i = 0; i < n; ++i) EXPECT_EQ(z[i], ref[i]) << "n=" << n << " from=" << from;
         ++cases;
       }
     }
@@ -417,6 +417,15 @@ TEST(Skyline, FactorizeForwardIsFactorizeThenForwardSolveToTheBit) {
         for (const SkylineMatrix::GroupRun& r : *runs) {
           if (r.groups >= 4) ++long_runs;
           if (!r.simple) ++not_simple;
+          // simple says what it should: every row before each group starts at or before it
+          for (int g = 0; g < r.groups && !backward; ++g) {
+            const int i0 = r.i0 + g * r.rows, f = i0 - r.before;
+            bool all = true;
+            for (int j = f; j < i0; ++j) all = all && first[j] <= f;
+            if (runs == &a.factorRuns()) {
+              EXPECT_EQ(r.simple, all) << "n=" << n << " group at " << i0;
+            }
+          }
           for (int g = 0; g < r.groups; ++g) {
             const int i0 = backward ? r.i0 - g * r.rows : r.i0 + g * r.rows;
             for (int q = 0; q < r.rows; ++q) {
@@ -475,7 +484,7 @@ TEST(Skyline, PartialSweepsOnBlockEnvelopes) {
         for (int i = from; i < n; ++i) z[i] = ref[i];
         a.forwardSolve(z.data(), from);
         a.forwardSolve(ref.data());
-        for (int i = 0; i < n; ++i) EXPECT_NEAR(z[i], ref[i], 1e-12) << "n=" << n << " from=" << from;
+        for (int i = 0; i < n; ++i) EXPECT_EQ(z[i], ref[i]) << "n=" << n << " from=" << from;
         // then diagonal and backward from `from` on the full vector: the tail of the full solve
         std::vector<double> w = z;
         a.diagonalSolve(w.data(), from);

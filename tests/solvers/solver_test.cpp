@@ -90,6 +90,9 @@ TEST(Solvers, FactorizeSolveIsFactorizeThenSolveToTheBit) {
   std::mt19937_64 rng(23);
   std::vector<Model> ms = models();
   ms.push_back(io::makeLadder(12, 3));
+  // spatial: groups of 5 and 6 rows
+  ms.push_back(io::makeSpatialChain(9, Vec3(0.3, -0.5, 1.0)));
+  ms.push_back(io::makeSpatialChain(5));
   for (const Model& m : ms) {
     const System sys(m);
     for (const std::string name : {"proposed", "conventional"})
@@ -102,19 +105,19 @@ TEST(Solvers, FactorizeSolveIsFactorizeThenSolveToTheBit) {
         std::vector<double> q, qd;
         randomConsistentState(sys, *a, rng, q, qd);
         sys.evaluate(0.0, q.data(), qd.data(), System::kAll, ev);
-        const auto r1 = randomVector(rng, sys.nq(), 5.0), r2 = randomVector(rng, sys.nc(), 5.0);
-        std::vector<double> xa(sys.nq()), ya(sys.nc()), xb(sys.nq()), yb(sys.nc());
+        const auto r1 = randomVector(rng, sys.nv(), 5.0), r2 = randomVector(rng, sys.nc(), 5.0);
+        std::vector<double> xa(sys.nv()), ya(sys.nc()), xb(sys.nv()), yb(sys.nc());
         ASSERT_TRUE(a->factorize(sys, ev).ok());
         a->solve(sys, ev, r1.data(), r2.data(), xa.data(), ya.data());
         const std::uint64_t rev = b->revision();
         ASSERT_TRUE(b->factorizeSolve(sys, ev, r1.data(), r2.data(), xb.data(), yb.data()).ok());
         EXPECT_NE(b->revision(), rev);  // a new factorisation
-        for (int i = 0; i < sys.nq(); ++i) ASSERT_EQ(xb[i], xa[i]) << m.name << " " << name << " " << ordering;
+        for (int i = 0; i < sys.nv(); ++i) ASSERT_EQ(xb[i], xa[i]) << m.name << " " << name << " " << ordering;
         for (int i = 0; i < sys.nc(); ++i) ASSERT_EQ(yb[i], ya[i]) << m.name << " " << name << " " << ordering;
-        const auto r3 = randomVector(rng, sys.nq(), 1.0);
+        const auto r3 = randomVector(rng, sys.nv(), 1.0);
         a->solve(sys, ev, r3.data(), r2.data(), xa.data(), ya.data());
         b->solve(sys, ev, r3.data(), r2.data(), xb.data(), yb.data());
-        for (int i = 0; i < sys.nq(); ++i) ASSERT_EQ(xb[i], xa[i]) << m.name << " " << name;
+        for (int i = 0; i < sys.nv(); ++i) ASSERT_EQ(xb[i], xa[i]) << m.name << " " << name;
         for (int i = 0; i < sys.nc(); ++i) ASSERT_EQ(yb[i], ya[i]) << m.name << " " << name;
       }
   }
