@@ -61,17 +61,17 @@ void stageBench(benchmark::State& state, const std::string& model, const std::st
   const unsigned what = System::kJacobian | System::kGamma | System::kForces;
   sys.evaluate(0.0, r.q.data(), r.qd.data(), what, ev);
   if (!solver->factorize(sys, ev).ok()) fail("stageBench: the factorisation failed");
+  // (the stage chosen before the timed loop: no string compared in it)
+  const int which = stage == "evaluate" ? 0 : stage == "assemble" ? 1 : stage == "assemble_factor" ? 2
+                    : stage == "solve"  ? 3
+                                        : 4;
   for (auto _ : state) {
-    if (stage == "evaluate") {
-      sys.evaluate(0.0, r.q.data(), r.qd.data(), what, ev);
-    } else if (stage == "assemble") {
-      solver->assemble(sys, ev);
-    } else if (stage == "assemble_factor") {
-      benchmark::DoNotOptimize(solver->factorize(sys, ev));
-    } else if (stage == "solve") {
-      solver->solve(sys, ev, ev.Q.data(), ev.gamma.data(), r.qdd.data(), r.lambda.data());
-    } else {
-      benchmark::DoNotOptimize(an.acceleration(0.0, r.q.data(), r.qd.data(), r.qdd.data(), r.lambda.data()));
+    switch (which) {
+      case 0: sys.evaluate(0.0, r.q.data(), r.qd.data(), what, ev); break;
+      case 1: solver->assemble(sys, ev); break;
+      case 2: benchmark::DoNotOptimize(solver->factorize(sys, ev)); break;
+      case 3: solver->solve(sys, ev, ev.Q.data(), ev.gamma.data(), r.qdd.data(), r.lambda.data()); break;
+      default: benchmark::DoNotOptimize(an.acceleration(0.0, r.q.data(), r.qd.data(), r.qdd.data(), r.lambda.data()));
     }
     benchmark::DoNotOptimize(r.qdd.data());
     benchmark::ClobberMemory();

@@ -43,12 +43,15 @@ void Analyzer::evaluate(double t, const double* q, const double* qd, unsigned wh
   }
 }
 
-linalg::FactorStatus Analyzer::factorize() {
-  if (factored_ && factor_rev_ == solver_.revision()) return factor_st_;
-  factor_st_ = solver_.factorize(sys_, ev_);
+linalg::FactorStatus Analyzer::hold(const linalg::FactorStatus& st) {
+  factor_st_ = st;
   factor_rev_ = solver_.revision();
-  factored_ = factor_st_.ok();
-  return factor_st_;
+  factored_ = st.ok();
+  return st;
+}
+
+linalg::FactorStatus Analyzer::factorize() {
+  return holdsFactorization() ? factor_st_ : hold(solver_.factorize(sys_, ev_));
 }
 
 NewtonResult Analyzer::position(double t, double* q, double tol, int max_iter, bool only_if_violated) {
@@ -151,14 +154,9 @@ linalg::FactorStatus Analyzer::acceleration(double t, const double* q, const dou
   double* y = lambda ? lambda : dmu_.data();
   // a factorisation still held is reused; a new one comes with its solve (factorizeSolve: the
   // same results in fewer passes)
-  const bool held = factored_ && factor_rev_ == solver_.revision();
+  const bool held = holdsFactorization();
   const linalg::FactorStatus st =
-      held ? factor_st_ : solver_.factorizeSolve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), x, y);
-  if (!held) {
-    factor_st_ = st;
-    factor_rev_ = solver_.revision();
-    factored_ = st.ok();
-  }
+      held ? factor_st_ : hold(solver_.factorizeSolve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), x, y));
   if (!st.ok()) return st;
   if (held) solver_.solve(sys_, ev_, ev_.Q.data(), ev_.gamma.data(), x, y);
   if (sys_.dimension() == 3) {

@@ -101,6 +101,10 @@ class Analyzer {
   void evaluate(double t, const double* q, const double* qd, unsigned what);
   /// The solver's factorisation of ev_'s Jacobian: made unless the solver still holds it.
   linalg::FactorStatus factorize();
+  /// Whether the solver still holds the factorisation made last (of ev_'s Jacobian).
+  bool holdsFactorization() const { return factored_ && factor_rev_ == solver_.revision(); }
+  /// st, the status of a factorisation just made, recorded as the one held.
+  linalg::FactorStatus hold(const linalg::FactorStatus& st);
 
   const System& sys_;
   LinearSolver& solver_;

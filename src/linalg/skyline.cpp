@@ -53,31 +53,29 @@ void SkylineMatrix::findRuns() {
     }
     runs.push_back({i0, 1, rows, before, simple});
   };
-  // the groups factor() and the sweeps take: rows with the same first column, up to
-  // kMaxFactorGroup and kMaxGroup of them, top down; the backward sweep's bottom up, row 0 not
-  // in any (it has no column before it to update)
-  for (int i = 0; i < n_;) {
-    const int f = first_[i];
+  // the groups factor() and the sweeps take: rows with the same first column as row i, up to
+  // max of them, going by step (+1 down, -1 up) and stopping before row `end`
+  const auto groupSize = [&](int i, int max, int step, int end) {
     int r = 1;
-    while (r < kMaxFactorGroup && i + r < n_ && first_[i + r] == f) ++r;
+    while (r < max && i + step * r != end && first_[i + step * r] == first_[i]) ++r;
+    return r;
+  };
+  // top down: up to kMaxFactorGroup rows for the factorisation, kMaxGroup for the forward sweep
+  for (int i = 0; i < n_;) {
+    const int f = first_[i], r = groupSize(i, kMaxFactorGroup, 1, n_);
     bool simple = true;
     for (int j = f; j < i && simple; ++j) simple = first_[j] <= f;
     add(factor_runs_, i, r, i - f, simple);
     i += r;
   }
-  for (int i = 0; i < n_;) {
-    const int f = first_[i];
-    int r = 1;
-    while (r < kMaxGroup && i + r < n_ && first_[i + r] == f) ++r;
-    add(forward_runs_, i, r, i - f, true);
-    i += r;
+  for (int i = 0, r; i < n_; i += r) {
+    r = groupSize(i, kMaxGroup, 1, n_);
+    add(forward_runs_, i, r, i - first_[i], true);
   }
+  // the backward sweep's bottom up, row 0 not in any (it has no column before it to update)
   for (int e = n_ - 1; e > 0;) {
-    const int f = first_[e];
-    int r = 1;
-    while (r < kMaxGroup && e - r > 0 && first_[e - r] == f) ++r;
-    const int i0 = e - r + 1;
-    add(backward_runs_, i0, r, i0 - f, true);
+    const int i0 = e - groupSize(e, kMaxGroup, -1, 0) + 1;
+    add(backward_runs_, i0, e - i0 + 1, i0 - first_[e], true);
     e = i0 - 1;
   }
 }

@@ -592,11 +592,7 @@ linalg::FactorStatus SchurComplement::factorizeSolve(const Evaluation& ev, const
                                                      const double* r2, double* x, double* y) {
   // STEPs 4-5 first (they need Phi_q only), then C, its factors and the forward sweep in one
   // pass, then the rest of STEP 6 and STEPs 7-9 as solve() does them; x holds M^-1 r1 until then
-  // -r2 first: its stores are in the cache, not in flight, when the products add to them (two
-  // rows at a time, a 16-byte load that two 8-byte stores in flight cannot forward to)
-  initRhs(r2);
-  minvTimes(bodies_, bodies_consecutive_, width_, m_inv, r1, x);
-  loadRhs(ev, x);
+  loadRhs(ev, m_inv, r1, r2, x);
   assemble(ev, m_inv);
   linalg::FactorStatus st = C_.factorizeForward(rhs_.data());
   if (!st.ok() && st.pivot >= 0) st.pivot = modelRow(st.pivot);
@@ -671,16 +667,17 @@ void SchurComplement::minvTimes(const std::vector<int>& bodies, bool consecutive
     for (int c = kC * b; c < kC * b + kC; ++c) x[c] = m_inv[c] * r1[c];
 }
 
-void SchurComplement::initRhs(const double* r2) {
+void SchurComplement::loadRhs(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2,
+                              double* x) {
+  // STEPs 4-5: rhs = Phi_q x - r2 with x = M^-1 r1. -r2 first: its stores are in the cache, not
+  // in flight, when the products add to them (two rows at a time, a 16-byte load that two
+  // 8-byte stores in flight cannot forward to)
   const int n = C_.size();
   if (c2m_offset_ >= 0)
     for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_offset_ + i];
   else
     for (int i = 0; i < n; ++i) rhs_[i] = -r2[c2m_[i]];
-}
-
-void SchurComplement::loadRhs(const Evaluation& ev, const double* x) {
-  // STEPs 4-5: rhs = Phi_q x - r2 with x = M^-1 r1 (-r2 there from initRhs)
+  minvTimes(bodies_, bodies_consecutive_, width_, m_inv, r1, x);
   if (width_ == kW) {
     addJxSpatial(ev, x);
     return;
@@ -737,11 +734,7 @@ void SchurComplement::finishTail(const Evaluation& ev, const double* m_inv, doub
 
 void SchurComplement::solve(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x,
                             double* y) {
-  // -r2 first: its stores are in the cache, not in flight, when the products add to them (two
-  // rows at a time, a 16-byte load that two 8-byte stores in flight cannot forward to)
-  initRhs(r2);
-  minvTimes(bodies_, bodies_consecutive_, width_, m_inv, r1, x);
-  loadRhs(ev, x);
+  loadRhs(ev, m_inv, r1, r2, x);
   // STEP 6 (solve part)
   C_.solveInPlace(rhs_.data());
   unloadSolution(ev, m_inv, x, y);
@@ -772,11 +765,7 @@ void SchurComplement::solveTail(const Evaluation& ev, const double* m_inv, const
 void SchurComplement::solveBegin(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2,
                                  double* x) {
   const int n = C_.size(), p = tail_row_;
-  // -r2 first: its stores are in the cache, not in flight, when the products add to them (two
-  // rows at a time, a 16-byte load that two 8-byte stores in flight cannot forward to)
-  initRhs(r2);
-  minvTimes(bodies_, bodies_consecutive_, width_, m_inv, r1, x);
-  loadRhs(ev, x);
+  loadRhs(ev, m_inv, r1, r2, x);
   // the whole forward sweep (kept in rhs_), the tail of y from a copy of its tail
   C_.forwardSolve(rhs_.data());
   for (int i = p; i < n; ++i) ytail_[i] = rhs_[i];

@@ -128,8 +128,8 @@ class SchurComplement {
   static bool consecutive(const std::vector<int>& bodies);  // b0, b0 + 1, ..., not empty
   static void minvTimes(const std::vector<int>& bodies, bool consecutive, int width, const double* m_inv,
                         const double* r1, double* x);
-  void initRhs(const double* r2);                      // rhs = -r2
-  void loadRhs(const Evaluation& ev, const double* x);  // rhs += Phi_q x
+  // x = M^-1 r1 on the bodies, rhs = Phi_q x - r2
+  void loadRhs(const Evaluation& ev, const double* m_inv, const double* r1, const double* r2, double* x);
   void unloadSolution(const Evaluation& ev, const double* m_inv, double* x, double* y) const;
   void finishTail(const Evaluation& ev, const double* m_inv, double* x);
   // the spatial sweeps (assemble, rhs_ += Phi_q x, x -= M^-1 Phi_q^T rhs_), out of line so that
